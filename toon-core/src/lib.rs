@@ -1,0 +1,13 @@
+//! toon: shading functions written once in Rust, run on the CPU (scalar and 2x2 quads)
+//! and cross-compiled through naga IR to WGSL, GLSL ES 3.00, SPIR-V, MSL and HLSL.
+//!
+//! The data flow is the module order: [`dsl`] (what shader code is written with) →
+//! [`ir`] (building naga modules) → [`shading`] (the technique) → [`program`] (entry
+//! points and passes) → [`export`] (targets and the interface manifest).
+
+/// The naga version toon builds IR with (the one wgpu uses); name it through here so
+/// every crate agrees on one version.
+pub use naga;
+
+pub mod dsl;
+pub mod export;
