@@ -9,5 +9,11 @@
 /// every crate agrees on one version.
 pub use naga;
 
+// The macros name `::toon_core`, so the crate's own shader code can use them too.
+extern crate self as toon_core;
+
 pub mod dsl;
 pub mod export;
+pub mod ir;
+pub mod program;
+pub mod shading;

@@ -1,0 +1,408 @@
+//! Lowering operators, casts, field access, swizzles and intrinsics, with the implicit
+//! conversions Rust and glam allow (scalar–vector broadcasting, literal typing).
+
+use crate::ir::{FnBuilder, Loc, TypeFn, Val};
+use naga::{
+    BinaryOperator, DerivativeAxis, DerivativeControl, Expression, Handle, MathFunction,
+    RelationalFunction, SampleLevel, Scalar, SwizzleComponent, TypeInner, UnaryOperator,
+    VectorSize,
+};
+
+/// Rust's binary operators as the DSL accepts them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BinOp {
+    /// `+`
+    Add,
+    /// `-`
+    Sub,
+    /// `*`
+    Mul,
+    /// `/`
+    Div,
+    /// `%`: the truncated remainder, like Rust, WGSL `%` and HLSL `fmod`.
+    Rem,
+    /// `<`
+    Lt,
+    /// `<=`
+    Le,
+    /// `>`
+    Gt,
+    /// `>=`
+    Ge,
+    /// `==` (on vectors: all components equal, as glam's `PartialEq`)
+    Eq,
+    /// `!=` (on vectors: any component differs)
+    Ne,
+    /// `&&`
+    And,
+    /// `||`
+    Or,
+}
+
+/// Rust's unary operators as the DSL accepts them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UnOp {
+    /// `-x`
+    Neg,
+    /// `!x`: logical on `bool`, bitwise on integers (as in Rust).
+    Not,
+}
+
+/// How an intrinsic lowers to naga IR; each row of the intrinsic table names one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Lowering {
+    /// A `MathFunction` whose arguments are broadcast to one shape.
+    Math(MathFunction),
+    /// A `MathFunction` on vectors (dot, cross, length, ..): arguments as given.
+    Geometric(MathFunction),
+    /// A binary operator (e.g. `fmod` is the truncated `%`).
+    Binary(BinOp),
+    /// A screen-space derivative (fragment stage only).
+    Derivative(DerivativeAxis, DerivativeControl),
+    /// WGSL's `select(false_value, true_value, condition)`.
+    Select,
+    /// A float vector of the given width from scalar components.
+    Compose(VectorSize),
+    /// A float vector of the given width with every component the argument.
+    Splat(VectorSize),
+    /// Texture sampling at the implicit level (fragment stage only).
+    Sample,
+    /// Texture sampling at an explicit level.
+    SampleLevel,
+}
+
+fn vector_size(inner: &TypeInner) -> Option<VectorSize> {
+    match *inner {
+        TypeInner::Vector { size, .. } => Some(size),
+        _ => None,
+    }
+}
+
+impl FnBuilder<'_> {
+    /// Broadcasts a scalar expression to a vector of `size`.
+    fn splat(
+        &mut self,
+        value: Handle<Expression>,
+        size: VectorSize,
+        loc: Loc,
+    ) -> Handle<Expression> {
+        self.append(Expression::Splat { size, value }, loc)
+    }
+
+    /// Concretises `values` to one scalar type and, when `broadcast`, splats scalars to
+    /// the widest vector among them.
+    fn unify(&mut self, values: &[Val], broadcast: bool, loc: Loc) -> Vec<Handle<Expression>> {
+        let want = values.iter().find_map(|&v| self.scalar_of(v));
+        let handles: Vec<_> = values
+            .iter()
+            .map(|&v| self.concrete(v, want, loc))
+            .collect();
+        if !broadcast {
+            return handles;
+        }
+        let size = handles
+            .iter()
+            .filter_map(|&h| vector_size(&self.inner(h)))
+            .max_by_key(|s| *s as u8);
+        match size {
+            Some(size) => handles
+                .into_iter()
+                .map(|h| {
+                    if matches!(self.inner(h), TypeInner::Scalar(_)) {
+                        self.splat(h, size, loc)
+                    } else {
+                        h
+                    }
+                })
+                .collect(),
+            None => handles,
+        }
+    }
+
+    /// `a op b`.
+    pub fn binary(&mut self, op: BinOp, a: Val, b: Val, loc: Loc) -> Val {
+        let naga_op = match op {
+            BinOp::Add => BinaryOperator::Add,
+            BinOp::Sub => BinaryOperator::Subtract,
+            BinOp::Mul => BinaryOperator::Multiply,
+            BinOp::Div => BinaryOperator::Divide,
+            BinOp::Rem => BinaryOperator::Modulo,
+            BinOp::Lt => BinaryOperator::Less,
+            BinOp::Le => BinaryOperator::LessEqual,
+            BinOp::Gt => BinaryOperator::Greater,
+            BinOp::Ge => BinaryOperator::GreaterEqual,
+            BinOp::Eq => BinaryOperator::Equal,
+            BinOp::Ne => BinaryOperator::NotEqual,
+            BinOp::And => BinaryOperator::LogicalAnd,
+            BinOp::Or => BinaryOperator::LogicalOr,
+        };
+        // naga multiplies vectors and matrices by scalars natively; every other mix
+        // of a vector and a scalar is a componentwise operation on a splatted scalar.
+        let mixed_multiply = op == BinOp::Mul && {
+            let (sa, sb) = (self.shape(a), self.shape(b));
+            sa != sb
+                && (sa == Shape::Matrix
+                    || sb == Shape::Matrix
+                    || sa == Shape::Scalar
+                    || sb == Shape::Scalar)
+        };
+        let handles = self.unify(&[a, b], !mixed_multiply, loc);
+        let (left, right) = (handles[0], handles[1]);
+        let vector = vector_size(&self.inner(left)).is_some();
+        let result = self.append(
+            Expression::Binary {
+                op: naga_op,
+                left,
+                right,
+            },
+            loc,
+        );
+        match op {
+            BinOp::Eq if vector => Val::Expr(self.append(
+                Expression::Relational {
+                    fun: RelationalFunction::All,
+                    argument: result,
+                },
+                loc,
+            )),
+            BinOp::Ne if vector => Val::Expr(self.append(
+                Expression::Relational {
+                    fun: RelationalFunction::Any,
+                    argument: result,
+                },
+                loc,
+            )),
+            _ => Val::Expr(result),
+        }
+    }
+
+    fn shape(&self, value: Val) -> Shape {
+        let inner = match value {
+            Val::Expr(h) => self.inner(h),
+            Val::Place(h) => match self.inner(h) {
+                TypeInner::Pointer { base, .. } => self.mb.module.types[base].inner.clone(),
+                TypeInner::ValuePointer { size: None, .. } => return Shape::Scalar,
+                TypeInner::ValuePointer { size: Some(_), .. } => return Shape::Vector,
+                other => other,
+            },
+            _ => return Shape::Scalar,
+        };
+        match inner {
+            TypeInner::Vector { .. } => Shape::Vector,
+            TypeInner::Matrix { .. } => Shape::Matrix,
+            _ => Shape::Scalar,
+        }
+    }
+
+    /// `op a`.
+    pub fn unary(&mut self, op: UnOp, a: Val, loc: Loc) -> Val {
+        let expr = self.concrete(a, None, loc);
+        let op = match (op, self.inner(expr).scalar()) {
+            (UnOp::Neg, _) => UnaryOperator::Negate,
+            (UnOp::Not, Some(Scalar::BOOL)) => UnaryOperator::LogicalNot,
+            (UnOp::Not, _) => UnaryOperator::BitwiseNot,
+        };
+        Val::Expr(self.append(Expression::Unary { op, expr }, loc))
+    }
+
+    /// `a as T` between f32, i32 and u32 (and from bool).
+    pub fn cast(&mut self, a: Val, to: TypeFn, loc: Loc) -> Val {
+        let to = to(self.mb);
+        let Some(scalar) = self.mb.module.types[to].inner.scalar() else {
+            self.error(loc, "`as` converts between f32, i32 and u32 only");
+            return a;
+        };
+        let expr = self.concrete(a, None, loc);
+        if self.inner(expr).scalar() == Some(scalar) {
+            return Val::Expr(expr);
+        }
+        Val::Expr(self.append(
+            Expression::As {
+                expr,
+                kind: scalar.kind,
+                convert: Some(scalar.width),
+            },
+            loc,
+        ))
+    }
+
+    /// `base.name`: a vector component, a matrix column (`x_axis`..), or a struct
+    /// member. Reading through a place keeps a place, so only the member is loaded.
+    pub fn field(&mut self, base: Val, name: &str, loc: Loc) -> Val {
+        let (handle, place) = match base {
+            Val::Place(h) => (h, true),
+            other => (self.concrete(other, None, loc), false),
+        };
+        let mut inner = self.inner(handle);
+        if let TypeInner::Pointer { base, .. } = inner {
+            inner = self.mb.module.types[base].inner.clone();
+        }
+        let index = match &inner {
+            TypeInner::Vector { size, .. } => {
+                let index = "xyzw".find(name).filter(|_| name.len() == 1);
+                index.filter(|&i| i < *size as usize).map(|i| i as u32)
+            }
+            TypeInner::Matrix { columns, .. } => ["x_axis", "y_axis", "z_axis", "w_axis"]
+                .iter()
+                .position(|&c| c == name)
+                .filter(|&i| i < *columns as usize)
+                .map(|i| i as u32),
+            TypeInner::Struct { members, .. } => members
+                .iter()
+                .position(|m| m.name.as_deref() == Some(name))
+                .map(|i| i as u32),
+            _ => None,
+        };
+        let Some(index) = index else {
+            self.error(loc, format!("no field `{name}` on this value"));
+            return Val::Unit;
+        };
+        let access = self.append(
+            Expression::AccessIndex {
+                base: handle,
+                index,
+            },
+            loc,
+        );
+        if place {
+            Val::Place(access)
+        } else {
+            Val::Expr(access)
+        }
+    }
+
+    /// `v.xzy()` and the other swizzles glam has.
+    pub fn swizzle(&mut self, base: Val, pattern: &str, loc: Loc) -> Val {
+        let vector = self.concrete(base, None, loc);
+        let components: Option<Vec<SwizzleComponent>> = pattern
+            .chars()
+            .map(|c| match c {
+                'x' => Some(SwizzleComponent::X),
+                'y' => Some(SwizzleComponent::Y),
+                'z' => Some(SwizzleComponent::Z),
+                'w' => Some(SwizzleComponent::W),
+                _ => None,
+            })
+            .collect();
+        let size = match pattern.len() {
+            2 => VectorSize::Bi,
+            3 => VectorSize::Tri,
+            4 => VectorSize::Quad,
+            _ => {
+                self.error(loc, format!("`{pattern}` is not a swizzle"));
+                return Val::Unit;
+            }
+        };
+        let Some(components) = components else {
+            self.error(loc, format!("`{pattern}` is not a swizzle"));
+            return Val::Unit;
+        };
+        let mut swizzle = [SwizzleComponent::X; 4];
+        swizzle[..components.len()].copy_from_slice(&components);
+        Val::Expr(self.append(
+            Expression::Swizzle {
+                size,
+                vector,
+                pattern: swizzle,
+            },
+            loc,
+        ))
+    }
+
+    /// An intrinsic call, lowered as its table row says.
+    pub fn intrinsic(&mut self, name: &str, lowering: Lowering, args: &[Val], loc: Loc) -> Val {
+        let stage_ok = !matches!(lowering, Lowering::Derivative(..) | Lowering::Sample)
+            || matches!(self.stage, None | Some(naga::ShaderStage::Fragment));
+        if !stage_ok {
+            self.error(
+                loc,
+                format!(
+                    "`{name}` works in the fragment stage only (derivatives and implicit-level \
+                     sampling need neighbouring pixels); in this stage use `sample_level`"
+                ),
+            );
+        }
+        match lowering {
+            Lowering::Math(fun) | Lowering::Geometric(fun) => {
+                let broadcast = matches!(lowering, Lowering::Math(_));
+                let handles = self.unify(args, broadcast, loc);
+                Val::Expr(self.append(
+                    Expression::Math {
+                        fun,
+                        arg: handles[0],
+                        arg1: handles.get(1).copied(),
+                        arg2: handles.get(2).copied(),
+                        arg3: handles.get(3).copied(),
+                    },
+                    loc,
+                ))
+            }
+            Lowering::Binary(op) => self.binary(op, args[0], args[1], loc),
+            Lowering::Derivative(axis, ctrl) => {
+                let expr = self.concrete(args[0], Some(Scalar::F32), loc);
+                Val::Expr(self.append(Expression::Derivative { axis, ctrl, expr }, loc))
+            }
+            Lowering::Select => {
+                let handles = self.unify(&args[..2], true, loc);
+                let condition = self.concrete(args[2], Some(Scalar::BOOL), loc);
+                Val::Expr(self.append(
+                    Expression::Select {
+                        condition,
+                        accept: handles[1],
+                        reject: handles[0],
+                    },
+                    loc,
+                ))
+            }
+            Lowering::Compose(size) => {
+                let ty = self.mb.insert_type(
+                    None,
+                    TypeInner::Vector {
+                        size,
+                        scalar: Scalar::F32,
+                    },
+                );
+                let components = args
+                    .iter()
+                    .map(|&a| self.concrete(a, Some(Scalar::F32), loc))
+                    .collect();
+                Val::Expr(self.append(Expression::Compose { ty, components }, loc))
+            }
+            Lowering::Splat(size) => {
+                let value = self.concrete(args[0], Some(Scalar::F32), loc);
+                Val::Expr(self.splat(value, size, loc))
+            }
+            Lowering::Sample | Lowering::SampleLevel => {
+                let image = self.concrete(args[0], None, loc);
+                let sampler = self.concrete(args[1], None, loc);
+                let coordinate = self.concrete(args[2], Some(Scalar::F32), loc);
+                let level = if lowering == Lowering::Sample {
+                    SampleLevel::Auto
+                } else {
+                    SampleLevel::Exact(self.concrete(args[3], Some(Scalar::F32), loc))
+                };
+                Val::Expr(self.append(
+                    Expression::ImageSample {
+                        image,
+                        sampler,
+                        gather: None,
+                        coordinate,
+                        array_index: None,
+                        offset: None,
+                        level,
+                        depth_ref: None,
+                        clamp_to_edge: false,
+                    },
+                    loc,
+                ))
+            }
+        }
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Shape {
+    Scalar,
+    Vector,
+    Matrix,
+}

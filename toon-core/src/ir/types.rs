@@ -1,0 +1,379 @@
+//! Rust types the DSL accepts, and the naga types they lower to.
+//!
+//! Each DSL type knows its naga type and its layout in a uniform buffer (WGSL's
+//! uniform-address-space rules, which for the types the DSL has are exactly std140),
+//! so one Rust struct both declares a uniform block and writes the bytes a host uploads.
+
+use crate::ir::ModuleBuilder;
+use naga::{Handle, Scalar, ScalarKind, Type, TypeInner, VectorSize};
+
+/// Size and alignment of a type in a uniform buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// Bytes the value occupies.
+    pub size: u32,
+    /// Required alignment of its offset.
+    pub align: u32,
+}
+
+/// Rounds `offset` up to a multiple of `align` (a power of two).
+pub const fn align_to(offset: u32, align: u32) -> u32 {
+    offset.div_ceil(align) * align
+}
+
+/// A type that can cross into shader code: as a parameter, a result, a struct member.
+#[diagnostic::on_unimplemented(
+    message = "`{Self}` is not a type shader code can use",
+    label = "not declared to the DSL",
+    note = "shader code uses f32, i32, u32, bool, Vec2/Vec3/Vec4, Mat3/Mat4, texture handles, \
+            and structs declared with #[derive(ShaderIo)] (stage inputs/outputs) or #[derive(Uniform)] (uniform blocks)"
+)]
+pub trait ShaderType {
+    /// The naga type, added to (or found in) the module being built.
+    fn ir_type(mb: &mut ModuleBuilder) -> Handle<Type>;
+    /// Layout in a uniform buffer.
+    const LAYOUT: Layout;
+    /// Writes the value's bytes at the start of `out` (little-endian, `LAYOUT.size` bytes).
+    fn write_uniform(&self, out: &mut [u8]);
+}
+
+/// A value that fits a uniform block's member: a `ShaderType` plus its WGSL spelling
+/// (used in manifests and docs).
+pub trait UniformMember: ShaderType {
+    /// WGSL spelling of the type, e.g. `vec3<f32>`.
+    const WGSL: &'static str;
+}
+
+fn scalar_type(mb: &mut ModuleBuilder, scalar: Scalar) -> Handle<Type> {
+    mb.insert_type(None, TypeInner::Scalar(scalar))
+}
+
+fn vector_type(mb: &mut ModuleBuilder, size: VectorSize) -> Handle<Type> {
+    mb.insert_type(
+        None,
+        TypeInner::Vector {
+            size,
+            scalar: Scalar::F32,
+        },
+    )
+}
+
+fn write_f32s(values: &[f32], out: &mut [u8]) {
+    for (i, v) in values.iter().enumerate() {
+        out[i * 4..i * 4 + 4].copy_from_slice(&v.to_le_bytes());
+    }
+}
+
+macro_rules! scalar_shader_type {
+    ($t:ty, $scalar:expr, $wgsl:literal) => {
+        impl ShaderType for $t {
+            fn ir_type(mb: &mut ModuleBuilder) -> Handle<Type> {
+                scalar_type(mb, $scalar)
+            }
+            const LAYOUT: Layout = Layout { size: 4, align: 4 };
+            fn write_uniform(&self, out: &mut [u8]) {
+                out[..4].copy_from_slice(&self.to_le_bytes());
+            }
+        }
+        impl UniformMember for $t {
+            const WGSL: &'static str = $wgsl;
+        }
+    };
+}
+
+scalar_shader_type!(f32, Scalar::F32, "f32");
+scalar_shader_type!(i32, Scalar::I32, "i32");
+scalar_shader_type!(u32, Scalar::U32, "u32");
+
+impl ShaderType for bool {
+    fn ir_type(mb: &mut ModuleBuilder) -> Handle<Type> {
+        scalar_type(mb, Scalar::BOOL)
+    }
+    /// Booleans cannot live in host-shareable memory (WGSL); they are parameters and
+    /// locals only, and the layout is never used for a uniform member.
+    const LAYOUT: Layout = Layout { size: 4, align: 4 };
+    fn write_uniform(&self, out: &mut [u8]) {
+        out[..4].copy_from_slice(&u32::from(*self).to_le_bytes());
+    }
+}
+
+macro_rules! vector_shader_type {
+    ($t:ty, $size:expr, $layout:expr, $wgsl:literal) => {
+        impl ShaderType for $t {
+            fn ir_type(mb: &mut ModuleBuilder) -> Handle<Type> {
+                vector_type(mb, $size)
+            }
+            const LAYOUT: Layout = $layout;
+            fn write_uniform(&self, out: &mut [u8]) {
+                write_f32s(&self.to_array(), out);
+            }
+        }
+        impl UniformMember for $t {
+            const WGSL: &'static str = $wgsl;
+        }
+    };
+}
+
+vector_shader_type!(
+    glam::Vec2,
+    VectorSize::Bi,
+    Layout { size: 8, align: 8 },
+    "vec2<f32>"
+);
+vector_shader_type!(
+    glam::Vec3,
+    VectorSize::Tri,
+    Layout {
+        size: 12,
+        align: 16
+    },
+    "vec3<f32>"
+);
+vector_shader_type!(
+    glam::Vec4,
+    VectorSize::Quad,
+    Layout {
+        size: 16,
+        align: 16
+    },
+    "vec4<f32>"
+);
+
+impl ShaderType for glam::Mat3 {
+    fn ir_type(mb: &mut ModuleBuilder) -> Handle<Type> {
+        mb.insert_type(
+            None,
+            TypeInner::Matrix {
+                columns: VectorSize::Tri,
+                rows: VectorSize::Tri,
+                scalar: Scalar::F32,
+            },
+        )
+    }
+    /// Three `vec3` columns, each padded to 16 bytes.
+    const LAYOUT: Layout = Layout {
+        size: 48,
+        align: 16,
+    };
+    fn write_uniform(&self, out: &mut [u8]) {
+        for (i, column) in self.to_cols_array_2d().iter().enumerate() {
+            write_f32s(column, &mut out[i * 16..]);
+        }
+    }
+}
+impl UniformMember for glam::Mat3 {
+    const WGSL: &'static str = "mat3x3<f32>";
+}
+
+impl ShaderType for glam::Mat4 {
+    fn ir_type(mb: &mut ModuleBuilder) -> Handle<Type> {
+        mb.insert_type(
+            None,
+            TypeInner::Matrix {
+                columns: VectorSize::Quad,
+                rows: VectorSize::Quad,
+                scalar: Scalar::F32,
+            },
+        )
+    }
+    const LAYOUT: Layout = Layout {
+        size: 64,
+        align: 16,
+    };
+    fn write_uniform(&self, out: &mut [u8]) {
+        write_f32s(&self.to_cols_array(), out);
+    }
+}
+impl UniformMember for glam::Mat4 {
+    const WGSL: &'static str = "mat4x4<f32>";
+}
+
+/// One member of a struct declared to the DSL, as the derives describe it.
+#[derive(Clone, Debug)]
+pub struct MemberInfo {
+    /// Rust field name (kept as the member name in every target).
+    pub name: &'static str,
+    /// Adds the member's naga type.
+    pub ir_type: fn(&mut ModuleBuilder) -> Handle<Type>,
+    /// Layout of the member's type.
+    pub layout: Layout,
+    /// WGSL spelling of the member's type.
+    pub wgsl: &'static str,
+    /// Stage input/output binding, for IO structs.
+    pub binding: Option<naga::Binding>,
+}
+
+/// Offsets of a uniform struct's members by the WGSL uniform rules, and its size.
+pub fn uniform_offsets(members: &[MemberInfo]) -> (Vec<u32>, Layout) {
+    let mut offset = 0;
+    let mut align = 16;
+    let mut offsets = Vec::with_capacity(members.len());
+    for m in members {
+        offset = align_to(offset, m.layout.align);
+        offsets.push(offset);
+        offset += m.layout.size;
+        align = align.max(m.layout.align);
+    }
+    (
+        offsets,
+        Layout {
+            size: align_to(offset, align),
+            align,
+        },
+    )
+}
+
+/// Whether a naga scalar kind is a float (used when lowering literals and casts).
+pub(crate) fn is_float(kind: ScalarKind) -> bool {
+    matches!(kind, ScalarKind::Float | ScalarKind::AbstractFloat)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn member(name: &'static str, layout: Layout) -> MemberInfo {
+        MemberInfo {
+            name,
+            ir_type: <f32 as ShaderType>::ir_type,
+            layout,
+            wgsl: "f32",
+            binding: None,
+        }
+    }
+
+    #[test]
+    fn a_float_after_a_vec3_packs_into_its_fourth_slot() {
+        let (offsets, layout) = uniform_offsets(&[
+            member("v", glam::Vec3::LAYOUT),
+            member("f", f32::LAYOUT),
+            member("w", glam::Vec2::LAYOUT),
+            member("m", glam::Mat4::LAYOUT),
+        ]);
+        assert_eq!(offsets, vec![0, 12, 16, 32]);
+        assert_eq!(layout.size, 96);
+    }
+
+    #[test]
+    fn struct_size_rounds_up_to_sixteen() {
+        let (_, layout) = uniform_offsets(&[member("f", f32::LAYOUT)]);
+        assert_eq!(layout.size, 16);
+    }
+}
+
+/// Layout of a struct with members of `layouts`, by WGSL's uniform rules (a struct
+/// aligns to at least 16 bytes and its size rounds up to its alignment).
+pub const fn struct_layout(layouts: &[Layout]) -> Layout {
+    let mut offset = 0;
+    let mut align = 16;
+    let mut i = 0;
+    while i < layouts.len() {
+        offset = align_to(offset, layouts[i].align) + layouts[i].size;
+        if layouts[i].align > align {
+            align = layouts[i].align;
+        }
+        i += 1;
+    }
+    Layout {
+        size: align_to(offset, align),
+        align,
+    }
+}
+
+/// Offset of member `index` of a struct with members of `layouts`.
+pub const fn member_offset(layouts: &[Layout], index: usize) -> u32 {
+    let mut offset = 0;
+    let mut i = 0;
+    while i < index {
+        offset = align_to(offset, layouts[i].align) + layouts[i].size;
+        i += 1;
+    }
+    align_to(offset, layouts[index].align)
+}
+
+/// The naga struct type of a struct declared to the DSL. For stage IO structs
+/// (`io`), members keep their bindings, and integer members are interpolated flat as
+/// WGSL requires.
+pub fn struct_type(
+    mb: &mut ModuleBuilder,
+    name: &str,
+    members: &[MemberInfo],
+    io: bool,
+) -> Handle<Type> {
+    let layouts: Vec<Layout> = members.iter().map(|m| m.layout).collect();
+    let naga_members = members
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let ty = (m.ir_type)(mb);
+            let mut binding = if io { m.binding.clone() } else { None };
+            if let Some(naga::Binding::Location {
+                interpolation,
+                sampling,
+                ..
+            }) = &mut binding
+            {
+                let float = mb.module.types[ty]
+                    .inner
+                    .scalar()
+                    .is_some_and(|s| is_float(s.kind));
+                if !float {
+                    *interpolation = Some(naga::Interpolation::Flat);
+                    *sampling = None;
+                }
+            }
+            naga::StructMember {
+                name: Some(m.name.to_owned()),
+                ty,
+                binding,
+                offset: member_offset(&layouts, i),
+            }
+        })
+        .collect();
+    let span = struct_layout(&layouts).size;
+    mb.insert_type(
+        Some(name),
+        TypeInner::Struct {
+            members: naga_members,
+            span,
+        },
+    )
+}
+
+/// A uniform block declared with `#[derive(Uniform)]`: its bytes, as a host uploads them.
+pub trait UniformBlock: ShaderType {
+    /// The block's bytes by WGSL's uniform layout (std140 for the DSL's types), padding
+    /// zeroed.
+    fn to_bytes(&self) -> Vec<u8> {
+        let mut out = vec![0; Self::LAYOUT.size as usize];
+        self.write_uniform(&mut out);
+        out
+    }
+}
+
+/// Texture handles are types in shader signatures but have no uniform layout.
+impl ShaderType for crate::dsl::Texture2d {
+    fn ir_type(mb: &mut ModuleBuilder) -> Handle<Type> {
+        mb.insert_type(
+            None,
+            TypeInner::Image {
+                dim: naga::ImageDimension::D2,
+                arrayed: false,
+                class: naga::ImageClass::Sampled {
+                    kind: ScalarKind::Float,
+                    multi: false,
+                },
+            },
+        )
+    }
+    const LAYOUT: Layout = Layout { size: 0, align: 1 };
+    fn write_uniform(&self, _: &mut [u8]) {}
+}
+
+impl ShaderType for crate::dsl::Sampler {
+    fn ir_type(mb: &mut ModuleBuilder) -> Handle<Type> {
+        mb.insert_type(None, TypeInner::Sampler { comparison: false })
+    }
+    const LAYOUT: Layout = Layout { size: 0, align: 1 };
+    fn write_uniform(&self, _: &mut [u8]) {}
+}

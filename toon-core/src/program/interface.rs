@@ -1,0 +1,108 @@
+//! What the host feeds both passes: the vertex layout and the two uniform blocks.
+
+use crate::dsl::*;
+
+/// One vertex of a pre-processed mesh (see `toon_core::mesh`): the face normal for flat
+/// shading, and the averaged normal carried in the tangent slot for the outline, as the
+/// chapter prescribes.
+#[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
+pub struct ToonVertex {
+    /// Object-space position.
+    #[location(0)]
+    pub position: Vec3,
+    /// The face normal (object space), identical at the three corners of a face.
+    #[location(1)]
+    pub normal: Vec3,
+    /// Texture coordinates of the diffuse, emission and threshold maps.
+    #[location(2)]
+    pub uv: Vec2,
+    /// The averaged normal (welded by position, angle-weighted), which the outline pass
+    /// pushes along.
+    #[location(3)]
+    pub tangent: Vec3,
+}
+
+/// Per-frame and per-object values: transforms, camera and light.
+#[derive(Uniform, Clone, Copy, Debug, PartialEq)]
+pub struct SceneUniforms {
+    /// Object to world.
+    pub model: Mat4,
+    /// World to clip (WebGPU/Vulkan depth range [0, 1]).
+    pub view_proj: Mat4,
+    /// Object-to-world transform of normals (inverse transpose of the model's 3x3).
+    pub normal_matrix: Mat3,
+    /// Camera position in world space (for the halftone fade).
+    pub camera_position: Vec3,
+    /// Direction *towards* the directional light, world space.
+    pub light_direction: Vec3,
+}
+
+/// Every scalar and colour parameter the chapter's material lists (the maps are
+/// texture bindings).
+#[derive(Uniform, Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// `_HtColor`: the colour of the halftone dots.
+    pub ht_color: Vec3,
+    /// `_EmissionIntensity`.
+    pub emission_intensity: f32,
+    /// Outline colour (unlit).
+    pub outline_color: Vec4,
+    /// `_OutlineScale`: threshold map value → push distance (object units).
+    pub outline_scale: f32,
+    /// `_OutlineMinOffset`.
+    pub outline_min_offset: f32,
+    /// `_OutlineMaxOffset`.
+    pub outline_max_offset: f32,
+    /// `_RepeatRate`: halftone cells per unit of normalized screen.
+    pub repeat_rate: f32,
+    /// `_HtScale`: dot size per unit of darkness `(1 - NdL)`.
+    pub ht_scale: f32,
+    /// `_HtCutoff`: dots smaller than this are removed.
+    pub ht_cutoff: f32,
+    /// `_HtPatternAngle`, radians.
+    pub ht_pattern_angle: f32,
+    /// `_MinFade`: camera distance where the halftone fade starts.
+    pub min_fade: f32,
+    /// `_MaxFade`: camera distance where the halftone is gone.
+    pub max_fade: f32,
+}
+
+impl Default for Material {
+    /// Values that show every part of the technique on an object a few units away.
+    fn default() -> Self {
+        Material {
+            ht_color: Vec3::new(0.05, 0.05, 0.12),
+            emission_intensity: 1.0,
+            outline_color: Vec4::new(0.02, 0.02, 0.05, 1.0),
+            outline_scale: 0.04,
+            outline_min_offset: 0.005,
+            outline_max_offset: 0.04,
+            repeat_rate: 80.0,
+            ht_scale: 1.2,
+            ht_cutoff: 0.15,
+            ht_pattern_angle: 0.785_398_2,
+            min_fade: 6.0,
+            max_fade: 14.0,
+        }
+    }
+}
+
+/// Group-0 binding slots, the same in both passes.
+pub mod bindings {
+    /// [`super::SceneUniforms`].
+    pub const SCENE: u32 = 0;
+    /// [`super::Material`].
+    pub const MATERIAL: u32 = 1;
+    /// `_DiffuseMap` (sRGB).
+    pub const DIFFUSE_MAP: u32 = 2;
+    /// `_LightRamp` (linear, sampled nearest so its steps stay hard).
+    pub const LIGHT_RAMP: u32 = 3;
+    /// `_EmissionMap` (sRGB).
+    pub const EMISSION_MAP: u32 = 4;
+    /// `_OutlineThicknessMap` (linear, sampled in the vertex stage at level 0).
+    pub const OUTLINE_THICKNESS_MAP: u32 = 5;
+    /// Linear filtering, repeat: the material maps.
+    pub const LINEAR_SAMPLER: u32 = 6;
+    /// Nearest filtering, clamp to edge: the light ramp.
+    pub const RAMP_SAMPLER: u32 = 7;
+}

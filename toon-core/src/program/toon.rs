@@ -1,0 +1,73 @@
+//! The main ("Halftone") pass: Listing 3.2's fragment program, in the chapter's order.
+
+use super::interface::{Material, SceneUniforms, ToonVertex};
+use crate::dsl::*;
+use crate::shading::*;
+
+/// What the toon vertex stage hands the fragment stage.
+#[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
+pub struct ToonVaryings {
+    /// Clip-space position.
+    #[builtin(position)]
+    pub clip: Vec4,
+    /// World-space position (camera distance for the fade).
+    #[location(0)]
+    pub world_position: Vec3,
+    /// World-space face normal.
+    #[location(1)]
+    pub normal: Vec3,
+    /// Texture coordinates.
+    #[location(2)]
+    pub uv: Vec2,
+    /// The clip position again, interpolated as the chapter's `screenPos`.
+    #[location(3)]
+    pub screen: Vec4,
+}
+
+/// Transforms a vertex; the face normal goes to world space through the normal matrix.
+#[shader(vertex)]
+pub fn toon_vs(vertex: ToonVertex, #[uniform(binding = 0)] scene: SceneUniforms) -> ToonVaryings {
+    let p = vertex.position;
+    let world = scene.model * vec4(p.x, p.y, p.z, 1.0);
+    let clip = scene.view_proj * world;
+    ToonVaryings {
+        clip,
+        world_position: world.xyz(),
+        normal: scene.normal_matrix * vertex.normal,
+        uv: vertex.uv,
+        screen: clip,
+    }
+}
+
+/// Flat ramp shading, halftone in the shadows, soft light over the albedo, emission,
+/// gamma.
+#[shader(fragment)]
+#[allow(clippy::too_many_arguments)]
+pub fn toon_fs(
+    v: ToonVaryings,
+    #[uniform(binding = 0)] scene: SceneUniforms,
+    #[uniform(binding = 1)] material: Material,
+    #[texture(binding = 2)] diffuse_map: &Texture2d,
+    #[texture(binding = 3)] light_ramp: &Texture2d,
+    #[texture(binding = 4)] emission_map: &Texture2d,
+    #[sampler(binding = 6)] linear_sampler: &Sampler,
+    #[sampler(binding = 7)] ramp_sampler: &Sampler,
+) -> Vec4 {
+    let screen_uv = rotate_uv(
+        v.screen.xy() / v.screen.w * 0.5 + 0.5,
+        material.ht_pattern_angle,
+    );
+    let cam_dist = length(v.world_position - scene.camera_position);
+    let ht_alpha_fade = camera_fade(cam_dist, material.min_fade, material.max_fade);
+    let diffuse = sample(diffuse_map, linear_sampler, v.uv).xyz();
+    let n_dot_l = saturate(dot(normalize(v.normal), normalize(scene.light_direction)));
+    let lbtn = ramp_sample(light_ramp, ramp_sampler, n_dot_l) * 0.5;
+    let dot_size = (1.0 - n_dot_l) * material.ht_scale;
+    let ht_cutoff = step(material.ht_cutoff, dot_size);
+    let ht = halftone(material.repeat_rate, dot_size, screen_uv) * ht_cutoff * ht_alpha_fade;
+    let ht_color = mix(Vec3::splat(lbtn), material.ht_color, ht);
+    let emission = sample(emission_map, linear_sampler, v.uv).xyz();
+    let result = softlight(ht_color, diffuse) + diffuse * emission * material.emission_intensity;
+    let color = gamma_convert(result);
+    vec4(color.x, color.y, color.z, 1.0)
+}

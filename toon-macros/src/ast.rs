@@ -1,0 +1,930 @@
+//! The DSL's own syntax tree, parsed from syn's, with every unsupported construct
+//! reported at its token (the parse is the check: what cannot be represented here is
+//! outside the DSL).
+
+use crate::ctxt::Ctxt;
+use proc_macro2::Span;
+use syn::spanned::Spanned;
+use syn::{Ident, Path, Type};
+
+/// A `#[shader]` function.
+pub struct Function {
+    pub item: syn::ItemFn,
+    pub name: Ident,
+    pub stage: Option<Stage>,
+    pub params: Vec<Param>,
+    pub result: Option<Type>,
+    pub body: Block,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    Vertex,
+    Fragment,
+}
+
+pub struct Param {
+    pub name: Ident,
+    pub mutable: bool,
+    pub ty: ParamType,
+    pub resource: Option<Resource>,
+    pub binding: Option<IoBinding>,
+}
+
+pub enum ParamType {
+    /// A value type (scalar, vector, matrix, DSL struct).
+    Value(Type),
+    /// `&Texture2d` or `&Sampler`: the referenced type.
+    Handle(Type),
+}
+
+pub enum Resource {
+    Uniform { group: u32, binding: u32 },
+    Texture { group: u32, binding: u32 },
+    Sampler { group: u32, binding: u32 },
+}
+
+#[derive(Clone)]
+pub enum IoBinding {
+    Location(u32),
+    Builtin(Ident),
+}
+
+pub struct Block {
+    pub stmts: Vec<Stmt>,
+    pub tail: Option<Box<Expr>>,
+}
+
+pub enum Stmt {
+    Let {
+        name: Ident,
+        mutable: bool,
+        ty: Option<Type>,
+        init: Expr,
+    },
+    Assign {
+        place: Expr,
+        op: Option<BinOp>,
+        value: Expr,
+        span: Span,
+    },
+    If(If),
+    For {
+        var: Ident,
+        start: Expr,
+        end: Expr,
+        inclusive: bool,
+        body: Block,
+        span: Span,
+    },
+    Return {
+        value: Option<Expr>,
+        span: Span,
+    },
+    Expr(Expr),
+}
+
+pub struct If {
+    pub cond: Box<Expr>,
+    pub then: Block,
+    pub otherwise: Option<Else>,
+    pub span: Span,
+}
+
+pub enum Else {
+    Block(Block),
+    If(Box<If>),
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum BinOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Rem,
+    Lt,
+    Le,
+    Gt,
+    Ge,
+    Eq,
+    Ne,
+    And,
+    Or,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum UnOp {
+    Neg,
+    Not,
+}
+
+pub enum Lit {
+    Float(f64, Option<String>),
+    Int(i64, Option<String>),
+    Bool(bool),
+}
+
+pub enum Expr {
+    Lit(Lit, Span),
+    Path(Path),
+    Binary(BinOp, Box<Expr>, Box<Expr>, Span),
+    Unary(UnOp, Box<Expr>, Span),
+    Cast(Box<Expr>, Ident, Span),
+    Field(Box<Expr>, Ident),
+    Swizzle(Box<Expr>, Ident),
+    /// A call to an intrinsic or another `#[shader]` function.
+    Call(Path, Vec<Expr>, Span),
+    /// `VecN::new(..)` / `VecN::splat(x)`: (vector width, splat?)
+    Ctor(u8, bool, Vec<Expr>, Span),
+    Struct(Path, Vec<(Ident, Expr)>, Span),
+    If(Box<If>),
+    Block(Block),
+    Paren(Box<Expr>),
+}
+
+impl Expr {
+    pub fn span(&self) -> Span {
+        match self {
+            Expr::Lit(_, s)
+            | Expr::Binary(.., s)
+            | Expr::Unary(_, _, s)
+            | Expr::Cast(_, _, s)
+            | Expr::Call(_, _, s)
+            | Expr::Ctor(_, _, _, s)
+            | Expr::Struct(_, _, s) => *s,
+            Expr::Path(p) => p.span(),
+            Expr::Field(_, i) | Expr::Swizzle(_, i) => i.span(),
+            Expr::If(i) => i.span,
+            Expr::Block(_) => Span::call_site(),
+            Expr::Paren(e) => e.span(),
+        }
+    }
+}
+
+fn is_swizzle(name: &str) -> bool {
+    (2..=4).contains(&name.len()) && name.chars().all(|c| "xyzw".contains(c))
+}
+
+/// Method names that are intrinsics in glam or std, with what to write instead.
+fn method_advice(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "abs" | "floor" | "ceil" | "trunc" | "sqrt" | "exp" | "exp2" | "ln" | "log2" | "sin"
+        | "cos" | "tan" | "length" | "normalize" | "dot" | "cross" | "min" | "max" | "clamp"
+        | "powf" | "distance" | "signum" | "atan2" | "mul_add" => {
+            "intrinsics are free functions in the DSL: write `name(x, ..)` (e.g. `length(v)`, \
+             `pow(x, y)`, `sign(x)`, `log(x)`) so the CPU and every GPU target use one definition"
+        }
+        "round" => "write `round(x)`: the DSL rounds ties to even like WGSL, unlike `f32::round`",
+        "fract" => "write `fract(x)`: the DSL's is `x - floor(x)` like WGSL, unlike glam's `x - trunc(x)`",
+        "rem_euclid" | "div_euclid" => {
+            "Euclidean remainder has no portable lowering; write `fmod(x, y)` (truncated, like `%`) \
+             or `x - y * floor(x / y)` for the floored form"
+        }
+        "extend" | "truncate" => "build the vector with `vec3(..)`/`vec4(..)` or a swizzle such as `.xy()`",
+        _ => return None,
+    })
+}
+
+pub fn parse_function(cx: &Ctxt, item: syn::ItemFn, stage: Option<Stage>) -> Function {
+    let sig = &item.sig;
+    if !sig.generics.params.is_empty() {
+        cx.error_spanned_by(
+            &sig.generics,
+            "generics are not supported in shader functions; write one function per type",
+        );
+    }
+    if let Some(w) = &sig.generics.where_clause {
+        cx.error_spanned_by(w, "where clauses are not supported in shader functions");
+    }
+    if let Some(t) = &sig.asyncness {
+        cx.error_spanned_by(t, "shader functions cannot be async");
+    }
+    if let Some(t) = &sig.unsafety {
+        cx.error_spanned_by(t, "shader functions cannot be unsafe");
+    }
+    if let Some(v) = &sig.variadic {
+        cx.error_spanned_by(v, "variadic parameters are not supported");
+    }
+    let mut params = Vec::new();
+    for input in &sig.inputs {
+        match input {
+            syn::FnArg::Receiver(r) => cx.error_spanned_by(
+                r,
+                "methods are not shader functions; write a free function taking the value as a parameter",
+            ),
+            syn::FnArg::Typed(pt) => {
+                if let Some(p) = parse_param(cx, pt, stage) {
+                    params.push(p);
+                }
+            }
+        }
+    }
+    let result = match &sig.output {
+        syn::ReturnType::Default => None,
+        syn::ReturnType::Type(_, t) => {
+            check_value_type(cx, t);
+            Some((**t).clone())
+        }
+    };
+    let body = parse_block(cx, &item.block, &sig.ident);
+    Function {
+        name: sig.ident.clone(),
+        stage,
+        params,
+        result,
+        body,
+        item,
+    }
+}
+
+fn parse_u32_kv(cx: &Ctxt, attr: &syn::Attribute, key: &str) -> (u32, u32) {
+    let mut group = 0;
+    let mut binding = None;
+    let result = attr.parse_nested_meta(|meta| {
+        let value: syn::LitInt = meta.value()?.parse()?;
+        let value = value.base10_parse::<u32>()?;
+        if meta.path.is_ident("group") {
+            group = value;
+        } else if meta.path.is_ident("binding") {
+            binding = Some(value);
+        } else {
+            return Err(meta.error("expected `group = N` or `binding = N`"));
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        cx.error_at(e.span(), e);
+    }
+    match binding {
+        Some(b) => (group, b),
+        None => {
+            cx.error_spanned_by(
+                attr,
+                format!("`#[{key}]` needs `binding = N` (and optionally `group = N`)"),
+            );
+            (group, 0)
+        }
+    }
+}
+
+fn parse_param(cx: &Ctxt, pt: &syn::PatType, stage: Option<Stage>) -> Option<Param> {
+    let (name, mutable) = match &*pt.pat {
+        syn::Pat::Ident(pi) if pi.subpat.is_none() && pi.by_ref.is_none() => {
+            (pi.ident.clone(), pi.mutability.is_some())
+        }
+        other => {
+            cx.error_spanned_by(other, "parameters must be plain names (no patterns)");
+            return None;
+        }
+    };
+    let mut resource = None;
+    let mut binding = None;
+    for attr in &pt.attrs {
+        let path = attr.path();
+        let kind = path.get_ident().map(|i| i.to_string()).unwrap_or_default();
+        match kind.as_str() {
+            "uniform" | "texture" | "sampler" => {
+                if stage.is_none() {
+                    cx.error_spanned_by(attr, "resource bindings belong on entry points (`#[shader(vertex)]` / `#[shader(fragment)]`); helper functions take the values as parameters");
+                }
+                let (group, b) = parse_u32_kv(cx, attr, &kind);
+                resource = Some(match kind.as_str() {
+                    "uniform" => Resource::Uniform { group, binding: b },
+                    "texture" => Resource::Texture { group, binding: b },
+                    _ => Resource::Sampler { group, binding: b },
+                });
+            }
+            "location" => match attr.parse_args::<syn::LitInt>().and_then(|l| l.base10_parse()) {
+                Ok(n) => binding = Some(IoBinding::Location(n)),
+                Err(e) => cx.error_at(e.span(), "expected `#[location(N)]`"),
+            },
+            "builtin" => match attr.parse_args::<Ident>() {
+                Ok(i) => binding = Some(IoBinding::Builtin(i)),
+                Err(e) => cx.error_at(e.span(), "expected `#[builtin(position)]` or another builtin name"),
+            },
+            _ => cx.error_spanned_by(
+                attr,
+                "unknown parameter attribute: use `#[uniform(binding = N)]`, `#[texture(binding = N)]`, \
+                 `#[sampler(binding = N)]`, `#[location(N)]` or `#[builtin(NAME)]`",
+            ),
+        }
+    }
+    let ty = match &*pt.ty {
+        Type::Reference(r) => {
+            if r.mutability.is_some() {
+                cx.error_spanned_by(
+                    r,
+                    "mutable references are not supported in shader functions",
+                );
+            }
+            if !is_handle_type(&r.elem) {
+                cx.error_spanned_by(
+                    r,
+                    "references are only for texture handles (`&Texture2d`, `&Sampler`); pass values by value",
+                );
+            }
+            ParamType::Handle((*r.elem).clone())
+        }
+        t => {
+            check_value_type(cx, t);
+            if is_handle_type(t) {
+                cx.error_spanned_by(
+                    t,
+                    "take texture handles by reference: `&Texture2d` / `&Sampler`",
+                );
+            }
+            ParamType::Value(t.clone())
+        }
+    };
+    Some(Param {
+        name,
+        mutable,
+        ty,
+        resource,
+        binding,
+    })
+}
+
+fn last_ident(t: &Type) -> Option<String> {
+    match t {
+        Type::Path(p) => p.path.segments.last().map(|s| s.ident.to_string()),
+        _ => None,
+    }
+}
+
+fn is_handle_type(t: &Type) -> bool {
+    matches!(last_ident(t).as_deref(), Some("Texture2d" | "Sampler"))
+}
+
+fn check_value_type(cx: &Ctxt, t: &Type) {
+    match t {
+        Type::Path(p) if p.qself.is_none() => {
+            for seg in &p.path.segments {
+                if !seg.arguments.is_none() {
+                    cx.error_spanned_by(
+                        &seg.arguments,
+                        "generic types are not supported; use f32, i32, u32, bool, Vec2/Vec3/Vec4, Mat3/Mat4 or a struct declared with #[derive(ShaderIo)] / #[derive(Uniform)]",
+                    );
+                }
+            }
+            if let Some(name) = last_ident(t) {
+                if matches!(name.as_str(), "f64" | "i64" | "u64" | "i8" | "u8" | "i16" | "u16" | "usize" | "isize") {
+                    cx.error_spanned_by(t, format!("`{name}` has no portable shader type; use f32, i32 or u32"));
+                }
+            }
+        }
+        Type::Reference(r) => cx.error_spanned_by(r, "references are only for texture handle parameters"),
+        Type::Tuple(tt) if tt.elems.is_empty() => {}
+        other => cx.error_spanned_by(
+            other,
+            "unsupported type: use f32, i32, u32, bool, Vec2/Vec3/Vec4, Mat3/Mat4 or a struct declared with #[derive(ShaderIo)] / #[derive(Uniform)]",
+        ),
+    }
+}
+
+fn parse_block(cx: &Ctxt, block: &syn::Block, fn_name: &Ident) -> Block {
+    let mut stmts = Vec::new();
+    let mut tail = None;
+    let n = block.stmts.len();
+    for (i, stmt) in block.stmts.iter().enumerate() {
+        match stmt {
+            syn::Stmt::Local(local) => {
+                if let Some(s) = parse_let(cx, local, fn_name) {
+                    stmts.push(s);
+                }
+            }
+            syn::Stmt::Item(item) => match item {
+                syn::Item::Const(_) => cx.error_spanned_by(
+                    item,
+                    "declare `const` items outside the shader function; it can use them by name",
+                ),
+                _ => cx.error_spanned_by(item, "items inside shader functions are not supported; declare them at module level"),
+            },
+            syn::Stmt::Macro(m) => cx.error_spanned_by(
+                &m.mac,
+                "macros are not supported in shader functions (their expansion cannot be lowered); write the code out",
+            ),
+            syn::Stmt::Expr(e, semi) => {
+                if semi.is_none() && i + 1 == n && !is_statement_like(e) {
+                    tail = Some(Box::new(parse_expr(cx, e, fn_name)));
+                } else if semi.is_none() && i + 1 == n && if_has_value(e) {
+                    // `if`/`else` at the end of a block whose branches end in values.
+                    tail = Some(Box::new(parse_expr(cx, e, fn_name)));
+                } else if let Some(s) = parse_stmt_expr(cx, e, fn_name) {
+                    stmts.push(s);
+                }
+            }
+        }
+    }
+    Block { stmts, tail }
+}
+
+fn if_has_value(e: &syn::Expr) -> bool {
+    let syn::Expr::If(i) = e else { return false };
+    let then_value = matches!(i.then_branch.stmts.last(), Some(syn::Stmt::Expr(e, None)) if !is_statement_like(e) || if_has_value(e));
+    then_value && i.else_branch.is_some()
+}
+
+fn is_statement_like(e: &syn::Expr) -> bool {
+    matches!(
+        e,
+        syn::Expr::If(_)
+            | syn::Expr::ForLoop(_)
+            | syn::Expr::Assign(_)
+            | syn::Expr::Return(_)
+            | syn::Expr::While(_)
+            | syn::Expr::Loop(_)
+    ) || matches!(e, syn::Expr::Binary(b) if is_compound(&b.op))
+}
+
+fn is_compound(op: &syn::BinOp) -> bool {
+    use syn::BinOp::*;
+    matches!(
+        op,
+        AddAssign(_) | SubAssign(_) | MulAssign(_) | DivAssign(_) | RemAssign(_)
+    ) || matches!(
+        op,
+        BitXorAssign(_) | BitAndAssign(_) | BitOrAssign(_) | ShlAssign(_) | ShrAssign(_)
+    )
+}
+
+fn parse_let(cx: &Ctxt, local: &syn::Local, fn_name: &Ident) -> Option<Stmt> {
+    let (pat, ty) = match &local.pat {
+        syn::Pat::Type(pt) => (&*pt.pat, Some((*pt.ty).clone())),
+        p => (p, None),
+    };
+    let (name, mutable) = match pat {
+        syn::Pat::Ident(pi) if pi.subpat.is_none() && pi.by_ref.is_none() => {
+            (pi.ident.clone(), pi.mutability.is_some())
+        }
+        other => {
+            cx.error_spanned_by(
+                other,
+                "`let` binds one name in shader functions (no tuple or struct patterns)",
+            );
+            return None;
+        }
+    };
+    if let Some(t) = &ty {
+        check_value_type(cx, t);
+    }
+    let Some(init) = &local.init else {
+        cx.error_spanned_by(local, "`let` needs an initial value in shader functions");
+        return None;
+    };
+    if let Some((_, diverge)) = &init.diverge {
+        cx.error_spanned_by(diverge, "`let ... else` is not supported");
+    }
+    Some(Stmt::Let {
+        name,
+        mutable,
+        ty,
+        init: parse_expr(cx, &init.expr, fn_name),
+    })
+}
+
+fn parse_stmt_expr(cx: &Ctxt, e: &syn::Expr, fn_name: &Ident) -> Option<Stmt> {
+    match e {
+        syn::Expr::Assign(a) => Some(Stmt::Assign {
+            place: parse_place(cx, &a.left, fn_name),
+            op: None,
+            value: parse_expr(cx, &a.right, fn_name),
+            span: a.eq_token.span,
+        }),
+        syn::Expr::Binary(b) if is_compound(&b.op) => {
+            use syn::BinOp::*;
+            let op = match b.op {
+                AddAssign(_) => BinOp::Add,
+                SubAssign(_) => BinOp::Sub,
+                MulAssign(_) => BinOp::Mul,
+                DivAssign(_) => BinOp::Div,
+                RemAssign(_) => BinOp::Rem,
+                _ => {
+                    cx.error_spanned_by(&b.op, "bitwise compound assignment is not supported");
+                    BinOp::Add
+                }
+            };
+            Some(Stmt::Assign {
+                place: parse_place(cx, &b.left, fn_name),
+                op: Some(op),
+                value: parse_expr(cx, &b.right, fn_name),
+                span: b.op.span(),
+            })
+        }
+        syn::Expr::If(i) => Some(Stmt::If(parse_if(cx, i, fn_name))),
+        syn::Expr::ForLoop(f) => parse_for(cx, f, fn_name),
+        syn::Expr::Return(r) => Some(Stmt::Return {
+            value: r.expr.as_ref().map(|e| parse_expr(cx, e, fn_name)),
+            span: r.return_token.span,
+        }),
+        other => Some(Stmt::Expr(parse_expr(cx, other, fn_name))),
+    }
+}
+
+fn parse_place(cx: &Ctxt, e: &syn::Expr, fn_name: &Ident) -> Expr {
+    match e {
+        syn::Expr::Path(p) if p.path.get_ident().is_some() => Expr::Path(p.path.clone()),
+        syn::Expr::Field(f) => match &f.member {
+            syn::Member::Named(n) => {
+                Expr::Field(Box::new(parse_place(cx, &f.base, fn_name)), n.clone())
+            }
+            syn::Member::Unnamed(i) => {
+                cx.error_spanned_by(i, "tuple fields are not supported");
+                Expr::Lit(Lit::Bool(false), i.span)
+            }
+        },
+        syn::Expr::Paren(p) => parse_place(cx, &p.expr, fn_name),
+        other => {
+            cx.error_spanned_by(
+                other,
+                "only `let mut` variables and their fields (`v.x`, `s.field`) can be assigned",
+            );
+            Expr::Lit(Lit::Bool(false), other.span())
+        }
+    }
+}
+
+fn parse_for(cx: &Ctxt, f: &syn::ExprForLoop, fn_name: &Ident) -> Option<Stmt> {
+    if let Some(l) = &f.label {
+        cx.error_spanned_by(l, "loop labels are not supported");
+    }
+    let var = match &*f.pat {
+        syn::Pat::Ident(pi) if pi.subpat.is_none() && pi.mutability.is_none() => pi.ident.clone(),
+        syn::Pat::Wild(w) => Ident::new("_i", w.underscore_token.span),
+        other => {
+            cx.error_spanned_by(other, "the loop variable must be a plain name");
+            return None;
+        }
+    };
+    let syn::Expr::Range(range) = &*f.expr else {
+        cx.error_spanned_by(
+            &f.expr,
+            "shader loops iterate a constant range: write `for i in 0..N` with a literal or `const` bound",
+        );
+        return None;
+    };
+    let (Some(start), Some(end)) = (&range.start, &range.end) else {
+        cx.error_spanned_by(
+            range,
+            "unbounded ranges are not supported: write `for i in 0..N` with a literal or `const` bound",
+        );
+        return None;
+    };
+    for bound in [start, end] {
+        if !is_constant_bound(bound) {
+            cx.error_spanned_by(
+                bound,
+                "loop bounds must be integer literals or `const` items (a runtime bound could loop without end on the GPU)",
+            );
+        }
+    }
+    Some(Stmt::For {
+        var,
+        start: parse_expr(cx, start, fn_name),
+        end: parse_expr(cx, end, fn_name),
+        inclusive: matches!(range.limits, syn::RangeLimits::Closed(_)),
+        body: parse_block(cx, &f.body, fn_name),
+        span: f.for_token.span,
+    })
+}
+
+fn is_constant_bound(e: &syn::Expr) -> bool {
+    match e {
+        syn::Expr::Lit(l) => matches!(l.lit, syn::Lit::Int(_)),
+        syn::Expr::Path(p) => p
+            .path
+            .segments
+            .last()
+            .map(|s| {
+                let name = s.ident.to_string();
+                name.chars()
+                    .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_')
+            })
+            .unwrap_or(false),
+        syn::Expr::Paren(p) => is_constant_bound(&p.expr),
+        _ => false,
+    }
+}
+
+fn parse_if(cx: &Ctxt, i: &syn::ExprIf, fn_name: &Ident) -> If {
+    if let syn::Expr::Let(l) = &*i.cond {
+        cx.error_spanned_by(l, "`if let` is not supported in shader functions");
+    }
+    let otherwise = i.else_branch.as_ref().map(|(_, e)| match &**e {
+        syn::Expr::If(inner) => Else::If(Box::new(parse_if(cx, inner, fn_name))),
+        syn::Expr::Block(b) => Else::Block(parse_block(cx, &b.block, fn_name)),
+        other => {
+            cx.error_spanned_by(other, "expected a block after `else`");
+            Else::Block(Block {
+                stmts: vec![],
+                tail: None,
+            })
+        }
+    });
+    If {
+        cond: Box::new(parse_expr(cx, &i.cond, fn_name)),
+        then: parse_block(cx, &i.then_branch, fn_name),
+        otherwise,
+        span: i.if_token.span,
+    }
+}
+
+fn parse_lit(cx: &Ctxt, lit: &syn::Lit) -> Lit {
+    match lit {
+        syn::Lit::Float(f) => {
+            let suffix = (!f.suffix().is_empty()).then(|| f.suffix().to_owned());
+            if suffix.as_deref() == Some("f64") {
+                cx.error_spanned_by(f, "f64 has no portable shader type; use an f32 literal");
+            }
+            Lit::Float(f.base10_parse::<f64>().unwrap_or(0.0), suffix)
+        }
+        syn::Lit::Int(i) => {
+            let suffix = (!i.suffix().is_empty()).then(|| i.suffix().to_owned());
+            if let Some(s) = &suffix {
+                if !matches!(s.as_str(), "i32" | "u32" | "f32") {
+                    cx.error_spanned_by(
+                        i,
+                        format!("`{s}` literals have no portable shader type; use i32, u32 or f32"),
+                    );
+                }
+            }
+            match i.base10_parse::<i64>() {
+                Ok(v) => Lit::Int(v, suffix),
+                Err(e) => {
+                    cx.error_spanned_by(i, e);
+                    Lit::Int(0, None)
+                }
+            }
+        }
+        syn::Lit::Bool(b) => Lit::Bool(b.value),
+        other => {
+            cx.error_spanned_by(
+                other,
+                "only float, integer and bool literals exist in shader code",
+            );
+            Lit::Bool(false)
+        }
+    }
+}
+
+fn vector_width(seg: &str) -> Option<u8> {
+    match seg {
+        "Vec2" => Some(2),
+        "Vec3" => Some(3),
+        "Vec4" => Some(4),
+        _ => None,
+    }
+}
+
+pub fn parse_expr(cx: &Ctxt, e: &syn::Expr, fn_name: &Ident) -> Expr {
+    let span = e.span();
+    match e {
+        syn::Expr::Lit(l) => Expr::Lit(parse_lit(cx, &l.lit), span),
+        syn::Expr::Path(p) => {
+            if let Some(q) = &p.qself {
+                cx.error_spanned_by(&q.ty, "qualified paths are not supported");
+            }
+            Expr::Path(p.path.clone())
+        }
+        syn::Expr::Paren(p) => Expr::Paren(Box::new(parse_expr(cx, &p.expr, fn_name))),
+        syn::Expr::Group(g) => parse_expr(cx, &g.expr, fn_name),
+        syn::Expr::Binary(b) => {
+            use syn::BinOp as B;
+            let op = match b.op {
+                B::Add(_) => BinOp::Add,
+                B::Sub(_) => BinOp::Sub,
+                B::Mul(_) => BinOp::Mul,
+                B::Div(_) => BinOp::Div,
+                B::Rem(_) => BinOp::Rem,
+                B::Lt(_) => BinOp::Lt,
+                B::Le(_) => BinOp::Le,
+                B::Gt(_) => BinOp::Gt,
+                B::Ge(_) => BinOp::Ge,
+                B::Eq(_) => BinOp::Eq,
+                B::Ne(_) => BinOp::Ne,
+                B::And(_) => BinOp::And,
+                B::Or(_) => BinOp::Or,
+                ref op if is_compound(op) => {
+                    cx.error_spanned_by(op, "compound assignment is a statement; end it with `;`");
+                    BinOp::Add
+                }
+                ref op => {
+                    cx.error_spanned_by(
+                        op,
+                        "bitwise and shift operators are not supported in shader functions",
+                    );
+                    BinOp::Add
+                }
+            };
+            Expr::Binary(
+                op,
+                Box::new(parse_expr(cx, &b.left, fn_name)),
+                Box::new(parse_expr(cx, &b.right, fn_name)),
+                b.op.span(),
+            )
+        }
+        syn::Expr::Unary(u) => {
+            let op = match u.op {
+                syn::UnOp::Neg(_) => UnOp::Neg,
+                syn::UnOp::Not(_) => UnOp::Not,
+                syn::UnOp::Deref(t) => {
+                    cx.error_at(
+                        t.span,
+                        "dereferencing is not supported: shader values are passed by value",
+                    );
+                    UnOp::Neg
+                }
+                _ => UnOp::Neg,
+            };
+            Expr::Unary(op, Box::new(parse_expr(cx, &u.expr, fn_name)), span)
+        }
+        syn::Expr::Cast(c) => {
+            let target = match &*c.ty {
+                Type::Path(p) => p.path.get_ident().cloned(),
+                _ => None,
+            };
+            match target {
+                Some(t) if matches!(t.to_string().as_str(), "f32" | "i32" | "u32") => Expr::Cast(
+                    Box::new(parse_expr(cx, &c.expr, fn_name)),
+                    t,
+                    c.as_token.span,
+                ),
+                _ => {
+                    cx.error_spanned_by(&c.ty, "`as` converts between f32, i32 and u32 only");
+                    parse_expr(cx, &c.expr, fn_name)
+                }
+            }
+        }
+        syn::Expr::Field(f) => match &f.member {
+            syn::Member::Named(n) => {
+                Expr::Field(Box::new(parse_expr(cx, &f.base, fn_name)), n.clone())
+            }
+            syn::Member::Unnamed(i) => {
+                cx.error_spanned_by(i, "tuple fields are not supported in shader functions");
+                parse_expr(cx, &f.base, fn_name)
+            }
+        },
+        syn::Expr::MethodCall(m) => {
+            let name = m.method.to_string();
+            if m.turbofish.is_some() {
+                cx.error_spanned_by(&m.turbofish, "generic method calls are not supported");
+            }
+            if is_swizzle(&name) && m.args.is_empty() {
+                Expr::Swizzle(
+                    Box::new(parse_expr(cx, &m.receiver, fn_name)),
+                    m.method.clone(),
+                )
+            } else {
+                let advice = method_advice(&name).unwrap_or(
+                    "shader code calls intrinsics and other #[shader] functions as free functions; \
+                     the only methods are swizzles such as `.xy()` or `.zyx()`",
+                );
+                cx.error_spanned_by(
+                    &m.method,
+                    format!("method `.{name}()` is not supported: {advice}"),
+                );
+                parse_expr(cx, &m.receiver, fn_name)
+            }
+        }
+        syn::Expr::Call(c) => {
+            let args: Vec<Expr> = c.args.iter().map(|a| parse_expr(cx, a, fn_name)).collect();
+            let syn::Expr::Path(p) = &*c.func else {
+                cx.error_spanned_by(
+                    &c.func,
+                    "only named functions can be called (no closures or function values)",
+                );
+                return Expr::Lit(Lit::Bool(false), span);
+            };
+            let path = p.path.clone();
+            let segs: Vec<String> = path.segments.iter().map(|s| s.ident.to_string()).collect();
+            for seg in &path.segments {
+                if !seg.arguments.is_none() {
+                    cx.error_spanned_by(
+                        &seg.arguments,
+                        "generic calls are not supported in shader functions",
+                    );
+                }
+            }
+            if segs.len() >= 2 {
+                let ty = &segs[segs.len() - 2];
+                let func = &segs[segs.len() - 1];
+                if let Some(width) = vector_width(ty) {
+                    return match func.as_str() {
+                        "new" => Expr::Ctor(width, false, args, span),
+                        "splat" => Expr::Ctor(width, true, args, span),
+                        _ => {
+                            cx.error_spanned_by(&c.func, format!("`{ty}::{func}` is not supported: construct vectors with `{ty}::new`, `{ty}::splat` or `vec{width}(..)`"));
+                            Expr::Lit(Lit::Bool(false), span)
+                        }
+                    };
+                }
+            }
+            if segs.len() == 1 && segs[0] == fn_name.to_string() {
+                cx.error_spanned_by(&c.func, "recursion is not supported on GPUs: rewrite it as a `for` loop with a constant bound");
+            }
+            if segs.last().map(String::as_str) == Some("rem_euclid") {
+                cx.error_spanned_by(&c.func, method_advice("rem_euclid").unwrap_or_default());
+            }
+            Expr::Call(path, args, span)
+        }
+        syn::Expr::Struct(s) => {
+            if let Some(rest) = &s.rest {
+                cx.error_spanned_by(
+                    rest,
+                    "`..base` in struct literals is not supported; name every field",
+                );
+            }
+            let fields = s
+                .fields
+                .iter()
+                .filter_map(|f| match &f.member {
+                    syn::Member::Named(n) => Some((n.clone(), parse_expr(cx, &f.expr, fn_name))),
+                    syn::Member::Unnamed(i) => {
+                        cx.error_spanned_by(i, "tuple structs are not supported");
+                        None
+                    }
+                })
+                .collect();
+            Expr::Struct(s.path.clone(), fields, span)
+        }
+        syn::Expr::If(i) => Expr::If(Box::new(parse_if(cx, i, fn_name))),
+        syn::Expr::Block(b) => {
+            if let Some(l) = &b.label {
+                cx.error_spanned_by(l, "block labels are not supported");
+            }
+            Expr::Block(parse_block(cx, &b.block, fn_name))
+        }
+        syn::Expr::Closure(c) => {
+            cx.error_spanned_by(c.or1_token, "closures are not supported in shader functions; write a separate #[shader] function");
+            Expr::Lit(Lit::Bool(false), span)
+        }
+        syn::Expr::Reference(r) => {
+            cx.error_spanned_by(r.and_token, "references are not supported here: texture handles are already references (`&Texture2d` parameters); pass them on as they are");
+            parse_expr(cx, &r.expr, fn_name)
+        }
+        syn::Expr::While(w) => {
+            cx.error_spanned_by(w.while_token, "`while` loops are not supported (a GPU loop needs a bound); write `for i in 0..N` with a constant N");
+            Expr::Lit(Lit::Bool(false), span)
+        }
+        syn::Expr::Loop(l) => {
+            cx.error_spanned_by(l.loop_token, "`loop` is not supported (a GPU loop needs a bound); write `for i in 0..N` with a constant N");
+            Expr::Lit(Lit::Bool(false), span)
+        }
+        syn::Expr::Break(b) => {
+            cx.error_spanned_by(b.break_token, "`break` is not supported; loops run their constant count (use an `if` inside the body)");
+            Expr::Lit(Lit::Bool(false), span)
+        }
+        syn::Expr::Continue(c) => {
+            cx.error_spanned_by(
+                c.continue_token,
+                "`continue` is not supported; wrap the rest of the body in an `if`",
+            );
+            Expr::Lit(Lit::Bool(false), span)
+        }
+        syn::Expr::Match(m) => {
+            cx.error_spanned_by(
+                m.match_token,
+                "`match` is not supported; write `if`/`else if` chains",
+            );
+            Expr::Lit(Lit::Bool(false), span)
+        }
+        syn::Expr::Index(i) => {
+            cx.error_at(
+                i.bracket_token.span.join(),
+                "indexing is not supported; use fields (`.x`) or swizzles (`.xy()`)",
+            );
+            Expr::Lit(Lit::Bool(false), span)
+        }
+        syn::Expr::Tuple(t) => {
+            cx.error_spanned_by(
+                t,
+                "tuples are not supported; use a vector or a struct declared to the DSL",
+            );
+            Expr::Lit(Lit::Bool(false), span)
+        }
+        syn::Expr::Array(a) => {
+            cx.error_spanned_by(a, "arrays are not supported in shader functions");
+            Expr::Lit(Lit::Bool(false), span)
+        }
+        syn::Expr::Macro(m) => {
+            cx.error_spanned_by(&m.mac, "macros are not supported in shader functions (their expansion cannot be lowered); write the code out");
+            Expr::Lit(Lit::Bool(false), span)
+        }
+        syn::Expr::Range(r) => {
+            cx.error_spanned_by(r, "ranges only appear in `for i in 0..N`");
+            Expr::Lit(Lit::Bool(false), span)
+        }
+        syn::Expr::Assign(_) | syn::Expr::Return(_) | syn::Expr::ForLoop(_) => {
+            cx.error_spanned_by(e, "this is a statement; it cannot be used as a value");
+            Expr::Lit(Lit::Bool(false), span)
+        }
+        other => {
+            cx.error_spanned_by(
+                other,
+                "this construct is not part of the shader DSL (see docs/dsl.md for what is)",
+            );
+            Expr::Lit(Lit::Bool(false), span)
+        }
+    }
+}

@@ -1,0 +1,214 @@
+//! `#[derive(ShaderIo)]` (stage inputs and outputs) and `#[derive(Uniform)]` (uniform
+//! blocks): the struct's naga type, its layout, its lane twin `<Name>Lanes`, and for
+//! uniforms the bytes a host uploads.
+
+use crate::ast::IoBinding;
+use crate::ctxt::Ctxt;
+use proc_macro2::TokenStream;
+use quote::{format_ident, quote};
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Io,
+    Uniform,
+}
+
+struct Field {
+    name: syn::Ident,
+    ty: syn::Type,
+    binding: Option<IoBinding>,
+    flat: bool,
+}
+
+fn fields(cx: &Ctxt, input: &syn::DeriveInput, kind: Kind) -> Vec<Field> {
+    let syn::Data::Struct(data) = &input.data else {
+        cx.error_spanned_by(
+            &input.ident,
+            "only structs with named fields can be declared to the DSL",
+        );
+        return vec![];
+    };
+    let syn::Fields::Named(named) = &data.fields else {
+        cx.error_spanned_by(
+            &input.ident,
+            "only structs with named fields can be declared to the DSL",
+        );
+        return vec![];
+    };
+    if !input.generics.params.is_empty() {
+        cx.error_spanned_by(
+            &input.generics,
+            "structs declared to the DSL cannot be generic",
+        );
+    }
+    let mut out = Vec::new();
+    for f in &named.named {
+        let name = f.ident.clone().expect("named field");
+        let mut binding = None;
+        let mut flat = false;
+        for attr in &f.attrs {
+            if attr.path().is_ident("location") {
+                match attr
+                    .parse_args::<syn::LitInt>()
+                    .and_then(|l| l.base10_parse())
+                {
+                    Ok(n) => binding = Some(IoBinding::Location(n)),
+                    Err(e) => cx.error_at(e.span(), "expected `#[location(N)]`"),
+                }
+            } else if attr.path().is_ident("builtin") {
+                match attr.parse_args::<syn::Ident>() {
+                    Ok(i) => binding = Some(IoBinding::Builtin(i)),
+                    Err(e) => cx.error_at(
+                        e.span(),
+                        "expected `#[builtin(position)]` or another builtin name",
+                    ),
+                }
+            } else if attr.path().is_ident("flat") {
+                flat = true;
+            }
+        }
+        match kind {
+            Kind::Io if binding.is_none() => cx.error_spanned_by(
+                &name,
+                "every field of a stage input/output struct needs `#[location(N)]` or `#[builtin(NAME)]`",
+            ),
+            Kind::Uniform if binding.is_some() || flat => cx.error_spanned_by(
+                &name,
+                "uniform block fields take no `#[location]`/`#[builtin]`/`#[flat]` attributes",
+            ),
+            _ => {}
+        }
+        out.push(Field {
+            name,
+            ty: f.ty.clone(),
+            binding,
+            flat,
+        });
+    }
+    out
+}
+
+pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
+    let cx = Ctxt::default();
+    let fields = fields(&cx, &input, kind);
+    let mut binding_tokens = Vec::new();
+    for f in &fields {
+        let tokens = match &f.binding {
+            None => quote! { ::core::option::Option::None },
+            Some(b) => match crate::expand::io_binding(b) {
+                Ok(mut t) => {
+                    if f.flat {
+                        if let IoBinding::Location(n) = b {
+                            t = quote! {
+                                ::toon_core::naga::Binding::Location {
+                                    location: #n,
+                                    interpolation: ::core::option::Option::Some(::toon_core::naga::Interpolation::Flat),
+                                    sampling: ::core::option::Option::None,
+                                    blend_src: ::core::option::Option::None,
+                                    per_primitive: false,
+                                }
+                            };
+                        }
+                    }
+                    quote! { ::core::option::Option::Some(#t) }
+                }
+                Err(e) => {
+                    cx.error_at(e.span(), e);
+                    quote! { ::core::option::Option::None }
+                }
+            },
+        };
+        binding_tokens.push(tokens);
+    }
+    if let Some(errors) = cx.check() {
+        return errors;
+    }
+    let name = &input.ident;
+    let name_str = name.to_string();
+    let vis = &input.vis;
+    let lanes = format_ident!("{}Lanes", name);
+    let names: Vec<_> = fields.iter().map(|f| &f.name).collect();
+    let name_strs: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+    let tys: Vec<_> = fields.iter().map(|f| &f.ty).collect();
+    let indices: Vec<usize> = (0..fields.len()).collect();
+    let st = quote!(::toon_core::ir::ShaderType);
+    let layouts = quote! { &[#(<#tys as #st>::LAYOUT),*] };
+    let lane_twin = match kind {
+        Kind::Io => quote! {
+            #[doc = ::core::concat!("[`", #name_str, "`] on a 2x2 quad of lanes.")]
+            #[derive(Clone, Copy, Debug, Default, PartialEq)]
+            #vis struct #lanes {
+                #(
+                    #[doc = ::core::concat!("`", #name_strs, "` in four lanes.")]
+                    pub #names: ::toon_core::dsl::Lanes<#tys>,
+                )*
+            }
+            impl ::toon_core::dsl::HasLanes for #name { type Lanes = #lanes; }
+            impl ::toon_core::dsl::HasLanes for #lanes { type Lanes = #lanes; }
+            impl ::toon_core::dsl::lanes::Lift for #lanes {
+                type Out = #lanes;
+                #[inline]
+                fn lift(self) -> #lanes { self }
+            }
+            impl ::toon_core::dsl::lanes::Lift for #name {
+                type Out = #lanes;
+                #[inline]
+                fn lift(self) -> #lanes { ::core::convert::From::from(self) }
+            }
+            impl ::core::convert::From<#name> for #lanes {
+                #[inline]
+                fn from(v: #name) -> Self { #lanes { #(#names: ::core::convert::From::from(v.#names)),* } }
+            }
+            impl ::core::convert::From<[#name; 4]> for #lanes {
+                #[inline]
+                fn from(v: [#name; 4]) -> Self {
+                    #lanes { #(#names: ::core::convert::From::from([v[0].#names, v[1].#names, v[2].#names, v[3].#names])),* }
+                }
+            }
+            impl ::core::convert::From<#lanes> for [#name; 4] {
+                #[inline]
+                fn from(v: #lanes) -> Self {
+                    #(let #names: [#tys; 4] = ::core::convert::From::from(v.#names);)*
+                    ::core::array::from_fn(|i| #name { #(#names: #names[i]),* })
+                }
+            }
+        },
+        Kind::Uniform => quote! {
+            impl ::toon_core::dsl::HasLanes for #name { type Lanes = #name; }
+            impl ::toon_core::dsl::lanes::Lift for #name {
+                type Out = #name;
+                #[inline]
+                fn lift(self) -> #name { self }
+            }
+            impl ::toon_core::ir::UniformBlock for #name {}
+        },
+    };
+    let io = kind == Kind::Io;
+    quote! {
+        impl #st for #name {
+            fn ir_type(mb: &mut ::toon_core::ir::ModuleBuilder) -> ::toon_core::naga::Handle<::toon_core::naga::Type> {
+                ::toon_core::ir::struct_type(mb, #name_str, <Self as ::toon_core::ir::ShaderStruct>::MEMBERS, #io)
+            }
+            const LAYOUT: ::toon_core::ir::Layout = ::toon_core::ir::struct_layout(#layouts);
+            fn write_uniform(&self, out: &mut [u8]) {
+                #(
+                    let offset = ::toon_core::ir::member_offset(#layouts, #indices) as usize;
+                    #st::write_uniform(&self.#names, &mut out[offset..]);
+                )*
+            }
+        }
+        impl ::toon_core::ir::ShaderStruct for #name {
+            const MEMBERS: &'static [::toon_core::ir::MemberInfo] = &[
+                #(::toon_core::ir::MemberInfo {
+                    name: #name_strs,
+                    ir_type: <#tys as #st>::ir_type,
+                    layout: <#tys as #st>::LAYOUT,
+                    wgsl: <#tys as ::toon_core::ir::UniformMember>::WGSL,
+                    binding: #binding_tokens,
+                }),*
+            ];
+            const NAME: &'static str = #name_str;
+        }
+        #lane_twin
+    }
+}

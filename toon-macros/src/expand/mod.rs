@@ -1,0 +1,226 @@
+//! Expansion: the untouched function plus a module of the same name holding its
+//! `quad` twin, its IR builder (`ir`, `ir_call`) and `module()`.
+
+mod ir;
+pub mod quad;
+
+use crate::ast::{Function, IoBinding, Param, ParamType, Resource, Stage};
+use proc_macro2::TokenStream;
+use quote::{quote, quote_spanned};
+
+fn builtin(ident: &syn::Ident) -> Option<TokenStream> {
+    let b = quote!(::toon_core::naga::BuiltIn);
+    Some(match ident.to_string().as_str() {
+        "position" => quote!(#b::Position { invariant: false }),
+        "front_facing" => quote!(#b::FrontFacing),
+        "vertex_index" => quote!(#b::VertexIndex),
+        "instance_index" => quote!(#b::InstanceIndex),
+        "frag_depth" => quote!(#b::FragDepth),
+        "sample_index" => quote!(#b::SampleIndex),
+        _ => return None,
+    })
+}
+
+/// The naga binding for an IO attribute (shared with the struct derives).
+pub fn io_binding(binding: &IoBinding) -> Result<TokenStream, syn::Error> {
+    match binding {
+        IoBinding::Location(n) => Ok(quote! {
+            ::toon_core::naga::Binding::Location {
+                location: #n,
+                interpolation: ::core::option::Option::Some(::toon_core::naga::Interpolation::Perspective),
+                sampling: ::core::option::Option::Some(::toon_core::naga::Sampling::Center),
+                blend_src: ::core::option::Option::None,
+                per_primitive: false,
+            }
+        }),
+        IoBinding::Builtin(ident) => {
+            let b = builtin(ident).ok_or_else(|| {
+                syn::Error::new(
+                    ident.span(),
+                    "unknown builtin: use position, front_facing, vertex_index, instance_index, frag_depth or sample_index",
+                )
+            })?;
+            Ok(quote! { ::toon_core::naga::Binding::BuiltIn(#b) })
+        }
+    }
+}
+
+fn strip_param_attrs(item: &mut syn::ItemFn) {
+    for input in &mut item.sig.inputs {
+        if let syn::FnArg::Typed(pt) = input {
+            pt.attrs.clear();
+        }
+    }
+}
+
+fn quad_param(p: &Param) -> (TokenStream, TokenStream) {
+    let name = &p.name;
+    match &p.ty {
+        ParamType::Handle(t) => (quote! { #name: &#t }, quote!()),
+        ParamType::Value(t) => {
+            let m = p.mutable.then(|| quote!(mut));
+            (
+                quote! { #name: impl ::core::convert::Into<::toon_core::dsl::Lanes<#t>> },
+                quote! { let #m #name: ::toon_core::dsl::Lanes<#t> = #name.into(); },
+            )
+        }
+    }
+}
+
+fn ir_param(p: &Param, errors: &mut Vec<syn::Error>) -> TokenStream {
+    let name = &p.name;
+    let n = name.to_string();
+    let span = name.span();
+    let l = quote_spanned! {span=> ::toon_core::ir::Loc::new(file!(), line!(), column!()) };
+    let ty = match &p.ty {
+        ParamType::Handle(t) | ParamType::Value(t) => ir::ty_fn(t),
+    };
+    match &p.resource {
+        Some(Resource::Uniform { group, binding }) => {
+            quote! { let #name = __f.uniform(#n, #ty, #group, #binding, #l); }
+        }
+        Some(Resource::Texture { group, binding }) | Some(Resource::Sampler { group, binding }) => {
+            quote! { let #name = __f.handle(#n, #ty, #group, #binding, #l); }
+        }
+        None => {
+            let binding = match &p.binding {
+                Some(b) => match io_binding(b) {
+                    Ok(b) => quote! { ::core::option::Option::Some(#b) },
+                    Err(e) => {
+                        errors.push(e);
+                        quote! { ::core::option::Option::None }
+                    }
+                },
+                None => quote! { ::core::option::Option::None },
+            };
+            let method = if p.mutable {
+                quote!(param_mut)
+            } else {
+                quote!(param)
+            };
+            quote! { let #name = __f.#method(#n, #ty, #binding, #l); }
+        }
+    }
+}
+
+pub fn expand(f: Function) -> TokenStream {
+    let mut item = f.item.clone();
+    strip_param_attrs(&mut item);
+    let vis = &item.vis;
+    let name = &f.name;
+    let name_str = name.to_string();
+    let mut errors = Vec::new();
+
+    // The quad twin.
+    let (quad_params, quad_converts): (Vec<_>, Vec<_>) = f.params.iter().map(quad_param).unzip();
+    let quad_result = f
+        .result
+        .as_ref()
+        .map(|t| quote! { -> ::toon_core::dsl::Lanes<#t> });
+    let quad_body = quad::body(&f.body, f.result.is_some());
+
+    // The IR builder.
+    let ir_params: Vec<_> = f.params.iter().map(|p| ir_param(p, &mut errors)).collect();
+    let result = f.result.as_ref().map(|t| {
+        let ty = ir::ty_fn(t);
+        let binding = match (f.stage, is_vec4(t)) {
+            (Some(Stage::Vertex), true) => quote! {
+                ::core::option::Option::Some(::toon_core::naga::Binding::BuiltIn(::toon_core::naga::BuiltIn::Position { invariant: false }))
+            },
+            (Some(Stage::Fragment), true) => {
+                let b = io_binding(&IoBinding::Location(0)).expect("location binding");
+                quote! { ::core::option::Option::Some(#b) }
+            }
+            _ => quote! { ::core::option::Option::None },
+        };
+        quote! { __f.result(#ty, #binding); }
+    });
+    let ir_body = ir::body(&f.body);
+    let fn_loc =
+        quote_spanned! {name.span()=> ::toon_core::ir::Loc::new(file!(), line!(), column!()) };
+    let build = quote! {
+        |__f: &mut ::toon_core::ir::FnBuilder<'_>| {
+            #(#ir_params)*
+            #result
+            #ir_body
+        }
+    };
+    let (ir_fn, ir_call) = match f.stage {
+        None => (
+            quote! {
+                /// Adds this function, and every function it calls (once each, callees
+                /// first), to the module being built.
+                pub fn ir(__mb: &mut ::toon_core::ir::ModuleBuilder) -> ::toon_core::naga::Handle<::toon_core::naga::Function> {
+                    __mb.function(::core::concat!(::core::module_path!(), "::", #name_str), #name_str, #fn_loc, #build)
+                }
+            },
+            quote! {
+                /// Lowers a call to this function inside another shader function.
+                pub fn ir_call(__f: &mut ::toon_core::ir::FnBuilder<'_>, args: &[::toon_core::ir::Val], loc: ::toon_core::ir::Loc) -> ::toon_core::ir::Val {
+                    let handle = ir(__f.module_builder());
+                    __f.call(handle, args, loc)
+                }
+            },
+        ),
+        Some(stage) => {
+            let stage = match stage {
+                Stage::Vertex => quote!(::toon_core::naga::ShaderStage::Vertex),
+                Stage::Fragment => quote!(::toon_core::naga::ShaderStage::Fragment),
+            };
+            (
+                quote! {
+                    /// Adds this entry point, and every function it calls, to the module
+                    /// being built.
+                    pub fn ir(__mb: &mut ::toon_core::ir::ModuleBuilder) {
+                        __mb.entry_point(#name_str, #stage, #build)
+                    }
+                },
+                quote!(),
+            )
+        }
+    };
+    let errors = errors.iter().map(syn::Error::to_compile_error);
+    quote! {
+        #(#errors)*
+        #item
+
+        #[doc = ::core::concat!("The quad twin and IR builder of [`", #name_str, "()`].")]
+        #[allow(unused_variables, unused_mut, unused_braces, unused_parens, non_snake_case, clippy::all)]
+        #vis mod #name {
+            use super::*;
+
+            /// The same function on a 2x2 quad of lanes; derivatives are lane differences.
+            #[inline]
+            pub fn quad(#(#quad_params),*) #quad_result {
+                #(#quad_converts)*
+                #quad_body
+            }
+
+            #ir_fn
+            #ir_call
+
+            /// A standalone module with this function and its callees, or the error
+            /// (with Rust locations) that stops it from validating.
+            pub fn try_module() -> ::core::result::Result<::toon_core::naga::Module, ::toon_core::ir::IrError> {
+                let mut __mb = ::toon_core::ir::ModuleBuilder::new();
+                ir(&mut __mb);
+                __mb.finish()
+            }
+
+            /// A standalone module with this function and its callees, validated.
+            ///
+            /// # Panics
+            /// If the module does not validate; [`try_module`] returns the error instead.
+            pub fn module() -> ::toon_core::naga::Module {
+                match try_module() {
+                    ::core::result::Result::Ok(m) => m,
+                    ::core::result::Result::Err(e) => ::core::panic!("{}", e),
+                }
+            }
+        }
+    }
+}
+
+fn is_vec4(t: &syn::Type) -> bool {
+    matches!(t, syn::Type::Path(p) if p.path.segments.last().is_some_and(|s| s.ident == "Vec4"))
+}
