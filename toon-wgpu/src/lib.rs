@@ -1,1 +1,9 @@
+//! toon on the GPU: naga modules built by toon-core are handed to wgpu as IR (never as
+//! text), drawn offscreen and read back, so GPU output can be compared with the CPU
+//! twins of the same shading functions.
 
+pub mod gpu;
+
+pub use gpu::{
+    test_gpu, Binding, DepthTest, DrawDesc, DrawOutput, Gpu, GpuError, Indices, VertexBuffer,
+};
