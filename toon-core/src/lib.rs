@@ -12,6 +12,9 @@ pub use naga;
 // The macros name `::toon_core`, so the crate's own shader code can use them too.
 extern crate self as toon_core;
 
+#[doc(hidden)]
+pub use inventory;
+
 pub mod dsl;
 pub mod export;
 pub mod ir;

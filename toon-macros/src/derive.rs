@@ -128,6 +128,10 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
     let vis = &input.vis;
     let lanes = format_ident!("{}Lanes", name);
     let names: Vec<_> = fields.iter().map(|f| &f.name).collect();
+    let locals: Vec<_> = fields
+        .iter()
+        .map(|f| format_ident!("__field_{}", f.name))
+        .collect();
     let name_strs: Vec<String> = names.iter().map(|n| n.to_string()).collect();
     let tys: Vec<_> = fields.iter().map(|f| &f.ty).collect();
     let indices: Vec<usize> = (0..fields.len()).collect();
@@ -157,19 +161,19 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
             }
             impl ::core::convert::From<#name> for #lanes {
                 #[inline]
-                fn from(v: #name) -> Self { #lanes { #(#names: ::core::convert::From::from(v.#names)),* } }
+                fn from(__v: #name) -> Self { #lanes { #(#names: ::core::convert::From::from(__v.#names)),* } }
             }
             impl ::core::convert::From<[#name; 4]> for #lanes {
                 #[inline]
-                fn from(v: [#name; 4]) -> Self {
-                    #lanes { #(#names: ::core::convert::From::from([v[0].#names, v[1].#names, v[2].#names, v[3].#names])),* }
+                fn from(__v: [#name; 4]) -> Self {
+                    #lanes { #(#names: ::core::convert::From::from([__v[0].#names, __v[1].#names, __v[2].#names, __v[3].#names])),* }
                 }
             }
             impl ::core::convert::From<#lanes> for [#name; 4] {
                 #[inline]
-                fn from(v: #lanes) -> Self {
-                    #(let #names: [#tys; 4] = ::core::convert::From::from(v.#names);)*
-                    ::core::array::from_fn(|i| #name { #(#names: #names[i]),* })
+                fn from(__lanes: #lanes) -> Self {
+                    #(let #locals: [#tys; 4] = ::core::convert::From::from(__lanes.#names);)*
+                    ::core::array::from_fn(|__i| #name { #(#names: #locals[__i]),* })
                 }
             }
         },

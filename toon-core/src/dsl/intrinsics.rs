@@ -93,8 +93,8 @@ intrinsics! {
         "x rounded toward zero.";
     round(x) = crate::dsl::math::round, Lowering::Math(M::Round), ["round", "roundEven", "round", "rint", "RoundEven"],
         "x rounded to the nearest integer, ties to even (unlike f32::round).";
-    fmod(x, y) = crate::dsl::math::fmod, Lowering::Binary(crate::ir::BinOp::Rem), ["%", "trunc", "fmod", "fmod", "OpFRem"],
-        "Truncated remainder x - y * trunc(x / y), sign of x (Rust `%`, WGSL `%`, HLSL fmod; GLSL's mod() is floored and is never emitted).";
+    fmod(x, y) = crate::dsl::math::fmod, Lowering::Binary(crate::ir::BinOp::Rem), ["%", "trunc", "naga_mod", "fmod", "OpFRem"],
+        "Truncated remainder x - y * trunc(x / y), sign of x (Rust `%`, WGSL `%`; GLSL and HLSL get `x - y * trunc(x / y)` written out, never GLSL's floored mod()).";
     min(a, b) = crate::dsl::math::min, Lowering::Math(M::Min), ["min", "min", "min", "min", "FMin"],
         "Smaller of a and b, componentwise (a NaN operand gives the other on the CPU).";
     max(a, b) = crate::dsl::math::max, Lowering::Math(M::Max), ["max", "max", "max", "max", "FMax"],
@@ -143,7 +143,7 @@ intrinsics! {
         "v / length(v); the zero vector gives NaN.";
     reflect(e1, e2) = crate::dsl::math::reflect, Lowering::Geometric(M::Reflect), ["reflect", "reflect", "reflect", "reflect", "Reflect"],
         "e1 - 2 * dot(e2, e1) * e2.";
-    select(f, t, cond) = crate::dsl::math::select, Lowering::Select, ["select", "?", "?", "select", "OpSelect"],
+    select(f, t, cond) = crate::dsl::math::select, Lowering::Select, ["select", "?", "?", "?", "OpSelect"],
         "t if cond else f (WGSL argument order: false value, true value, condition).";
     ddx(x) = crate::dsl::math::ddx, Lowering::Derivative(Axis::X, Ctrl::None), ["dpdx", "dFdx", "ddx", "dfdx", "OpDPdx"],
         "Screen-space x derivative; the CPU computes the fine form (as llvmpipe does), 0 on uniform values.";
@@ -155,13 +155,13 @@ intrinsics! {
         "x derivative per quad row: lanes 0,1 get P1-P0, lanes 2,3 get P3-P2.";
     ddy_fine(x) = crate::dsl::math::ddy_fine, Lowering::Derivative(Axis::Y, Ctrl::Fine), ["dpdyFine", "dFdy", "ddy_fine", "dfdy", "OpDPdyFine"],
         "y derivative per quad column: lanes 0,2 get P2-P0, lanes 1,3 get P3-P1.";
-    fwidth_fine(x) = crate::dsl::math::fwidth_fine, Lowering::Derivative(Axis::Width, Ctrl::Fine), ["fwidthFine", "fwidth", "fwidth", "fwidth", "OpFwidthFine"],
+    fwidth_fine(x) = crate::dsl::math::fwidth_fine, Lowering::Derivative(Axis::Width, Ctrl::Fine), ["fwidthFine", "fwidth", "ddx_fine", "fwidth", "OpFwidthFine"],
         "|ddx_fine(x)| + |ddy_fine(x)|.";
     ddx_coarse(x) = crate::dsl::math::ddx_coarse, Lowering::Derivative(Axis::X, Ctrl::Coarse), ["dpdxCoarse", "dFdx", "ddx_coarse", "dfdx", "OpDPdxCoarse"],
         "One x derivative per quad, P1-P0.";
     ddy_coarse(x) = crate::dsl::math::ddy_coarse, Lowering::Derivative(Axis::Y, Ctrl::Coarse), ["dpdyCoarse", "dFdy", "ddy_coarse", "dfdy", "OpDPdyCoarse"],
         "One y derivative per quad, P2-P0.";
-    fwidth_coarse(x) = crate::dsl::math::fwidth_coarse, Lowering::Derivative(Axis::Width, Ctrl::Coarse), ["fwidthCoarse", "fwidth", "fwidth", "fwidth", "OpFwidthCoarse"],
+    fwidth_coarse(x) = crate::dsl::math::fwidth_coarse, Lowering::Derivative(Axis::Width, Ctrl::Coarse), ["fwidthCoarse", "fwidth", "ddx_coarse", "fwidth", "OpFwidthCoarse"],
         "|ddx_coarse(x)| + |ddy_coarse(x)|.";
     vec2(x, y) = crate::dsl::math::vec2, Lowering::Compose(VectorSize::Bi), ["vec2<f32>", "vec2", "float2", "float2", "OpCompositeConstruct"],
         "A Vec2 from two scalars (also written Vec2::new).";
@@ -179,4 +179,98 @@ intrinsics! {
         "Filtered texel at uv (fragment stage: the level comes from derivatives; textures have one level, so it is level 0).";
     sample_level(texture, sampler, uv, level) = crate::dsl::texture::sample_level, Lowering::SampleLevel, ["textureSampleLevel", "textureLod", "SampleLevel", "sample", "OpImageSampleExplicitLod"],
         "Filtered texel at uv at an explicit level (any stage; the vertex stage needs this form).";
+}
+
+/// The intrinsic table as markdown, as `docs/dsl.md` publishes it (a test keeps the two
+/// identical).
+pub fn markdown_table() -> String {
+    let mut out = String::from(
+        "| intrinsic | semantics (CPU = WGSL definition) | WGSL | GLSL ES 3.00 | HLSL | MSL | SPIR-V |\n\
+         |---|---|---|---|---|---|---|\n",
+    );
+    for row in TABLE {
+        let s = row.spelling;
+        out.push_str(&format!(
+            "| `{}({})` | {} | `{}` | `{}` | `{}` | `{}` | `{}` |\n",
+            row.name,
+            row.params.join(", "),
+            row.semantics.replace('|', "\\|"),
+            s.wgsl,
+            s.glsl,
+            s.hlsl,
+            s.msl,
+            s.spirv,
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_every_row_has_spellings() {
+        let mut names: Vec<_> = TABLE.iter().map(|r| r.name).collect();
+        names.sort_unstable();
+        let before = names.len();
+        names.dedup();
+        assert_eq!(before, names.len(), "duplicate intrinsic names");
+        for row in TABLE {
+            let s = row.spelling;
+            for spelling in [s.wgsl, s.glsl, s.hlsl, s.msl, s.spirv] {
+                assert!(!spelling.is_empty(), "{} lacks a spelling", row.name);
+            }
+        }
+    }
+
+    #[test]
+    fn the_issue_list_of_intrinsics_is_all_there() {
+        for name in [
+            "abs",
+            "sign",
+            "floor",
+            "ceil",
+            "fract",
+            "trunc",
+            "round",
+            "fmod",
+            "min",
+            "max",
+            "clamp",
+            "saturate",
+            "mix",
+            "step",
+            "smoothstep",
+            "sqrt",
+            "inverse_sqrt",
+            "pow",
+            "exp",
+            "exp2",
+            "log",
+            "log2",
+            "sin",
+            "cos",
+            "tan",
+            "atan2",
+            "length",
+            "distance",
+            "dot",
+            "cross",
+            "normalize",
+            "reflect",
+            "select",
+            "ddx",
+            "ddy",
+            "fwidth",
+            "ddx_fine",
+            "ddy_fine",
+            "fwidth_fine",
+            "ddx_coarse",
+            "ddy_coarse",
+            "fwidth_coarse",
+        ] {
+            assert!(TABLE.iter().any(|r| r.name == name), "{name} missing");
+        }
+    }
 }

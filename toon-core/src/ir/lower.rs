@@ -314,12 +314,16 @@ impl FnBuilder<'_> {
         let stage_ok = !matches!(lowering, Lowering::Derivative(..) | Lowering::Sample)
             || matches!(self.stage, None | Some(naga::ShaderStage::Fragment));
         if !stage_ok {
+            let advice = if lowering == Lowering::Sample {
+                "implicit-level sampling needs the derivatives of neighbouring pixels; in this \
+                 stage write `sample_level(texture, sampler, uv, 0.0)`"
+            } else {
+                "derivatives are differences between the pixels of a 2x2 quad; compute this \
+                 value in the fragment stage"
+            };
             self.error(
                 loc,
-                format!(
-                    "`{name}` works in the fragment stage only (derivatives and implicit-level \
-                     sampling need neighbouring pixels); in this stage use `sample_level`"
-                ),
+                format!("`{name}` works in the fragment stage only: {advice}"),
             );
         }
         match lowering {

@@ -222,3 +222,21 @@ pub trait ShaderStruct: ShaderType {
     /// The struct's Rust name (kept in every target).
     const NAME: &'static str;
 }
+
+/// A `#[shader]` function as the macro registers it, so tools and tests can reach every
+/// shader function linked into a program.
+pub struct RegisteredShader {
+    /// The function's Rust path.
+    pub path: &'static str,
+    /// Builds its standalone module.
+    pub try_module: fn() -> Result<naga::Module, IrError>,
+}
+
+inventory::collect!(RegisteredShader);
+
+/// Every `#[shader]` function linked into this program, sorted by path.
+pub fn registered_shaders() -> Vec<&'static RegisteredShader> {
+    let mut all: Vec<_> = inventory::iter::<RegisteredShader>.into_iter().collect();
+    all.sort_by_key(|s| s.path);
+    all
+}

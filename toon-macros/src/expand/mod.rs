@@ -207,6 +207,10 @@ pub fn expand(f: Function) -> TokenStream {
                 __mb.finish()
             }
 
+            ::toon_core::inventory::submit! {
+                ::toon_core::ir::RegisteredShader { path: ::core::module_path!(), try_module }
+            }
+
             /// A standalone module with this function and its callees, validated.
             ///
             /// # Panics
