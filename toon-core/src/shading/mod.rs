@@ -93,3 +93,103 @@ pub fn camera_fade(dist: f32, min_fade: f32, max_fade: f32) -> f32 {
 pub fn gamma_convert(c: Vec3) -> Vec3 {
     pow(c, Vec3::splat(1.0 / 2.2))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn halftone_is_one_at_a_dot_centre_and_zero_at_a_cell_corner() {
+        // Cells of 0.1: centre (0.05, 0.05); radius 0.05 * 0.8 = 0.04. A scalar call has
+        // zero derivatives, so the edge is hard.
+        assert_eq!(halftone(10.0, 0.8, Vec2::new(0.05, 0.05)), 1.0);
+        assert_eq!(halftone(10.0, 0.8, Vec2::new(0.0, 0.0)), 0.0);
+        // |uv| and the truncated remainder: (-0.15, 0.25) lies at (0.05, 0.05) of its cell.
+        assert_eq!(halftone(10.0, 0.8, Vec2::new(-0.15, 0.25)), 1.0);
+        // Just outside the radius: distance 0.045 > 0.04.
+        assert_eq!(halftone(10.0, 0.8, Vec2::new(0.095, 0.05)), 0.0);
+    }
+
+    #[test]
+    fn halftone_on_a_quad_is_smooth_across_the_dot_edge() {
+        // Four pixels 0.001 apart straddling the edge of a dot of radius 0.04.
+        let x = Lanes::<f32>::from([0.0895, 0.0905, 0.0895, 0.0905]);
+        let y = Lanes::<f32>::from([0.05, 0.05, 0.051, 0.051]);
+        let uv = Vec2x4 { x, y };
+        let h: [f32; 4] = halftone::quad(10.0, 0.8, uv).into();
+        assert!(h.iter().all(|&v| v > 0.0 && v < 1.0), "{h:?}");
+        // Farther from the centre is darker (less dot).
+        assert!(h[1] < h[0], "{h:?}");
+    }
+
+    #[test]
+    fn softlight_at_the_three_anchor_blends() {
+        let base = Vec3::new(0.25, 0.5, 0.81);
+        // b = 0.5 leaves the base unchanged, b = 0 squares it, b = 1 takes its root.
+        assert!(
+            (softlight(Vec3::splat(0.5), base) - base)
+                .abs()
+                .max_element()
+                < 1e-7
+        );
+        assert!(
+            (softlight(Vec3::ZERO, base) - base * base)
+                .abs()
+                .max_element()
+                < 1e-7
+        );
+        let root = Vec3::new(0.5, 0.5f32.sqrt(), 0.9);
+        assert!((softlight(Vec3::ONE, base) - root).abs().max_element() < 1e-6);
+        // The chapter's printed sign goes negative where the standard formula does not.
+        assert!(paper::softlight(Vec3::ZERO, base).x < 0.0);
+        assert_eq!(
+            paper::softlight(Vec3::ONE, base),
+            softlight(Vec3::ONE, base)
+        );
+    }
+
+    #[test]
+    fn rotate_uv_turns_about_the_screen_centre() {
+        let r = rotate_uv(Vec2::new(1.0, 0.5), std::f32::consts::FRAC_PI_2);
+        assert!((r - Vec2::new(0.5, 1.0)).length() < 1e-6, "{r}");
+        assert_eq!(rotate_uv(Vec2::new(0.5, 0.5), 1.3), Vec2::new(0.5, 0.5));
+    }
+
+    #[test]
+    fn outline_width_clamps_the_scaled_threshold() {
+        assert_eq!(outline_width(0.5, 0.1, 0.01, 0.2), 0.05);
+        assert_eq!(outline_width(0.0, 0.1, 0.01, 0.2), 0.01);
+        assert_eq!(outline_width(10.0, 0.1, 0.01, 0.2), 0.2);
+    }
+
+    #[test]
+    fn camera_fade_is_one_near_zero_far_and_half_between() {
+        assert_eq!(camera_fade(2.0, 5.0, 15.0), 1.0);
+        assert_eq!(camera_fade(20.0, 5.0, 15.0), 0.0);
+        assert_eq!(camera_fade(10.0, 5.0, 15.0), 0.5);
+    }
+
+    #[test]
+    fn gamma_convert_is_the_inverse_2_2_power() {
+        let c = gamma_convert(Vec3::new(0.0, 0.5, 1.0));
+        assert_eq!(c.x, 0.0);
+        assert!((c.y - 0.5f32.powf(1.0 / 2.2)).abs() < 1e-7);
+        assert_eq!(c.z, 1.0);
+    }
+
+    #[test]
+    fn ramp_sample_reads_the_step_under_n_dot_l() {
+        // A three-step ramp, one row: dark, mid, bright.
+        let steps = [40u8, 128, 230];
+        let ramp = Texture2d::from_fn(3, 1, ColorSpace::Linear, |x, _| {
+            let v = steps[x as usize];
+            [v, v, v, 255]
+        })
+        .expect("ramp");
+        let nearest = Sampler::nearest_clamp();
+        assert_eq!(ramp_sample(&ramp, &nearest, 0.1), 40.0 / 255.0);
+        assert_eq!(ramp_sample(&ramp, &nearest, 0.5), 128.0 / 255.0);
+        assert_eq!(ramp_sample(&ramp, &nearest, 1.0), 230.0 / 255.0);
+        assert_eq!(ramp_sample_level(&ramp, &nearest, 0.5), 128.0 / 255.0);
+    }
+}
