@@ -1,0 +1,1075 @@
+//! The shading intrinsics on the CPU, with WGSL's definitions.
+//!
+//! Each intrinsic is one generic function that takes any mix of uniform and lane values
+//! of one family (`f32`/[`F32x4`], `Vec3`/[`Vec3x4`], ...), broadcasting a scalar operand
+//! where the other is a vector (`clamp(v, 0.0, 1.0)`, `mix(a, b, t)`); the result is
+//! lanes if any argument is. So the scalar function and its `quad` twin call the same
+//! code, and `min(x, 0.5)` infers its literal as `f32` whether `x` is `f32` or lanes.
+//!
+//! The intrinsic table ([`crate::dsl::intrinsics`]) names each of these functions as
+//! the `quad` form of its intrinsic, which is why one generic function serves both.
+//!
+//! Results are computed with Rust's `f32` operations, which are correctly rounded where
+//! IEEE 754 requires it; GPUs are allowed larger errors (see DESIGN.md, "Semantics and
+//! tolerances"), so compare CPU and GPU results with per-function tolerances.
+
+use glam::{Vec2, Vec3, Vec4};
+
+use super::lanes::{
+    F32x4, I32x4, Join, Join3, Join4, SelectCond, U32x4, Vec2x4, Vec3x4, Vec4x4, Widen,
+};
+
+/// A value made of components of one element type, evaluated component by component
+/// (and lane by lane for lanes): the shape every componentwise intrinsic shares.
+pub trait Components: Copy {
+    /// The type of one component of one lane (`f32` for `Vec3x4`).
+    type Elem: Copy;
+    /// `f` applied to every component.
+    fn map(self, f: impl Fn(Self::Elem) -> Self::Elem) -> Self;
+    /// `f` applied to matching components of `self` and `b`.
+    fn zip(self, b: Self, f: impl Fn(Self::Elem, Self::Elem) -> Self::Elem) -> Self;
+    /// `f` applied to matching components of `self`, `b` and `c`.
+    fn zip3(
+        self,
+        b: Self,
+        c: Self,
+        f: impl Fn(Self::Elem, Self::Elem, Self::Elem) -> Self::Elem,
+    ) -> Self;
+}
+
+/// The float types of the DSL: `f32`, `Vec2`..`Vec4` and their lanes.
+pub trait Float: Components<Elem = f32> {
+    /// The scalar of the same uniformity: `f32` for uniform values, [`F32x4`] for lanes
+    /// (what `dot` and `length` return).
+    type Scalar: Float<Scalar = Self::Scalar>;
+    /// `s` in every component.
+    fn from_scalar(s: Self::Scalar) -> Self;
+    /// The sum of the componentwise products, added in component order (`x, y, z, w`)
+    /// for uniform values and lanes alike, so lanes agree with the scalar form exactly.
+    fn dot(self, b: Self) -> Self::Scalar;
+    /// `sqrt(dot(v, v))`; `abs(x)` for a scalar (WGSL's `length` of a scalar).
+    fn length(self) -> Self::Scalar;
+    /// `f` applied to each component seen as a quad. A uniform value is a quad of four
+    /// identical pixels, so lane differences of it are `x - x` (0 for finite `x`).
+    fn map_quad(self, f: impl Fn(F32x4) -> F32x4) -> Self;
+}
+
+/// Element types with WGSL's `min`, `max` and `abs`.
+pub trait Number: Copy {
+    /// The smaller of two values (for floats, IEEE `minNum`: a NaN operand yields the other).
+    fn min_of(self, b: Self) -> Self;
+    /// The larger of two values (for floats, a NaN operand yields the other).
+    fn max_of(self, b: Self) -> Self;
+    /// The absolute value (`abs(i32::MIN) == i32::MIN`, as in WGSL).
+    fn abs_of(self) -> Self;
+}
+
+/// Element types with WGSL's `sign`.
+pub trait Signed: Number {
+    /// 1, 0 or -1 by the sign of `self`; floats give 0 for ±0 and NaN.
+    fn sign_of(self) -> Self;
+}
+
+impl Number for f32 {
+    #[inline]
+    fn min_of(self, b: f32) -> f32 {
+        self.min(b)
+    }
+    #[inline]
+    fn max_of(self, b: f32) -> f32 {
+        self.max(b)
+    }
+    #[inline]
+    fn abs_of(self) -> f32 {
+        self.abs()
+    }
+}
+
+impl Signed for f32 {
+    #[inline]
+    fn sign_of(self) -> f32 {
+        if self > 0.0 {
+            1.0
+        } else if self < 0.0 {
+            -1.0
+        } else {
+            0.0
+        }
+    }
+}
+
+impl Number for i32 {
+    #[inline]
+    fn min_of(self, b: i32) -> i32 {
+        Ord::min(self, b)
+    }
+    #[inline]
+    fn max_of(self, b: i32) -> i32 {
+        Ord::max(self, b)
+    }
+    #[inline]
+    fn abs_of(self) -> i32 {
+        self.wrapping_abs()
+    }
+}
+
+impl Signed for i32 {
+    #[inline]
+    fn sign_of(self) -> i32 {
+        self.signum()
+    }
+}
+
+impl Number for u32 {
+    #[inline]
+    fn min_of(self, b: u32) -> u32 {
+        Ord::min(self, b)
+    }
+    #[inline]
+    fn max_of(self, b: u32) -> u32 {
+        Ord::max(self, b)
+    }
+    #[inline]
+    fn abs_of(self) -> u32 {
+        self
+    }
+}
+
+macro_rules! components_scalar {
+    ($($T:ty),+) => {$(
+        impl Components for $T {
+            type Elem = $T;
+            #[inline]
+            fn map(self, f: impl Fn($T) -> $T) -> $T {
+                f(self)
+            }
+            #[inline]
+            fn zip(self, b: $T, f: impl Fn($T, $T) -> $T) -> $T {
+                f(self, b)
+            }
+            #[inline]
+            fn zip3(self, b: $T, c: $T, f: impl Fn($T, $T, $T) -> $T) -> $T {
+                f(self, b, c)
+            }
+        }
+    )+};
+}
+
+components_scalar!(f32, i32, u32);
+
+macro_rules! components_lanes {
+    ($($L:ident: $T:ty),+) => {$(
+        impl Components for $L {
+            type Elem = $T;
+            #[inline]
+            fn map(self, f: impl Fn($T) -> $T) -> $L {
+                $L(self.0.map(f))
+            }
+            #[inline]
+            fn zip(self, b: $L, f: impl Fn($T, $T) -> $T) -> $L {
+                $L(core::array::from_fn(|i| f(self.0[i], b.0[i])))
+            }
+            #[inline]
+            fn zip3(self, b: $L, c: $L, f: impl Fn($T, $T, $T) -> $T) -> $L {
+                $L(core::array::from_fn(|i| f(self.0[i], b.0[i], c.0[i])))
+            }
+        }
+    )+};
+}
+
+components_lanes!(F32x4: f32, I32x4: i32, U32x4: u32);
+
+macro_rules! components_vector {
+    ($($V:ident { $($c:ident),+ });+ $(;)?) => {$(
+        impl Components for $V {
+            type Elem = f32;
+            #[inline]
+            fn map(self, f: impl Fn(f32) -> f32) -> $V {
+                $V { $($c: Components::map(self.$c, &f)),+ }
+            }
+            #[inline]
+            fn zip(self, b: $V, f: impl Fn(f32, f32) -> f32) -> $V {
+                $V { $($c: Components::zip(self.$c, b.$c, &f)),+ }
+            }
+            #[inline]
+            fn zip3(self, b: $V, c: $V, f: impl Fn(f32, f32, f32) -> f32) -> $V {
+                $V { $($c: Components::zip3(self.$c, b.$c, c.$c, &f)),+ }
+            }
+        }
+    )+};
+}
+
+components_vector! {
+    Vec2x4 { x, y };
+    Vec3x4 { x, y, z };
+    Vec4x4 { x, y, z, w };
+}
+
+macro_rules! components_glam {
+    ($($V:ident { $($c:ident),+ });+ $(;)?) => {$(
+        impl Components for $V {
+            type Elem = f32;
+            #[inline]
+            fn map(self, f: impl Fn(f32) -> f32) -> $V {
+                $V::new($(f(self.$c)),+)
+            }
+            #[inline]
+            fn zip(self, b: $V, f: impl Fn(f32, f32) -> f32) -> $V {
+                $V::new($(f(self.$c, b.$c)),+)
+            }
+            #[inline]
+            fn zip3(self, b: $V, c: $V, f: impl Fn(f32, f32, f32) -> f32) -> $V {
+                $V::new($(f(self.$c, b.$c, c.$c)),+)
+            }
+        }
+    )+};
+}
+
+components_glam! {
+    Vec2 { x, y };
+    Vec3 { x, y, z };
+    Vec4 { x, y, z, w };
+}
+
+impl Float for f32 {
+    type Scalar = f32;
+    #[inline]
+    fn from_scalar(s: f32) -> f32 {
+        s
+    }
+    #[inline]
+    fn dot(self, b: f32) -> f32 {
+        self * b
+    }
+    #[inline]
+    fn length(self) -> f32 {
+        self.abs()
+    }
+    #[inline]
+    fn map_quad(self, f: impl Fn(F32x4) -> F32x4) -> f32 {
+        f(F32x4::splat(self)).0[0]
+    }
+}
+
+impl Float for F32x4 {
+    type Scalar = F32x4;
+    #[inline]
+    fn from_scalar(s: F32x4) -> F32x4 {
+        s
+    }
+    #[inline]
+    fn dot(self, b: F32x4) -> F32x4 {
+        self * b
+    }
+    #[inline]
+    fn length(self) -> F32x4 {
+        self.map(f32::abs)
+    }
+    #[inline]
+    fn map_quad(self, f: impl Fn(F32x4) -> F32x4) -> F32x4 {
+        f(self)
+    }
+}
+
+macro_rules! float_vector {
+    ($($V:ident: $S:ty { $first:ident $(, $c:ident)+ });+ $(;)?) => {$(
+        impl Float for $V {
+            type Scalar = $S;
+            #[inline]
+            fn from_scalar(s: $S) -> $V {
+                Widen::<$V>::widen(s)
+            }
+            #[inline]
+            fn dot(self, b: $V) -> $S {
+                self.$first * b.$first $(+ self.$c * b.$c)+
+            }
+            #[inline]
+            fn length(self) -> $S {
+                Float::dot(self, self).map(f32::sqrt)
+            }
+            #[inline]
+            fn map_quad(self, f: impl Fn(F32x4) -> F32x4) -> $V {
+                $V::new(self.$first.map_quad(&f) $(, self.$c.map_quad(&f))+)
+            }
+        }
+    )+};
+}
+
+float_vector! {
+    Vec2: f32 { x, y };
+    Vec3: f32 { x, y, z };
+    Vec4: f32 { x, y, z, w };
+    Vec2x4: F32x4 { x, y };
+    Vec3x4: F32x4 { x, y, z };
+    Vec4x4: F32x4 { x, y, z, w };
+}
+
+/// The 3-component float types, for `cross`.
+pub trait Cross: Float {
+    /// The cross product `(a.y*b.z - a.z*b.y, a.z*b.x - a.x*b.z, a.x*b.y - a.y*b.x)`.
+    fn cross(self, b: Self) -> Self;
+}
+
+impl Cross for Vec3 {
+    #[inline]
+    fn cross(self, b: Vec3) -> Vec3 {
+        Vec3::new(
+            self.y * b.z - self.z * b.y,
+            self.z * b.x - self.x * b.z,
+            self.x * b.y - self.y * b.x,
+        )
+    }
+}
+
+impl Cross for Vec3x4 {
+    #[inline]
+    fn cross(self, b: Vec3x4) -> Vec3x4 {
+        Vec3x4 {
+            x: self.y * b.z - self.z * b.y,
+            y: self.z * b.x - self.x * b.z,
+            z: self.x * b.y - self.y * b.x,
+        }
+    }
+}
+
+/// The float scalars (`f32`, [`F32x4`]) and the vectors built from them.
+pub trait FloatScalar: Float<Scalar = Self> {
+    /// `Vec2` for `f32`, [`Vec2x4`] for [`F32x4`].
+    type V2: Float<Scalar = Self>;
+    /// `Vec3` for `f32`, [`Vec3x4`] for [`F32x4`].
+    type V3: Float<Scalar = Self>;
+    /// `Vec4` for `f32`, [`Vec4x4`] for [`F32x4`].
+    type V4: Float<Scalar = Self>;
+    /// A 2-vector from its components.
+    fn vec2(x: Self, y: Self) -> Self::V2;
+    /// A 3-vector from its components.
+    fn vec3(x: Self, y: Self, z: Self) -> Self::V3;
+    /// A 4-vector from its components.
+    fn vec4(x: Self, y: Self, z: Self, w: Self) -> Self::V4;
+}
+
+impl FloatScalar for f32 {
+    type V2 = Vec2;
+    type V3 = Vec3;
+    type V4 = Vec4;
+    #[inline]
+    fn vec2(x: f32, y: f32) -> Vec2 {
+        Vec2::new(x, y)
+    }
+    #[inline]
+    fn vec3(x: f32, y: f32, z: f32) -> Vec3 {
+        Vec3::new(x, y, z)
+    }
+    #[inline]
+    fn vec4(x: f32, y: f32, z: f32, w: f32) -> Vec4 {
+        Vec4::new(x, y, z, w)
+    }
+}
+
+impl FloatScalar for F32x4 {
+    type V2 = Vec2x4;
+    type V3 = Vec3x4;
+    type V4 = Vec4x4;
+    #[inline]
+    fn vec2(x: F32x4, y: F32x4) -> Vec2x4 {
+        Vec2x4 { x, y }
+    }
+    #[inline]
+    fn vec3(x: F32x4, y: F32x4, z: F32x4) -> Vec3x4 {
+        Vec3x4 { x, y, z }
+    }
+    #[inline]
+    fn vec4(x: F32x4, y: F32x4, z: F32x4, w: F32x4) -> Vec4x4 {
+        Vec4x4 { x, y, z, w }
+    }
+}
+
+// ---- componentwise, one argument ----------------------------------------------------
+
+/// `|e|`, componentwise; for `i32`, `abs(i32::MIN) == i32::MIN` (wraps, as WGSL).
+#[inline]
+pub fn abs<T: Components>(e: T) -> T
+where
+    T::Elem: Number,
+{
+    e.map(Number::abs_of)
+}
+
+/// 1 if `e > 0`, -1 if `e < 0`, else 0, componentwise; ±0 and NaN give 0 (WGSL leaves
+/// NaN unspecified).
+#[inline]
+pub fn sign<T: Components>(e: T) -> T
+where
+    T::Elem: Signed,
+{
+    e.map(Signed::sign_of)
+}
+
+/// The largest integer `<= e`, componentwise.
+#[inline]
+pub fn floor<T: Float>(e: T) -> T {
+    e.map(f32::floor)
+}
+
+/// The smallest integer `>= e`, componentwise.
+#[inline]
+pub fn ceil<T: Float>(e: T) -> T {
+    e.map(f32::ceil)
+}
+
+/// `e - floor(e)` (WGSL's definition, not Rust's `e - trunc(e)`): `fract(-0.25) == 0.75`;
+/// may round up to 1.0 for tiny negative `e`.
+#[inline]
+pub fn fract<T: Float>(e: T) -> T {
+    e.map(|x| x - x.floor())
+}
+
+/// `e` rounded toward zero, componentwise.
+#[inline]
+pub fn trunc<T: Float>(e: T) -> T {
+    e.map(f32::trunc)
+}
+
+/// `e` rounded to the nearest integer, ties to even (`round(2.5) == 2`, `round(-0.5) == -0`).
+#[inline]
+pub fn round<T: Float>(e: T) -> T {
+    e.map(f32::round_ties_even)
+}
+
+/// `clamp(e, 0, 1)`; NaN gives 0 (`max` returns the non-NaN operand).
+#[inline]
+#[allow(
+    clippy::manual_clamp,
+    reason = "f32::clamp returns NaN for NaN; WGSL's clamp is min(max(..)), which gives 0"
+)]
+pub fn saturate<T: Float>(e: T) -> T {
+    e.map(|x| x.max(0.0).min(1.0))
+}
+
+/// `sqrt(e)`, componentwise; negative `e` gives NaN.
+#[inline]
+pub fn sqrt<T: Float>(e: T) -> T {
+    e.map(f32::sqrt)
+}
+
+/// `1 / sqrt(e)`, componentwise; 0 gives +inf, negative `e` gives NaN.
+#[inline]
+pub fn inverse_sqrt<T: Float>(e: T) -> T {
+    e.map(|x| 1.0 / x.sqrt())
+}
+
+/// `e^x` (base e), componentwise.
+#[inline]
+pub fn exp<T: Float>(e: T) -> T {
+    e.map(f32::exp)
+}
+
+/// `2^e`, componentwise.
+#[inline]
+pub fn exp2<T: Float>(e: T) -> T {
+    e.map(f32::exp2)
+}
+
+/// The natural logarithm, componentwise; 0 gives -inf, negative `e` gives NaN.
+#[inline]
+pub fn log<T: Float>(e: T) -> T {
+    e.map(f32::ln)
+}
+
+/// The base-2 logarithm, componentwise; 0 gives -inf, negative `e` gives NaN.
+#[inline]
+pub fn log2<T: Float>(e: T) -> T {
+    e.map(f32::log2)
+}
+
+/// The sine of `e` radians, componentwise (GPUs guarantee accuracy only in [-pi, pi]).
+#[inline]
+pub fn sin<T: Float>(e: T) -> T {
+    e.map(f32::sin)
+}
+
+/// The cosine of `e` radians, componentwise (GPUs guarantee accuracy only in [-pi, pi]).
+#[inline]
+pub fn cos<T: Float>(e: T) -> T {
+    e.map(f32::cos)
+}
+
+/// The tangent of `e` radians, componentwise.
+#[inline]
+pub fn tan<T: Float>(e: T) -> T {
+    e.map(f32::tan)
+}
+
+// ---- componentwise, several arguments -----------------------------------------------
+
+/// `x - y * trunc(x / y)` (truncated, the sign of `x`; computed with Rust's `%`, as WGSL
+/// `%` and HLSL `fmod`, unlike GLSL `mod`): `fmod(-7.5, 2) == -1.5`; `y == 0` gives NaN.
+#[inline]
+pub fn fmod<A: Join<B>, B>(x: A, y: B) -> A::Out
+where
+    A::Out: Float,
+{
+    let (x, y) = x.join(y);
+    x.zip(y, |x, y| x % y)
+}
+
+/// The smaller of `a` and `b`, componentwise; a NaN operand yields the other.
+#[inline]
+pub fn min<A: Join<B>, B>(a: A, b: B) -> A::Out
+where
+    A::Out: Components,
+    <A::Out as Components>::Elem: Number,
+{
+    let (a, b) = a.join(b);
+    a.zip(b, Number::min_of)
+}
+
+/// The larger of `a` and `b`, componentwise; a NaN operand yields the other.
+#[inline]
+pub fn max<A: Join<B>, B>(a: A, b: B) -> A::Out
+where
+    A::Out: Components,
+    <A::Out as Components>::Elem: Number,
+{
+    let (a, b) = a.join(b);
+    a.zip(b, Number::max_of)
+}
+
+/// `min(max(e, low), high)`, componentwise; `low > high` gives `high` (no panic).
+#[inline]
+pub fn clamp<A: Join3<B, C>, B, C>(e: A, low: B, high: C) -> A::Out
+where
+    A::Out: Components,
+    <A::Out as Components>::Elem: Number,
+{
+    let (e, low, high) = e.join3(low, high);
+    e.zip3(low, high, |e, lo, hi| e.max_of(lo).min_of(hi))
+}
+
+/// `a * (1 - t) + b * t`, componentwise (exact at `t == 0` and `t == 1`).
+#[inline]
+pub fn mix<A: Join3<B, C>, B, C>(a: A, b: B, t: C) -> A::Out
+where
+    A::Out: Float,
+{
+    let (a, b, t) = a.join3(b, t);
+    a.zip3(b, t, |a, b, t| a * (1.0 - t) + b * t)
+}
+
+/// 1 if `edge <= x`, else 0, componentwise; NaN on either side gives 0.
+#[inline]
+pub fn step<A: Join<B>, B>(edge: A, x: B) -> A::Out
+where
+    A::Out: Float,
+{
+    let (edge, x) = edge.join(x);
+    edge.zip(x, |e, x| if e <= x { 1.0 } else { 0.0 })
+}
+
+/// `t * t * (3 - 2t)` with `t = clamp((x - low) / (high - low), 0, 1)`, computed
+/// literally: equal edges give 0 below/at the edge and 1 above (0/0 is NaN, which the
+/// clamp turns into 0), reversed edges give the mirrored curve. Neither is guarded, so
+/// their results stay visible (WGSL leaves `low >= high` undefined).
+#[inline]
+#[allow(
+    clippy::manual_clamp,
+    reason = "the clamp is WGSL's min(max(..)), which maps the NaN of equal edges to 0"
+)]
+pub fn smoothstep<A: Join3<B, C>, B, C>(low: A, high: B, x: C) -> A::Out
+where
+    A::Out: Float,
+{
+    let (low, high, x) = low.join3(high, x);
+    low.zip3(high, x, |lo, hi, x| {
+        let t = ((x - lo) / (hi - lo)).max(0.0).min(1.0);
+        t * t * (3.0 - 2.0 * t)
+    })
+}
+
+/// `e1^e2` (Rust's `powf`), componentwise: `pow(0, 0) == 1` and `pow(-8, 1/3)` is NaN
+/// here; GPUs compute `exp2(e2 * log2(e1))`, undefined for `e1 < 0`, and llvmpipe gives
+/// 0 for `pow(0, 0)`.
+#[inline]
+pub fn pow<A: Join<B>, B>(e1: A, e2: B) -> A::Out
+where
+    A::Out: Float,
+{
+    let (e1, e2) = e1.join(e2);
+    e1.zip(e2, f32::powf)
+}
+
+/// The angle of `(x, y)` in radians in [-pi, pi] (WGSL order: `atan2(y, x)`), componentwise.
+#[inline]
+pub fn atan2<A: Join<B>, B>(y: A, x: B) -> A::Out
+where
+    A::Out: Float,
+{
+    let (y, x) = y.join(x);
+    y.zip(x, f32::atan2)
+}
+
+// ---- geometry -----------------------------------------------------------------------
+
+/// `sqrt(dot(e, e))`; for a scalar `abs(e)`; lanes give [`F32x4`].
+#[inline]
+pub fn length<T: Float>(e: T) -> T::Scalar {
+    e.length()
+}
+
+/// `length(a - b)`.
+#[inline]
+pub fn distance<A: Join<B>, B>(a: A, b: B) -> <A::Out as Float>::Scalar
+where
+    A::Out: Float,
+{
+    let (a, b) = a.join(b);
+    a.zip(b, |a, b| a - b).length()
+}
+
+/// `a.x * b.x + a.y * b.y + ...`, summed in component order; lanes give [`F32x4`].
+#[inline]
+pub fn dot<A: Join<B>, B>(a: A, b: B) -> <A::Out as Float>::Scalar
+where
+    A::Out: Float,
+{
+    let (a, b) = a.join(b);
+    a.dot(b)
+}
+
+/// The cross product of two 3-vectors (`Vec3` or [`Vec3x4`]).
+#[inline]
+pub fn cross<A: Join<B>, B>(a: A, b: B) -> A::Out
+where
+    A::Out: Cross,
+{
+    let (a, b) = a.join(b);
+    a.cross(b)
+}
+
+/// `e / length(e)` (a division, not glam's multiply by the reciprocal); the zero vector
+/// gives NaN in every component, visibly.
+#[inline]
+pub fn normalize<T: Float>(e: T) -> T {
+    e.zip(T::from_scalar(e.length()), |c, len| c / len)
+}
+
+/// `e1 - 2 * dot(e2, e1) * e2`: the reflection of incident `e1` about normal `e2`
+/// (which should be normalized).
+#[inline]
+pub fn reflect<A: Join<B>, B>(e1: A, e2: B) -> A::Out
+where
+    A::Out: Float,
+{
+    let (e1, e2) = e1.join(e2);
+    let d = <A::Out as Float>::from_scalar(e2.dot(e1));
+    e1.zip3(e2, d, |a, b, d| a - 2.0 * d * b)
+}
+
+/// WGSL `select(f, t, cond)`: `t` where `cond` holds, else `f`; `cond` is `bool` or
+/// [`Boolx4`](super::lanes::Boolx4) (lane by lane); uniform only when all three arguments are.
+#[inline]
+pub fn select<F, T, C>(f: F, t: T, cond: C) -> C::Out
+where
+    T: Join<F>,
+    C: SelectCond<T::Out>,
+{
+    let (t, f) = t.join(f);
+    cond.select_if(t, f)
+}
+
+// ---- derivatives --------------------------------------------------------------------
+
+/// `ddx_fine(e)`: the fine form, which Mesa's llvmpipe computes for plain `dpdx` too
+/// (other GPUs may compute the coarse form). 0 for uniform values.
+#[inline]
+pub fn ddx<T: Float>(e: T) -> T {
+    ddx_fine(e)
+}
+
+/// `ddy_fine(e)`; see [`ddx`] for why plain derivatives are fine here.
+#[inline]
+pub fn ddy<T: Float>(e: T) -> T {
+    ddy_fine(e)
+}
+
+/// `fwidth_fine(e)`; see [`ddx`] for why plain derivatives are fine here.
+#[inline]
+pub fn fwidth<T: Float>(e: T) -> T {
+    fwidth_fine(e)
+}
+
+/// Difference along x within each row of the quad: `P1 - P0` in lanes 0, 1 and `P3 - P2`
+/// in lanes 2, 3; `x - x` (0 for finite `x`) for uniform values.
+#[inline]
+pub fn ddx_fine<T: Float>(e: T) -> T {
+    e.map_quad(F32x4::ddx_fine)
+}
+
+/// Difference along y within each column of the quad: `P2 - P0` in lanes 0, 2 and
+/// `P3 - P1` in lanes 1, 3; `x - x` (0 for finite `x`) for uniform values.
+#[inline]
+pub fn ddy_fine<T: Float>(e: T) -> T {
+    e.map_quad(F32x4::ddy_fine)
+}
+
+/// `abs(ddx_fine(e)) + abs(ddy_fine(e))`.
+#[inline]
+pub fn fwidth_fine<T: Float>(e: T) -> T {
+    e.map_quad(|p| p.ddx_fine().map(f32::abs) + p.ddy_fine().map(f32::abs))
+}
+
+/// One x difference per quad, from P0's row: `P1 - P0` in all lanes; `x - x` for
+/// uniform values.
+#[inline]
+pub fn ddx_coarse<T: Float>(e: T) -> T {
+    e.map_quad(F32x4::ddx_coarse)
+}
+
+/// One y difference per quad, from P0's column: `P2 - P0` in all lanes; `x - x` for
+/// uniform values.
+#[inline]
+pub fn ddy_coarse<T: Float>(e: T) -> T {
+    e.map_quad(F32x4::ddy_coarse)
+}
+
+/// `abs(ddx_coarse(e)) + abs(ddy_coarse(e))`.
+#[inline]
+pub fn fwidth_coarse<T: Float>(e: T) -> T {
+    e.map_quad(|p| p.ddx_coarse().map(f32::abs) + p.ddy_coarse().map(f32::abs))
+}
+
+// ---- constructors -------------------------------------------------------------------
+
+/// A 2-vector from components that are each `f32` or [`F32x4`]: `Vec2`, or [`Vec2x4`]
+/// if any component is lanes.
+#[inline]
+pub fn vec2<A: Join<B>, B>(x: A, y: B) -> <A::Out as FloatScalar>::V2
+where
+    A::Out: FloatScalar,
+{
+    let (x, y) = x.join(y);
+    FloatScalar::vec2(x, y)
+}
+
+/// A 3-vector from components that are each `f32` or [`F32x4`]: `Vec3`, or [`Vec3x4`]
+/// if any component is lanes.
+#[inline]
+pub fn vec3<A: Join3<B, C>, B, C>(x: A, y: B, z: C) -> <A::Out as FloatScalar>::V3
+where
+    A::Out: FloatScalar,
+{
+    let (x, y, z) = x.join3(y, z);
+    FloatScalar::vec3(x, y, z)
+}
+
+/// A 4-vector from components that are each `f32` or [`F32x4`]: `Vec4`, or [`Vec4x4`]
+/// if any component is lanes.
+#[inline]
+pub fn vec4<A: Join4<B, C, D>, B, C, D>(x: A, y: B, z: C, w: D) -> <A::Out as FloatScalar>::V4
+where
+    A::Out: FloatScalar,
+{
+    let (x, y, z, w) = x.join4(y, z, w);
+    FloatScalar::vec4(x, y, z, w)
+}
+
+/// `s` in both components: `Vec2` for `f32`, [`Vec2x4`] for [`F32x4`].
+#[inline]
+pub fn vec2_splat<S: FloatScalar>(s: S) -> S::V2 {
+    S::V2::from_scalar(s)
+}
+
+/// `s` in all three components: `Vec3` for `f32`, [`Vec3x4`] for [`F32x4`].
+#[inline]
+pub fn vec3_splat<S: FloatScalar>(s: S) -> S::V3 {
+    S::V3::from_scalar(s)
+}
+
+/// `s` in all four components: `Vec4` for `f32`, [`Vec4x4`] for [`F32x4`].
+#[inline]
+pub fn vec4_splat<S: FloatScalar>(s: S) -> S::V4 {
+    S::V4::from_scalar(s)
+}
+
+#[cfg(test)]
+#[allow(
+    clippy::needless_range_loop,
+    reason = "tests walk the four lanes by index"
+)]
+mod tests {
+    use super::*;
+    use crate::dsl::lanes::{lift, Boolx4};
+
+    /// Lane values covering signs, zero, fractions and halves.
+    const X: [f32; 4] = [-2.5, -0.25, 0.0, 1.75];
+    const Y: [f32; 4] = [0.5, -3.0, 2.0, 1.75];
+
+    fn xs() -> F32x4 {
+        F32x4(X)
+    }
+
+    /// `f` on lanes equals `f` on each lane (NaN-aware).
+    fn agrees(lanes: F32x4, scalar: impl Fn(usize) -> f32) {
+        for i in 0..4 {
+            let (l, s) = (lanes.lane(i), scalar(i));
+            assert!(l == s || (l.is_nan() && s.is_nan()), "lane {i}: {l} vs {s}");
+        }
+    }
+
+    #[test]
+    fn unary_functions_follow_wgsl() {
+        assert_eq!(abs(-2.0), 2.0);
+        assert_eq!(abs(i32::MIN), i32::MIN);
+        assert_eq!(sign(-3.0), -1.0);
+        assert_eq!(sign(0.0), 0.0);
+        assert_eq!(sign(-0.0), 0.0);
+        assert_eq!(sign(f32::NAN), 0.0);
+        assert_eq!(sign(-7), -1);
+        assert_eq!(floor(-1.5), -2.0);
+        assert_eq!(ceil(-1.5), -1.0);
+        assert_eq!(trunc(-1.5), -1.0);
+        assert_eq!(fract(-0.25), 0.75);
+        assert_eq!(fract(1.25), 0.25);
+        assert_eq!(
+            fract(-1e-9),
+            1.0,
+            "x - floor(x) rounds up for tiny negatives"
+        );
+        assert_eq!(round(2.5), 2.0);
+        assert_eq!(round(3.5), 4.0);
+        assert_eq!(round(-2.5), -2.0);
+        assert_eq!(round(0.5), 0.0);
+        assert!(sqrt(-1.0).is_nan());
+        assert_eq!(sqrt(4.0), 2.0);
+        assert_eq!(inverse_sqrt(4.0), 0.5);
+        assert_eq!(inverse_sqrt(0.0), f32::INFINITY);
+        assert_eq!(saturate(1.5), 1.0);
+        assert_eq!(saturate(-0.5), 0.0);
+        assert_eq!(saturate(f32::NAN), 0.0);
+        assert_eq!(exp2(3.0), 8.0);
+        assert_eq!(log2(8.0), 3.0);
+        assert_eq!(log(1.0), 0.0);
+        assert_eq!(exp(0.0), 1.0);
+        assert_eq!(log2(0.0), f32::NEG_INFINITY);
+        assert_eq!(sin(0.0), 0.0);
+        assert_eq!(cos(0.0), 1.0);
+        assert_eq!(tan(0.0), 0.0);
+    }
+
+    #[test]
+    fn binary_functions_follow_wgsl() {
+        assert_eq!(fmod(-7.5, 2.0), -1.5);
+        assert_eq!(fmod(7.5, -2.0), 1.5);
+        assert_eq!(fmod(5.0, 2.5), 0.0);
+        assert!(fmod(1.0, 0.0).is_nan());
+        assert_eq!(min(1.0, 0.5), 0.5);
+        assert_eq!(max(1.0, f32::NAN), 1.0);
+        assert_eq!(min(-3, 2), -3);
+        assert_eq!(max(3u32, 7u32), 7);
+        assert_eq!(clamp(2.0, 0.0, 1.0), 1.0);
+        assert_eq!(clamp(0.5, 1.0, 0.0), 0.0, "low > high gives high");
+        assert_eq!(clamp(-5, 0, 3), 0);
+        assert_eq!(mix(2.0, 4.0, 0.25), 2.5);
+        assert_eq!(mix(2.0, 4.0, 1.0), 4.0);
+        assert_eq!(step(1.0, 1.0), 1.0);
+        assert_eq!(step(1.0, 0.999), 0.0);
+        assert_eq!(step(f32::NAN, 0.0), 0.0);
+        assert_eq!(pow(2.0, 10.0), 1024.0);
+        assert_eq!(pow(0.0, 0.0), 1.0);
+        assert_eq!(atan2(1.0, 0.0), core::f32::consts::FRAC_PI_2);
+        assert_eq!(atan2(0.0, -1.0), core::f32::consts::PI);
+    }
+
+    #[test]
+    fn smoothstep_is_the_literal_formula() {
+        assert_eq!(smoothstep(0.0, 1.0, 0.5), 0.5);
+        assert_eq!(smoothstep(0.0, 1.0, -1.0), 0.0);
+        assert_eq!(smoothstep(0.0, 1.0, 2.0), 1.0);
+        assert_eq!(smoothstep(0.0, 2.0, 0.5), 0.25 * 0.25 * 2.5);
+        // Equal edges: (x - e) / 0 is -inf, NaN or +inf before the clamp.
+        assert_eq!(smoothstep(1.0, 1.0, 0.5), 0.0);
+        assert_eq!(smoothstep(1.0, 1.0, 1.0), 0.0);
+        assert_eq!(smoothstep(1.0, 1.0, 1.5), 1.0);
+        // Reversed edges mirror the curve.
+        assert_eq!(smoothstep(1.0, 0.0, 0.0), 1.0);
+        assert_eq!(smoothstep(1.0, 0.0, 1.0), 0.0);
+        assert_eq!(smoothstep(1.0, 0.0, 0.25), 1.0 - smoothstep(0.0, 1.0, 0.25));
+    }
+
+    #[test]
+    fn geometry_follows_wgsl() {
+        let v = Vec3::new(3.0, 0.0, 4.0);
+        assert_eq!(length(v), 5.0);
+        assert_eq!(length(-2.0), 2.0);
+        assert_eq!(distance(v, Vec3::ZERO), 5.0);
+        assert_eq!(distance(1.0, 4.0), 3.0);
+        assert_eq!(dot(v, Vec3::new(1.0, 2.0, 3.0)), 15.0);
+        assert_eq!(cross(Vec3::X, Vec3::Y), Vec3::Z);
+        assert_eq!(
+            cross(Vec3::new(1.0, 2.0, 3.0), Vec3::new(4.0, 5.0, 6.0)),
+            Vec3::new(-3.0, 6.0, -3.0)
+        );
+        assert_eq!(normalize(v), Vec3::new(0.6, 0.0, 0.8));
+        assert!(normalize(Vec3::ZERO).is_nan());
+        assert!(normalize(Vec2::ZERO).x.is_nan());
+        let n = Vec3::Y;
+        assert_eq!(
+            reflect(Vec3::new(1.0, -1.0, 0.0), n),
+            Vec3::new(1.0, 1.0, 0.0)
+        );
+        assert_eq!(reflect(Vec2::new(0.5, -2.0), Vec2::Y), Vec2::new(0.5, 2.0));
+    }
+
+    #[test]
+    fn select_takes_wgsl_argument_order() {
+        assert_eq!(select(1.0, 2.0, true), 2.0);
+        assert_eq!(select(1.0, 2.0, false), 1.0);
+        let m = Boolx4([true, false, true, false]);
+        assert_eq!(
+            select(Vec2::ZERO, Vec2::ONE, m).x,
+            F32x4([1.0, 0.0, 1.0, 0.0])
+        );
+        assert_eq!(select(0.0, xs(), m), F32x4([X[0], 0.0, X[2], 0.0]));
+    }
+
+    #[test]
+    fn scalar_and_lane_forms_agree_lane_by_lane() {
+        let (x, y) = (xs(), F32x4(Y));
+        agrees(abs(x), |i| abs(X[i]));
+        agrees(sign(x), |i| sign(X[i]));
+        agrees(floor(x), |i| floor(X[i]));
+        agrees(ceil(x), |i| ceil(X[i]));
+        agrees(fract(x), |i| fract(X[i]));
+        agrees(trunc(x), |i| trunc(X[i]));
+        agrees(round(x), |i| round(X[i]));
+        agrees(saturate(x), |i| saturate(X[i]));
+        agrees(sqrt(x), |i| sqrt(X[i]));
+        agrees(inverse_sqrt(x), |i| inverse_sqrt(X[i]));
+        agrees(exp(x), |i| exp(X[i]));
+        agrees(exp2(x), |i| exp2(X[i]));
+        agrees(log(x), |i| log(X[i]));
+        agrees(log2(x), |i| log2(X[i]));
+        agrees(sin(x), |i| sin(X[i]));
+        agrees(cos(x), |i| cos(X[i]));
+        agrees(tan(x), |i| tan(X[i]));
+        agrees(fmod(x, y), |i| fmod(X[i], Y[i]));
+        agrees(min(x, 0.5), |i| min(X[i], 0.5));
+        agrees(max(0.5, x), |i| max(0.5, X[i]));
+        agrees(clamp(x, -1.0, y), |i| clamp(X[i], -1.0, Y[i]));
+        agrees(mix(x, y, 0.3), |i| mix(X[i], Y[i], 0.3));
+        agrees(step(y, x), |i| step(Y[i], X[i]));
+        agrees(smoothstep(x, y, 0.1), |i| smoothstep(X[i], Y[i], 0.1));
+        agrees(pow(x, y), |i| pow(X[i], Y[i]));
+        agrees(atan2(x, y), |i| atan2(X[i], Y[i]));
+        agrees(length(x), |i| length(X[i]));
+        agrees(distance(x, y), |i| distance(X[i], Y[i]));
+
+        let a = Vec3x4::new(x, y, x * y - 1.0);
+        let b = Vec3x4::new(y, F32x4::splat(0.25), -x);
+        let (a_, b_) = (|i: usize| a.lane(i), |i: usize| b.lane(i));
+        agrees(length(a), |i| length(a_(i)));
+        agrees(dot(a, b), |i| dot(a_(i), b_(i)));
+        agrees(distance(a, b), |i| distance(a_(i), b_(i)));
+        for i in 0..4 {
+            assert_eq!(cross(a, b).lane(i), cross(a_(i), b_(i)));
+            assert_eq!(normalize(a).lane(i), normalize(a_(i)));
+            assert_eq!(reflect(a, b).lane(i), reflect(a_(i), b_(i)));
+            assert_eq!(mix(a, b, x).lane(i), mix(a_(i), b_(i), X[i]));
+            assert_eq!(clamp(a, 0.0, 1.0).lane(i), clamp(a_(i), 0.0, 1.0));
+            assert_eq!(min(a, Vec3::ONE).lane(i), min(a_(i), Vec3::ONE));
+            assert_eq!(vec3(x, 1.0, y).lane(i), Vec3::new(X[i], 1.0, Y[i]));
+            assert_eq!(
+                vec4(0.0, x, 2.0, y).lane(i),
+                Vec4::new(0.0, X[i], 2.0, Y[i])
+            );
+            assert_eq!(vec2(y, x).lane(i), Vec2::new(Y[i], X[i]));
+            assert_eq!(vec3_splat(x).lane(i), Vec3::splat(X[i]));
+        }
+        let ints = I32x4([-5, 0, 3, i32::MIN]);
+        assert_eq!(abs(ints), I32x4([5, 0, 3, i32::MIN]));
+        assert_eq!(clamp(ints, -1, 2), I32x4([-1, 0, 2, -1]));
+        assert_eq!(sign(ints), I32x4([-1, 0, 1, -1]));
+        assert_eq!(max(U32x4([1, 9, 3, 4]), 4u32), U32x4([4, 9, 4, 4]));
+    }
+
+    #[test]
+    fn untyped_literals_infer_as_f32() {
+        let x = 0.75_f32;
+        let l = xs();
+        let v = Vec3::new(0.5, 2.0, -1.0);
+        let a: f32 = min(x, 0.5);
+        let b: F32x4 = min(0.5, l);
+        let c: f32 = min(0.5, 0.25);
+        let d: Vec3 = clamp(v, 0.0, 1.0);
+        let e: Vec3 = mix(v, Vec3::ONE, 0.5);
+        let f: Vec3x4 = mix(v, Vec3::ONE, l);
+        let g: f32 = smoothstep(0.0, 1.0, 0.5);
+        let h: Vec3 = vec3(0.0, 1.0, 2.0);
+        let k: Vec4 = vec4_splat(0.5);
+        assert_eq!((a, b.lane(0), c), (0.5, -2.5, 0.25));
+        assert_eq!(d, Vec3::new(0.5, 1.0, 0.0));
+        assert_eq!(e, Vec3::new(0.75, 1.5, 0.0));
+        assert_eq!(f.lane(3), mix(v, Vec3::ONE, X[3]));
+        assert_eq!((g, h, k), (0.5, Vec3::new(0.0, 1.0, 2.0), Vec4::splat(0.5)));
+    }
+
+    #[test]
+    fn mixed_uniform_and_lane_expressions_compile() {
+        let x = xs();
+        let uv = Vec2x4::new(F32x4(Y), F32x4::splat(0.5));
+        let a = x * 2.0 + uv.x;
+        let v = vec3(a, 1.0, a) * 0.5 - Vec3::ONE;
+        let w = lift(normalize(v + Vec3::Z) * length(uv) + 2.0 * uv.xyx());
+        let s = dot(w, Vec3::X) + fract(uv.y) - clamp(a, 0.0, 1.0);
+        for i in 0..4 {
+            let (x, uv) = (X[i], Vec2::new(Y[i], 0.5));
+            let a = x * 2.0 + uv.x;
+            let v = vec3(a, 1.0, a) * 0.5 - Vec3::ONE;
+            let w = normalize(v + Vec3::Z) * length(uv) + 2.0 * glam::Vec2Swizzles::xyx(uv);
+            let s_ = dot(w, Vec3::X) + fract(uv.y) - clamp(a, 0.0, 1.0);
+            assert_eq!(s.lane(i), s_);
+        }
+    }
+
+    /// A quad of `a + b*x + c*y` over pixel offsets (0,0), (1,0), (0,1), (1,1).
+    fn plane(a: f32, b: f32, c: f32) -> F32x4 {
+        F32x4::from_fn(|i| a + b * (i % 2) as f32 + c * (i / 2) as f32)
+    }
+
+    #[test]
+    fn derivatives_of_linear_inputs_are_exact_in_both_forms() {
+        let p = plane(0.25, 3.0, -0.5);
+        for d in [ddx(p), ddx_fine(p), ddx_coarse(p)] {
+            assert_eq!(d, F32x4::splat(3.0));
+        }
+        for d in [ddy(p), ddy_fine(p), ddy_coarse(p)] {
+            assert_eq!(d, F32x4::splat(-0.5));
+        }
+        for d in [fwidth(p), fwidth_fine(p), fwidth_coarse(p)] {
+            assert_eq!(d, F32x4::splat(3.5));
+        }
+        let v = Vec2x4::new(plane(1.0, 2.0, 0.0), plane(0.0, 0.0, 4.0));
+        assert_eq!(ddx(v).lane(1), Vec2::new(2.0, 0.0));
+        assert_eq!(ddy_coarse(v).lane(3), Vec2::new(0.0, 4.0));
+    }
+
+    #[test]
+    fn nonlinear_input_shows_fine_differs_from_coarse_in_the_lower_row() {
+        // x*y over the quad: [0, 0, 0, 1].
+        let p = F32x4([0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(ddx_fine(p), F32x4([0.0, 0.0, 1.0, 1.0]));
+        assert_eq!(ddx_coarse(p), F32x4([0.0; 4]));
+        assert_eq!(ddy_fine(p), F32x4([0.0, 1.0, 0.0, 1.0]));
+        assert_eq!(ddy_coarse(p), F32x4([0.0; 4]));
+        assert_ne!(ddx_fine(p).lane(2), ddx_coarse(p).lane(2));
+        assert_ne!(ddx_fine(p).lane(3), ddx_coarse(p).lane(3));
+    }
+
+    #[test]
+    fn derivatives_of_uniform_values_are_zero() {
+        assert_eq!(ddx(5.0), 0.0);
+        assert_eq!(fwidth_coarse(-2.0), 0.0);
+        assert_eq!(ddy(Vec3::new(1.0, 2.0, 3.0)), Vec3::ZERO);
+        assert_eq!(ddx(F32x4::splat(7.0)), F32x4::splat(0.0));
+    }
+}

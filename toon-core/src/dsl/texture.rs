@@ -1,0 +1,563 @@
+//! Texture and sampler handles, and sampling on the CPU by the GPU's rules.
+//!
+//! A shader function takes its textures by reference (`tex: &Texture2d, s: &Sampler`);
+//! on the GPU they are bindings, on the CPU they hold the texels. Sampling here follows
+//! what a WebGPU/Vulkan implementation does for a single-level 2D texture: texel
+//! coordinates `u * width`, addressing per texel, bilinear weights from the fractional
+//! part, and sRGB texels decoded before filtering (as an `*_srgb` format does).
+//!
+//! Two differences remain and need a tolerance in CPU-vs-GPU comparisons: GPUs quantize
+//! the bilinear weights (Vulkan requires at least 4 bits of sub-texel precision; 8 is
+//! common), and they decode sRGB with a table or an approximation within their format's
+//! precision, where this module uses the exact formula.
+
+use glam::{Vec2, Vec4};
+use image::RgbaImage;
+
+use super::lanes::{F32x4, Vec2x4, Vec4x4};
+
+/// How the 8-bit texels of a texture encode color: which GPU format it is uploaded as.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum ColorSpace {
+    /// sRGB-encoded color channels (`Rgba8UnormSrgb`): decoded to linear on read;
+    /// alpha is always linear.
+    #[default]
+    Srgb,
+    /// Linear channels (`Rgba8Unorm`, or float data): read as stored.
+    Linear,
+}
+
+/// Why a texture could not be built.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum TextureError {
+    /// A side of zero texels; GPUs reject such textures, so the CPU does too.
+    #[error("texture size {width}x{height} has no texels; give both sides at least one texel")]
+    ZeroSize {
+        /// The requested width.
+        width: u32,
+        /// The requested height.
+        height: u32,
+    },
+    /// The texel data does not match the size.
+    #[error("a {width}x{height} texture needs {expected} texels, but {found} were given")]
+    TexelCount {
+        /// The requested width.
+        width: u32,
+        /// The requested height.
+        height: u32,
+        /// `width * height`.
+        expected: usize,
+        /// The number of texels given.
+        found: usize,
+    },
+}
+
+/// The exact sRGB electro-optical transfer function: an encoded value in [0, 1] to
+/// linear light (`c / 12.92` up to 0.04045, `((c + 0.055) / 1.055)^2.4` above).
+pub fn srgb_to_linear(c: f32) -> f32 {
+    srgb_eotf(f64::from(c)) as f32
+}
+
+/// [`srgb_to_linear`] in double precision, so that an 8-bit texel (`b / 255` taken in
+/// f64) is decoded with a single rounding to f32.
+fn srgb_eotf(c: f64) -> f64 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The inverse of [`srgb_to_linear`]: linear light in [0, 1] to its sRGB encoding.
+pub fn linear_to_srgb(l: f32) -> f32 {
+    let l = f64::from(l);
+    let c = if l <= 0.003_130_8 {
+        l * 12.92
+    } else {
+        1.055 * l.powf(1.0 / 2.4) - 0.055
+    };
+    c as f32
+}
+
+/// A single-level 2D texture of RGBA texels, stored as linear `f32`.
+///
+/// The texels are kept decoded so that sampling filters in linear space, as a GPU does
+/// for an `*_srgb` format; the [`ColorSpace`] records which format the texture has on
+/// the GPU, so [`Texture2d::to_rgba8`] can give back the bytes to upload.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture2d {
+    width: u32,
+    height: u32,
+    color_space: ColorSpace,
+    texels: Vec<Vec4>,
+}
+
+impl Texture2d {
+    /// A texture from 8-bit RGBA texels; sRGB channels are decoded with the exact EOTF.
+    pub fn from_rgba8(image: RgbaImage, color_space: ColorSpace) -> Result<Self, TextureError> {
+        let (width, height) = image.dimensions();
+        Self::from_fn(width, height, color_space, |x, y| image.get_pixel(x, y).0)
+    }
+
+    /// A texture whose texel `(x, y)` (row `y` from the top) has the 8-bit RGBA value
+    /// `f(x, y)`, decoded by `color_space`.
+    pub fn from_fn(
+        width: u32,
+        height: u32,
+        color_space: ColorSpace,
+        mut f: impl FnMut(u32, u32) -> [u8; 4],
+    ) -> Result<Self, TextureError> {
+        check_size(width, height)?;
+        let texels = (0..height)
+            .flat_map(|y| (0..width).map(move |x| (x, y)))
+            .map(|(x, y)| decode(f(x, y), color_space))
+            .collect();
+        Ok(Self {
+            width,
+            height,
+            color_space,
+            texels,
+        })
+    }
+
+    /// A texture of linear texels in row-major order (row 0 at the top), for data that
+    /// is not 8-bit color; its color space is [`ColorSpace::Linear`].
+    pub fn from_linear(width: u32, height: u32, texels: Vec<Vec4>) -> Result<Self, TextureError> {
+        check_size(width, height)?;
+        let expected = width as usize * height as usize;
+        if texels.len() != expected {
+            return Err(TextureError::TexelCount {
+                width,
+                height,
+                expected,
+                found: texels.len(),
+            });
+        }
+        Ok(Self {
+            width,
+            height,
+            color_space: ColorSpace::Linear,
+            texels,
+        })
+    }
+
+    /// The width in texels (at least 1).
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// The height in texels (at least 1).
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// How the texture's 8-bit form encodes color.
+    pub fn color_space(&self) -> ColorSpace {
+        self.color_space
+    }
+
+    /// The linear value of texel `(x, y)`. Panics if the texel is outside the texture.
+    pub fn texel(&self, x: u32, y: u32) -> Vec4 {
+        assert!(
+            x < self.width && y < self.height,
+            "texel ({x}, {y}) is outside the {}x{} texture",
+            self.width,
+            self.height
+        );
+        self.texels[y as usize * self.width as usize + x as usize]
+    }
+
+    /// The texels as 8-bit RGBA in the texture's color space (re-encoded with the exact
+    /// sRGB OETF for [`ColorSpace::Srgb`]), for uploading to a GPU texture of the
+    /// matching format. Values outside [0, 1] are clamped; 8-bit input round-trips.
+    pub fn to_rgba8(&self) -> RgbaImage {
+        RgbaImage::from_fn(self.width, self.height, |x, y| {
+            image::Rgba(encode(self.texel(x, y), self.color_space))
+        })
+    }
+
+    /// The filtered value at `uv` (texture coordinates, (0, 0) the top-left corner).
+    ///
+    /// Nearest picks texel `floor(u * width)`; linear blends the four texels around
+    /// `u * width - 0.5` with weights from its fractional part. Each texel index is
+    /// addressed on its own: repeat wraps it (euclidean modulo), clamp-to-edge clamps it
+    /// to `[0, width - 1]`. A NaN coordinate samples as 0 and an infinite one as the
+    /// largest finite value, so no input panics.
+    pub fn sample(&self, sampler: &Sampler, uv: Vec2) -> Vec4 {
+        let u = texel_space(uv.x, self.width);
+        let v = texel_space(uv.y, self.height);
+        let at = |i: i64, j: i64| {
+            let x = address(i, self.width, sampler.address_u);
+            let y = address(j, self.height, sampler.address_v);
+            self.texel(x, y)
+        };
+        match sampler.filter {
+            Filter::Nearest => at(floor_index(u), floor_index(v)),
+            Filter::Linear => {
+                let (u, v) = (u - 0.5, v - 0.5);
+                let (i, j) = (floor_index(u), floor_index(v));
+                let (fu, fv) = (u - u.floor(), v - v.floor());
+                let (i1, j1) = (i.saturating_add(1), j.saturating_add(1));
+                let top = at(i, j) * (1.0 - fu) + at(i1, j) * fu;
+                let bottom = at(i, j1) * (1.0 - fu) + at(i1, j1) * fu;
+                top * (1.0 - fv) + bottom * fv
+            }
+        }
+    }
+}
+
+fn check_size(width: u32, height: u32) -> Result<(), TextureError> {
+    if width == 0 || height == 0 {
+        Err(TextureError::ZeroSize { width, height })
+    } else {
+        Ok(())
+    }
+}
+
+fn decode(rgba: [u8; 4], color_space: ColorSpace) -> Vec4 {
+    let unorm = |b: u8| f32::from(b) / 255.0;
+    let color = |b: u8| match color_space {
+        ColorSpace::Srgb => srgb_eotf(f64::from(b) / 255.0) as f32,
+        ColorSpace::Linear => unorm(b),
+    };
+    Vec4::new(
+        color(rgba[0]),
+        color(rgba[1]),
+        color(rgba[2]),
+        unorm(rgba[3]),
+    )
+}
+
+fn encode(texel: Vec4, color_space: ColorSpace) -> [u8; 4] {
+    let unorm = |c: f32| (c.clamp(0.0, 1.0) * 255.0).round() as u8;
+    let color = |c: f32| match color_space {
+        ColorSpace::Srgb => unorm(linear_to_srgb(c.clamp(0.0, 1.0))),
+        ColorSpace::Linear => unorm(c),
+    };
+    [
+        color(texel.x),
+        color(texel.y),
+        color(texel.z),
+        unorm(texel.w),
+    ]
+}
+
+/// `coord * size`, with NaN taken as 0 and infinities as the largest finite values.
+fn texel_space(coord: f32, size: u32) -> f32 {
+    let t = coord * size as f32;
+    if t.is_nan() {
+        0.0
+    } else {
+        t.clamp(f32::MIN, f32::MAX)
+    }
+}
+
+/// `floor(t)` as a texel index (saturating far outside the texture, where every
+/// addressing mode gives the same texel anyway for clamp, and f32 has no fraction left).
+fn floor_index(t: f32) -> i64 {
+    t.floor() as i64
+}
+
+fn address(i: i64, size: u32, mode: AddressMode) -> u32 {
+    let size = i64::from(size);
+    let i = match mode {
+        AddressMode::Repeat => i.rem_euclid(size),
+        AddressMode::ClampToEdge => i.clamp(0, size - 1),
+    };
+    i as u32
+}
+
+/// How a sampler reads between texels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Filter {
+    /// The texel that contains the coordinate.
+    #[default]
+    Nearest,
+    /// Bilinear blend of the four nearest texel centres.
+    Linear,
+}
+
+/// What a sampler reads outside [0, 1].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum AddressMode {
+    /// The texture tiles.
+    Repeat,
+    /// The edge texels extend outward.
+    #[default]
+    ClampToEdge,
+}
+
+/// Filtering and addressing for a texture read. The filter applies to magnification and
+/// minification alike; textures have one level, so the level a GPU would select never
+/// changes the result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub struct Sampler {
+    /// The filter for both magnification and minification.
+    pub filter: Filter,
+    /// Addressing of the horizontal coordinate.
+    pub address_u: AddressMode,
+    /// Addressing of the vertical coordinate.
+    pub address_v: AddressMode,
+}
+
+impl Sampler {
+    /// A sampler with one addressing mode for both coordinates.
+    pub const fn new(filter: Filter, address: AddressMode) -> Self {
+        Self {
+            filter,
+            address_u: address,
+            address_v: address,
+        }
+    }
+
+    /// Nearest texel, edges extended.
+    pub const fn nearest_clamp() -> Self {
+        Self::new(Filter::Nearest, AddressMode::ClampToEdge)
+    }
+
+    /// Nearest texel, tiled.
+    pub const fn nearest_repeat() -> Self {
+        Self::new(Filter::Nearest, AddressMode::Repeat)
+    }
+
+    /// Bilinear, edges extended.
+    pub const fn linear_clamp() -> Self {
+        Self::new(Filter::Linear, AddressMode::ClampToEdge)
+    }
+
+    /// Bilinear, tiled.
+    pub const fn linear_repeat() -> Self {
+        Self::new(Filter::Linear, AddressMode::Repeat)
+    }
+}
+
+/// A texture coordinate, uniform (`Vec2`) or lanes ([`Vec2x4`]).
+pub trait SampleCoord: Copy {
+    /// `Vec4` for a uniform coordinate, [`Vec4x4`] for lanes.
+    type Out;
+    /// The filtered value at this coordinate, lane by lane.
+    fn sample_from(self, texture: &Texture2d, sampler: &Sampler) -> Self::Out;
+}
+
+impl SampleCoord for Vec2 {
+    type Out = Vec4;
+    #[inline]
+    fn sample_from(self, texture: &Texture2d, sampler: &Sampler) -> Vec4 {
+        texture.sample(sampler, self)
+    }
+}
+
+impl SampleCoord for Vec2x4 {
+    type Out = Vec4x4;
+    #[inline]
+    fn sample_from(self, texture: &Texture2d, sampler: &Sampler) -> Vec4x4 {
+        Vec4x4::from_fn(|i| texture.sample(sampler, self.lane(i)))
+    }
+}
+
+/// An explicit level of detail, uniform or lanes. Textures have one level, so its value
+/// never changes the result.
+pub trait MipLevel: Copy {}
+
+impl MipLevel for f32 {}
+impl MipLevel for F32x4 {}
+
+/// `textureSample(tex, s, uv)`: the filtered texel at `uv` (see [`Texture2d::sample`]);
+/// lane coordinates give lane results.
+#[inline]
+pub fn sample<U: SampleCoord>(tex: &Texture2d, s: &Sampler, uv: U) -> U::Out {
+    uv.sample_from(tex, s)
+}
+
+/// `textureSampleLevel(tex, s, uv, level)`: the same as [`sample`], since textures have
+/// a single level; the result's uniformity follows `uv`.
+#[inline]
+pub fn sample_level<U: SampleCoord, L: MipLevel>(
+    tex: &Texture2d,
+    s: &Sampler,
+    uv: U,
+    level: L,
+) -> U::Out {
+    let _ = level;
+    uv.sample_from(tex, s)
+}
+
+#[cfg(test)]
+#[allow(
+    clippy::needless_range_loop,
+    reason = "tests walk the four lanes by index"
+)]
+mod tests {
+    use super::*;
+
+    /// 4x2 linear texture whose texel (x, y) is (x, y, x + 4y, 1) / 8.
+    fn grid() -> Texture2d {
+        let texels = (0..2)
+            .flat_map(|y| {
+                (0..4).map(move |x| Vec4::new(x as f32, y as f32, (x + 4 * y) as f32, 8.0) / 8.0)
+            })
+            .collect();
+        Texture2d::from_linear(4, 2, texels).unwrap()
+    }
+
+    fn centre(x: u32, y: u32) -> Vec2 {
+        Vec2::new((x as f32 + 0.5) / 4.0, (y as f32 + 0.5) / 2.0)
+    }
+
+    #[test]
+    fn texel_centres_are_exact_for_both_filters() {
+        let t = grid();
+        for s in [
+            Sampler::nearest_clamp(),
+            Sampler::linear_clamp(),
+            Sampler::linear_repeat(),
+        ] {
+            for y in 0..2 {
+                for x in 0..4 {
+                    assert_eq!(
+                        t.sample(&s, centre(x, y)),
+                        t.texel(x, y),
+                        "{s:?} at ({x}, {y})"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn repeat_wraps_at_one_and_below_zero() {
+        let t = grid();
+        let s = Sampler::nearest_repeat();
+        assert_eq!(t.sample(&s, Vec2::new(1.0, 0.25)), t.texel(0, 0));
+        assert_eq!(t.sample(&s, Vec2::new(1.0 + 0.6, 0.25)), t.texel(2, 0));
+        assert_eq!(t.sample(&s, Vec2::new(-0.25, 0.25)), t.texel(3, 0));
+        assert_eq!(t.sample(&s, Vec2::new(0.1, -0.25)), t.texel(0, 1));
+        // Linear at u = 0 straddles the seam: half the last texel, half the first.
+        let l = t.sample(&Sampler::linear_repeat(), Vec2::new(0.0, 0.25));
+        assert_eq!(l, (t.texel(3, 0) + t.texel(0, 0)) * 0.5);
+    }
+
+    #[test]
+    fn clamp_to_edge_extends_the_edge_texels() {
+        let t = grid();
+        for s in [Sampler::nearest_clamp(), Sampler::linear_clamp()] {
+            assert_eq!(t.sample(&s, Vec2::new(1.5, 0.25)), t.texel(3, 0));
+            assert_eq!(t.sample(&s, Vec2::new(1.0, 0.75)), t.texel(3, 1));
+            assert_eq!(t.sample(&s, Vec2::new(-3.0, -1.0)), t.texel(0, 0));
+        }
+        assert_eq!(
+            t.sample(&Sampler::nearest_clamp(), Vec2::new(-0.25, 0.25)),
+            t.texel(0, 0)
+        );
+    }
+
+    #[test]
+    fn bilinear_midpoint_averages_neighbours() {
+        let t = grid();
+        let s = Sampler::linear_clamp();
+        // Halfway between the centres of texels 1 and 2 of row 0.
+        assert_eq!(
+            t.sample(&s, Vec2::new(0.5, 0.25)),
+            (t.texel(1, 0) + t.texel(2, 0)) * 0.5
+        );
+        // The middle of the four texels (1,0), (2,0), (1,1), (2,1).
+        let four = (t.texel(1, 0) + t.texel(2, 0) + t.texel(1, 1) + t.texel(2, 1)) * 0.25;
+        assert_eq!(t.sample(&s, Vec2::new(0.5, 0.5)), four);
+        // A quarter of the way from texel 0's centre to texel 1's.
+        let q = t.sample(&s, Vec2::new(0.5 / 4.0 + 0.25 / 4.0, 0.25));
+        assert_eq!(q, t.texel(0, 0) * 0.75 + t.texel(1, 0) * 0.25);
+    }
+
+    #[test]
+    fn non_finite_coordinates_do_not_panic() {
+        let t = grid();
+        for s in [
+            Sampler::nearest_repeat(),
+            Sampler::linear_repeat(),
+            Sampler::linear_clamp(),
+        ] {
+            for c in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 1e30] {
+                let r = t.sample(&s, Vec2::new(c, c));
+                assert!(r.is_finite(), "{s:?} at {c}: {r}");
+            }
+        }
+        assert_eq!(
+            t.sample(&Sampler::nearest_clamp(), Vec2::NAN),
+            t.texel(0, 0)
+        );
+    }
+
+    #[test]
+    fn srgb_decodes_with_the_exact_eotf() {
+        let t = Texture2d::from_fn(3, 1, ColorSpace::Srgb, |x, _| {
+            let v = [0, 128, 255][x as usize];
+            [v, v, v, v]
+        })
+        .unwrap();
+        assert_eq!(t.texel(0, 0), Vec4::ZERO);
+        assert_eq!(t.texel(2, 0), Vec4::ONE);
+        let exact = ((128.0_f64 / 255.0 + 0.055) / 1.055).powf(2.4) as f32;
+        assert_eq!(t.texel(1, 0).x, exact);
+        assert!((exact - 0.215_860_5).abs() < 1e-6);
+        assert_eq!(t.texel(1, 0).w, 128.0 / 255.0, "alpha stays linear");
+        let low = srgb_to_linear(10.0 / 255.0);
+        assert_eq!(low, ((10.0_f64 / 255.0) / 12.92) as f32);
+    }
+
+    #[test]
+    fn rgba8_round_trips_in_both_color_spaces() {
+        let img = RgbaImage::from_fn(256, 1, |x, _| {
+            image::Rgba([x as u8, 255 - x as u8, (x * 7) as u8, x as u8])
+        });
+        for cs in [ColorSpace::Srgb, ColorSpace::Linear] {
+            let t = Texture2d::from_rgba8(img.clone(), cs).unwrap();
+            assert_eq!(t.color_space(), cs);
+            assert_eq!((t.width(), t.height()), (256, 1));
+            assert_eq!(t.to_rgba8(), img, "{cs:?}");
+        }
+    }
+
+    #[test]
+    fn empty_or_mismatched_textures_are_errors() {
+        assert_eq!(
+            Texture2d::from_fn(0, 4, ColorSpace::Srgb, |_, _| [0; 4]),
+            Err(TextureError::ZeroSize {
+                width: 0,
+                height: 4
+            })
+        );
+        assert!(Texture2d::from_rgba8(RgbaImage::new(3, 0), ColorSpace::Linear).is_err());
+        let e = Texture2d::from_linear(2, 2, vec![Vec4::ZERO; 3]).unwrap_err();
+        assert_eq!(
+            e,
+            TextureError::TexelCount {
+                width: 2,
+                height: 2,
+                expected: 4,
+                found: 3
+            }
+        );
+        assert!(e.to_string().contains("needs 4 texels"));
+    }
+
+    #[test]
+    fn lane_coordinates_sample_lane_by_lane() {
+        let t = grid();
+        let s = Sampler::linear_repeat();
+        let uv = Vec2x4::from([
+            centre(0, 0),
+            Vec2::new(0.5, 0.5),
+            Vec2::new(-0.3, 1.2),
+            Vec2::new(0.9, 0.1),
+        ]);
+        let r = sample(&t, &s, uv);
+        for i in 0..4 {
+            assert_eq!(r.lane(i), sample(&t, &s, uv.lane(i)));
+        }
+        assert_eq!(sample_level(&t, &s, uv, 3.0), r);
+        assert_eq!(
+            sample_level(&t, &s, centre(1, 1), F32x4::splat(0.0)),
+            t.texel(1, 1)
+        );
+    }
+}
