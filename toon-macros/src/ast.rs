@@ -487,7 +487,7 @@ fn parse_let(cx: &Ctxt, local: &syn::Local, fn_name: &Ident) -> Option<Stmt> {
 fn parse_stmt_expr(cx: &Ctxt, e: &syn::Expr, fn_name: &Ident) -> Option<Stmt> {
     match e {
         syn::Expr::Assign(a) => Some(Stmt::Assign {
-            place: parse_place(cx, &a.left, fn_name),
+            place: parse_place(cx, &a.left),
             op: None,
             value: parse_expr(cx, &a.right, fn_name),
             span: a.eq_token.span,
@@ -501,12 +501,12 @@ fn parse_stmt_expr(cx: &Ctxt, e: &syn::Expr, fn_name: &Ident) -> Option<Stmt> {
                 DivAssign(_) => BinOp::Div,
                 RemAssign(_) => BinOp::Rem,
                 _ => {
-                    cx.error_spanned_by(&b.op, "bitwise compound assignment is not supported");
+                    cx.error_spanned_by(b.op, "bitwise compound assignment is not supported");
                     BinOp::Add
                 }
             };
             Some(Stmt::Assign {
-                place: parse_place(cx, &b.left, fn_name),
+                place: parse_place(cx, &b.left),
                 op: Some(op),
                 value: parse_expr(cx, &b.right, fn_name),
                 span: b.op.span(),
@@ -522,19 +522,19 @@ fn parse_stmt_expr(cx: &Ctxt, e: &syn::Expr, fn_name: &Ident) -> Option<Stmt> {
     }
 }
 
-fn parse_place(cx: &Ctxt, e: &syn::Expr, fn_name: &Ident) -> Expr {
+fn parse_place(cx: &Ctxt, e: &syn::Expr) -> Expr {
     match e {
         syn::Expr::Path(p) if p.path.get_ident().is_some() => Expr::Path(p.path.clone()),
         syn::Expr::Field(f) => match &f.member {
             syn::Member::Named(n) => {
-                Expr::Field(Box::new(parse_place(cx, &f.base, fn_name)), n.clone())
+                Expr::Field(Box::new(parse_place(cx, &f.base)), n.clone())
             }
             syn::Member::Unnamed(i) => {
                 cx.error_spanned_by(i, "tuple fields are not supported");
                 Expr::Lit(Lit::Bool(false), i.span)
             }
         },
-        syn::Expr::Paren(p) => parse_place(cx, &p.expr, fn_name),
+        syn::Expr::Paren(p) => parse_place(cx, &p.expr),
         other => {
             cx.error_spanned_by(
                 other,
@@ -820,7 +820,7 @@ pub fn parse_expr(cx: &Ctxt, e: &syn::Expr, fn_name: &Ident) -> Expr {
                     };
                 }
             }
-            if segs.len() == 1 && segs[0] == fn_name.to_string() {
+            if segs.len() == 1 && *fn_name == segs[0] {
                 cx.error_spanned_by(&c.func, "recursion is not supported on GPUs: rewrite it as a `for` loop with a constant bound");
             }
             if segs.last().map(String::as_str) == Some("rem_euclid") {

@@ -169,6 +169,7 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
                     #lanes { #(#names: ::core::convert::From::from([__v[0].#names, __v[1].#names, __v[2].#names, __v[3].#names])),* }
                 }
             }
+            ::toon_core::lane_struct_impls!(#name, #lanes { #(#names),* });
             impl ::core::convert::From<#lanes> for [#name; 4] {
                 #[inline]
                 fn from(__lanes: #lanes) -> Self {

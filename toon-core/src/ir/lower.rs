@@ -148,6 +148,22 @@ impl FnBuilder<'_> {
         };
         let handles = self.unify(&[a, b], !mixed_multiply, loc);
         let (left, right) = (handles[0], handles[1]);
+        if op == BinOp::Rem
+            && matches!(
+                self.inner(left),
+                TypeInner::Vector {
+                    size: VectorSize::Quad,
+                    ..
+                }
+            )
+        {
+            self.error(
+                loc,
+                "`%` on Vec4 is floored in glam's SIMD Vec4 but truncated in WGSL and on every \
+                 other DSL path, so the CPU function would disagree with the GPU; write \
+                 `fmod(a, b)`",
+            );
+        }
         let vector = vector_size(&self.inner(left)).is_some();
         let result = self.append(
             Expression::Binary {

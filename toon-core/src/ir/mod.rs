@@ -15,8 +15,8 @@ pub use error::{IrError, Loc};
 pub use function::{FnBuilder, Slot};
 pub use lower::{BinOp, Lowering, UnOp};
 pub use types::{
-    align_to, member_offset, struct_layout, struct_type, uniform_offsets, Layout, MemberInfo,
-    ShaderType, UniformBlock, UniformMember,
+    align_to, member_offset, struct_layout, struct_type, Layout, MemberInfo, ShaderType,
+    UniformBlock, UniformMember,
 };
 pub use value::{IntoVal, Val};
 

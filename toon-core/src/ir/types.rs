@@ -203,62 +203,9 @@ pub struct MemberInfo {
     pub binding: Option<naga::Binding>,
 }
 
-/// Offsets of a uniform struct's members by the WGSL uniform rules, and its size.
-pub fn uniform_offsets(members: &[MemberInfo]) -> (Vec<u32>, Layout) {
-    let mut offset = 0;
-    let mut align = 16;
-    let mut offsets = Vec::with_capacity(members.len());
-    for m in members {
-        offset = align_to(offset, m.layout.align);
-        offsets.push(offset);
-        offset += m.layout.size;
-        align = align.max(m.layout.align);
-    }
-    (
-        offsets,
-        Layout {
-            size: align_to(offset, align),
-            align,
-        },
-    )
-}
-
 /// Whether a naga scalar kind is a float (used when lowering literals and casts).
 pub(crate) fn is_float(kind: ScalarKind) -> bool {
     matches!(kind, ScalarKind::Float | ScalarKind::AbstractFloat)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn member(name: &'static str, layout: Layout) -> MemberInfo {
-        MemberInfo {
-            name,
-            ir_type: <f32 as ShaderType>::ir_type,
-            layout,
-            wgsl: "f32",
-            binding: None,
-        }
-    }
-
-    #[test]
-    fn a_float_after_a_vec3_packs_into_its_fourth_slot() {
-        let (offsets, layout) = uniform_offsets(&[
-            member("v", glam::Vec3::LAYOUT),
-            member("f", f32::LAYOUT),
-            member("w", glam::Vec2::LAYOUT),
-            member("m", glam::Mat4::LAYOUT),
-        ]);
-        assert_eq!(offsets, vec![0, 12, 16, 32]);
-        assert_eq!(layout.size, 96);
-    }
-
-    #[test]
-    fn struct_size_rounds_up_to_sixteen() {
-        let (_, layout) = uniform_offsets(&[member("f", f32::LAYOUT)]);
-        assert_eq!(layout.size, 16);
-    }
 }
 
 /// Layout of a struct with members of `layouts`, by WGSL's uniform rules (a struct
@@ -376,4 +323,34 @@ impl ShaderType for crate::dsl::Sampler {
     }
     const LAYOUT: Layout = Layout { size: 0, align: 1 };
     fn write_uniform(&self, _: &mut [u8]) {}
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_float_after_a_vec3_packs_into_its_fourth_slot() {
+        let layouts = [
+            glam::Vec3::LAYOUT,
+            f32::LAYOUT,
+            glam::Vec2::LAYOUT,
+            glam::Mat4::LAYOUT,
+            glam::Mat3::LAYOUT,
+        ];
+        let offsets: Vec<u32> = (0..layouts.len())
+            .map(|i| member_offset(&layouts, i))
+            .collect();
+        assert_eq!(offsets, vec![0, 12, 16, 32, 96]);
+        assert_eq!(struct_layout(&layouts).size, 144);
+    }
+
+    #[test]
+    fn struct_size_rounds_up_to_sixteen() {
+        assert_eq!(struct_layout(&[f32::LAYOUT]).size, 16);
+        assert_eq!(
+            struct_layout(&[glam::Vec3::LAYOUT, f32::LAYOUT, f32::LAYOUT]).size,
+            32
+        );
+    }
 }

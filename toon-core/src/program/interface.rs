@@ -80,7 +80,7 @@ impl Default for Material {
             repeat_rate: 80.0,
             ht_scale: 1.2,
             ht_cutoff: 0.15,
-            ht_pattern_angle: 0.785_398_2,
+            ht_pattern_angle: std::f32::consts::FRAC_PI_4,
             min_fade: 6.0,
             max_fade: 14.0,
         }
