@@ -1,1 +1,3 @@
+//! Shared fixtures for the workspace-level integration tests.
 
+pub mod fixtures;

@@ -1,0 +1,454 @@
+//! Export: the passes of a program, as naga modules, written out for every target a
+//! host may use, plus one `interface.json` that tells the host what to bind.
+//!
+//! Every pass is validated once, then written by each back end. All back ends run for
+//! every pass even when only some targets are asked for, because the manifest records
+//! what each of them named things (GLSL block names, MSL entry point names, ...); so
+//! `interface.json` is the same whichever targets are emitted.
+//!
+//! Files per pass `P`:
+//!
+//! | target    | files                      |
+//! |-----------|----------------------------|
+//! | `wgsl`    | `P.wgsl`                   |
+//! | `glsl-es` | `P.vert`, `P.frag`         |
+//! | `spirv`   | `P.vert.spv`, `P.frag.spv` |
+//! | `msl`     | `P.metal`                  |
+//! | `hlsl`    | `P.hlsl`                   |
+//!
+//! and `interface.json` for the whole program (schema in `docs/interface.md`).
+
+mod glsl;
+mod hlsl;
+pub mod interface;
+mod msl;
+mod spirv;
+mod wgsl;
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
+use naga::ShaderStage;
+
+pub use interface::Interface;
+
+/// The version written into every header and into `interface.json`, so a file found in
+/// a project can be traced back to the toon that made it.
+pub const GENERATOR: &str = concat!("toon ", env!("CARGO_PKG_VERSION"));
+
+/// One render pass of a program: a naga module holding exactly one vertex and one
+/// fragment entry point.
+#[derive(Debug, Clone)]
+pub struct PassModule {
+    /// The pass name ("toon", "outline"); it names the files, so it must be a plain
+    /// file-name stem (letters, digits, `_`, `-`).
+    pub name: String,
+    /// The IR of both stages of the pass.
+    pub module: naga::Module,
+    /// Which feature variant of the program this pass belongs to (e.g. "default").
+    pub variant: String,
+    /// Rust paths of the `#[shader]` functions the module was built from, listed in the
+    /// header of every file so a reader can find the source of generated code.
+    pub source_functions: Vec<String>,
+}
+
+/// A shading language (or binary format) the passes can be written in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Target {
+    /// WGSL, for WebGPU and wgpu.
+    Wgsl,
+    /// GLSL ES 3.00 (OpenGL ES 3.0 / WebGL 2), one file per stage.
+    GlslEs,
+    /// SPIR-V 1.0 binaries for Vulkan, one file per stage.
+    Spirv,
+    /// Metal Shading Language 2.0.
+    Msl,
+    /// HLSL shader model 5.1 (Direct3D 12).
+    Hlsl,
+}
+
+impl Target {
+    /// Every target, in the order files are emitted.
+    pub const fn all() -> [Target; 5] {
+        [
+            Target::Wgsl,
+            Target::GlslEs,
+            Target::Spirv,
+            Target::Msl,
+            Target::Hlsl,
+        ]
+    }
+
+    /// The name used on the command line and in messages (`FromStr` reads it back).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Target::Wgsl => "wgsl",
+            Target::GlslEs => "glsl-es",
+            Target::Spirv => "spirv",
+            Target::Msl => "msl",
+            Target::Hlsl => "hlsl",
+        }
+    }
+}
+
+impl fmt::Display for Target {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A target name that is not one of [`Target::all`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown target `{given}`; the targets are: {}", target_names())]
+pub struct UnknownTarget {
+    /// The name that was given.
+    pub given: String,
+}
+
+fn target_names() -> String {
+    Target::all().map(Target::name).join(", ")
+}
+
+impl FromStr for Target {
+    type Err = UnknownTarget;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Target::all()
+            .into_iter()
+            .find(|t| t.name() == s)
+            .ok_or_else(|| UnknownTarget {
+                given: s.to_owned(),
+            })
+    }
+}
+
+/// One output file: its name inside the output folder and its bytes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EmittedFile {
+    /// A bare file name (no folders), e.g. `toon.frag`.
+    pub name: String,
+    /// The file's contents: UTF-8 text, or SPIR-V words in little-endian order.
+    pub contents: Vec<u8>,
+}
+
+/// Why a program could not be exported or written.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// The IR of a pass is invalid; the message is naga's, with its error chain.
+    #[error("pass `{pass}` does not validate: {message}")]
+    Validation {
+        /// The pass name.
+        pass: String,
+        /// naga's validation message.
+        message: String,
+    },
+    /// A pass does not have exactly one vertex and one fragment entry point.
+    #[error(
+        "pass `{pass}` must hold exactly one vertex and one fragment entry point, but holds {found}"
+    )]
+    EntryPoints {
+        /// The pass name.
+        pass: String,
+        /// The entry points it holds, as `stage name` pairs.
+        found: String,
+    },
+    /// A pass name that cannot be used as a file-name stem.
+    #[error("pass name `{0}` is not usable in file names (use letters, digits, `_` and `-`)")]
+    PassName(String),
+    /// Two passes share a name, so their files would overwrite each other.
+    #[error("two passes are named `{0}`")]
+    DuplicatePass(String),
+    /// A naga back end refused the module.
+    #[error("pass `{pass}`: the {target} writer failed: {message}")]
+    Backend {
+        /// The pass name.
+        pass: String,
+        /// The target (and stage, where one file per stage is written).
+        target: String,
+        /// The back end's message.
+        message: String,
+    },
+    /// The WGSL written for a pass does not parse or validate again, which means the IR
+    /// holds something WGSL cannot say (often an expression that was never emitted).
+    #[error("pass `{pass}`: the WGSL written for it does not read back: {message}")]
+    WgslRoundTrip {
+        /// The pass name.
+        pass: String,
+        /// The front end's or validator's message.
+        message: String,
+    },
+    /// The pass uses something the interface manifest cannot describe, or its two
+    /// stages do not fit together.
+    #[error("pass `{pass}`: {message}")]
+    Interface {
+        /// The pass name.
+        pass: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The output folder could not be created.
+    #[error("cannot create the output folder `{}`", path.display())]
+    CreateDir {
+        /// The folder.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// A file could not be written.
+    #[error("cannot write `{}`", path.display())]
+    WriteFile {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+}
+
+/// A validated pass with its two entry points located; what every back end starts from.
+pub(crate) struct CheckedPass<'a> {
+    pub pass: &'a PassModule,
+    pub info: ModuleInfo,
+    pub vertex: usize,
+    pub fragment: usize,
+}
+
+impl CheckedPass<'_> {
+    pub fn module(&self) -> &naga::Module {
+        &self.pass.module
+    }
+
+    pub fn name(&self) -> &str {
+        &self.pass.name
+    }
+
+    pub fn entry_index(&self, stage: ShaderStage) -> usize {
+        match stage {
+            ShaderStage::Vertex => self.vertex,
+            _ => self.fragment,
+        }
+    }
+
+    pub fn entry_name(&self, stage: ShaderStage) -> &str {
+        &self.module().entry_points[self.entry_index(stage)].name
+    }
+
+    pub fn backend_error(&self, target: &str, err: impl fmt::Display) -> ExportError {
+        ExportError::Backend {
+            pass: self.pass.name.clone(),
+            target: target.to_owned(),
+            message: err.to_string(),
+        }
+    }
+}
+
+/// Writes `passes` for `targets` (each once, in [`Target::all`] order, whatever order
+/// or repetition they are given in), followed by `interface.json`.
+///
+/// The result depends only on the input: the same passes give byte-identical files.
+pub fn emit(passes: &[PassModule], targets: &[Target]) -> Result<Vec<EmittedFile>, ExportError> {
+    let mut seen = std::collections::BTreeSet::new();
+    for pass in passes {
+        check_pass_name(&pass.name)?;
+        if !seen.insert(pass.name.as_str()) {
+            return Err(ExportError::DuplicatePass(pass.name.clone()));
+        }
+    }
+
+    let mut files = Vec::new();
+    let mut manifest = interface::Interface::new();
+    for pass in passes {
+        let checked = check(pass)?;
+        let outputs = write_all(&checked)?;
+        manifest
+            .passes
+            .insert(pass.name.clone(), interface::reflect(&checked, &outputs)?);
+        for target in Target::all() {
+            if targets.contains(&target) {
+                outputs.push_files(&pass.name, target, &mut files);
+            }
+        }
+    }
+    files.push(EmittedFile {
+        name: "interface.json".to_owned(),
+        contents: manifest.to_json().into_bytes(),
+    });
+    Ok(files)
+}
+
+/// Writes `files` into `dir`, creating it (and its parents) if needed. Files already in
+/// `dir` with other names are left alone.
+pub fn write_files(files: &[EmittedFile], dir: &Path) -> Result<(), ExportError> {
+    std::fs::create_dir_all(dir).map_err(|source| ExportError::CreateDir {
+        path: dir.to_owned(),
+        source,
+    })?;
+    for file in files {
+        let path = dir.join(&file.name);
+        std::fs::write(&path, &file.contents)
+            .map_err(|source| ExportError::WriteFile { path, source })?;
+    }
+    Ok(())
+}
+
+fn check_pass_name(name: &str) -> Result<(), ExportError> {
+    let usable = !name.is_empty()
+        && !name.starts_with('-')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if usable {
+        Ok(())
+    } else {
+        Err(ExportError::PassName(name.to_owned()))
+    }
+}
+
+/// Validates the module and finds its two entry points.
+fn check(pass: &PassModule) -> Result<CheckedPass<'_>, ExportError> {
+    let info = Validator::new(ValidationFlags::all(), Capabilities::default())
+        .validate(&pass.module)
+        .map_err(|err| ExportError::Validation {
+            pass: pass.name.clone(),
+            message: describe_validation_error(&err),
+        })?;
+
+    let entry_points = &pass.module.entry_points;
+    let find = |stage| {
+        let mut it = entry_points
+            .iter()
+            .enumerate()
+            .filter(|(_, ep)| ep.stage == stage);
+        match (it.next(), it.next()) {
+            (Some((i, _)), None) => Some(i),
+            _ => None,
+        }
+    };
+    match (find(ShaderStage::Vertex), find(ShaderStage::Fragment)) {
+        (Some(vertex), Some(fragment)) if entry_points.len() == 2 => Ok(CheckedPass {
+            pass,
+            info,
+            vertex,
+            fragment,
+        }),
+        _ => {
+            let found: Vec<String> = entry_points
+                .iter()
+                .map(|ep| format!("{:?} `{}`", ep.stage, ep.name))
+                .collect();
+            Err(ExportError::EntryPoints {
+                pass: pass.name.clone(),
+                found: if found.is_empty() {
+                    "none".to_owned()
+                } else {
+                    found.join(", ")
+                },
+            })
+        }
+    }
+}
+
+/// naga's validation message with every cause in its chain and the labels of its spans.
+/// (The module has no source text of its own to point into, so the spans cannot be
+/// rendered as source excerpts; their labels name the offending handles.)
+pub(crate) fn describe_validation_error<E: std::error::Error>(err: &naga::WithSpan<E>) -> String {
+    let mut message = err.as_inner().to_string();
+    let mut cause = std::error::Error::source(err.as_inner());
+    while let Some(next) = cause {
+        message.push_str(": ");
+        message.push_str(&next.to_string());
+        cause = next.source();
+    }
+    for (_, label) in err.spans() {
+        if !label.is_empty() {
+            message.push_str(&format!(" [at {label}]"));
+        }
+    }
+    message
+}
+
+/// Everything the back ends wrote for one pass.
+pub(crate) struct PassOutputs {
+    pub resources: interface::Resources,
+    pub wgsl: String,
+    pub glsl_vertex: glsl::GlslStage,
+    pub glsl_fragment: glsl::GlslStage,
+    pub spirv_vertex: Vec<u8>,
+    pub spirv_fragment: Vec<u8>,
+    pub msl: msl::MslOutput,
+    pub hlsl: hlsl::HlslOutput,
+}
+
+impl PassOutputs {
+    fn push_files(&self, pass: &str, target: Target, files: &mut Vec<EmittedFile>) {
+        let mut push = |ext: &str, contents: &[u8]| {
+            files.push(EmittedFile {
+                name: format!("{pass}.{ext}"),
+                contents: contents.to_vec(),
+            })
+        };
+        match target {
+            Target::Wgsl => push("wgsl", self.wgsl.as_bytes()),
+            Target::GlslEs => {
+                push("vert", self.glsl_vertex.text.as_bytes());
+                push("frag", self.glsl_fragment.text.as_bytes());
+            }
+            Target::Spirv => {
+                push("vert.spv", &self.spirv_vertex);
+                push("frag.spv", &self.spirv_fragment);
+            }
+            Target::Msl => push("metal", self.msl.text.as_bytes()),
+            Target::Hlsl => push("hlsl", self.hlsl.text.as_bytes()),
+        }
+    }
+}
+
+fn write_all(pass: &CheckedPass<'_>) -> Result<PassOutputs, ExportError> {
+    let resources = interface::Resources::collect(pass)?;
+    Ok(PassOutputs {
+        msl: msl::write(pass, &resources)?,
+        hlsl: hlsl::write(pass, &resources)?,
+        resources,
+        wgsl: wgsl::write(pass)?,
+        glsl_vertex: glsl::write(pass, ShaderStage::Vertex)?,
+        glsl_fragment: glsl::write(pass, ShaderStage::Fragment)?,
+        spirv_vertex: spirv::write(pass, ShaderStage::Vertex)?,
+        spirv_fragment: spirv::write(pass, ShaderStage::Fragment)?,
+    })
+}
+
+/// The comment block every text file starts with: what made the file, from what, for
+/// which pass, so generated code found in a project can be traced and regenerated.
+/// `target` says which language and stage the file holds.
+pub(crate) fn header(pass: &PassModule, target: &str) -> String {
+    let clean = |s: &str| {
+        s.chars()
+            .map(|c| if c.is_control() { ' ' } else { c })
+            .collect::<String>()
+    };
+    let mut out = String::new();
+    out.push_str(&format!(
+        "// Generated by {GENERATOR}. Do not edit: regenerate with `toon emit`.\n"
+    ));
+    out.push_str(&format!("// pass: {}\n", clean(&pass.name)));
+    out.push_str(&format!("// variant: {}\n", clean(&pass.variant)));
+    out.push_str(&format!("// target: {target}\n"));
+    if pass.source_functions.is_empty() {
+        out.push_str("// source functions: (none recorded)\n");
+    } else {
+        out.push_str("// source functions:\n");
+        for function in &pass.source_functions {
+            out.push_str(&format!("//   {}\n", clean(function)));
+        }
+    }
+    out.push('\n');
+    out
+}
+
+pub(crate) fn stage_word(stage: ShaderStage) -> &'static str {
+    match stage {
+        ShaderStage::Vertex => "vertex",
+        _ => "fragment",
+    }
+}

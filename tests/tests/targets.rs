@@ -1,0 +1,668 @@
+//! Every target through the strictest checker available here: GLSL ES through
+//! `glslangValidator` (each stage, then both linked), SPIR-V through `spirv-val`, WGSL
+//! back through naga. MSL and HLSL have no compiler on these machines (no Metal, no
+//! DXC), so they are pinned by insta snapshots and by a structural check that every
+//! resource of the manifest sits in its documented slot.
+//!
+//! The tests run on every program in `programs()`: the hand-written fixture, which
+//! covers interface features the default program does not use (an integer attribute, a
+//! flat varying, two textures sharing a sampler), and the default program itself. A
+//! snapshot that changes on purpose is accepted with `cargo insta review`, or by
+//! rerunning with `INSTA_UPDATE=always` and reading the diff.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use toon_core::export::interface::{Interface, PassInterface, StageNames};
+use toon_core::export::{emit, write_files, ExportError, PassModule, Target};
+use toon_core::naga;
+use toon_tests::fixtures::fixture_passes;
+
+/// The program these tests export besides the fixture: the one `toon emit` writes.
+fn passes_under_test() -> Vec<PassModule> {
+    toon_core::program::default_program().expect("the default program builds")
+}
+
+/// Every program under test, with a label for messages and snapshot names.
+fn programs() -> Vec<(&'static str, Vec<PassModule>)> {
+    vec![
+        ("fixture", fixture_passes()),
+        ("program", passes_under_test()),
+    ]
+}
+
+/// The files of a program for every target, by name.
+fn emitted(passes: &[PassModule]) -> BTreeMap<String, Vec<u8>> {
+    emit(passes, &Target::all())
+        .unwrap_or_else(|e| panic!("export failed: {e}"))
+        .into_iter()
+        .map(|f| (f.name, f.contents))
+        .collect()
+}
+
+fn text(files: &BTreeMap<String, Vec<u8>>, name: &str) -> String {
+    let bytes = files
+        .get(name)
+        .unwrap_or_else(|| panic!("`{name}` was not emitted"));
+    String::from_utf8(bytes.clone()).unwrap_or_else(|_| panic!("`{name}` is not UTF-8"))
+}
+
+fn manifest(files: &BTreeMap<String, Vec<u8>>) -> Interface {
+    serde_json::from_str(&text(files, "interface.json")).expect("interface.json reads back")
+}
+
+/// A fresh folder under the target directory for files an external tool reads.
+fn scratch_dir(label: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("targets")
+        .join(label);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs an external validator; a missing tool fails the test with what to do.
+fn run_tool(tool: &str, args: &[&str], dir: &Path) -> std::process::Output {
+    Command::new(tool)
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap_or_else(|e| {
+            panic!(
+                "cannot run `{tool}` ({e}); run scripts/test, which installs it \
+                 (Debian packages glslang-tools and spirv-tools)"
+            )
+        })
+}
+
+fn assert_tool_ok(output: &std::process::Output, what: &str) {
+    assert!(
+        output.status.success(),
+        "{what} failed ({}):\n{}{}",
+        output.status,
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+fn write_program(label: &str, passes: &[PassModule]) -> (PathBuf, BTreeMap<String, Vec<u8>>) {
+    let dir = scratch_dir(label);
+    let files = emit(passes, &Target::all()).unwrap();
+    write_files(&files, &dir).unwrap();
+    let by_name = files.into_iter().map(|f| (f.name, f.contents)).collect();
+    (dir, by_name)
+}
+
+#[test]
+fn every_glsl_es_file_passes_glslang_and_the_stages_link() {
+    for (label, passes) in programs() {
+        let (dir, files) = write_program(&format!("glsl-{label}"), &passes);
+        for pass in &passes {
+            let vert = format!("{}.vert", pass.name);
+            let frag = format!("{}.frag", pass.name);
+            for file in [&vert, &frag] {
+                assert!(
+                    files.contains_key(file.as_str()),
+                    "{label}: `{file}` missing"
+                );
+                // The stage comes from the extension (.vert / .frag).
+                let out = run_tool("glslangValidator", &[file.as_str()], &dir);
+                assert_tool_ok(&out, &format!("{label}: glslangValidator {file}"));
+            }
+            // GLSL ES links varyings by name: -l checks both stages agree.
+            let out = run_tool("glslangValidator", &["-l", &vert, &frag], &dir);
+            assert_tool_ok(&out, &format!("{label}: glslangValidator -l {vert} {frag}"));
+        }
+    }
+}
+
+#[test]
+fn every_spirv_file_passes_spirv_val() {
+    for (label, passes) in programs() {
+        let (dir, files) = write_program(&format!("spirv-{label}"), &passes);
+        for pass in &passes {
+            for stage in ["vert", "frag"] {
+                let file = format!("{}.{stage}.spv", pass.name);
+                let bytes = &files[&file];
+                assert_eq!(
+                    &bytes[..4],
+                    &0x0723_0203u32.to_le_bytes(),
+                    "{file}: SPIR-V magic"
+                );
+                let out = run_tool("spirv-val", &["--target-env", "vulkan1.0", &file], &dir);
+                assert_tool_ok(&out, &format!("{label}: spirv-val {file}"));
+            }
+        }
+    }
+}
+
+#[test]
+fn every_wgsl_file_parses_and_validates_again() {
+    for (label, passes) in programs() {
+        let files = emitted(&passes);
+        for pass in &passes {
+            let name = format!("{}.wgsl", pass.name);
+            let source = text(&files, &name);
+            let module = naga::front::wgsl::parse_str(&source).unwrap_or_else(|e| {
+                panic!(
+                    "{label}: {name} does not parse:\n{}",
+                    e.emit_to_string(&source)
+                )
+            });
+            naga::valid::Validator::new(
+                naga::valid::ValidationFlags::all(),
+                naga::valid::Capabilities::default(),
+            )
+            .validate(&module)
+            .unwrap_or_else(|e| {
+                panic!(
+                    "{label}: {name} does not validate:\n{}",
+                    e.emit_to_string(&source)
+                )
+            });
+            assert_eq!(module.entry_points.len(), 2, "{label}: {name}");
+        }
+    }
+}
+
+#[test]
+fn msl_and_hlsl_match_their_snapshots() {
+    for (label, passes) in programs() {
+        let files = emitted(&passes);
+        for pass in &passes {
+            for ext in ["metal", "hlsl"] {
+                let name = format!("{}.{ext}", pass.name);
+                insta::assert_snapshot!(format!("{label}__{name}"), text(&files, &name));
+            }
+        }
+    }
+}
+
+#[test]
+fn the_fixture_manifest_matches_its_snapshot() {
+    let files = emitted(&fixture_passes());
+    insta::assert_snapshot!("fixture__interface.json", text(&files, "interface.json"));
+}
+
+/// Whether `word` is `name` as a back end wrote it: naga's namer appends `_<n>` to a
+/// global whose name a function argument or keyword already took.
+fn is_written_name(word: &str, name: &str) -> bool {
+    word == name
+        || word
+            .strip_prefix(name)
+            .and_then(|rest| rest.strip_prefix('_'))
+            .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// Whether a line of `text` names `name` (as written) together with `attribute`.
+fn line_with(text: &str, name: &str, attribute: &str) -> bool {
+    text.lines().any(|line| {
+        line.contains(attribute)
+            && line
+                .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                .any(|word| is_written_name(word, name))
+    })
+}
+
+#[test]
+fn msl_declares_every_resource_in_its_slot() {
+    for (label, passes) in programs() {
+        let files = emitted(&passes);
+        for (pass, iface) in manifest(&files).passes {
+            let msl = text(&files, &format!("{pass}.metal"));
+            let check = |name: &str, attribute: String| {
+                assert!(
+                    line_with(&msl, name, &attribute),
+                    "{label}: {pass}.metal has no `{name} {attribute}`"
+                );
+            };
+            for u in &iface.uniform_blocks {
+                check(&u.name, format!("[[buffer({})]]", u.msl_slot));
+            }
+            for t in &iface.textures {
+                check(&t.name, format!("[[texture({})]]", t.msl_slot));
+            }
+            for s in &iface.samplers {
+                check(&s.name, format!("[[sampler({})]]", s.msl_slot));
+            }
+            for a in &iface.vertex_attributes {
+                assert!(
+                    msl.contains(&format!("[[attribute({})]]", a.location)),
+                    "{label}: {pass}.metal has no attribute {}",
+                    a.location
+                );
+            }
+            for ep in [
+                &iface.entry_points.msl.vertex,
+                &iface.entry_points.msl.fragment,
+            ] {
+                assert!(line_with(&msl, ep, "vertex ") || line_with(&msl, ep, "fragment "));
+            }
+        }
+    }
+}
+
+fn hlsl_register(class: char, register: u32, space: u32) -> String {
+    if space == 0 {
+        format!("register({class}{register})")
+    } else {
+        format!("register({class}{register}, space{space})")
+    }
+}
+
+#[test]
+fn hlsl_declares_every_resource_in_its_register() {
+    for (label, passes) in programs() {
+        let files = emitted(&passes);
+        for (pass, iface) in manifest(&files).passes {
+            let hlsl = text(&files, &format!("{pass}.hlsl"));
+            let check = |name: &str, attribute: String| {
+                assert!(
+                    line_with(&hlsl, name, &attribute),
+                    "{label}: {pass}.hlsl has no `{name}` with `{attribute}`"
+                );
+            };
+            for u in &iface.uniform_blocks {
+                check(&u.name, hlsl_register('b', u.hlsl.register, u.hlsl.space));
+            }
+            for t in &iface.textures {
+                check(&t.name, hlsl_register('t', t.hlsl.register, t.hlsl.space));
+            }
+            for s in &iface.samplers {
+                // Samplers are indices into the group's sampler index buffer.
+                let buffer = format!("nagaGroup{}SamplerIndexArray", s.group);
+                check(&s.name, format!("{buffer}[{}]", s.hlsl.register));
+                check(&buffer, format!("register(t{}, space255)", s.group));
+            }
+            for ep in [
+                &iface.entry_points.hlsl.vertex,
+                &iface.entry_points.hlsl.fragment,
+            ] {
+                assert!(
+                    line_with(&hlsl, ep, "("),
+                    "{label}: {pass}.hlsl lacks `{ep}`"
+                );
+            }
+        }
+    }
+}
+
+/// Whether a global-scope line of `glsl` declares `name` (as a block, uniform, `in` or
+/// `out`).
+fn glsl_declares(glsl: &str, name: &str) -> bool {
+    glsl.lines()
+        .filter(|line| !line.starts_with(char::is_whitespace))
+        .filter(|line| line.contains("uniform ") || line.contains(" in ") || line.contains(" out "))
+        .any(|line| {
+            line.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                .any(|word| word == name)
+        })
+}
+
+fn check_stage_names(
+    label: &str,
+    pass: &str,
+    what: &str,
+    names: &StageNames,
+    stages: &[String],
+    files: &BTreeMap<String, Vec<u8>>,
+) {
+    for (stage, name, ext) in [
+        ("vertex", &names.vertex, "vert"),
+        ("fragment", &names.fragment, "frag"),
+    ] {
+        let used = stages.iter().any(|s| s == stage);
+        assert_eq!(
+            used,
+            name.is_some(),
+            "{label}: {pass} {what}: GLSL name present iff {stage} uses it"
+        );
+        if let Some(name) = name {
+            let glsl = text(files, &format!("{pass}.{ext}"));
+            assert!(
+                glsl_declares(&glsl, name),
+                "{label}: {pass}.{ext} does not declare `{name}` ({what})"
+            );
+        }
+    }
+}
+
+#[test]
+fn manifest_glsl_names_are_declared_in_the_glsl_files() {
+    for (label, passes) in programs() {
+        let files = emitted(&passes);
+        for (pass, iface) in manifest(&files).passes {
+            let vert = text(&files, &format!("{pass}.vert"));
+            let frag = text(&files, &format!("{pass}.frag"));
+            for u in &iface.uniform_blocks {
+                check_stage_names(label, &pass, &u.name, &u.glsl_name, &u.stages, &files);
+            }
+            for t in &iface.textures {
+                check_stage_names(label, &pass, &t.name, &t.glsl_name, &t.stages, &files);
+            }
+            for v in &iface.varyings {
+                assert!(
+                    glsl_declares(&vert, &v.glsl_name),
+                    "{label}: {pass}.vert lacks `{}`",
+                    v.glsl_name
+                );
+            }
+            for o in &iface.fragment_outputs {
+                let decl = format!("layout(location = {}) out ", o.location);
+                assert!(
+                    frag.lines().any(|l| l.starts_with(&decl) && l.ends_with(&format!(" {};", o.glsl_name))),
+                    "{label}: {pass}.frag lacks `{decl}... {};`",
+                    o.glsl_name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn manifest_attribute_locations_match_the_glsl_vertex_file() {
+    for (label, passes) in programs() {
+        let files = emitted(&passes);
+        for (pass, iface) in manifest(&files).passes {
+            let vert = text(&files, &format!("{pass}.vert"));
+            let declared: Vec<&str> = vert
+                .lines()
+                .filter(|l| l.starts_with("layout(location = ") && l.contains(") in "))
+                .collect();
+            assert_eq!(
+                declared.len(),
+                iface.vertex_attributes.len(),
+                "{label}: {pass}.vert inputs"
+            );
+            for a in &iface.vertex_attributes {
+                let prefix = format!("layout(location = {}) in ", a.location);
+                let suffix = format!(" {};", a.glsl_name);
+                assert!(
+                    declared
+                        .iter()
+                        .any(|l| l.starts_with(&prefix) && l.ends_with(&suffix)),
+                    "{label}: {pass}.vert lacks `{prefix}... {};`",
+                    a.glsl_name
+                );
+            }
+        }
+    }
+}
+
+/// What the fixture is built to show: the shapes the manifest must get right.
+#[test]
+fn fixture_manifest_records_per_stage_names_units_and_slots() {
+    let iface = manifest(&emitted(&fixture_passes()));
+    let toon: &PassInterface = &iface.passes["toon"];
+    let formats: Vec<_> = toon
+        .vertex_attributes
+        .iter()
+        .map(|a| (a.location, a.format.as_str()))
+        .collect();
+    assert_eq!(
+        formats,
+        [
+            (0, "float32x3"),
+            (1, "float32x3"),
+            (2, "float32x2"),
+            (3, "float32x4"),
+            (4, "uint32")
+        ]
+    );
+    assert_eq!(toon.varyings[3].interpolation, "flat");
+    let material = &toon.uniform_blocks[0];
+    assert_eq!(
+        (material.size, material.msl_slot, material.hlsl.register),
+        (112, 0, 0)
+    );
+    let offsets: Vec<_> = material
+        .members
+        .iter()
+        .map(|m| (m.name.as_str(), m.offset))
+        .collect();
+    assert_eq!(
+        offsets,
+        [
+            ("model_view_proj", 0),
+            ("light_dir", 64),
+            ("repeat_rate", 76),
+            ("ht_color", 80),
+            ("screen_size", 96),
+            ("ht_scale", 104),
+            ("emission_intensity", 108)
+        ]
+    );
+    // Two textures share one sampler: consecutive units and slots, one sampler slot.
+    let textures: Vec<_> = toon
+        .textures
+        .iter()
+        .map(|t| (t.name.as_str(), t.unit, t.msl_slot, t.sampler.as_deref()))
+        .collect();
+    assert_eq!(
+        textures,
+        [
+            ("diffuse_map", 0, 0, Some("linear_sampler")),
+            ("emission_map", 1, 1, Some("linear_sampler"))
+        ]
+    );
+    assert_eq!(toon.samplers.len(), 1);
+    assert_eq!(toon.samplers[0].msl_slot, 0);
+
+    // The outline's block is read by both stages, named per GLSL file.
+    let outline = &iface.passes["outline"];
+    let names = &outline.uniform_blocks[0].glsl_name;
+    assert!(names.vertex.is_some() && names.fragment.is_some());
+    assert_ne!(names.vertex, names.fragment);
+    assert_eq!(outline.textures[0].stages, ["vertex"]);
+    assert!(outline.textures[0].glsl_name.fragment.is_none());
+}
+
+#[test]
+fn emitting_twice_gives_identical_bytes() {
+    for (label, passes) in programs() {
+        let first = emit(&passes, &Target::all()).unwrap();
+        let second = emit(&passes.clone(), &Target::all()).unwrap();
+        assert_eq!(first, second, "{label}");
+    }
+}
+
+#[test]
+fn each_pass_writes_seven_files_and_one_manifest() {
+    let passes = passes_under_test();
+    let names: Vec<String> = emit(&passes, &Target::all())
+        .unwrap()
+        .into_iter()
+        .map(|f| f.name)
+        .collect();
+    let mut expected = Vec::new();
+    for pass in &passes {
+        for ext in [
+            "wgsl", "vert", "frag", "vert.spv", "frag.spv", "metal", "hlsl",
+        ] {
+            expected.push(format!("{}.{ext}", pass.name));
+        }
+    }
+    expected.push("interface.json".to_owned());
+    assert_eq!(names, expected);
+}
+
+#[test]
+fn a_subset_of_targets_writes_only_those_and_the_same_manifest() {
+    let passes = passes_under_test();
+    let all = emitted(&passes);
+    let some = emit(&passes, &[Target::Msl, Target::Wgsl, Target::Msl]).unwrap();
+    let names: Vec<&str> = some.iter().map(|f| f.name.as_str()).collect();
+    let mut expected: Vec<String> = Vec::new();
+    for pass in &passes {
+        expected.push(format!("{}.wgsl", pass.name));
+        expected.push(format!("{}.metal", pass.name));
+    }
+    expected.push("interface.json".to_owned());
+    assert_eq!(names, expected);
+    for file in &some {
+        assert_eq!(
+            file.contents, all[&file.name],
+            "{} differs from the full export",
+            file.name
+        );
+    }
+}
+
+#[test]
+fn every_text_file_starts_with_a_header_naming_pass_variant_and_sources() {
+    for (label, passes) in programs() {
+        let files = emitted(&passes);
+        for pass in &passes {
+            for ext in ["wgsl", "vert", "frag", "metal", "hlsl"] {
+                let name = format!("{}.{ext}", pass.name);
+                let text = text(&files, &name);
+                // GLSL requires `#version` first; the header follows it.
+                let header = match ext {
+                    "vert" | "frag" => text.split_once('\n').unwrap().1,
+                    _ => text.as_str(),
+                };
+                let version = concat!("toon ", env!("CARGO_PKG_VERSION"));
+                assert!(
+                    header.starts_with(&format!("// Generated by {version}")),
+                    "{label}: {name}"
+                );
+                assert!(
+                    header.contains(&format!("// pass: {}\n", pass.name)),
+                    "{label}: {name}"
+                );
+                assert!(
+                    header.contains(&format!("// variant: {}\n", pass.variant)),
+                    "{label}: {name}"
+                );
+                for f in &pass.source_functions {
+                    assert!(
+                        header.contains(&format!("//   {f}\n")),
+                        "{label}: {name} lacks {f}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn target_names_read_back_and_unknown_ones_list_the_valid_ones() {
+    for target in Target::all() {
+        assert_eq!(target.name().parse::<Target>(), Ok(target));
+    }
+    let err = "bogus".parse::<Target>().unwrap_err().to_string();
+    for target in Target::all() {
+        assert!(err.contains(target.name()), "{err}");
+    }
+}
+
+#[test]
+fn an_invalid_module_is_reported_with_its_pass_name() {
+    let mut passes = fixture_passes();
+    // A vertex stage that returns a value its signature does not declare.
+    passes[1].module.entry_points[0].function.result = None;
+    let err = emit(&passes, &Target::all()).unwrap_err();
+    assert!(
+        matches!(err, ExportError::Validation { ref pass, .. } if pass == "toon"),
+        "{err:?}"
+    );
+    assert!(
+        err.to_string().contains("pass `toon` does not validate"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_pass_without_a_fragment_stage_is_refused() {
+    let mut passes = fixture_passes();
+    passes[0]
+        .module
+        .entry_points
+        .retain(|ep| ep.stage == naga::ShaderStage::Vertex);
+    let err = emit(&passes, &Target::all()).unwrap_err();
+    assert!(
+        matches!(err, ExportError::EntryPoints { ref pass, .. } if pass == "outline"),
+        "{err:?}"
+    );
+}
+
+#[test]
+fn writing_under_a_regular_file_names_the_folder() {
+    let dir = scratch_dir("unwritable");
+    let file = dir.join("a-file");
+    std::fs::write(&file, b"").unwrap();
+    let target = file.join("out");
+    let files = emit(&fixture_passes(), &[Target::Wgsl]).unwrap();
+    let err = write_files(&files, &target).unwrap_err();
+    assert!(
+        matches!(err, ExportError::CreateDir { ref path, .. } if *path == target),
+        "{err:?}"
+    );
+    assert!(
+        err.to_string().contains(&target.display().to_string()),
+        "{err}"
+    );
+}
+
+#[test]
+fn entry_points_renamed_by_a_writer_are_recorded_as_written() {
+    let mut passes = fixture_passes();
+    // Both are keywords in MSL (and `main` is special in HLSL and GLSL too).
+    passes[1].module.entry_points[0].name = "main".to_owned();
+    passes[1].module.entry_points[1].name = "fragment".to_owned();
+    let files = emitted(&passes);
+    let eps = &manifest(&files).passes["toon"].entry_points;
+    assert_eq!(
+        (eps.wgsl.vertex.as_str(), eps.wgsl.fragment.as_str()),
+        ("main", "fragment")
+    );
+    let msl = text(&files, "toon.metal");
+    assert!(msl.contains(&format!(" {}(", eps.msl.vertex)), "{msl}");
+    assert!(msl.contains(&format!(" {}(", eps.msl.fragment)), "{msl}");
+    assert_ne!(eps.msl.fragment, "fragment");
+    let hlsl = text(&files, "toon.hlsl");
+    assert!(hlsl.contains(&format!(" {}(", eps.hlsl.vertex)), "{hlsl}");
+    assert!(hlsl.contains(&format!(" {}(", eps.hlsl.fragment)), "{hlsl}");
+}
+
+#[test]
+fn two_globals_at_one_binding_are_refused() {
+    const SHARED: &str = r#"
+        @group(0) @binding(0) var<uniform> a: vec4<f32>;
+        @group(0) @binding(0) var<uniform> b: vec4<f32>;
+        @vertex fn vs() -> @builtin(position) vec4<f32> { return a; }
+        @fragment fn fs() -> @location(0) vec4<f32> { return b; }
+    "#;
+    let pass = PassModule {
+        name: "shared".to_owned(),
+        module: naga::front::wgsl::parse_str(SHARED).unwrap(),
+        variant: "default".to_owned(),
+        source_functions: Vec::new(),
+    };
+    let err = emit(&[pass], &Target::all()).unwrap_err();
+    assert!(matches!(err, ExportError::Interface { .. }), "{err:?}");
+    assert!(err.to_string().contains("@group(0) @binding(0)"), "{err}");
+}
+
+/// The halftone cell needs the truncated remainder (HLSL `fmod`, Rust `%`) on every
+/// target; GLSL's `mod()` floors instead and would shift the cells of negative UVs.
+#[test]
+fn float_remainder_is_the_truncated_one_on_every_target() {
+    let files = emitted(&fixture_passes());
+    assert!(text(&files, "toon.wgsl").contains("abs(uv) % cell"));
+    let glsl = text(&files, "toon.frag");
+    assert!(
+        glsl.contains("(abs(uv) - cell * trunc(abs(uv) / cell))"),
+        "{glsl}"
+    );
+    assert!(!glsl.contains("mod("), "{glsl}");
+    assert!(text(&files, "toon.metal").contains("metal::fmod(metal::abs(uv), cell)"));
+    assert!(text(&files, "toon.hlsl").contains("lhs - rhs * trunc(lhs / rhs)"));
+    let words: Vec<u32> = files["toon.frag.spv"]
+        .chunks_exact(4)
+        .map(|w| u32::from_le_bytes(w.try_into().unwrap()))
+        .collect();
+    const OP_FREM: u32 = (5 << 16) | 140;
+    assert!(words.contains(&OP_FREM), "no OpFRem in toon.frag.spv");
+}
