@@ -526,9 +526,7 @@ fn parse_place(cx: &Ctxt, e: &syn::Expr) -> Expr {
     match e {
         syn::Expr::Path(p) if p.path.get_ident().is_some() => Expr::Path(p.path.clone()),
         syn::Expr::Field(f) => match &f.member {
-            syn::Member::Named(n) => {
-                Expr::Field(Box::new(parse_place(cx, &f.base)), n.clone())
-            }
+            syn::Member::Named(n) => Expr::Field(Box::new(parse_place(cx, &f.base)), n.clone()),
             syn::Member::Unnamed(i) => {
                 cx.error_spanned_by(i, "tuple fields are not supported");
                 Expr::Lit(Lit::Bool(false), i.span)
