@@ -157,7 +157,7 @@ pub fn expand(f: Function) -> TokenStream {
             quote! {
                 /// Lowers a call to this function inside another shader function.
                 pub fn ir_call(__f: &mut ::toon_core::ir::FnBuilder<'_>, args: &[::toon_core::ir::Val], loc: ::toon_core::ir::Loc) -> ::toon_core::ir::Val {
-                    let handle = ir(__f.module_builder());
+                    let handle = Self::ir(__f.module_builder());
                     __f.call(handle, args, loc)
                 }
             },
@@ -184,11 +184,22 @@ pub fn expand(f: Function) -> TokenStream {
         #(#errors)*
         #item
 
-        #[doc = ::core::concat!("The quad twin and IR builder of [`", #name_str, "()`].")]
-        #[allow(unused_variables, unused_mut, unused_braces, unused_parens, non_snake_case, clippy::all)]
-        #vis mod #name {
-            use super::*;
+        // A braced struct lives in the type namespace only, so it shares the function's
+        // name: `name::quad`, `name::ir`.. resolve wherever `name` does (imports, paths,
+        // function bodies), and the associated functions see the same scope as the body.
+        #[doc = ::core::concat!("The quad twin and IR builder of [`", #name_str, "()`](fn@", #name_str, ").")]
+        #[allow(non_camel_case_types)]
+        #vis struct #name {}
 
+        ::toon_core::inventory::submit! {
+            ::toon_core::ir::RegisteredShader {
+                path: ::core::concat!(::core::module_path!(), "::", #name_str),
+                try_module: #name::try_module,
+            }
+        }
+
+        #[allow(unused_variables, unused_mut, unused_braces, unused_parens, non_snake_case, clippy::all)]
+        impl #name {
             /// The same function on a 2x2 quad of lanes; derivatives are lane differences.
             #[inline]
             pub fn quad(#(#quad_params),*) #quad_result {
@@ -203,20 +214,16 @@ pub fn expand(f: Function) -> TokenStream {
             /// (with Rust locations) that stops it from validating.
             pub fn try_module() -> ::core::result::Result<::toon_core::naga::Module, ::toon_core::ir::IrError> {
                 let mut __mb = ::toon_core::ir::ModuleBuilder::new();
-                ir(&mut __mb);
+                Self::ir(&mut __mb);
                 __mb.finish()
-            }
-
-            ::toon_core::inventory::submit! {
-                ::toon_core::ir::RegisteredShader { path: ::core::module_path!(), try_module }
             }
 
             /// A standalone module with this function and its callees, validated.
             ///
             /// # Panics
-            /// If the module does not validate; [`try_module`] returns the error instead.
+            /// If the module does not validate; `try_module` returns the error instead.
             pub fn module() -> ::toon_core::naga::Module {
-                match try_module() {
+                match Self::try_module() {
                     ::core::result::Result::Ok(m) => m,
                     ::core::result::Result::Err(e) => ::core::panic!("{}", e),
                 }
