@@ -218,3 +218,51 @@ fn derivatives_outside_the_fragment_stage_name_the_rust_line() {
     assert!(message.contains("tests/tests/dsl.rs:"), "{message}");
     assert!(message.contains("fragment stage only"), "{message}");
 }
+
+#[test]
+fn a_validation_error_names_the_rust_line_of_the_offending_construct() {
+    use toon_core::ir::{Loc, ModuleBuilder, ShaderType};
+    // Built by hand to get past rustc: a function declared to return f32 returns a Vec3.
+    let mut mb = ModuleBuilder::new();
+    let here = Loc::new("src/example.rs", 42, 7);
+    mb.function("example::wrong", "wrong", here, |f| {
+        f.result(<f32 as ShaderType>::ir_type, None);
+        let v = f.val(Vec3::ONE, here);
+        f.ret(Some(v), here);
+    });
+    let message = mb
+        .finish()
+        .expect_err("the return type is wrong")
+        .to_string();
+    assert!(message.contains("src/example.rs:42:7"), "{message}");
+}
+
+#[test]
+fn uniform_bytes_follow_the_layout_naga_validates() {
+    use toon_core::program::interface::Material;
+    let module = toon_core::program::toon_module().expect("toon pass");
+    let (_, ty) = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some("Material"))
+        .expect("the Material struct");
+    let naga::TypeInner::Struct { members, span } = &ty.inner else {
+        panic!("Material is a struct")
+    };
+    let material = Material::default();
+    let bytes = material.to_bytes();
+    assert_eq!(bytes.len() as u32, *span);
+    let offset = |name: &str| {
+        members
+            .iter()
+            .find(|m| m.name.as_deref() == Some(name))
+            .expect(name)
+            .offset as usize
+    };
+    let f32_at = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().expect("4 bytes"));
+    assert_eq!(f32_at(offset("repeat_rate")), material.repeat_rate);
+    assert_eq!(f32_at(offset("max_fade")), material.max_fade);
+    assert_eq!(f32_at(offset("ht_color") + 8), material.ht_color.z);
+    // The f32 right after a vec3 sits in its fourth slot (WGSL uniform / std140).
+    assert_eq!(offset("emission_intensity"), 12);
+}
