@@ -18,5 +18,7 @@ pub use inventory;
 pub mod dsl;
 pub mod export;
 pub mod ir;
+pub mod mesh;
 pub mod program;
+pub mod scene;
 pub mod shading;

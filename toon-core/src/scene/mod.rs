@@ -1,0 +1,99 @@
+//! Scenes: what one frame shows. Loaded from TOML (or the embedded default), resolved
+//! into meshes, materials and textures both renderers draw the same way.
+
+use crate::dsl::{Mat3, Mat4, Texture2d, Vec3, Vec4};
+use crate::mesh::Mesh;
+use crate::program::interface::{Material, SceneUniforms};
+
+/// A perspective camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Eye position, world space.
+    pub position: Vec3,
+    /// Point looked at.
+    pub target: Vec3,
+    /// Up direction.
+    pub up: Vec3,
+    /// Vertical field of view, degrees.
+    pub fov_y_degrees: f32,
+    /// Near plane distance (> 0).
+    pub near: f32,
+    /// Far plane distance (> near).
+    pub far: f32,
+}
+
+impl Camera {
+    /// World to clip, with WebGPU/Vulkan's depth range [0, 1] and y up in clip space.
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        let view = glam::camera::rh::view::look_at_mat4(self.position, self.target, self.up);
+        // WebGPU's clip space: z in [0, 1], y up (glam's "directx" convention).
+        let proj = glam::camera::rh::proj::directx::perspective(
+            self.fov_y_degrees.to_radians(),
+            aspect,
+            self.near,
+            self.far,
+        );
+        proj * view
+    }
+}
+
+/// The textures of one material.
+#[derive(Clone, Debug)]
+pub struct Maps {
+    /// `_DiffuseMap` (sRGB).
+    pub diffuse: Texture2d,
+    /// `_LightRamp` (linear; one row of hard steps).
+    pub ramp: Texture2d,
+    /// `_EmissionMap` (sRGB).
+    pub emission: Texture2d,
+    /// `_OutlineThicknessMap` (linear; red channel).
+    pub thickness: Texture2d,
+}
+
+/// One drawable: a mesh, where it is, and how it looks.
+#[derive(Clone, Debug)]
+pub struct Object {
+    /// Name for messages.
+    pub name: String,
+    /// The pre-processed mesh.
+    pub mesh: Mesh,
+    /// Object to world.
+    pub transform: Mat4,
+    /// The material's uniform values (outline colour included).
+    pub material: Material,
+    /// The material's textures.
+    pub maps: Maps,
+}
+
+/// One frame: resolution, background, camera, light and objects, drawn in order (each
+/// object's outline pass, then its toon pass).
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// Output width in pixels.
+    pub width: u32,
+    /// Output height in pixels.
+    pub height: u32,
+    /// Clear colour, as written to the (display-encoded) target.
+    pub background: Vec4,
+    /// The camera.
+    pub camera: Camera,
+    /// Direction *towards* the directional light, world space.
+    pub light_direction: Vec3,
+    /// What is drawn, in order.
+    pub objects: Vec<Object>,
+}
+
+impl Scene {
+    /// The per-object uniform block both passes read.
+    pub fn uniforms(&self, object: &Object) -> SceneUniforms {
+        let aspect = self.width as f32 / self.height as f32;
+        let normal_matrix = Mat3::from_mat4(object.transform).inverse().transpose();
+        SceneUniforms {
+            model: object.transform,
+            view_proj: self.camera.view_proj(aspect),
+            normal_matrix,
+            camera_position: self.camera.position,
+            light_direction: self.light_direction.normalize(),
+        }
+    }
+}
