@@ -3,6 +3,7 @@
 
 pub mod interface;
 pub mod outline;
+pub mod stages;
 pub mod toon;
 
 use crate::export::PassModule;
