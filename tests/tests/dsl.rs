@@ -266,3 +266,22 @@ fn uniform_bytes_follow_the_layout_naga_validates() {
     // The f32 right after a vec3 sits in its fourth slot (WGSL uniform / std140).
     assert_eq!(offset("emission_intensity"), 12);
 }
+
+/// A loop counter that goes through a `let` before meeting a float literal.
+#[shader]
+pub fn counted(x: f32) -> f32 {
+    let mut acc = 0.0;
+    for i in 0..3 {
+        let k = i;
+        acc += k as f32 * 0.5 * x;
+    }
+    acc
+}
+
+#[test]
+fn loop_counters_are_i32_in_every_form() {
+    let quad: [f32; 4] = counted::quad(2.0).into();
+    assert_eq!(quad, [3.0; 4]);
+    assert_eq!(counted(2.0), 3.0);
+    assert!(wgsl_round_trip(&counted::module()).contains("var i: i32"));
+}

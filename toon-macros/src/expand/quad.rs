@@ -169,8 +169,18 @@ fn stmt(s: &Stmt, cx: &QuadCx) -> TokenStream {
             body,
             ..
         } => {
-            let s = expr(start, cx);
-            let e = expr(end, cx);
+            // Two untyped literal bounds make an `i32` counter, as in the IR; typing them
+            // here keeps a float literal next to `i as f32` from falling back to f64.
+            let both_literals = matches!(start, Expr::Lit(Lit::Int(_, None), _))
+                && matches!(end, Expr::Lit(Lit::Int(_, None), _));
+            let bound = |e: &Expr| match e {
+                Expr::Lit(Lit::Int(v, None), span) if both_literals => {
+                    literal_int(*v, Some("i32"), *span)
+                }
+                other => expr(other, cx),
+            };
+            let s = bound(start);
+            let e = bound(end);
             let range = if *inclusive {
                 quote!(#s..=#e)
             } else {
