@@ -1,6 +1,14 @@
 //! Meshes as the technique needs them: per-face normals for flat shading, averaged
 //! normals (welded by position, angle-weighted) in the tangent slot for the outline.
 
+mod error;
+pub mod generate;
+pub mod gltf;
+mod preprocess;
+
+pub use error::MeshError;
+pub use preprocess::{PreprocessReport, WELD_EPSILON_RELATIVE};
+
 use crate::program::interface::ToonVertex;
 
 /// A triangle list ready to draw: every face's three vertices carry its face normal, and

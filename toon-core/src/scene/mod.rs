@@ -1,6 +1,19 @@
 //! Scenes: what one frame shows. Loaded from TOML (or the embedded default), resolved
 //! into meshes, materials and textures both renderers draw the same way.
 
+mod default;
+mod error;
+mod file;
+mod resolve;
+pub mod textures;
+
+pub use default::{
+    default_diffuse_map, default_emission_map, default_light_ramp, default_outline_thickness_map,
+    DEFAULT_SCENE_NAME, DEFAULT_SCENE_TOML,
+};
+pub use error::{Location, SceneError};
+pub use resolve::{MAX_PIXELS, MAX_SIDE};
+
 use crate::dsl::{Mat3, Mat4, Texture2d, Vec3, Vec4};
 use crate::mesh::Mesh;
 use crate::program::interface::{Material, SceneUniforms};
@@ -97,3 +110,6 @@ impl Scene {
         }
     }
 }
+
+#[cfg(test)]
+mod tests;
