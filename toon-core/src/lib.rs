@@ -22,3 +22,4 @@ pub mod mesh;
 pub mod program;
 pub mod scene;
 pub mod shading;
+pub mod sim;

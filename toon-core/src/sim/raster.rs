@@ -1,0 +1,735 @@
+//! Triangle setup and rasterization in 2x2 quads, following llvmpipe's fixed-point
+//! rasterizer (`lp_setup_tri.c`, `lp_rast_tri.c`, Mesa 22.3).
+//!
+//! - **Snapping.** Window positions are moved so that pixel centres fall on integers
+//!   (`x - 0.5`) and converted to fixed point with 8 fractional bits (llvmpipe's
+//!   `FIXED_ORDER` 8), rounding to nearest with ties to even (`cvtps2dq`).
+//! - **Facing.** The signed area `dx01 * dy20 - dx20 * dy01` of the snapped positions
+//!   (y down) is positive for a triangle that is counter-clockwise in normalized device
+//!   coordinates (y up): wgpu's `FrontFace::Ccw` front face. Zero-area triangles are
+//!   dropped; culled ones too. A clockwise triangle that is drawn is reordered
+//!   `(v0, v2, v1)`, as llvmpipe does when the provoking vertex is the first.
+//! - **Edges.** For each edge `i -> i+1`, `dcdx = y_i - y_{i+1}`, `dcdy = x_i - x_{i+1}`,
+//!   `c = dcdx * x_i - dcdy * y_i`, exact in `i64`. A pixel `(X, Y)` is inside when
+//!   `c - dcdx * 256 X + dcdy * 256 Y > 0` for all three edges. The top-left rule is a
+//!   `+1` on `c` for left edges (`dcdx < 0`) and top edges (`dcdx == 0`, `dcdy > 0`):
+//!   a pixel centre exactly on an edge is covered only if the edge is a top or left one.
+//! - **Bounds.** The pixel box `[min >> 8, (max - 1) >> 8]` of the snapped positions,
+//!   cut to the target (the scissor).
+//! - **Quads.** Pixels are visited in 2x2 quads aligned to even coordinates. A quad with
+//!   at least one covered pixel that passes the depth test runs the fragment stage on
+//!   all four lanes; the others are helper lanes, shaded with extrapolated attributes
+//!   (so derivatives work) and never written.
+//! - **Depth.** `Less` against the stored `f32`, with the fragment's depth clamped to the
+//!   viewport's [0, 1]; written only if the pass writes depth, and only where colour is.
+//!
+//! Rasterization runs per band of rows of the target ([`execute`]): each band replays
+//! every draw's triangles in order over its own rows, so the result does not depend on
+//! how many threads there are.
+
+use std::sync::{Mutex, PoisonError};
+
+use glam::Vec4;
+
+use super::clip::{clip_triangle, ClipVertex, Viewport, WindowVertex};
+use super::interpolate::{fused, Interpolants};
+use super::target::{encode_unorm8, Band, Target};
+use crate::dsl::lanes::{Boolx4, F32x4, Vec4x4};
+
+/// Fractional bits of snapped window coordinates.
+pub const FIXED_ORDER: u32 = 8;
+const FIXED_ONE: f32 = (1 << FIXED_ORDER) as f32;
+
+/// Which faces a pass discards.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Cull {
+    /// Draw both.
+    #[default]
+    None,
+    /// Discard front faces (counter-clockwise in normalized device coordinates).
+    Front,
+    /// Discard back faces.
+    Back,
+}
+
+/// The fixed-function state of a draw. The depth test (`Less`) is always on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub struct RasterState {
+    /// Face culling.
+    pub cull: Cull,
+    /// Whether passing fragments write their depth.
+    pub depth_write: bool,
+}
+
+/// What a fragment stage sees of one 2x2 quad (lane 0 upper-left, 1 upper-right,
+/// 2 lower-left, 3 lower-right).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadInput<const N: usize> {
+    /// Pixel column of lane 0 (even).
+    pub x: u32,
+    /// Pixel row of lane 0 (even).
+    pub y: u32,
+    /// The lanes that will be written: inside the triangle, inside the target and past
+    /// the depth test. The others are helper lanes.
+    pub covered: Boolx4,
+    /// Each lane's `@builtin(position)`: pixel centre `(X + 0.5, Y + 0.5)`, depth, `1/w`.
+    pub position: Vec4x4,
+    /// The varyings, interpolated perspective-correctly at each lane's pixel centre.
+    pub varyings: [F32x4; N],
+}
+
+/// A fragment stage: colours one quad. Any `Fn(&QuadInput<N>) -> Vec4x4 + Sync` is one.
+pub trait FragmentStage<const N: usize>: Sync {
+    /// The colour of each lane, as the shader writes it (display-encoded).
+    fn shade(&self, quad: &QuadInput<N>) -> Vec4x4;
+}
+
+impl<const N: usize, F> FragmentStage<N> for F
+where
+    F: Fn(&QuadInput<N>) -> Vec4x4 + Sync,
+{
+    #[inline]
+    fn shade(&self, quad: &QuadInput<N>) -> Vec4x4 {
+        self(quad)
+    }
+}
+
+/// A draw that can rasterize itself into one band of the target; [`execute`] runs a list
+/// of them over all bands.
+pub trait BandRaster: Sync {
+    /// Rasterizes every triangle of the draw that touches `band`, in order.
+    fn raster_band(&self, band: &mut Band<'_>);
+}
+
+/// Three edge functions in fixed point, `E(X, Y) = c - dcdx X + dcdy Y` over integer
+/// pixel coordinates (`dcdx`, `dcdy` already scaled by 256), top-left bias included.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Edges {
+    c: [i64; 3],
+    dcdx: [i64; 3],
+    dcdy: [i64; 3],
+}
+
+/// A triangle after setup.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Triangle<const N: usize> {
+    /// Inclusive pixel box `[x0, y0, x1, y1]`, inside the target.
+    bbox: [i32; 4],
+    edges: Edges,
+    interp: Interpolants<N>,
+}
+
+/// One draw: a triangle list after vertex processing, clipping and setup, its state and
+/// its fragment stage.
+pub struct Draw<const N: usize, F> {
+    triangles: Vec<Triangle<N>>,
+    width: u32,
+    depth_write: bool,
+    fragment: F,
+}
+
+impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
+    /// Clips and sets up the triangles `indices` (a triangle list; a trailing partial
+    /// triangle is ignored, as GPUs do, and so is a triangle naming a vertex that does
+    /// not exist) of `vertices` for a `width` x `height` target.
+    pub fn new(
+        width: u32,
+        height: u32,
+        vertices: &[ClipVertex<N>],
+        indices: &[u32],
+        state: RasterState,
+        fragment: F,
+    ) -> Self {
+        let viewport = Viewport::new(width, height);
+        let mut triangles = Vec::with_capacity(indices.len() / 3);
+        for t in indices.chunks_exact(3) {
+            let vertex = |i: u32| vertices.get(i as usize);
+            let (Some(a), Some(b), Some(c)) = (vertex(t[0]), vertex(t[1]), vertex(t[2])) else {
+                continue;
+            };
+            clip_triangle([a, b, c], &viewport, |w| {
+                if let Some(tri) = setup(&w, state.cull, width, height) {
+                    triangles.push(tri);
+                }
+            });
+        }
+        Self {
+            triangles,
+            width,
+            depth_write: state.depth_write,
+            fragment,
+        }
+    }
+
+    /// How many triangles survived clipping, culling and the scissor.
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    // Inlined into `raster_band`'s loop so that it is compiled with FMA there.
+    #[inline(always)]
+    fn raster_triangle(&self, tri: &Triangle<N>, band: &mut Band<'_>) {
+        let [bx0, by0, bx1, by1] = tri.bbox;
+        let y_start = by0.max(band.y0() as i32) & !1;
+        let y_end = by1.min(band.y1() as i32 - 1);
+        let x_start = bx0 & !1;
+        let Edges { c, dcdx, dcdy } = tri.edges;
+        // Lane offsets within a quad, and each edge's change across them.
+        const DX: [i64; 4] = [0, 1, 0, 1];
+        const DY: [i64; 4] = [0, 0, 1, 1];
+        let lane_step: [[i64; 4]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|l| dcdy[i] * DY[l] - dcdx[i] * DX[l]));
+        let (width, y_limit) = (self.width as i32, band.y1() as i32);
+
+        for qy in (y_start..=y_end).step_by(2) {
+            let mut row: [i64; 3] =
+                std::array::from_fn(|i| c[i] + dcdy[i] * qy as i64 - dcdx[i] * x_start as i64);
+            for qx in (x_start..=bx1).step_by(2) {
+                let e: [[i64; 4]; 3] =
+                    std::array::from_fn(|i| std::array::from_fn(|l| row[i] + lane_step[i][l]));
+                for (r, d) in row.iter_mut().zip(dcdx) {
+                    *r -= 2 * d;
+                }
+                let inside: [bool; 4] = std::array::from_fn(|l| {
+                    e[0][l] > 0
+                        && e[1][l] > 0
+                        && e[2][l] > 0
+                        && qx + (DX[l] as i32) < width
+                        && qy + (DY[l] as i32) < y_limit
+                });
+                if inside == [false; 4] {
+                    continue;
+                }
+                self.shade_quad(tri, band, qx as u32, qy as u32, inside);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn shade_quad(
+        &self,
+        tri: &Triangle<N>,
+        band: &mut Band<'_>,
+        qx: u32,
+        qy: u32,
+        inside: [bool; 4],
+    ) {
+        let xf = qx as f32;
+        let yf = qy as f32;
+        let x = [xf, xf + 1.0, xf, xf + 1.0];
+        let y = [yf, yf, yf + 1.0, yf + 1.0];
+        let z = tri.interp.z.at(&x, &y).map(|z| z.clamp(0.0, 1.0));
+        let base = band.index(qx, qy);
+        let w = band.width() as usize;
+        let index = [base, base + 1, base + w, base + w + 1];
+        let covered: [bool; 4] =
+            std::array::from_fn(|l| inside[l] && z[l] < band.depth_at(index[l]));
+        if covered == [false; 4] {
+            return;
+        }
+
+        let values = tri.interp.quad(&x, &y);
+        let quad = QuadInput {
+            x: qx,
+            y: qy,
+            covered: Boolx4(covered),
+            position: Vec4x4 {
+                x: F32x4(x.map(|x| x + 0.5)),
+                y: F32x4(y.map(|y| y + 0.5)),
+                z: F32x4(z),
+                w: F32x4(values.oow),
+            },
+            varyings: values.varyings.map(F32x4),
+        };
+        let color = self.fragment.shade(&quad);
+        for l in 0..4 {
+            if covered[l] {
+                band.set_color(index[l], encode_unorm8(lane(&color, l)));
+                if self.depth_write {
+                    band.set_depth(index[l], z[l]);
+                }
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn lane(c: &Vec4x4, l: usize) -> Vec4 {
+    Vec4::new(c.x.0[l], c.y.0[l], c.z.0[l], c.w.0[l])
+}
+
+impl<const N: usize, F: FragmentStage<N>> BandRaster for Draw<N, F> {
+    fn raster_band(&self, band: &mut Band<'_>) {
+        let (y0, y1) = (band.y0() as i32, band.y1() as i32);
+        fused(|| {
+            for tri in &self.triangles {
+                if tri.bbox[3] >= y0 && tri.bbox[1] < y1 {
+                    self.raster_triangle(tri, band);
+                }
+            }
+        });
+    }
+}
+
+/// Rows per band: small enough that two threads finish at nearly the same time, large
+/// enough that the per-band pass over each draw's triangle list stays negligible.
+const BAND_ROWS: u32 = 16;
+
+/// Runs `draws` in order over `target` on `threads` threads (at least one). Each band
+/// of rows replays all draws, so the output is identical for any number of threads.
+pub fn execute(target: &mut Target, draws: &[&dyn BandRaster], threads: usize) {
+    let bands = target.bands(BAND_ROWS);
+    let threads = threads.clamp(1, bands.len().max(1));
+    let run = |band: &mut Band<'_>| {
+        for draw in draws {
+            draw.raster_band(band);
+        }
+    };
+    if threads == 1 {
+        bands.into_iter().for_each(|mut band| run(&mut band));
+        return;
+    }
+    let queue = Mutex::new(bands.into_iter());
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| loop {
+                let next = queue.lock().unwrap_or_else(PoisonError::into_inner).next();
+                let Some(mut band) = next else { break };
+                run(&mut band);
+            });
+        }
+    });
+}
+
+/// A window coordinate in fixed point, pixel centres on multiples of 256; `None` where
+/// it is not finite or too large for exact edge arithmetic (clipping keeps real
+/// coordinates within the viewport, so this only rejects garbage).
+#[inline]
+fn snap(c: f32) -> Option<i64> {
+    let s = ((c - 0.5) * FIXED_ONE).round_ties_even();
+    (s.abs() < (1u32 << 30) as f32).then_some(s as i64)
+}
+
+/// Triangle setup: snapping, facing and culling, bounds, edge functions, interpolation
+/// planes. `None` for triangles that draw nothing.
+fn setup<const N: usize>(
+    v: &[WindowVertex<N>; 3],
+    cull: Cull,
+    width: u32,
+    height: u32,
+) -> Option<Triangle<N>> {
+    let mut x = [snap(v[0].x)?, snap(v[1].x)?, snap(v[2].x)?];
+    let mut y = [snap(v[0].y)?, snap(v[1].y)?, snap(v[2].y)?];
+    let area = (x[0] - x[1]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[0] - y[1]);
+    let front = match area.signum() {
+        0 => return None,
+        s => s > 0,
+    };
+    match (cull, front) {
+        (Cull::Front, true) | (Cull::Back, false) => return None,
+        _ => {}
+    }
+    let mut order = [&v[0], &v[1], &v[2]];
+    if !front {
+        x.swap(1, 2);
+        y.swap(1, 2);
+        order.swap(1, 2);
+    }
+
+    let min = |a: [i64; 3]| a[0].min(a[1]).min(a[2]);
+    let max = |a: [i64; 3]| a[0].max(a[1]).max(a[2]);
+    let bbox = [
+        min(x) >> FIXED_ORDER,
+        min(y) >> FIXED_ORDER,
+        (max(x) - 1) >> FIXED_ORDER,
+        (max(y) - 1) >> FIXED_ORDER,
+    ];
+    let (w, h) = (i64::from(width), i64::from(height));
+    if bbox[0] > w - 1 || bbox[2] < 0 || bbox[1] > h - 1 || bbox[3] < 0 {
+        return None;
+    }
+    let bbox = [
+        bbox[0].max(0) as i32,
+        bbox[1].max(0) as i32,
+        bbox[2].min(w - 1) as i32,
+        bbox[3].min(h - 1) as i32,
+    ];
+
+    let mut edges = Edges {
+        c: [0; 3],
+        dcdx: [0; 3],
+        dcdy: [0; 3],
+    };
+    for i in 0..3 {
+        let j = (i + 1) % 3;
+        let dcdx = y[i] - y[j];
+        let dcdy = x[i] - x[j];
+        let mut c = dcdx * x[i] - dcdy * y[i];
+        if dcdx < 0 || (dcdx == 0 && dcdy > 0) {
+            c += 1;
+        }
+        edges.c[i] = c;
+        edges.dcdx[i] = dcdx << FIXED_ORDER;
+        edges.dcdy[i] = dcdy << FIXED_ORDER;
+    }
+
+    Some(Triangle {
+        bbox,
+        edges,
+        interp: Interpolants::new(order),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashMap;
+
+    const SIZE: u32 = 16;
+
+    /// A clip-space vertex at window position `(x, y)` of the 16x16 target, depth `z`,
+    /// clip `w`, with varyings `a`.
+    fn at<const N: usize>(x: f32, y: f32, z: f32, w: f32, a: [f32; N]) -> ClipVertex<N> {
+        let half = SIZE as f32 / 2.0;
+        let ndc_x = (x - half) / half;
+        let ndc_y = (half - y) / half;
+        ClipVertex {
+            position: Vec4::new(ndc_x * w, ndc_y * w, z * w, w),
+            varyings: a,
+        }
+    }
+
+    fn flat(x: f32, y: f32) -> ClipVertex<0> {
+        at(x, y, 0.5, 1.0, [])
+    }
+
+    /// Pixels written by `triangles` (each a list of vertices and indices) drawn in
+    /// order without depth writes, with the number of times each was written.
+    fn coverage(draws: &[(&[ClipVertex<0>], &[u32])], cull: Cull) -> HashMap<(u32, u32), u32> {
+        let writes = Mutex::new(HashMap::new());
+        let record = |q: &QuadInput<0>| {
+            let mut w = writes.lock().unwrap();
+            for l in 0..4 {
+                if q.covered.0[l] {
+                    *w.entry((q.x + l as u32 % 2, q.y + l as u32 / 2))
+                        .or_insert(0) += 1;
+                }
+            }
+            Vec4x4::splat(Vec4::ONE)
+        };
+        let state = RasterState {
+            cull,
+            depth_write: false,
+        };
+        let draws: Vec<_> = draws
+            .iter()
+            .map(|(v, i)| Draw::new(SIZE, SIZE, v, i, state, &record))
+            .collect();
+        let refs: Vec<&dyn BandRaster> = draws.iter().map(|d| d as &dyn BandRaster).collect();
+        let mut target = Target::new(SIZE, SIZE, Vec4::ZERO);
+        execute(&mut target, &refs, 1);
+        writes.into_inner().unwrap()
+    }
+
+    fn pixels(f: impl Fn(u32, u32) -> bool) -> Vec<(u32, u32)> {
+        let mut v: Vec<_> = (0..SIZE)
+            .flat_map(|y| (0..SIZE).map(move |x| (x, y)))
+            .filter(|&(x, y)| f(x, y))
+            .collect();
+        v.sort();
+        v
+    }
+
+    fn keys(m: &HashMap<(u32, u32), u32>) -> Vec<(u32, u32)> {
+        let mut v: Vec<_> = m.keys().copied().collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn two_triangles_sharing_an_edge_cover_a_square_exactly_once() {
+        // Corners on pixel centres: every edge, the diagonal included, runs through
+        // pixel centres, where only the fill rule decides.
+        let v = [
+            flat(2.5, 2.5),
+            flat(2.5, 10.5),
+            flat(10.5, 10.5),
+            flat(10.5, 2.5),
+        ];
+        for diagonal in [[0, 1, 2, 0, 2, 3], [0, 1, 3, 1, 2, 3]] {
+            let w = coverage(&[(&v, &diagonal)], Cull::None);
+            assert!(w.values().all(|&n| n == 1), "double writes: {w:?}");
+            let expected = pixels(|x, y| (2..10).contains(&x) && (2..10).contains(&y));
+            assert_eq!(keys(&w), expected);
+        }
+        // Also when each half is its own draw, and at sub-pixel offsets.
+        let o = 0.3;
+        let v = [
+            flat(2.5 + o, 2.2),
+            flat(3.1, 12.7 - o),
+            flat(11.9, 11.1),
+            flat(13.4, 1.8 + o),
+        ];
+        let w = coverage(&[(&v, &[0, 1, 2]), (&v, &[0, 2, 3])], Cull::None);
+        assert!(w.values().all(|&n| n == 1), "double writes: {w:?}");
+        let inside = |x: u32, y: u32| w.contains_key(&(x, y));
+        // No gaps: the union is convex, so each row's covered span is contiguous.
+        for y in 0..SIZE {
+            let row: Vec<_> = (0..SIZE).filter(|&x| inside(x, y)).collect();
+            if let (Some(a), Some(b)) = (row.first(), row.last()) {
+                assert_eq!(row.len() as u32, b - a + 1, "gap in row {y}: {row:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn pixel_centres_on_top_and_left_edges_are_in_on_bottom_and_right_out() {
+        // Upper-left half of the square: top edge y = 2.5 and left edge x = 2.5 are
+        // included, the diagonal (a bottom-right edge here) is not.
+        let v = [flat(2.5, 2.5), flat(2.5, 10.5), flat(10.5, 2.5)];
+        let w = coverage(&[(&v, &[0, 1, 2])], Cull::None);
+        assert_eq!(
+            keys(&w),
+            pixels(|x, y| x >= 2 && y >= 2 && x + y < 12),
+            "{w:?}"
+        );
+        // Lower-right half: right edge x = 10.5 and bottom edge y = 10.5 are excluded,
+        // the diagonal (a top-left edge here) is included.
+        let v = [flat(10.5, 10.5), flat(10.5, 2.5), flat(2.5, 10.5)];
+        let w = coverage(&[(&v, &[0, 1, 2])], Cull::None);
+        assert_eq!(keys(&w), pixels(|x, y| x < 10 && y < 10 && x + y >= 12));
+        // A one-pixel-wide rectangle's pixel at its left/top corner only.
+        let v = [
+            flat(4.5, 4.5),
+            flat(4.5, 5.5),
+            flat(5.5, 5.5),
+            flat(5.5, 4.5),
+        ];
+        let w = coverage(&[(&v, &[0, 1, 2, 0, 2, 3])], Cull::None);
+        assert_eq!(keys(&w), vec![(4, 4)]);
+    }
+
+    #[test]
+    fn winding_decides_which_faces_are_culled() {
+        // Counter-clockwise in NDC (y up) is clockwise-looking in the y-down list below.
+        let ccw = [flat(2.5, 10.5), flat(10.5, 10.5), flat(2.5, 2.5)];
+        let cw = [flat(2.5, 10.5), flat(2.5, 2.5), flat(10.5, 10.5)];
+        let i: &[u32] = &[0, 1, 2];
+        assert!(!coverage(&[(&ccw, i)], Cull::Back).is_empty());
+        assert!(coverage(&[(&ccw, i)], Cull::Front).is_empty());
+        assert!(coverage(&[(&cw, i)], Cull::Back).is_empty());
+        assert!(!coverage(&[(&cw, i)], Cull::Front).is_empty());
+        // Both orders cover the same pixels when nothing is culled.
+        assert_eq!(
+            keys(&coverage(&[(&ccw, i)], Cull::None)),
+            keys(&coverage(&[(&cw, i)], Cull::None))
+        );
+        // The NDC winding, spelled out: (-1,-1) -> (1,-1) -> (-1,1) is counter-clockwise.
+        let ndc = |x: f32, y: f32| ClipVertex {
+            position: Vec4::new(x, y, 0.5, 1.0),
+            varyings: [],
+        };
+        let front = [ndc(-1.0, -1.0), ndc(1.0, -1.0), ndc(-1.0, 1.0)];
+        assert!(coverage(&[(&front, i)], Cull::Front).is_empty());
+        assert!(!coverage(&[(&front, i)], Cull::Back).is_empty());
+    }
+
+    #[test]
+    fn helper_lanes_run_with_extrapolated_attributes() {
+        // A tiny triangle around the centre of pixel (5, 5): one covered lane, three
+        // helpers, all four shaded; the attribute is window x, so each lane sees its
+        // own pixel centre's x, inside the triangle or not.
+        let v = [
+            at(5.2, 5.2, 0.5, 1.0, [5.2]),
+            at(5.2, 5.9, 0.5, 1.0, [5.2]),
+            at(5.9, 5.2, 0.5, 1.0, [5.9]),
+        ];
+        let calls = Mutex::new(Vec::new());
+        let f = |q: &QuadInput<1>| {
+            calls.lock().unwrap().push(*q);
+            Vec4x4::splat(Vec4::ONE)
+        };
+        let state = RasterState::default();
+        let draw = Draw::new(SIZE, SIZE, &v, &[0, 1, 2], state, &f);
+        let mut target = Target::new(SIZE, SIZE, Vec4::ZERO);
+        execute(&mut target, &[&draw], 1);
+        let calls = calls.into_inner().unwrap();
+        assert_eq!(calls.len(), 1);
+        let q = calls[0];
+        assert_eq!((q.x, q.y), (4, 4));
+        assert_eq!(q.covered, Boolx4([false, false, false, true]));
+        for (l, expected) in [4.5f32, 5.5, 4.5, 5.5].into_iter().enumerate() {
+            assert!((q.varyings[0].0[l] - expected).abs() < 1e-4, "{q:?}");
+            assert_eq!(q.position.x.0[l], expected);
+        }
+        assert_eq!(q.position.y.0, [4.5, 4.5, 5.5, 5.5]);
+        // Fine derivatives of the attribute are one per pixel.
+        let ddx = q.varyings[0].ddx_fine().0;
+        assert!(ddx.iter().all(|d| (d - 1.0).abs() < 1e-4), "{ddx:?}");
+        // Only the covered lane was written.
+        assert_eq!(target.pixel(5, 5), Some([255; 4]));
+        assert_eq!(target.pixel(4, 5), Some([0; 4]));
+    }
+
+    #[test]
+    fn varyings_are_perspective_correct_at_pixel_centres() {
+        // A triangle whose vertices lie at different depths (w = 1, 2, 4) carrying
+        // attribute u = 0, 1, 2; compare each written pixel against the analytic
+        // perspective-correct value from screen-space barycentrics.
+        let p = [(1.0f32, 1.0f32, 1.0f32), (15.0, 3.0, 2.0), (4.0, 14.0, 4.0)];
+        let u = [0.0f32, 1.0, 2.0];
+        let v: Vec<_> = (0..3)
+            .map(|i| at(p[i].0, p[i].1, 0.5, p[i].2, [u[i]]))
+            .collect();
+        let seen = Mutex::new(Vec::new());
+        let f = |q: &QuadInput<1>| {
+            seen.lock().unwrap().push(*q);
+            Vec4x4::splat(Vec4::ONE)
+        };
+        let draw = Draw::new(SIZE, SIZE, &v, &[0, 1, 2], RasterState::default(), &f);
+        let mut target = Target::new(SIZE, SIZE, Vec4::ZERO);
+        execute(&mut target, &[&draw], 1);
+        let seen = seen.into_inner().unwrap();
+        assert!(seen.len() > 10);
+        let area = |a: (f64, f64), b: (f64, f64), c: (f64, f64)| {
+            (b.0 - a.0) * (c.1 - a.1) - (c.0 - a.0) * (b.1 - a.1)
+        };
+        let pv: Vec<(f64, f64)> = p.iter().map(|q| (q.0 as f64, q.1 as f64)).collect();
+        let total = area(pv[0], pv[1], pv[2]);
+        for q in &seen {
+            for l in 0..4 {
+                let s = (q.position.x.0[l] as f64, q.position.y.0[l] as f64);
+                let b = [
+                    area(s, pv[1], pv[2]) / total,
+                    area(pv[0], s, pv[2]) / total,
+                    area(pv[0], pv[1], s) / total,
+                ];
+                let oow: f64 = (0..3).map(|i| b[i] / p[i].2 as f64).sum();
+                let uw: f64 = (0..3).map(|i| b[i] * u[i] as f64 / p[i].2 as f64).sum();
+                let expected = uw / oow;
+                let got = q.varyings[0].0[l] as f64;
+                // f32 planes over a 16-pixel triangle: a few ULP of values up to ~4.
+                assert!(
+                    (got - expected).abs() < 2e-5,
+                    "{got} vs {expected} at {s:?}"
+                );
+                assert!((q.position.w.0[l] as f64 - oow).abs() < 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn depth_test_keeps_the_nearer_fragment_in_either_order_and_the_first_on_ties() {
+        let tri = |z: f32| {
+            [
+                at(1.0, 1.0, z, 1.0, []),
+                at(1.0, 15.0, z, 1.0, []),
+                at(15.0, 1.0, z, 1.0, []),
+            ]
+        };
+        let (near, far) = (tri(0.25), tri(0.75));
+        let red = |_: &QuadInput<0>| Vec4x4::splat(Vec4::new(1.0, 0.0, 0.0, 1.0));
+        let blue = |_: &QuadInput<0>| Vec4x4::splat(Vec4::new(0.0, 0.0, 1.0, 1.0));
+        let state = RasterState {
+            cull: Cull::None,
+            depth_write: true,
+        };
+        let i = [0, 1, 2];
+        let run = |a: &[ClipVertex<0>], b: &[ClipVertex<0>]| {
+            let first = Draw::new(SIZE, SIZE, a, &i, state, red);
+            let second = Draw::new(SIZE, SIZE, b, &i, state, blue);
+            let mut t = Target::new(SIZE, SIZE, Vec4::ZERO);
+            execute(&mut t, &[&first, &second], 1);
+            (t.pixel(3, 3).unwrap(), t.depth()[3 * SIZE as usize + 3])
+        };
+        assert_eq!(run(&near, &far), ([255, 0, 0, 255], 0.25));
+        assert_eq!(run(&far, &near), ([0, 0, 255, 255], 0.25));
+        // Less, not LessEqual: an equal depth does not overwrite.
+        assert_eq!(run(&near, &near).0, [255, 0, 0, 255]);
+        // Without depth writes the second draw still tests against the clear value.
+        let no_write = RasterState {
+            cull: Cull::None,
+            depth_write: false,
+        };
+        let first = Draw::new(SIZE, SIZE, &near, &i, no_write, red);
+        let second = Draw::new(SIZE, SIZE, &far, &i, state, blue);
+        let mut t = Target::new(SIZE, SIZE, Vec4::ZERO);
+        execute(&mut t, &[&first, &second], 1);
+        assert_eq!(t.pixel(3, 3), Some([0, 0, 255, 255]));
+    }
+
+    #[test]
+    fn a_triangle_through_the_near_plane_is_drawn_only_in_front_of_it() {
+        // The left vertex is behind the camera (z < 0): only the part with z >= 0 is
+        // drawn, and its depth stays within [0, 1].
+        let v = [
+            at(2.0, 8.0, -1.0, 1.0, [0.0]),
+            at(14.0, 2.0, 1.0, 1.0, [1.0]),
+            at(14.0, 14.0, 1.0, 1.0, [1.0]),
+        ];
+        let f = |q: &QuadInput<1>| {
+            let mut c = Vec4x4::splat(Vec4::ONE);
+            c.x = q.varyings[0];
+            c
+        };
+        let state = RasterState {
+            cull: Cull::None,
+            depth_write: true,
+        };
+        let draw = Draw::new(SIZE, SIZE, &v, &[0, 1, 2], state, f);
+        assert_eq!(draw.triangle_count(), 2, "cut into a quadrilateral");
+        let mut t = Target::new(SIZE, SIZE, Vec4::ZERO);
+        execute(&mut t, &[&draw], 1);
+        // The near plane is at window x = 8 (halfway in z from -1 to 1).
+        for y in 0..SIZE {
+            for x in 0..SIZE {
+                let written = t.pixel(x, y).unwrap()[3] == 255;
+                if x < 8 {
+                    assert!(!written, "({x}, {y}) is behind the near plane");
+                }
+            }
+        }
+        assert!(t.pixel(12, 8).unwrap()[3] == 255);
+        assert!(t.depth().iter().all(|&d| (0.0..=1.0).contains(&d)));
+        // u = (x - 2) / 12 along the triangle (w = 1): 0.625 at pixel 9's centre, so
+        // the cut kept the attribute's values.
+        let u_at_9 = t.pixel(9, 8).unwrap()[0];
+        assert!((155..=164).contains(&u_at_9), "{u_at_9}");
+    }
+
+    #[test]
+    fn band_parallel_rasterization_equals_single_threaded() {
+        let v: Vec<_> = (0..40)
+            .map(|i| {
+                let t = i as f32 * 0.7;
+                at(
+                    8.0 + 9.0 * t.cos(),
+                    8.0 + 9.0 * (1.3 * t).sin(),
+                    (i % 7) as f32 / 7.0,
+                    1.0 + (i % 3) as f32,
+                    [t.sin()],
+                )
+            })
+            .collect();
+        let indices: Vec<u32> = (0..38).flat_map(|i| [i, i + 1, i + 2]).collect();
+        let f = |q: &QuadInput<1>| {
+            let mut c = Vec4x4::splat(Vec4::ONE);
+            c.x = q.varyings[0];
+            c.y = q.varyings[0].ddx_fine();
+            c
+        };
+        let state = RasterState {
+            cull: Cull::None,
+            depth_write: true,
+        };
+        let render = |threads| {
+            let draw = Draw::new(SIZE * 4, SIZE * 4 + 3, &v, &indices, state, f);
+            let mut t = Target::new(SIZE * 4, SIZE * 4 + 3, Vec4::ZERO);
+            execute(&mut t, &[&draw], threads);
+            t
+        };
+        let one = render(1);
+        assert_eq!(one, render(2));
+        assert_eq!(one, render(5));
+    }
+}

@@ -1,0 +1,382 @@
+//! The toon program on the CPU: per object, the outline pass then the toon pass, with
+//! the GPU pipelines' state, through the rasterizer.
+//!
+//! The vertex stages are the untouched scalar functions (`toon_vs`, `outline_vs`), run
+//! once per vertex; the fragment stages are quad twins (`toon_fs::quad`,
+//! `outline_fs::quad`). The toon pass's fragment stage is a parameter so that other
+//! programs with the same inputs and bindings (the technique's intermediate stages) can
+//! be rendered the same way.
+
+use super::raster::{execute, BandRaster, Cull, Draw, QuadInput, RasterState};
+use super::target::Target;
+use super::{ClipVertex, SimError, SimOptions, MAX_SIZE};
+use crate::dsl::lanes::{Vec2x4, Vec3x4, Vec4x4};
+use crate::dsl::texture::Sampler;
+use crate::program::interface::{Material, SceneUniforms, ToonVertex};
+use crate::program::outline::{outline_fs, outline_vs};
+use crate::program::toon::{toon_fs, toon_vs, ToonVaryings, ToonVaryingsLanes};
+use crate::scene::{Maps, Object, Scene};
+
+/// The bindings the toon pass's fragment stage reads: the object's uniform blocks and
+/// maps, with the two samplers of `program::interface::bindings`.
+#[derive(Clone, Copy, Debug)]
+pub struct ToonContext<'a> {
+    /// The per-object scene block.
+    pub uniforms: SceneUniforms,
+    /// The material block.
+    pub material: Material,
+    /// The material's textures.
+    pub maps: &'a Maps,
+    /// Binding 6: bilinear, repeat.
+    pub linear_sampler: Sampler,
+    /// Binding 7: nearest, clamp to edge.
+    pub ramp_sampler: Sampler,
+}
+
+/// A fragment stage for the toon pass: the bindings and one quad's varyings in, the
+/// quad's colours (display-encoded) out. [`toon_fragment`] is the technique's own.
+/// `'f` is how long what the stage borrows lives.
+pub type ToonFragment<'f> = dyn Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x4 + Sync + 'f;
+
+/// The toon pass's fragment stage: `toon_fs` on a quad.
+pub fn toon_fragment(cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
+    toon_fs::quad(
+        v,
+        cx.uniforms,
+        cx.material,
+        &cx.maps.diffuse,
+        &cx.maps.ramp,
+        &cx.maps.emission,
+        &cx.linear_sampler,
+        &cx.ramp_sampler,
+    )
+}
+
+/// Varyings of the toon pass, flattened: world position (3), normal (3), uv (2),
+/// screen (4).
+const TOON_VARYINGS: usize = 12;
+
+fn flatten(v: &ToonVaryings) -> ClipVertex<TOON_VARYINGS> {
+    let (p, n, uv, s) = (v.world_position, v.normal, v.uv, v.screen);
+    ClipVertex {
+        position: v.clip,
+        varyings: [p.x, p.y, p.z, n.x, n.y, n.z, uv.x, uv.y, s.x, s.y, s.z, s.w],
+    }
+}
+
+fn lanes(q: &QuadInput<TOON_VARYINGS>) -> ToonVaryingsLanes {
+    let v = &q.varyings;
+    ToonVaryingsLanes {
+        clip: q.position,
+        world_position: Vec3x4::new(v[0], v[1], v[2]),
+        normal: Vec3x4::new(v[3], v[4], v[5]),
+        uv: Vec2x4::new(v[6], v[7]),
+        screen: Vec4x4::new(v[8], v[9], v[10], v[11]),
+    }
+}
+
+/// Renders `scene` with the technique's own fragment stages.
+pub fn render(scene: &Scene, options: &SimOptions) -> Result<image::RgbaImage, SimError> {
+    render_with(scene, options, &toon_fragment)
+}
+
+/// Renders `scene` with `fragment` as the toon pass's fragment stage (the outline pass,
+/// if enabled, is the technique's).
+pub fn render_with(
+    scene: &Scene,
+    options: &SimOptions,
+    fragment: &ToonFragment<'_>,
+) -> Result<image::RgbaImage, SimError> {
+    let (width, height) = (scene.width, scene.height);
+    if width == 0 || height == 0 {
+        return Err(SimError::EmptyTarget { width, height });
+    }
+    if width > MAX_SIZE || height > MAX_SIZE {
+        return Err(SimError::TooLarge { width, height });
+    }
+    for object in &scene.objects {
+        check_indices(object)?;
+    }
+
+    let mut draws: Vec<Box<dyn BandRaster + '_>> = Vec::new();
+    for object in &scene.objects {
+        let uniforms = scene.uniforms(object);
+        let mesh = &object.mesh;
+        if options.outline {
+            draws.push(Box::new(outline_draw(width, height, object, &uniforms)));
+        }
+        let vertices: Vec<_> = mesh
+            .vertices
+            .iter()
+            .map(|&v| flatten(&toon_vs(v, uniforms)))
+            .collect();
+        let cx = ToonContext {
+            uniforms,
+            material: object.material,
+            maps: &object.maps,
+            linear_sampler: Sampler::linear_repeat(),
+            ramp_sampler: Sampler::nearest_clamp(),
+        };
+        let state = RasterState {
+            cull: Cull::Back,
+            depth_write: true,
+        };
+        let shade = move |q: &QuadInput<TOON_VARYINGS>| fragment(&cx, lanes(q));
+        draws.push(Box::new(Draw::new(
+            width,
+            height,
+            &vertices,
+            &mesh.indices,
+            state,
+            shade,
+        )));
+    }
+
+    let threads = options.threads.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    let mut target = Target::new(width, height, scene.background);
+    let refs: Vec<&dyn BandRaster> = draws.iter().map(|d| d.as_ref()).collect();
+    execute(&mut target, &refs, threads);
+    Ok(target.into_image())
+}
+
+/// The outline pass of one object: the hull pushed out by `outline_vs`, front faces
+/// culled, depth tested but not written, one colour.
+fn outline_draw<'a>(
+    width: u32,
+    height: u32,
+    object: &'a Object,
+    uniforms: &SceneUniforms,
+) -> impl BandRaster + 'a {
+    let linear = Sampler::linear_repeat();
+    let vertices: Vec<ClipVertex<0>> = object
+        .mesh
+        .vertices
+        .iter()
+        .map(|&v: &ToonVertex| ClipVertex {
+            position: outline_vs(
+                v,
+                *uniforms,
+                object.material,
+                &object.maps.thickness,
+                &linear,
+            ),
+            varyings: [],
+        })
+        .collect();
+    let material = object.material;
+    let state = RasterState {
+        cull: Cull::Front,
+        depth_write: false,
+    };
+    Draw::new(
+        width,
+        height,
+        &vertices,
+        &object.mesh.indices,
+        state,
+        move |_: &QuadInput<0>| outline_fs::quad(material),
+    )
+}
+
+fn check_indices(object: &Object) -> Result<(), SimError> {
+    let count = object.mesh.vertices.len();
+    match object.mesh.indices.iter().find(|&&i| i as usize >= count) {
+        Some(&index) => Err(SimError::IndexOutOfRange {
+            object: object.name.clone(),
+            index,
+            vertices: count,
+        }),
+        None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dsl::lanes::F32x4;
+    use crate::dsl::texture::{ColorSpace, Texture2d};
+    use crate::dsl::{Mat3, Mat4, Vec2, Vec3, Vec4};
+    use crate::mesh::Mesh;
+    use crate::scene::Camera;
+    use crate::sim::target::encode_unorm8;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    fn texture(rgba: [u8; 4], color_space: ColorSpace) -> Texture2d {
+        Texture2d::from_fn(1, 1, color_space, |_, _| rgba).unwrap()
+    }
+
+    /// A cube with per-face normals and averaged normals in the tangent slot, its
+    /// faces counter-clockwise seen from outside.
+    fn cube() -> Mesh {
+        let mut vertices = Vec::new();
+        let mut indices = Vec::new();
+        let axes = [Vec3::X, Vec3::Y, Vec3::Z];
+        for (k, &n) in axes.iter().enumerate() {
+            for sign in [1.0f32, -1.0] {
+                let n = n * sign;
+                let u = axes[(k + 1) % 3] * sign;
+                let v = axes[(k + 2) % 3];
+                let base = vertices.len() as u32;
+                for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                    let position = n + u * a + v * b;
+                    vertices.push(ToonVertex {
+                        position,
+                        normal: n,
+                        uv: Vec2::new((a + 1.0) / 2.0, (b + 1.0) / 2.0),
+                        tangent: position.normalize(),
+                    });
+                }
+                indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+            }
+        }
+        Mesh {
+            name: "cube".into(),
+            vertices,
+            indices,
+        }
+    }
+
+    fn scene(width: u32, height: u32) -> Scene {
+        let maps = Maps {
+            diffuse: texture([200, 120, 60, 255], ColorSpace::Srgb),
+            ramp: texture([180, 180, 180, 255], ColorSpace::Linear),
+            emission: texture([0, 0, 0, 255], ColorSpace::Srgb),
+            thickness: texture([255, 255, 255, 255], ColorSpace::Linear),
+        };
+        let material = Material {
+            outline_color: Vec4::new(1.0, 0.0, 1.0, 1.0),
+            ..Material::default()
+        };
+        Scene {
+            width,
+            height,
+            background: Vec4::new(0.0, 0.25, 0.5, 1.0),
+            camera: Camera {
+                position: Vec3::new(2.5, 2.0, 4.0),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                fov_y_degrees: 45.0,
+                near: 0.1,
+                far: 50.0,
+            },
+            light_direction: Vec3::new(0.3, 1.0, 0.5),
+            objects: vec![Object {
+                name: "cube".into(),
+                mesh: cube(),
+                transform: Mat4::from_rotation_y(0.3),
+                material,
+                maps,
+            }],
+        }
+    }
+
+    fn options(outline: bool, threads: usize) -> SimOptions {
+        SimOptions {
+            outline,
+            threads: Some(threads),
+        }
+    }
+
+    const BACKGROUND: [u8; 4] = [0, 64, 128, 255];
+    const OUTLINE: [u8; 4] = [255, 0, 255, 255];
+
+    #[test]
+    fn the_object_covers_the_centre_and_the_background_the_corners() {
+        let img = render(&scene(64, 48), &options(true, 1)).unwrap();
+        assert_eq!(img.get_pixel(0, 0).0, BACKGROUND);
+        assert_eq!(img.get_pixel(63, 47).0, BACKGROUND);
+        let centre = img.get_pixel(32, 24).0;
+        assert_ne!(centre, BACKGROUND);
+        assert_ne!(centre, OUTLINE);
+        assert_eq!(centre[3], 255);
+    }
+
+    #[test]
+    fn the_outline_pass_draws_a_rim_only_when_enabled() {
+        let s = scene(96, 72);
+        let with = render(&s, &options(true, 1)).unwrap();
+        let without = render(&s, &options(false, 1)).unwrap();
+        let rim = |img: &image::RgbaImage| img.pixels().filter(|p| p.0 == OUTLINE).count();
+        assert!(rim(&with) > 20, "{} outline pixels", rim(&with));
+        assert_eq!(rim(&without), 0);
+        // Where the outline is not, the two agree: the hull never covers the object.
+        for (a, b) in with.pixels().zip(without.pixels()) {
+            if a.0 != OUTLINE {
+                assert_eq!(a, b);
+            }
+        }
+    }
+
+    #[test]
+    fn band_parallel_render_equals_single_threaded_byte_for_byte() {
+        let s = scene(200, 150);
+        let one = render(&s, &options(true, 1)).unwrap();
+        for threads in [2, 3, 8] {
+            assert!(one == render(&s, &options(true, threads)).unwrap());
+        }
+    }
+
+    #[test]
+    fn the_fragment_stage_is_pluggable_and_sees_whole_quads() {
+        let s = scene(64, 48);
+        let quads = AtomicUsize::new(0);
+        let normal_only = |_: &ToonContext<'_>, v: ToonVaryingsLanes| {
+            quads.fetch_add(1, Ordering::Relaxed);
+            let n = v.normal;
+            Vec4x4::new(n.x, n.y, n.z, F32x4::splat(1.0))
+        };
+        let img = render_with(&s, &options(false, 1), &normal_only).unwrap();
+        assert!(quads.load(Ordering::Relaxed) > 0);
+        // Flat shading: the centre shows one face's world-space normal, encoded.
+        let p = img.get_pixel(32, 24).0;
+        let rotation = Mat3::from_rotation_y(0.3);
+        let faces = [
+            Vec3::X,
+            Vec3::NEG_X,
+            Vec3::Y,
+            Vec3::NEG_Y,
+            Vec3::Z,
+            Vec3::NEG_Z,
+        ];
+        let near = |a: [u8; 4], b: [u8; 4]| a.iter().zip(b).all(|(&a, b)| a.abs_diff(b) <= 1);
+        assert!(
+            faces
+                .iter()
+                .any(|&n| near(p, encode_unorm8((rotation * n).extend(1.0)))),
+            "{p:?}"
+        );
+    }
+
+    #[test]
+    fn broken_scenes_are_errors_not_panics() {
+        let mut s = scene(0, 10);
+        assert!(matches!(
+            render(&s, &SimOptions::default()),
+            Err(SimError::EmptyTarget { .. })
+        ));
+        s.width = MAX_SIZE + 1;
+        assert!(matches!(
+            render(&s, &SimOptions::default()),
+            Err(SimError::TooLarge { .. })
+        ));
+        let mut s = scene(16, 16);
+        s.objects[0].mesh.indices.push(1000);
+        let e = render(&s, &SimOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("index 1000"), "{e}");
+    }
+
+    #[test]
+    fn nan_positions_drop_triangles_without_panicking() {
+        let mut s = scene(32, 32);
+        s.objects[0].mesh.vertices[0].position = Vec3::NAN;
+        s.objects[0].mesh.vertices[5].position = Vec3::new(f32::INFINITY, 0.0, 0.0);
+        let img = render(&s, &options(true, 2)).unwrap();
+        assert_eq!(img.dimensions(), (32, 32));
+        let mut s = scene(32, 32);
+        s.objects[0].transform = Mat4::from_scale(Vec3::splat(f32::NAN));
+        let img = render(&s, &options(true, 2)).unwrap();
+        assert!(img.pixels().all(|p| p.0 == BACKGROUND));
+    }
+}
