@@ -3,6 +3,7 @@
 //! twins of the same shading functions.
 
 pub mod gpu;
+pub mod render;
 
 pub use gpu::{
     test_gpu, Binding, DepthTest, DrawDesc, DrawOutput, Gpu, GpuError, Indices, VertexBuffer,

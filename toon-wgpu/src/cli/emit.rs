@@ -1,6 +1,6 @@
 //! `toon emit`: writes the default program's shaders and `interface.json`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
@@ -50,17 +50,23 @@ pub fn run(args: EmitArgs) -> anyhow::Result<()> {
         }
     }
 
-    let passes = toon_core::program::default_program()
-        .map_err(|e| anyhow::anyhow!("could not build the default program: {e}"))?;
-    let files = export::emit(&passes, &targets).context("could not export the default program")?;
-    export::write_files(&files, &args.out).with_context(|| {
-        format!(
-            "could not write the shaders into `{}`; choose a folder you can create and write to with --out",
-            args.out.display()
-        )
-    })?;
-    for file in &files {
-        println!("{}", args.out.join(&file.name).display());
+    for path in write_shaders(&targets, &args.out)? {
+        println!("{}", path.display());
     }
     Ok(())
+}
+
+/// Writes the default program's passes for `targets`, plus `interface.json`, into
+/// `out`; returns the paths written.
+pub fn write_shaders(targets: &[Target], out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let passes = toon_core::program::default_program()
+        .map_err(|e| anyhow::anyhow!("could not build the default program: {e}"))?;
+    let files = export::emit(&passes, targets).context("could not export the default program")?;
+    export::write_files(&files, out).with_context(|| {
+        format!(
+            "could not write the shaders into `{}`; choose a folder you can create and write to with --out",
+            out.display()
+        )
+    })?;
+    Ok(files.iter().map(|file| out.join(&file.name)).collect())
 }

@@ -1,6 +1,11 @@
 //! The command line: one file per subcommand.
 
+mod bench;
+mod demo;
 mod emit;
+mod progress;
+mod render;
+mod stages;
 
 use clap::{Parser, Subcommand};
 
@@ -16,6 +21,10 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     Emit(emit::EmitArgs),
+    Render(render::RenderArgs),
+    Stages(stages::StagesArgs),
+    Bench(bench::BenchArgs),
+    Demo(demo::DemoArgs),
 }
 
 impl Cli {
@@ -23,6 +32,10 @@ impl Cli {
     pub fn run(self) -> anyhow::Result<()> {
         match self.command {
             Command::Emit(args) => emit::run(args),
+            Command::Render(args) => render::run(args),
+            Command::Stages(args) => stages::run(args),
+            Command::Bench(args) => bench::run(args),
+            Command::Demo(args) => demo::run(args),
         }
     }
 }

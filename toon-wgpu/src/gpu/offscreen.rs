@@ -175,7 +175,7 @@ pub struct DrawOutput {
     pub elapsed: Duration,
 }
 
-const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 impl Gpu {
     /// Draws `desc` offscreen and reads the target back.
@@ -204,11 +204,17 @@ impl Gpu {
             source: wgpu::ShaderSource::Naga(Cow::Owned(module.clone())),
         });
         let bound = resources::bind(device, queue, &slots);
-        let pipeline = create_pipeline(device, desc, &shader, &bound.layouts);
+        let pipeline = create_pipeline(device, desc, &shader, &shader, &bound.layouts);
         scope.pop("pipeline")?;
 
         let scope = ErrorScope::push(device);
-        let target = Target::new(device, desc);
+        let target = Target::new(
+            device,
+            desc.width,
+            desc.height,
+            desc.format,
+            desc.depth.is_some(),
+        );
         let vertex_buffers: Vec<wgpu::Buffer> = desc
             .vertex_buffers
             .iter()
@@ -277,35 +283,9 @@ impl Gpu {
 
         let start = Instant::now();
         let submission = queue.submit([encoder.finish()]);
-        let (sender, receiver) = mpsc::channel();
-        target
-            .readback
-            .slice(..)
-            .map_async(wgpu::MapMode::Read, move |result| {
-                // The receiver only goes away when `draw` has already returned an error.
-                let _ = sender.send(result);
-            });
+        let mapping = target.request_map();
         scope.pop("draw")?;
-
-        let mut wait = wgpu::PollType::Wait {
-            submission_index: Some(submission),
-            timeout: None,
-        };
-        let mapped = loop {
-            device
-                .poll(wait)
-                .map_err(|e| GpuError::Readback(error_chain(&e)))?;
-            match receiver.try_recv() {
-                Ok(result) => break result,
-                Err(mpsc::TryRecvError::Empty) => wait = wgpu::PollType::wait_indefinitely(),
-                Err(mpsc::TryRecvError::Disconnected) => {
-                    return Err(GpuError::Readback(
-                        "wgpu dropped the mapping request".to_string(),
-                    ))
-                }
-            }
-        };
-        mapped.map_err(|e| GpuError::Readback(error_chain(&e)))?;
+        mapping.wait(device, submission)?;
         let elapsed = start.elapsed();
         let image = target.read_image()?;
         Ok(DrawOutput { image, elapsed })
@@ -333,7 +313,7 @@ fn check_target(desc: &DrawDesc<'_>) -> Result<(), GpuError> {
 }
 
 /// The index of the entry point named `name` for `stage`.
-fn entry_point(
+pub(crate) fn entry_point(
     module: &naga::Module,
     stage: naga::ShaderStage,
     name: &str,
@@ -358,10 +338,14 @@ fn entry_point(
         })
 }
 
-fn create_pipeline(
+/// The render pipeline `desc` describes, its vertex entry point taken from
+/// `vertex_shader` and its fragment entry point from `fragment_shader` (which may be
+/// the same module), with `layouts` as its bind group layouts.
+pub(crate) fn create_pipeline(
     device: &wgpu::Device,
     desc: &DrawDesc<'_>,
-    shader: &wgpu::ShaderModule,
+    vertex_shader: &wgpu::ShaderModule,
+    fragment_shader: &wgpu::ShaderModule,
     layouts: &[wgpu::BindGroupLayout],
 ) -> wgpu::RenderPipeline {
     let layout_refs: Vec<Option<&wgpu::BindGroupLayout>> = layouts.iter().map(Some).collect();
@@ -379,7 +363,7 @@ fn create_pipeline(
         label: Some("toon pipeline"),
         layout: Some(&layout),
         vertex: wgpu::VertexState {
-            module: shader,
+            module: vertex_shader,
             entry_point: Some(desc.vertex_entry),
             compilation_options: Default::default(),
             buffers: &buffers,
@@ -399,7 +383,7 @@ fn create_pipeline(
         }),
         multisample: Default::default(),
         fragment: Some(wgpu::FragmentState {
-            module: shader,
+            module: fragment_shader,
             entry_point: Some(desc.fragment_entry),
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
@@ -415,10 +399,10 @@ fn create_pipeline(
 
 /// The colour target, the optional depth buffer, and the buffer the colour target is
 /// copied into for reading.
-struct Target {
+pub(crate) struct Target {
     color: wgpu::Texture,
-    color_view: wgpu::TextureView,
-    depth_view: Option<wgpu::TextureView>,
+    pub(crate) color_view: wgpu::TextureView,
+    pub(crate) depth_view: Option<wgpu::TextureView>,
     readback: wgpu::Buffer,
     width: u32,
     height: u32,
@@ -427,11 +411,24 @@ struct Target {
     padded_row: u32,
 }
 
+/// Bytes per row of a read-back buffer for an RGBA8 target `width` pixels wide.
+pub(crate) fn padded_row_bytes(width: u32) -> u64 {
+    (u64::from(width) * 4).next_multiple_of(u64::from(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT))
+}
+
 impl Target {
-    fn new(device: &wgpu::Device, desc: &DrawDesc<'_>) -> Target {
+    /// A `width` x `height` colour target of `format` (RGBA8), with a `Depth32Float`
+    /// buffer of the same size when `depth` is set, and its read-back buffer.
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        width: u32,
+        height: u32,
+        format: wgpu::TextureFormat,
+        depth: bool,
+    ) -> Target {
         let size = wgpu::Extent3d {
-            width: desc.width,
-            height: desc.height,
+            width,
+            height,
             depth_or_array_layers: 1,
         };
         let texture = |label, format, usage| {
@@ -448,11 +445,11 @@ impl Target {
         };
         let color = texture(
             "toon target",
-            desc.format,
+            format,
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         );
         let color_view = color.create_view(&wgpu::TextureViewDescriptor::default());
-        let depth_view = desc.depth.map(|_| {
+        let depth_view = depth.then(|| {
             texture(
                 "toon depth",
                 DEPTH_FORMAT,
@@ -460,10 +457,10 @@ impl Target {
             )
             .create_view(&wgpu::TextureViewDescriptor::default())
         });
-        let padded_row = (desc.width * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        let padded_row = padded_row_bytes(width) as u32;
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("toon readback"),
-            size: u64::from(padded_row) * u64::from(desc.height),
+            size: u64::from(padded_row) * u64::from(height),
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
@@ -472,13 +469,18 @@ impl Target {
             color_view,
             depth_view,
             readback,
-            width: desc.width,
-            height: desc.height,
+            width,
+            height,
             padded_row,
         }
     }
 
-    fn copy_to_readback(&self, encoder: &mut wgpu::CommandEncoder) {
+    /// The target's size in pixels.
+    pub(crate) fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    pub(crate) fn copy_to_readback(&self, encoder: &mut wgpu::CommandEncoder) {
         encoder.copy_texture_to_buffer(
             self.color.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
@@ -493,8 +495,23 @@ impl Target {
         );
     }
 
-    /// The mapped read-back buffer without its row padding.
-    fn read_image(&self) -> Result<image::RgbaImage, GpuError> {
+    /// Asks for the read-back buffer to be mapped once the submitted copy is done;
+    /// call right after the submit, then [`Mapping::wait`].
+    pub(crate) fn request_map(&self) -> Mapping {
+        let (sender, receiver) = mpsc::channel();
+        self.readback
+            .slice(..)
+            .map_async(wgpu::MapMode::Read, move |result| {
+                // The receiver only goes away when the caller has already returned an
+                // error.
+                let _ = sender.send(result);
+            });
+        Mapping { receiver }
+    }
+
+    /// The mapped read-back buffer without its row padding; unmaps it again, so the
+    /// target can be drawn into and read back once more.
+    pub(crate) fn read_image(&self) -> Result<image::RgbaImage, GpuError> {
         let row = (self.width * 4) as usize;
         let pixels: Vec<u8> = {
             let mapped = self
@@ -515,10 +532,44 @@ impl Target {
     }
 }
 
+/// A requested mapping of a read-back buffer.
+pub(crate) struct Mapping {
+    receiver: mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
+}
+
+impl Mapping {
+    /// Waits until `submission` has finished and the buffer is mapped.
+    pub(crate) fn wait(
+        self,
+        device: &wgpu::Device,
+        submission: wgpu::SubmissionIndex,
+    ) -> Result<(), GpuError> {
+        let mut wait = wgpu::PollType::Wait {
+            submission_index: Some(submission),
+            timeout: None,
+        };
+        let mapped = loop {
+            device
+                .poll(wait)
+                .map_err(|e| GpuError::Readback(error_chain(&e)))?;
+            match self.receiver.try_recv() {
+                Ok(result) => break result,
+                Err(mpsc::TryRecvError::Empty) => wait = wgpu::PollType::wait_indefinitely(),
+                Err(mpsc::TryRecvError::Disconnected) => {
+                    return Err(GpuError::Readback(
+                        "wgpu dropped the mapping request".to_string(),
+                    ))
+                }
+            }
+        };
+        mapped.map_err(|e| GpuError::Readback(error_chain(&e)))
+    }
+}
+
 /// Validation, internal and out-of-memory error scopes around a stretch of device
 /// work, so that wgpu's errors come back as [`GpuError`] instead of reaching the
 /// default handler, which panics.
-struct ErrorScope {
+pub(crate) struct ErrorScope {
     // Dropped (popped) in declaration order, the reverse of pushing, on early return.
     validation: wgpu::ErrorScopeGuard,
     internal: wgpu::ErrorScopeGuard,
@@ -526,7 +577,7 @@ struct ErrorScope {
 }
 
 impl ErrorScope {
-    fn push(device: &wgpu::Device) -> ErrorScope {
+    pub(crate) fn push(device: &wgpu::Device) -> ErrorScope {
         let out_of_memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let internal = device.push_error_scope(wgpu::ErrorFilter::Internal);
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -537,7 +588,7 @@ impl ErrorScope {
         }
     }
 
-    fn pop(self, during: &'static str) -> Result<(), GpuError> {
+    pub(crate) fn pop(self, during: &'static str) -> Result<(), GpuError> {
         let validation = pollster::block_on(self.validation.pop());
         let internal = pollster::block_on(self.internal.pop());
         let out_of_memory = pollster::block_on(self.out_of_memory.pop());

@@ -302,14 +302,14 @@ pub(crate) fn bind(device: &wgpu::Device, queue: &wgpu::Queue, slots: &[Slot]) -
 }
 
 /// A GPU object created from one [`Binding`].
-enum Resource {
+pub(crate) enum Resource {
     Buffer(wgpu::Buffer),
     Texture(wgpu::TextureView),
     Sampler(wgpu::Sampler),
 }
 
 impl Resource {
-    fn create(device: &wgpu::Device, queue: &wgpu::Queue, data: &Binding) -> Resource {
+    pub(crate) fn create(device: &wgpu::Device, queue: &wgpu::Queue, data: &Binding) -> Resource {
         match data {
             Binding::Uniform(bytes) => {
                 // Uniform bindings are sized in 16-byte units on some backends; zero
@@ -381,7 +381,7 @@ impl Resource {
         }
     }
 
-    fn as_binding(&self) -> wgpu::BindingResource<'_> {
+    pub(crate) fn as_binding(&self) -> wgpu::BindingResource<'_> {
         match self {
             Resource::Buffer(buffer) => buffer.as_entire_binding(),
             Resource::Texture(view) => wgpu::BindingResource::TextureView(view),

@@ -1,0 +1,335 @@
+//! Whole scenes on the GPU: both passes of the program, every object, one frame.
+//!
+//! [`GpuRenderer`] builds the outline and toon pipelines once, from the naga IR of
+//! `toon_core::program` (never from text), and draws a [`Scene`] the way the CPU
+//! simulator does: one render pass cleared to the scene's background and a depth of
+//! 1.0, then for each object in scene order its outline (front faces culled, depth
+//! tested, not written) and its toon pass (back faces culled, depth tested and
+//! written), into an `Rgba8Unorm` target, since the toon pass writes display-encoded
+//! colour itself.
+//!
+//! Meshes and textures stay on the GPU between frames: rendering the same scene again
+//! (a benchmark's frames) only rewrites the two small uniform blocks of each object.
+
+pub mod figure;
+pub mod font;
+mod pipelines;
+mod upload;
+
+use std::sync::{Mutex, PoisonError};
+use std::time::{Duration, Instant};
+
+use image::RgbaImage;
+use toon_core::naga;
+use toon_core::program::stages::Stage;
+use toon_core::scene::Scene;
+
+use crate::gpu::offscreen::{padded_row_bytes, ErrorScope, Target};
+use crate::gpu::{Gpu, GpuError};
+
+use pipelines::Pipelines;
+use upload::ObjectResources;
+
+/// The colour target's format: the toon pass writes display-encoded colour, so the
+/// target stores it as it is.
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// The toon pass's vertex entry point.
+pub const TOON_VERTEX_ENTRY: &str = "toon_vs";
+/// The toon pass's fragment entry point.
+pub const TOON_FRAGMENT_ENTRY: &str = "toon_fs";
+/// The outline pass's vertex entry point.
+pub const OUTLINE_VERTEX_ENTRY: &str = "outline_vs";
+/// The outline pass's fragment entry point.
+pub const OUTLINE_FRAGMENT_ENTRY: &str = "outline_fs";
+
+/// What to draw of each object.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderOptions {
+    /// Whether each object's outline pass is drawn before its toon pass.
+    pub outline: bool,
+}
+
+impl Default for RenderOptions {
+    /// The full look: outline on.
+    fn default() -> Self {
+        RenderOptions { outline: true }
+    }
+}
+
+/// One rendered frame.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// The target, rows top to bottom, as the shaders wrote it (display-encoded).
+    pub image: RgbaImage,
+    /// Wall time from queue submit until the read-back buffer was mapped: the GPU's
+    /// work and the copy, without uploads or pipeline creation.
+    pub gpu_time: Duration,
+}
+
+/// The two passes' pipelines on one device, and the GPU copies of the scene last drawn.
+pub struct GpuRenderer {
+    gpu: Gpu,
+    pipelines: Pipelines,
+    cache: Mutex<Cache>,
+}
+
+/// What stays on the GPU between frames.
+#[derive(Default)]
+struct Cache {
+    /// The colour and depth targets and the read-back buffer, for the last size drawn.
+    target: Option<Target>,
+    /// Each object's buffers, textures and bind group, by position in the scene.
+    objects: Vec<ObjectResources>,
+}
+
+impl std::fmt::Debug for GpuRenderer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GpuRenderer")
+            .field("adapter", &self.gpu.adapter_info().name)
+            .field("toon_fragment_entry", &self.pipelines.toon_fragment_entry)
+            .finish_non_exhaustive()
+    }
+}
+
+impl GpuRenderer {
+    /// The default program: `toon_core::program`'s outline and toon passes.
+    pub fn new(gpu: &Gpu) -> Result<GpuRenderer, GpuError> {
+        let toon = toon_core::program::toon_module()
+            .map_err(|e| GpuError::InvalidModule(format!("the toon pass: {e}")))?;
+        GpuRenderer::with_toon_module(gpu, toon, TOON_FRAGMENT_ENTRY)
+    }
+
+    /// The default outline pass, and a toon pass whose fragment stage is `fs_entry` of
+    /// `module`: another fragment program over the same bindings (group 0, as in
+    /// `toon_core::program::interface::bindings`) and the same inputs (`ToonVaryings`),
+    /// such as one of the technique's intermediate stages.
+    ///
+    /// The vertex stage is `module`'s `toon_vs` where it has one, otherwise the default
+    /// toon pass's. The module is validated and the entry point's resources checked
+    /// against the program's bindings before anything is created on the device.
+    pub fn with_toon_module(
+        gpu: &Gpu,
+        module: naga::Module,
+        fs_entry: &str,
+    ) -> Result<GpuRenderer, GpuError> {
+        let pipelines = Pipelines::new(gpu, module, fs_entry)?;
+        Ok(GpuRenderer {
+            gpu: gpu.clone(),
+            pipelines,
+            cache: Mutex::new(Cache::default()),
+        })
+    }
+
+    /// The device this renderer draws with.
+    pub fn gpu(&self) -> &Gpu {
+        &self.gpu
+    }
+
+    /// The adapter in words, e.g. `llvmpipe (LLVM 15.0.6, 256 bits), Vulkan`.
+    pub fn adapter_description(&self) -> String {
+        adapter_description(&self.gpu)
+    }
+
+    /// Checks that a `width` x `height` frame fits this device (texture side and
+    /// read-back buffer size), without allocating anything.
+    pub fn check_size(&self, width: u32, height: u32) -> Result<(), GpuError> {
+        check_size(&self.gpu, width, height)
+    }
+
+    /// Draws `scene` at its resolution and reads the frame back.
+    ///
+    /// Meshes and textures of objects already uploaded by an earlier call (same mesh
+    /// and maps at the same position in the scene) are reused; the uniform blocks are
+    /// written afresh every frame.
+    pub fn render(&self, scene: &Scene, options: &RenderOptions) -> Result<Frame, GpuError> {
+        self.check_size(scene.width, scene.height)?;
+        let mut cache = self.cache.lock().unwrap_or_else(PoisonError::into_inner);
+        let result = self.render_cached(&mut cache, scene, options);
+        if result.is_err() {
+            // A failed frame may leave the read-back buffer mapped or objects half
+            // uploaded; start from nothing next time.
+            *cache = Cache::default();
+        }
+        result
+    }
+
+    fn render_cached(
+        &self,
+        cache: &mut Cache,
+        scene: &Scene,
+        options: &RenderOptions,
+    ) -> Result<Frame, GpuError> {
+        let device = self.gpu.device();
+        let queue = self.gpu.queue();
+        let limits = device.limits();
+
+        let scope = ErrorScope::push(device);
+        let size = (scene.width, scene.height);
+        if cache.target.as_ref().map(Target::size) != Some(size) {
+            cache.target = None;
+            cache.target = Some(Target::new(
+                device,
+                scene.width,
+                scene.height,
+                COLOR_FORMAT,
+                true,
+            ));
+        }
+        cache.objects.truncate(scene.objects.len());
+        for (index, object) in scene.objects.iter().enumerate() {
+            let reusable = cache
+                .objects
+                .get(index)
+                .is_some_and(|cached| cached.holds(object));
+            if !reusable {
+                let uploaded =
+                    ObjectResources::upload(device, queue, &limits, &self.pipelines, object)?;
+                if index < cache.objects.len() {
+                    cache.objects[index] = uploaded;
+                } else {
+                    cache.objects.push(uploaded);
+                }
+            }
+            cache.objects[index].write_uniforms(queue, scene, object);
+        }
+        scope.pop("upload of the scene")?;
+
+        let target = cache.target.as_ref().expect("the target was just created");
+        let scope = ErrorScope::push(device);
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("toon scene"),
+        });
+        {
+            let background = scene.background;
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("toon scene pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &target.color_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: f64::from(background.x),
+                            g: f64::from(background.y),
+                            b: f64::from(background.z),
+                            a: f64::from(background.w),
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: target.depth_view.as_ref().map(|view| {
+                    wgpu::RenderPassDepthStencilAttachment {
+                        view,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Discard,
+                        }),
+                        stencil_ops: None,
+                    }
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            for object in &cache.objects {
+                let Some(geometry) = &object.geometry else {
+                    continue;
+                };
+                pass.set_bind_group(0, &object.bind_group, &[]);
+                pass.set_vertex_buffer(0, geometry.vertices.slice(..));
+                pass.set_index_buffer(geometry.indices.slice(..), wgpu::IndexFormat::Uint32);
+                if options.outline {
+                    pass.set_pipeline(&self.pipelines.outline);
+                    pass.draw_indexed(0..geometry.index_count, 0, 0..1);
+                }
+                pass.set_pipeline(&self.pipelines.toon);
+                pass.draw_indexed(0..geometry.index_count, 0, 0..1);
+            }
+        }
+        target.copy_to_readback(&mut encoder);
+
+        let start = Instant::now();
+        let submission = queue.submit([encoder.finish()]);
+        let mapping = target.request_map();
+        scope.pop("scene render")?;
+        mapping.wait(device, submission)?;
+        let gpu_time = start.elapsed();
+        let image = target.read_image()?;
+        Ok(Frame { image, gpu_time })
+    }
+}
+
+/// The technique's stages of `scene` (the chapter's Figure 3.4), in the figure's
+/// order; see [`render_stage`].
+pub fn render_stages(gpu: &Gpu, scene: &Scene) -> Result<Vec<(Stage, Frame)>, GpuError> {
+    check_size(gpu, scene.width, scene.height)?;
+    let module = stages_module()?;
+    Stage::ALL
+        .into_iter()
+        .map(|stage| Ok((stage, render_stage(gpu, &module, scene, stage)?)))
+        .collect()
+}
+
+/// `toon_core::program::stages::module()`, the toon pass with one fragment entry point
+/// per stage.
+pub fn stages_module() -> Result<naga::Module, GpuError> {
+    toon_core::program::stages::module()
+        .map_err(|e| GpuError::InvalidModule(format!("the stages module: {e}")))
+}
+
+/// One stage of `scene`: drawn by the stage's fragment entry point of `module` (from
+/// [`stages_module`]) in place of the toon pass, with the outline pass where the stage
+/// shows it.
+pub fn render_stage(
+    gpu: &Gpu,
+    module: &naga::Module,
+    scene: &Scene,
+    stage: Stage,
+) -> Result<Frame, GpuError> {
+    let renderer = GpuRenderer::with_toon_module(gpu, module.clone(), stage.fragment_entry())?;
+    let options = RenderOptions {
+        outline: stage.outline(),
+    };
+    renderer.render(scene, &options)
+}
+
+/// An adapter in words: its name and backend, e.g. `llvmpipe (LLVM 15.0.6, 256 bits),
+/// Vulkan`.
+pub fn adapter_description(gpu: &Gpu) -> String {
+    let info = gpu.adapter_info();
+    format!("{}, {:?}", info.name, info.backend)
+}
+
+/// Checks that a `width` x `height` RGBA8 frame with a depth buffer fits `gpu`: both
+/// sides at least 1 and at most the largest 2D texture side, and the read-back buffer
+/// within the largest buffer size. Nothing is allocated.
+pub fn check_size(gpu: &Gpu, width: u32, height: u32) -> Result<(), GpuError> {
+    if width == 0 || height == 0 {
+        return Err(GpuError::InvalidDraw(format!(
+            "the frame is {width}x{height} pixels; both sides must be at least 1"
+        )));
+    }
+    let limits = gpu.device().limits();
+    let side = limits.max_texture_dimension_2d;
+    if width > side || height > side {
+        return Err(GpuError::InvalidDraw(format!(
+            "a {width}x{height} frame does not fit the adapter `{}`, whose render targets \
+             are at most {side}x{side} pixels; render at a smaller resolution",
+            gpu.adapter_info().name
+        )));
+    }
+    let bytes = padded_row_bytes(width) * u64::from(height);
+    if bytes > limits.max_buffer_size {
+        return Err(GpuError::InvalidDraw(format!(
+            "reading a {width}x{height} frame back needs a {bytes}-byte buffer, more than \
+             the adapter `{}` allows ({} bytes); render at a smaller resolution",
+            gpu.adapter_info().name,
+            limits.max_buffer_size
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;
