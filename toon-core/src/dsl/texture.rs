@@ -186,23 +186,51 @@ impl Texture2d {
     pub fn sample(&self, sampler: &Sampler, uv: Vec2) -> Vec4 {
         let u = texel_space(uv.x, self.width);
         let v = texel_space(uv.y, self.height);
-        let at = |i: i64, j: i64| {
-            let x = address(i, self.width, sampler.address_u);
-            let y = address(j, self.height, sampler.address_v);
-            self.texel(x, y)
-        };
         match sampler.filter {
-            Filter::Nearest => at(floor_index(u), floor_index(v)),
+            Filter::Nearest => {
+                let x = address(floor_index(u), self.width, sampler.address_u);
+                let y = address(floor_index(v), self.height, sampler.address_v);
+                self.texel_unchecked(x, y)
+            }
             Filter::Linear => {
                 let (u, v) = (u - 0.5, v - 0.5);
-                let (i, j) = (floor_index(u), floor_index(v));
-                let (fu, fv) = (u - u.floor(), v - v.floor());
-                let (i1, j1) = (i.saturating_add(1), j.saturating_add(1));
-                let top = at(i, j) * (1.0 - fu) + at(i1, j) * fu;
-                let bottom = at(i, j1) * (1.0 - fu) + at(i1, j1) * fu;
+                let (fu0, fv0) = (floor(u), floor(v));
+                let (i, j) = (fu0 as i64, fv0 as i64);
+                let (fu, fv) = (u - fu0, v - fv0);
+                // Each of the four texel indices is addressed once.
+                let x0 = address(i, self.width, sampler.address_u);
+                let x1 = address(i.saturating_add(1), self.width, sampler.address_u);
+                let y0 = address(j, self.height, sampler.address_v);
+                let y1 = address(j.saturating_add(1), self.height, sampler.address_v);
+                let top =
+                    self.texel_unchecked(x0, y0) * (1.0 - fu) + self.texel_unchecked(x1, y0) * fu;
+                let bottom =
+                    self.texel_unchecked(x0, y1) * (1.0 - fu) + self.texel_unchecked(x1, y1) * fu;
                 top * (1.0 - fv) + bottom * fv
             }
         }
+    }
+
+    /// The texel at an index [`address`] produced (always in range).
+    #[inline]
+    fn texel_unchecked(&self, x: u32, y: u32) -> Vec4 {
+        self.texels[y as usize * self.width as usize + x as usize]
+    }
+}
+
+/// `floor(t)` without a libm call (the baseline x86-64 target has no rounding
+/// instruction): exact for every f32, since from 2^23 up every f32 is an integer.
+#[inline]
+fn floor(t: f32) -> f32 {
+    if t.abs() < 8_388_608.0 {
+        let truncated = t as i32 as f32;
+        if truncated > t {
+            truncated - 1.0
+        } else {
+            truncated
+        }
+    } else {
+        t
     }
 }
 
@@ -255,12 +283,15 @@ fn texel_space(coord: f32, size: u32) -> f32 {
 /// `floor(t)` as a texel index (saturating far outside the texture, where every
 /// addressing mode gives the same texel anyway for clamp, and f32 has no fraction left).
 fn floor_index(t: f32) -> i64 {
-    t.floor() as i64
+    floor(t) as i64
 }
 
 fn address(i: i64, size: u32, mode: AddressMode) -> u32 {
     let size = i64::from(size);
     let i = match mode {
+        // Power-of-two sizes (the usual case) wrap with a mask, the same as the
+        // euclidean remainder in two's complement; others divide.
+        AddressMode::Repeat if size & (size - 1) == 0 => i & (size - 1),
         AddressMode::Repeat => i.rem_euclid(size),
         AddressMode::ClampToEdge => i.clamp(0, size - 1),
     };
@@ -559,5 +590,36 @@ mod tests {
             sample_level(&t, &s, centre(1, 1), F32x4::splat(0.0)),
             t.texel(1, 1)
         );
+    }
+
+    #[test]
+    fn the_inline_floor_is_f32_floor_for_every_kind_of_value() {
+        let mut values = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            2.5,
+            -2.5,
+            8_388_607.5,
+            -8_388_607.5,
+        ];
+        values.extend([
+            8_388_608.0,
+            -8_388_609.0,
+            1e30,
+            -1e30,
+            f32::MAX,
+            f32::MIN,
+            1e-40,
+            -1e-40,
+        ]);
+        values.extend((0..2000).map(|i| (i as f32 - 1000.0) * 0.173));
+        for t in values {
+            assert_eq!(floor(t), t.floor(), "floor({t})");
+        }
+        assert!(floor(f32::NAN).is_nan());
     }
 }
