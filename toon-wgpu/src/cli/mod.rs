@@ -12,7 +12,11 @@ use clap::{Parser, Subcommand};
 /// toon: shading functions written once in Rust, exported to WGSL, GLSL ES 3.00,
 /// SPIR-V, MSL and HLSL.
 #[derive(Debug, Parser)]
-#[command(name = "toon", version, about)]
+#[command(
+    name = "toon",
+    version,
+    about = "toon: shading functions written once in Rust, rendered on the GPU and on a CPU simulator, exported to WGSL, GLSL ES 3.00, SPIR-V, MSL and HLSL"
+)]
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
