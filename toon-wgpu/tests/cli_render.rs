@@ -1,79 +1,17 @@
 //! `toon render`, `stages`, `bench` and `demo` end to end: the built binary, run as a
 //! user would run it, on the default scene at small sizes.
 
+mod common;
+
+use common::*;
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
 use toon_wgpu::gpu::test_gpu;
 
-/// The shader files `toon emit` writes for every target.
-const SHADER_FILES: [&str; 15] = [
-    "interface.json",
-    "outline.frag",
-    "outline.frag.spv",
-    "outline.hlsl",
-    "outline.metal",
-    "outline.vert",
-    "outline.vert.spv",
-    "outline.wgsl",
-    "toon.frag",
-    "toon.frag.spv",
-    "toon.hlsl",
-    "toon.metal",
-    "toon.vert",
-    "toon.vert.spv",
-    "toon.wgsl",
-];
-
 /// A `WGPU_BACKEND` that names no backend this build has, so no adapter opens.
 const NO_ADAPTER: (&str, &str) = ("WGPU_BACKEND", "metal");
-
-fn toon_with(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_toon"));
-    command.args(args);
-    for (key, value) in env {
-        command.env(key, value);
-    }
-    command.output().expect("the toon binary runs")
-}
-
-fn toon(args: &[&str]) -> Output {
-    toon_with(args, &[])
-}
-
-fn scratch_dir(label: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("cli_render")
-        .join(label);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn file_names(dir: &Path) -> BTreeSet<String> {
-    std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect()
-}
-
-fn stdout(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-fn assert_success(output: &Output) {
-    assert!(
-        output.status.success(),
-        "toon failed ({}):\n{}",
-        output.status,
-        stderr(output)
-    );
-}
 
 fn png_size(path: &Path) -> (u32, u32) {
     image::open(path)
@@ -88,7 +26,7 @@ fn s(path: &Path) -> &str {
 
 #[test]
 fn render_on_the_cpu_writes_a_png_of_the_requested_size_and_says_so() {
-    let dir = scratch_dir("cpu");
+    let dir = scratch_dir("cli_render", "cpu");
     let out = dir.join("frame.png");
     let output = toon(&[
         "render",
@@ -112,7 +50,7 @@ fn render_on_the_cpu_writes_a_png_of_the_requested_size_and_says_so() {
 #[test]
 fn render_on_the_gpu_writes_a_png_of_the_requested_size_and_names_the_adapter() {
     let Some(gpu) = test_gpu() else { return };
-    let dir = scratch_dir("gpu");
+    let dir = scratch_dir("cli_render", "gpu");
     let out = dir.join("frame.png");
     let output = toon(&[
         "render",
@@ -134,7 +72,7 @@ fn render_on_the_gpu_writes_a_png_of_the_requested_size_and_names_the_adapter() 
 
 #[test]
 fn render_auto_uses_the_gpu_when_there_is_one_and_says_which() {
-    let dir = scratch_dir("auto");
+    let dir = scratch_dir("cli_render", "auto");
     let out = dir.join("frame.png");
     let output = toon(&[
         "render",
@@ -157,7 +95,7 @@ fn render_auto_uses_the_gpu_when_there_is_one_and_says_which() {
 
 #[test]
 fn without_an_adapter_auto_falls_back_to_the_cpu_and_gpu_is_an_error() {
-    let dir = scratch_dir("no-adapter");
+    let dir = scratch_dir("cli_render", "no-adapter");
     let out = dir.join("frame.png");
     let args = ["--width", "16", "--height", "9", "--out", s(&out)];
     let auto = toon_with(&[&["render"][..], &args].concat(), &[NO_ADAPTER]);
@@ -193,7 +131,7 @@ fn assert_refused(output: &Output, dir: &Path, names: &[&str]) {
 
 #[test]
 fn a_missing_scene_file_is_an_error_that_names_it() {
-    let dir = scratch_dir("missing-scene");
+    let dir = scratch_dir("cli_render", "missing-scene");
     let out = dir.join("frame.png");
     let scene = dir.join("nowhere.toml");
     let output = toon(&["render", "--scene", s(&scene), "--out", s(&out)]);
@@ -202,7 +140,7 @@ fn a_missing_scene_file_is_an_error_that_names_it() {
 
 #[test]
 fn a_scene_with_an_unknown_key_is_an_error_that_names_the_key() {
-    let dir = scratch_dir("unknown-key");
+    let dir = scratch_dir("cli_render", "unknown-key");
     let scene = dir.join("scene.toml");
     std::fs::write(&scene, "frobnicate = 3\n").unwrap();
     let out = dir.join("frame.png");
@@ -220,7 +158,7 @@ fn a_scene_with_an_unknown_key_is_an_error_that_names_the_key() {
 
 #[test]
 fn a_zero_width_is_refused() {
-    let dir = scratch_dir("zero");
+    let dir = scratch_dir("cli_render", "zero");
     let out = dir.join("frame.png");
     let output = toon(&["render", "--width", "0", "--height", "36", "--out", s(&out)]);
     assert_refused(&output, &dir, &["0x36"]);
@@ -228,7 +166,7 @@ fn a_zero_width_is_refused() {
 
 #[test]
 fn an_absurd_resolution_is_refused_before_anything_is_allocated() {
-    let dir = scratch_dir("absurd");
+    let dir = scratch_dir("cli_render", "absurd");
     let out = dir.join("frame.png");
     for backend in ["cpu", "gpu", "auto"] {
         let output = toon(&[
@@ -248,7 +186,7 @@ fn an_absurd_resolution_is_refused_before_anything_is_allocated() {
 
 #[test]
 fn an_unknown_backend_is_refused_with_the_valid_ones() {
-    let dir = scratch_dir("bogus-backend");
+    let dir = scratch_dir("cli_render", "bogus-backend");
     let out = dir.join("frame.png");
     let output = toon(&["render", "--backend", "bogus", "--out", s(&out)]);
     assert_refused(&output, &dir, &["bogus", "auto", "gpu", "cpu"]);
@@ -256,7 +194,7 @@ fn an_unknown_backend_is_refused_with_the_valid_ones() {
 
 #[test]
 fn a_failed_render_leaves_an_existing_output_as_it_was() {
-    let dir = scratch_dir("keep-old");
+    let dir = scratch_dir("cli_render", "keep-old");
     let out = dir.join("frame.png");
     std::fs::write(&out, b"the old picture").unwrap();
     let output = toon(&["render", "--width", "0", "--height", "4", "--out", s(&out)]);
@@ -280,7 +218,7 @@ fn a_failed_render_leaves_an_existing_output_as_it_was() {
 
 #[test]
 fn an_output_that_is_not_a_png_file_is_refused_up_front() {
-    let dir = scratch_dir("not-png");
+    let dir = scratch_dir("cli_render", "not-png");
     let out = dir.join("frame.jpg");
     let output = toon(&["render", "--out", s(&out)]);
     assert_refused(&output, &dir, &["frame.jpg", ".png"]);
@@ -293,7 +231,7 @@ fn stages_lays_out_six_labelled_panels() {
     if test_gpu().is_none() {
         return;
     }
-    let dir = scratch_dir("stages");
+    let dir = scratch_dir("cli_render", "stages");
     let out = dir.join("stages.png");
     let output = toon(&[
         "stages",
@@ -391,7 +329,7 @@ fn demo_writes_both_pictures_and_the_fifteen_shader_files() {
     if test_gpu().is_none() {
         return;
     }
-    let dir = scratch_dir("demo");
+    let dir = scratch_dir("cli_render", "demo");
     let output = toon(&["demo", "--out", s(&dir)]);
     assert_success(&output);
     assert_eq!(
