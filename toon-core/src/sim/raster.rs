@@ -281,6 +281,7 @@ pub fn execute(target: &mut Target, draws: &[&dyn BandRaster], threads: usize) {
     let bands = target.bands(BAND_ROWS);
     let threads = threads.clamp(1, bands.len().max(1));
     let run = |band: &mut Band<'_>| {
+        let _float_mode = GpuFloatMode::enter();
         for draw in draws {
             draw.raster_band(band);
         }
@@ -299,6 +300,49 @@ pub fn execute(target: &mut Target, draws: &[&dyn BandRaster], threads: usize) {
             });
         }
     });
+}
+
+/// The GPU's float environment on this thread while it lives: subnormal inputs and
+/// results flush to zero (x86 DAZ and FTZ), as llvmpipe's shaders run. Restores the
+/// previous mode when dropped, so code outside the simulator keeps IEEE subnormals.
+struct GpuFloatMode {
+    #[cfg(target_arch = "x86_64")]
+    previous: u32,
+}
+
+impl GpuFloatMode {
+    #[allow(
+        deprecated,
+        reason = "the MXCSR intrinsics are the only way to set FTZ/DAZ"
+    )]
+    fn enter() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_getcsr, _mm_setcsr};
+            const FLUSH_TO_ZERO: u32 = 1 << 15;
+            const DENORMALS_ARE_ZERO: u32 = 1 << 6;
+            // SAFETY: changes only this thread's rounding/flush flags, restored on drop.
+            let previous = unsafe { _mm_getcsr() };
+            unsafe { _mm_setcsr(previous | FLUSH_TO_ZERO | DENORMALS_ARE_ZERO) };
+            GpuFloatMode { previous }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        GpuFloatMode {}
+    }
+}
+
+impl Drop for GpuFloatMode {
+    #[allow(
+        deprecated,
+        reason = "the MXCSR intrinsics are the only way to set FTZ/DAZ"
+    )]
+    fn drop(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: restores the flags read in `enter` on the same thread.
+        unsafe {
+            std::arch::x86_64::_mm_setcsr(self.previous)
+        };
+    }
 }
 
 /// A window coordinate in fixed point, pixel centres on multiples of 256; `None` where
@@ -731,5 +775,20 @@ mod tests {
         let one = render(1);
         assert_eq!(one, render(2));
         assert_eq!(one, render(5));
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_simulator_flushes_subnormals_like_llvmpipe_and_restores_ieee_after() {
+        let tiny = std::hint::black_box(1e-39_f32);
+        assert!(
+            tiny * std::hint::black_box(1.0) > 0.0,
+            "IEEE subnormals outside"
+        );
+        {
+            let _mode = GpuFloatMode::enter();
+            assert_eq!(std::hint::black_box(tiny) * std::hint::black_box(1.0), 0.0);
+        }
+        assert!(std::hint::black_box(tiny) * std::hint::black_box(1.0) > 0.0);
     }
 }
