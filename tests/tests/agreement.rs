@@ -76,7 +76,7 @@ fn write_glb_scene(dir: &Path) -> std::path::PathBuf {
     for i in indices {
         bin.extend_from_slice(&i.to_le_bytes());
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let json = serde_json::json!({
@@ -100,7 +100,7 @@ fn write_glb_scene(dir: &Path) -> std::path::PathBuf {
         ]
     });
     let mut json = serde_json::to_vec(&json).expect("json");
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
     let total = 12 + 8 + json.len() + 8 + bin.len();
