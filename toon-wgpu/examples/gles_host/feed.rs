@@ -1,0 +1,253 @@
+//! The app's side of the interface: the data the host has for the program, keyed the
+//! way `interface.json` identifies each input.
+//!
+//! The manifest says where things go (names, locations, units, offsets); it cannot
+//! say what they are. Resources are recognised by their `(group, binding)`, the
+//! program's own numbering in `toon_core::program::interface::bindings` that every
+//! target shares; vertex attributes by their IR name, the fields of `ToonVertex`.
+
+use glow::HasContext;
+use toon_core::dsl::Texture2d;
+use toon_core::ir::{ShaderType, UniformBlock};
+use toon_core::mesh::Mesh;
+use toon_core::program::interface::{bindings, Material, SceneUniforms};
+use toon_core::scene::{Maps, Object, Scene};
+
+use super::HostError;
+
+/// The bind group every resource of the program is in.
+const GROUP: u32 = 0;
+
+/// What a uniform block holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum BlockData {
+    /// [`SceneUniforms`]: transforms, camera and light, per object.
+    Scene,
+    /// [`Material`]: the object's material parameters.
+    Material,
+}
+
+impl BlockData {
+    /// The block at `@group(group) @binding(binding)`, if the host has one there.
+    pub fn at(group: u32, binding: u32) -> Option<BlockData> {
+        match (group, binding) {
+            (GROUP, bindings::SCENE) => Some(BlockData::Scene),
+            (GROUP, bindings::MATERIAL) => Some(BlockData::Material),
+            _ => None,
+        }
+    }
+
+    /// The name of the Rust type that fills it (the manifest's `type_name`).
+    pub fn type_name(self) -> &'static str {
+        match self {
+            BlockData::Scene => "SceneUniforms",
+            BlockData::Material => "Material",
+        }
+    }
+
+    /// The size of the bytes [`BlockData::bytes`] gives.
+    pub fn size(self) -> u32 {
+        match self {
+            BlockData::Scene => SceneUniforms::LAYOUT.size,
+            BlockData::Material => Material::LAYOUT.size,
+        }
+    }
+
+    /// The block's contents for `object` in `scene`, in the uniform layout the std140
+    /// blocks of the GLSL files declare.
+    pub fn bytes(self, scene: &Scene, object: &Object) -> Vec<u8> {
+        match self {
+            BlockData::Scene => scene.uniforms(object).to_bytes(),
+            BlockData::Material => object.material.to_bytes(),
+        }
+    }
+}
+
+/// Which of an object's maps a texture is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum MapData {
+    /// `_DiffuseMap` (sRGB).
+    Diffuse,
+    /// `_LightRamp` (linear).
+    Ramp,
+    /// `_EmissionMap` (sRGB).
+    Emission,
+    /// `_OutlineThicknessMap` (linear).
+    Thickness,
+}
+
+impl MapData {
+    /// The map at `@group(group) @binding(binding)`, if the host has one there.
+    pub fn at(group: u32, binding: u32) -> Option<MapData> {
+        match (group, binding) {
+            (GROUP, bindings::DIFFUSE_MAP) => Some(MapData::Diffuse),
+            (GROUP, bindings::LIGHT_RAMP) => Some(MapData::Ramp),
+            (GROUP, bindings::EMISSION_MAP) => Some(MapData::Emission),
+            (GROUP, bindings::OUTLINE_THICKNESS_MAP) => Some(MapData::Thickness),
+            _ => None,
+        }
+    }
+
+    /// The texture in `maps`; its `color_space()` says whether it is uploaded as
+    /// `GL_SRGB8_ALPHA8` (decoded to linear when sampled) or `GL_RGBA8`.
+    pub fn texture(self, maps: &Maps) -> &Texture2d {
+        match self {
+            MapData::Diffuse => &maps.diffuse,
+            MapData::Ramp => &maps.ramp,
+            MapData::Emission => &maps.emission,
+            MapData::Thickness => &maps.thickness,
+        }
+    }
+}
+
+/// A sampler's filtering and addressing, as the wgpu renderer creates it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct SamplerState {
+    /// `GL_LINEAR` or `GL_NEAREST`, for both minification and magnification: the maps
+    /// have one level, so no mipmap filter applies.
+    filter: u32,
+    /// `GL_REPEAT` or `GL_CLAMP_TO_EDGE`, in s, t and r.
+    wrap: u32,
+}
+
+/// The samplers the host has, by `(group, binding)`.
+const SAMPLERS: [((u32, u32), SamplerState); 2] = [
+    // The material maps: bilinear, tiled.
+    (
+        (GROUP, bindings::LINEAR_SAMPLER),
+        SamplerState {
+            filter: glow::LINEAR,
+            wrap: glow::REPEAT,
+        },
+    ),
+    // The light ramp: nearest, so its steps stay hard, and clamped, so n·l = 1 does
+    // not wrap round to the dark end.
+    (
+        (GROUP, bindings::RAMP_SAMPLER),
+        SamplerState {
+            filter: glow::NEAREST,
+            wrap: glow::CLAMP_TO_EDGE,
+        },
+    ),
+];
+
+/// GL sampler objects, one per sampler the host has, by `(group, binding)`.
+///
+/// GLSL ES combines each texture with a sampler; GL keeps the sampler state per
+/// texture unit, so a sampler object is bound (`glBindSampler`) to the unit of every
+/// texture the manifest pairs with that sampler.
+pub struct SamplerObjects {
+    objects: Vec<((u32, u32), glow::Sampler)>,
+}
+
+impl SamplerObjects {
+    /// Whether the host has a sampler at `@group(group) @binding(binding)`.
+    pub fn knows(group: u32, binding: u32) -> bool {
+        SAMPLERS.iter().any(|&(key, _)| key == (group, binding))
+    }
+
+    /// Creates every sampler object.
+    ///
+    /// # Safety
+    /// `gl` must be current on this thread.
+    pub unsafe fn new(gl: &glow::Context) -> Result<SamplerObjects, HostError> {
+        let mut objects = SamplerObjects {
+            objects: Vec::new(),
+        };
+        for (key, state) in SAMPLERS {
+            // SAFETY: `gl` is current (the caller's promise).
+            unsafe {
+                let sampler = match gl.create_sampler() {
+                    Ok(sampler) => sampler,
+                    Err(e) => {
+                        objects.delete(gl);
+                        return Err(HostError::Gl(format!("glGenSamplers failed: {e}")));
+                    }
+                };
+                let (filter, wrap) = (state.filter as i32, state.wrap as i32);
+                gl.sampler_parameter_i32(sampler, glow::TEXTURE_MIN_FILTER, filter);
+                gl.sampler_parameter_i32(sampler, glow::TEXTURE_MAG_FILTER, filter);
+                gl.sampler_parameter_i32(sampler, glow::TEXTURE_WRAP_S, wrap);
+                gl.sampler_parameter_i32(sampler, glow::TEXTURE_WRAP_T, wrap);
+                gl.sampler_parameter_i32(sampler, glow::TEXTURE_WRAP_R, wrap);
+                objects.objects.push((key, sampler));
+            }
+        }
+        Ok(objects)
+    }
+
+    /// The sampler object at `(group, binding)`.
+    pub fn get(&self, key: (u32, u32)) -> Option<glow::Sampler> {
+        self.objects
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map(|&(_, sampler)| sampler)
+    }
+
+    /// Deletes every sampler object.
+    ///
+    /// # Safety
+    /// `gl` must be the context that made them, current on this thread.
+    pub unsafe fn delete(&self, gl: &glow::Context) {
+        for &(_, sampler) in &self.objects {
+            // SAFETY: the caller's promise.
+            unsafe { gl.delete_sampler(sampler) };
+        }
+    }
+}
+
+/// Where a vertex attribute sits in the host's vertex buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VertexAttribute {
+    /// Bytes from the start of a vertex.
+    pub offset: i32,
+    /// `f32` components (`glVertexAttribPointer`'s size).
+    pub components: i32,
+    /// The manifest's `format` for that many `f32`s.
+    pub format: &'static str,
+}
+
+/// Bytes of one vertex: [`ToonVertex`]'s four fields as `f32`s, tightly packed.
+///
+/// [`ToonVertex`]: toon_core::program::interface::ToonVertex
+pub const VERTEX_STRIDE: i32 = (3 + 3 + 2 + 3) * 4;
+
+/// The attribute named `name` in the IR (a `ToonVertex` field), if the host feeds one.
+pub fn vertex_attribute(name: &str) -> Option<VertexAttribute> {
+    let (offset, components, format) = match name {
+        "position" => (0, 3, "float32x3"),
+        "normal" => (12, 3, "float32x3"),
+        "uv" => (24, 2, "float32x2"),
+        "tangent" => (32, 3, "float32x3"),
+        _ => return None,
+    };
+    Some(VertexAttribute {
+        offset,
+        components,
+        format,
+    })
+}
+
+/// The vertex buffer of `mesh`, in the layout [`vertex_attribute`] describes.
+pub fn vertex_bytes(mesh: &Mesh) -> Vec<u8> {
+    let mut bytes = Vec::with_capacity(mesh.vertices.len() * VERTEX_STRIDE as usize);
+    for v in &mesh.vertices {
+        let floats = [
+            v.position.x,
+            v.position.y,
+            v.position.z,
+            v.normal.x,
+            v.normal.y,
+            v.normal.z,
+            v.uv.x,
+            v.uv.y,
+            v.tangent.x,
+            v.tangent.y,
+            v.tangent.z,
+        ];
+        for f in floats {
+            bytes.extend_from_slice(&f.to_le_bytes());
+        }
+    }
+    bytes
+}

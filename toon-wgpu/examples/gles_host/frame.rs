@@ -1,0 +1,431 @@
+//! One frame: every object's outline and toon pass into a framebuffer object, read
+//! back as an image.
+//!
+//! The GL state reproduces the wgpu renderer's pipelines: an RGBA8 (linear) colour
+//! target, since the toon pass writes display-encoded colour itself; a 32-bit float
+//! depth buffer cleared to 1.0 with the `GL_LESS` test; the outline pass with front
+//! faces culled and depth writes off, then the toon pass with back faces culled and
+//! depth writes on.
+
+use glow::HasContext;
+use image::RgbaImage;
+use toon_core::dsl::ColorSpace;
+use toon_core::scene::{Object, Scene};
+
+use super::feed::{self, BlockData, MapData, SamplerObjects};
+use super::program::{check_error, PassProgram};
+use super::HostError;
+
+/// What to draw of each object.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderOptions {
+    /// Whether each object's outline pass is drawn before its toon pass.
+    pub outline: bool,
+}
+
+impl Default for RenderOptions {
+    /// The full look: outline on.
+    fn default() -> Self {
+        RenderOptions { outline: true }
+    }
+}
+
+/// Draws `scene` and reads it back, rows top to bottom.
+///
+/// # Safety
+/// `gl` must be current on this thread, and the programs and samplers made in it.
+pub unsafe fn draw(
+    gl: &glow::Context,
+    outline: &PassProgram,
+    toon: &PassProgram,
+    samplers: &SamplerObjects,
+    scene: &Scene,
+    options: &RenderOptions,
+) -> Result<RgbaImage, HostError> {
+    let (width, height) = (scene.width, scene.height);
+    // SAFETY: `gl` is current (the caller's promise); every object made here is
+    // deleted before returning.
+    unsafe {
+        let largest = gl.get_parameter_i32(glow::MAX_RENDERBUFFER_SIZE);
+        if width == 0
+            || height == 0
+            || width as i64 > largest as i64
+            || height as i64 > largest as i64
+        {
+            return Err(HostError::Gl(format!(
+                "a {width}x{height} frame does not fit this GL, whose renderbuffers are at \
+                 most {largest}x{largest}; render at a smaller resolution"
+            )));
+        }
+        let target = Target::new(gl, width as i32, height as i32)?;
+        let result = draw_into(gl, &target, outline, toon, samplers, scene, options);
+        target.delete(gl);
+        result
+    }
+}
+
+unsafe fn draw_into(
+    gl: &glow::Context,
+    target: &Target,
+    outline: &PassProgram,
+    toon: &PassProgram,
+    samplers: &SamplerObjects,
+    scene: &Scene,
+    options: &RenderOptions,
+) -> Result<RgbaImage, HostError> {
+    // SAFETY: `gl` is current and `target` is its framebuffer (the caller's promise).
+    unsafe {
+        gl.bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
+        gl.viewport(0, 0, target.width, target.height);
+        // GL dithers colour writes by default; the other targets never do, and the
+        // shaders' output should land in the target as it is.
+        gl.disable(glow::DITHER);
+        gl.disable(glow::BLEND);
+        gl.disable(glow::SCISSOR_TEST);
+        gl.enable(glow::DEPTH_TEST);
+        gl.depth_func(glow::LESS);
+        // The GLSL maps WebGPU's depth 0..1 to GL's -1..1 itself (`z * 2 - w`), so the
+        // default depth range gives back the depth WebGPU would store.
+        gl.depth_range_f32(0.0, 1.0);
+        gl.enable(glow::CULL_FACE);
+        // Meshes are counter-clockwise seen from the front in WebGPU's clip space. The
+        // vertex stage negates y (naga's `ADJUST_COORDINATE_SPACE`), which mirrors the
+        // triangles on screen, so in GL's window space front faces are clockwise.
+        gl.front_face(glow::CW);
+        gl.color_mask(true, true, true, true);
+        gl.depth_mask(true);
+        let bg = scene.background;
+        gl.clear_color(bg.x, bg.y, bg.z, bg.w);
+        gl.clear_depth_f32(1.0);
+        gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
+        check_error(gl, "clearing the target")?;
+
+        for object in &scene.objects {
+            let Some(uploaded) = ObjectGl::upload(gl, scene, object)? else {
+                continue;
+            };
+            let mut result = Ok(());
+            if options.outline {
+                result = draw_pass(gl, outline, samplers, &uploaded, glow::FRONT, false);
+            }
+            if result.is_ok() {
+                result = draw_pass(gl, toon, samplers, &uploaded, glow::BACK, true);
+            }
+            uploaded.delete(gl);
+            result.map_err(|e| match e {
+                HostError::Gl(why) => HostError::Gl(format!("object `{}`: {why}", object.name)),
+                other => other,
+            })?;
+        }
+
+        // The vertex stage negated y, so WebGPU's top row (clip y = +1) arrived at
+        // GL's window y = 0, the bottom row, which glReadPixels returns first: the rows
+        // come back top to bottom already, and are not reversed here.
+        let mut pixels = vec![0u8; target.width as usize * target.height as usize * 4];
+        gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
+        gl.read_pixels(
+            0,
+            0,
+            target.width,
+            target.height,
+            glow::RGBA,
+            glow::UNSIGNED_BYTE,
+            glow::PixelPackData::Slice(Some(&mut pixels)),
+        );
+        gl.bind_framebuffer(glow::FRAMEBUFFER, None);
+        check_error(gl, "reading the frame back")?;
+        Ok(
+            RgbaImage::from_raw(target.width as u32, target.height as u32, pixels)
+                .expect("the buffer holds width * height RGBA pixels"),
+        )
+    }
+}
+
+/// One pass of one object: program, buffers, textures with their samplers, vertex
+/// attributes, the pass's culling and depth writes, and the draw.
+unsafe fn draw_pass(
+    gl: &glow::Context,
+    pass: &PassProgram,
+    samplers: &SamplerObjects,
+    object: &ObjectGl,
+    cull: u32,
+    depth_write: bool,
+) -> Result<(), HostError> {
+    // SAFETY: `gl` is current and every object used was made in it (the caller's
+    // promise).
+    unsafe {
+        gl.use_program(Some(pass.program));
+        for block in &pass.blocks {
+            gl.bind_buffer_base(
+                glow::UNIFORM_BUFFER,
+                block.binding_point,
+                Some(object.block(block.data)),
+            );
+        }
+        for texture in &pass.textures {
+            gl.active_texture(glow::TEXTURE0 + texture.unit);
+            gl.bind_texture(glow::TEXTURE_2D, Some(object.texture(texture.map)));
+            let sampler = texture.sampler.and_then(|key| samplers.get(key));
+            gl.bind_sampler(texture.unit, sampler);
+        }
+
+        let vao = gl
+            .create_vertex_array()
+            .map_err(|e| HostError::Gl(format!("glGenVertexArrays failed: {e}")))?;
+        gl.bind_vertex_array(Some(vao));
+        gl.bind_buffer(glow::ARRAY_BUFFER, Some(object.vertices));
+        for attribute in &pass.attributes {
+            gl.enable_vertex_attrib_array(attribute.location);
+            gl.vertex_attrib_pointer_f32(
+                attribute.location,
+                attribute.layout.components,
+                glow::FLOAT,
+                false,
+                feed::VERTEX_STRIDE,
+                attribute.layout.offset,
+            );
+        }
+        gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(object.indices));
+
+        gl.cull_face(cull);
+        gl.depth_mask(depth_write);
+        gl.draw_elements(glow::TRIANGLES, object.index_count, glow::UNSIGNED_INT, 0);
+
+        gl.bind_vertex_array(None);
+        gl.delete_vertex_array(vao);
+        for texture in &pass.textures {
+            gl.bind_sampler(texture.unit, None);
+        }
+        gl.use_program(None);
+        check_error(gl, &format!("drawing pass `{}`", pass.name))
+    }
+}
+
+/// The colour and depth renderbuffers and the framebuffer object that holds them.
+struct Target {
+    framebuffer: glow::Framebuffer,
+    color: glow::Renderbuffer,
+    depth: glow::Renderbuffer,
+    width: i32,
+    height: i32,
+}
+
+impl Target {
+    unsafe fn new(gl: &glow::Context, width: i32, height: i32) -> Result<Target, HostError> {
+        let gl_error = |e: String| HostError::Gl(format!("creating the frame's target: {e}"));
+        // SAFETY: `gl` is current (the caller's promise).
+        unsafe {
+            let framebuffer = gl.create_framebuffer().map_err(gl_error)?;
+            let color = gl.create_renderbuffer().map_err(gl_error)?;
+            let depth = gl.create_renderbuffer().map_err(gl_error)?;
+            let target = Target {
+                framebuffer,
+                color,
+                depth,
+                width,
+                height,
+            };
+            gl.bind_framebuffer(glow::FRAMEBUFFER, Some(framebuffer));
+            // Linear RGBA8: the toon pass already wrote display-encoded colour.
+            gl.bind_renderbuffer(glow::RENDERBUFFER, Some(color));
+            gl.renderbuffer_storage(glow::RENDERBUFFER, glow::RGBA8, width, height);
+            gl.framebuffer_renderbuffer(
+                glow::FRAMEBUFFER,
+                glow::COLOR_ATTACHMENT0,
+                glow::RENDERBUFFER,
+                Some(color),
+            );
+            // The same 32-bit float depth as the other renderers, so the outline and
+            // toon passes of touching objects resolve their depth tests alike.
+            gl.bind_renderbuffer(glow::RENDERBUFFER, Some(depth));
+            gl.renderbuffer_storage(glow::RENDERBUFFER, glow::DEPTH_COMPONENT32F, width, height);
+            gl.framebuffer_renderbuffer(
+                glow::FRAMEBUFFER,
+                glow::DEPTH_ATTACHMENT,
+                glow::RENDERBUFFER,
+                Some(depth),
+            );
+            gl.bind_renderbuffer(glow::RENDERBUFFER, None);
+            let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
+            gl.bind_framebuffer(glow::FRAMEBUFFER, None);
+            if status != glow::FRAMEBUFFER_COMPLETE {
+                target.delete(gl);
+                return Err(HostError::Gl(format!(
+                    "the RGBA8 + DEPTH_COMPONENT32F framebuffer is incomplete (status \
+                     0x{status:04X})"
+                )));
+            }
+            if let Err(e) = check_error(gl, "creating the frame's target") {
+                target.delete(gl);
+                return Err(e);
+            }
+            Ok(target)
+        }
+    }
+
+    unsafe fn delete(&self, gl: &glow::Context) {
+        // SAFETY: the caller's promise that `gl` made these and is current.
+        unsafe {
+            gl.delete_framebuffer(self.framebuffer);
+            gl.delete_renderbuffer(self.color);
+            gl.delete_renderbuffer(self.depth);
+        }
+    }
+}
+
+/// One object on the GL side: its mesh, its maps and its two uniform blocks.
+struct ObjectGl {
+    vertices: glow::Buffer,
+    indices: glow::Buffer,
+    index_count: i32,
+    blocks: Vec<(BlockData, glow::Buffer)>,
+    textures: Vec<(MapData, glow::Texture)>,
+}
+
+impl ObjectGl {
+    /// Uploads `object`; `None` for a mesh without triangles, which draws nothing.
+    unsafe fn upload(
+        gl: &glow::Context,
+        scene: &Scene,
+        object: &Object,
+    ) -> Result<Option<ObjectGl>, HostError> {
+        let mesh = &object.mesh;
+        if mesh.indices.is_empty() {
+            return Ok(None);
+        }
+        let fail = |what: String| HostError::Gl(format!("object `{}`: {what}", object.name));
+        let index_count = i32::try_from(mesh.indices.len())
+            .map_err(|_| fail("more indices than GL can draw at once".to_owned()))?;
+        // SAFETY: `gl` is current (the caller's promise); on failure what was made is
+        // deleted.
+        unsafe {
+            let buffer = |target, bytes: &[u8]| {
+                let buffer = gl
+                    .create_buffer()
+                    .map_err(|e| fail(format!("glGenBuffers failed: {e}")))?;
+                gl.bind_buffer(target, Some(buffer));
+                gl.buffer_data_u8_slice(target, bytes, glow::STATIC_DRAW);
+                gl.bind_buffer(target, None);
+                Ok::<_, HostError>(buffer)
+            };
+            let index_bytes: Vec<u8> = mesh.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+            let mut uploaded = ObjectGl {
+                vertices: buffer(glow::ARRAY_BUFFER, &feed::vertex_bytes(mesh))?,
+                indices: buffer(glow::ELEMENT_ARRAY_BUFFER, &index_bytes)?,
+                index_count,
+                blocks: Vec::new(),
+                textures: Vec::new(),
+            };
+            let result = (|| {
+                for data in [BlockData::Scene, BlockData::Material] {
+                    let bytes = data.bytes(scene, object);
+                    debug_assert_eq!(bytes.len(), data.size() as usize);
+                    let ubo = buffer(glow::UNIFORM_BUFFER, &bytes)?;
+                    uploaded.blocks.push((data, ubo));
+                }
+                for map in [
+                    MapData::Diffuse,
+                    MapData::Ramp,
+                    MapData::Emission,
+                    MapData::Thickness,
+                ] {
+                    let texture = upload_texture(gl, map.texture(&object.maps))
+                        .map_err(|e| fail(format!("its {map:?} map: {e}")))?;
+                    uploaded.textures.push((map, texture));
+                }
+                check_error(gl, &format!("uploading object `{}`", object.name))
+            })();
+            match result {
+                Ok(()) => Ok(Some(uploaded)),
+                Err(e) => {
+                    uploaded.delete(gl);
+                    Err(e)
+                }
+            }
+        }
+    }
+
+    fn block(&self, data: BlockData) -> glow::Buffer {
+        self.blocks
+            .iter()
+            .find(|(d, _)| *d == data)
+            .map(|&(_, buffer)| buffer)
+            .expect("every block is uploaded")
+    }
+
+    fn texture(&self, map: MapData) -> glow::Texture {
+        self.textures
+            .iter()
+            .find(|(m, _)| *m == map)
+            .map(|&(_, texture)| texture)
+            .expect("every map is uploaded")
+    }
+
+    unsafe fn delete(&self, gl: &glow::Context) {
+        // SAFETY: the caller's promise that `gl` made these and is current.
+        unsafe {
+            gl.delete_buffer(self.vertices);
+            gl.delete_buffer(self.indices);
+            for &(_, buffer) in &self.blocks {
+                gl.delete_buffer(buffer);
+            }
+            for &(_, texture) in &self.textures {
+                gl.delete_texture(texture);
+            }
+        }
+    }
+}
+
+/// A map as a one-level texture: `GL_SRGB8_ALPHA8` for sRGB maps, so sampling decodes
+/// to linear before filtering as the `*_srgb` formats of the other targets do, and
+/// `GL_RGBA8` for linear ones. Rows go up top row first: GL's `t = 0` is the first
+/// row given, which is where WebGPU's `v = 0` is too.
+unsafe fn upload_texture(
+    gl: &glow::Context,
+    texture: &toon_core::dsl::Texture2d,
+) -> Result<glow::Texture, String> {
+    let (width, height) = (texture.width() as i32, texture.height() as i32);
+    let internal = match texture.color_space() {
+        ColorSpace::Srgb => glow::SRGB8_ALPHA8,
+        ColorSpace::Linear => glow::RGBA8,
+    };
+    let rgba8 = texture.to_rgba8().into_raw();
+    // SAFETY: `gl` is current (the caller's promise).
+    unsafe {
+        let largest = gl.get_parameter_i32(glow::MAX_TEXTURE_SIZE);
+        if width > largest || height > largest {
+            return Err(format!(
+                "{width}x{height} texels; this GL's textures are at most {largest}x{largest}"
+            ));
+        }
+        let id = gl.create_texture()?;
+        gl.bind_texture(glow::TEXTURE_2D, Some(id));
+        gl.tex_storage_2d(glow::TEXTURE_2D, 1, internal, width, height);
+        gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 1);
+        gl.tex_sub_image_2d(
+            glow::TEXTURE_2D,
+            0,
+            0,
+            0,
+            width,
+            height,
+            glow::RGBA,
+            glow::UNSIGNED_BYTE,
+            glow::PixelUnpackData::Slice(Some(&rgba8)),
+        );
+        // The texture's own state, for a texture no sampler object is bound with: the
+        // nearest texel, and the one level it has.
+        gl.tex_parameter_i32(
+            glow::TEXTURE_2D,
+            glow::TEXTURE_MIN_FILTER,
+            glow::NEAREST as i32,
+        );
+        gl.tex_parameter_i32(
+            glow::TEXTURE_2D,
+            glow::TEXTURE_MAG_FILTER,
+            glow::NEAREST as i32,
+        );
+        gl.bind_texture(glow::TEXTURE_2D, None);
+        Ok(id)
+    }
+}

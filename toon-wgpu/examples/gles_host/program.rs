@@ -1,0 +1,416 @@
+//! One pass as a linked GL program, bound the way its entry in `interface.json` says.
+//!
+//! Everything GL needs to know about the shaders' names and slots comes from the
+//! manifest: attribute locations, each stage's uniform block name, each stage's
+//! combined-sampler name and its texture unit, and which sampler each texture is
+//! paired with. The program is also checked against the manifest after linking, so a
+//! manifest that does not describe these files is reported rather than drawn wrongly.
+
+use std::path::Path;
+
+use glow::HasContext;
+use toon_core::export::interface::{PassInterface, StageNames};
+
+use super::feed::{self, BlockData, MapData, SamplerObjects, VertexAttribute};
+use super::{HostError, PassSources};
+
+/// One vertex attribute: the manifest's location, the host's place in the buffer.
+#[derive(Clone, Copy, Debug)]
+pub struct Attribute {
+    /// `glVertexAttribPointer`'s index.
+    pub location: u32,
+    /// Offset and size in the vertex buffer.
+    pub layout: VertexAttribute,
+}
+
+/// One uniform block and the binding point both stages' blocks are bound to.
+#[derive(Clone, Copy, Debug)]
+pub struct Block {
+    /// What the buffer holds.
+    pub data: BlockData,
+    /// The `GL_UNIFORM_BUFFER` binding point (`glBindBufferBase`).
+    pub binding_point: u32,
+}
+
+/// One texture and the unit it is sampled through.
+#[derive(Clone, Copy, Debug)]
+pub struct TextureUnit {
+    /// Which map of the object.
+    pub map: MapData,
+    /// `GL_TEXTURE0 + unit`.
+    pub unit: u32,
+    /// The `(group, binding)` of the sampler whose state the unit gets; `None` for a
+    /// texture the shaders only load texels from.
+    pub sampler: Option<(u32, u32)>,
+}
+
+/// A pass, compiled, linked and bound.
+pub struct PassProgram {
+    /// The pass name, for messages.
+    pub name: String,
+    /// The linked program.
+    pub program: glow::Program,
+    /// What to feed each attribute location.
+    pub attributes: Vec<Attribute>,
+    /// The buffers to bind before drawing.
+    pub blocks: Vec<Block>,
+    /// The textures to bind before drawing.
+    pub textures: Vec<TextureUnit>,
+}
+
+impl PassProgram {
+    /// Checks that the host has data for everything `pass` lists, then compiles and
+    /// links `sources` and binds the program as `pass` says.
+    ///
+    /// # Safety
+    /// `gl` must be current on this thread.
+    pub unsafe fn build(
+        gl: &glow::Context,
+        name: &str,
+        pass: &PassInterface,
+        sources: &PassSources,
+    ) -> Result<PassProgram, HostError> {
+        let plan = Plan::new(name, pass)?;
+        // SAFETY: `gl` is current (the caller's promise); on failure the program is
+        // deleted before returning.
+        unsafe {
+            let program = link(gl, name, pass, sources)?;
+            let built = PassProgram {
+                name: name.to_owned(),
+                program,
+                attributes: plan.attributes,
+                blocks: plan.blocks,
+                textures: plan.textures,
+            };
+            match built.bind(gl, pass) {
+                Ok(()) => Ok(built),
+                Err(e) => {
+                    built.delete(gl);
+                    Err(e)
+                }
+            }
+        }
+    }
+
+    /// Connects the linked program's blocks and samplers to the slots the host binds,
+    /// and checks its attributes against the manifest.
+    unsafe fn bind(&self, gl: &glow::Context, pass: &PassInterface) -> Result<(), HostError> {
+        let fail = |what: String| HostError::Shaders(format!("pass `{}`: {what}", self.name));
+        let program = self.program;
+        // SAFETY: `gl` is current and `program` is linked (the callers' promise).
+        unsafe {
+            // The GLSL declares `layout(location = N)` on every input, and the manifest
+            // gives N; an explicit layout beats glBindAttribLocation, so a manifest
+            // that disagrees with the files shows here.
+            for (attribute, manifest) in self.attributes.iter().zip(&pass.vertex_attributes) {
+                match gl.get_attrib_location(program, &manifest.glsl_name) {
+                    Some(location) if location != attribute.location => {
+                        return Err(fail(format!(
+                            "attribute `{}` is at location {location} in the linked \
+                             program, but interface.json says {}",
+                            manifest.glsl_name, attribute.location
+                        )))
+                    }
+                    // `None`: the stage declares it but never reads it (the outline
+                    // pass ignores the face normal), so the linker dropped it.
+                    _ => {}
+                }
+            }
+
+            // naga names a block per stage; after linking they are two blocks of the
+            // program, and both go to the one binding point of the buffer.
+            for (block, manifest) in self.blocks.iter().zip(&pass.uniform_blocks) {
+                for (stage, glsl_name) in stage_names(&manifest.glsl_name) {
+                    let Some(index) = gl.get_uniform_block_index(program, glsl_name) else {
+                        return Err(fail(format!(
+                            "the {stage} stage has no uniform block `{glsl_name}` \
+                             (block `{}` in interface.json)",
+                            manifest.name
+                        )));
+                    };
+                    gl.uniform_block_binding(program, index, block.binding_point);
+                    let gl_size = gl.get_active_uniform_block_parameter_i32(
+                        program,
+                        index,
+                        glow::UNIFORM_BLOCK_DATA_SIZE,
+                    );
+                    if gl_size > manifest.size as i32 {
+                        return Err(fail(format!(
+                            "uniform block `{glsl_name}` needs {gl_size} bytes in GL's \
+                             std140 layout, more than the {} interface.json gives it",
+                            manifest.size
+                        )));
+                    }
+                }
+            }
+
+            // GLSL ES 3.00 has no `layout(binding)`: each combined sampler is pointed at
+            // its unit by hand, once, while the program is in use.
+            gl.use_program(Some(program));
+            for (texture, manifest) in self.textures.iter().zip(&pass.textures) {
+                for (stage, glsl_name) in stage_names(&manifest.glsl_name) {
+                    let Some(location) = gl.get_uniform_location(program, glsl_name) else {
+                        return Err(fail(format!(
+                            "the {stage} stage has no sampler uniform `{glsl_name}` \
+                             (texture `{}` in interface.json)",
+                            manifest.name
+                        )));
+                    };
+                    gl.uniform_1_i32(Some(&location), texture.unit as i32);
+                }
+            }
+            gl.use_program(None);
+            check_error(gl, &format!("binding pass `{}`", self.name))
+        }
+    }
+
+    /// Deletes the program.
+    ///
+    /// # Safety
+    /// `gl` must be the context that made it, current on this thread.
+    pub unsafe fn delete(&self, gl: &glow::Context) {
+        // SAFETY: the caller's promise.
+        unsafe { gl.delete_program(self.program) };
+    }
+}
+
+/// The manifest matched against the host's data, before any GL object exists.
+struct Plan {
+    attributes: Vec<Attribute>,
+    blocks: Vec<Block>,
+    textures: Vec<TextureUnit>,
+}
+
+impl Plan {
+    fn new(name: &str, pass: &PassInterface) -> Result<Plan, HostError> {
+        let fail = |what: String| {
+            HostError::Shaders(format!(
+                "pass `{name}` in interface.json: {what}; emit the shaders again with the \
+                 toon this host was built with"
+            ))
+        };
+
+        let mut attributes = Vec::new();
+        for a in &pass.vertex_attributes {
+            let Some(layout) = feed::vertex_attribute(&a.name) else {
+                return Err(fail(format!(
+                    "vertex attribute `{}` is not a field of the host's ToonVertex",
+                    a.name
+                )));
+            };
+            if a.format != layout.format {
+                return Err(fail(format!(
+                    "vertex attribute `{}` is `{}`, but the host's vertex buffer has `{}`",
+                    a.name, a.format, layout.format
+                )));
+            }
+            attributes.push(Attribute {
+                location: a.location,
+                layout,
+            });
+        }
+
+        match pass.fragment_outputs.as_slice() {
+            [output] if output.location == 0 && output.ty == "vec4<f32>" => {}
+            outputs => {
+                return Err(fail(format!(
+                    "the host draws into one RGBA colour attachment at location 0, but \
+                     the fragment stage has {} output(s): {:?}",
+                    outputs.len(),
+                    outputs
+                        .iter()
+                        .map(|o| (o.location, o.ty.as_str()))
+                        .collect::<Vec<_>>()
+                )))
+            }
+        }
+
+        let mut blocks = Vec::new();
+        for (binding_point, b) in pass.uniform_blocks.iter().enumerate() {
+            let Some(data) = BlockData::at(b.group, b.binding) else {
+                return Err(fail(format!(
+                    "the host has no uniform block for `{}` at group {} binding {}",
+                    b.name, b.group, b.binding
+                )));
+            };
+            if b.type_name != data.type_name() || b.size != data.size() {
+                return Err(fail(format!(
+                    "block `{}` is a {}-byte `{}`, but the host fills it with a {}-byte `{}`",
+                    b.name,
+                    b.size,
+                    b.type_name,
+                    data.size(),
+                    data.type_name()
+                )));
+            }
+            if stage_names(&b.glsl_name).is_empty() {
+                return Err(fail(format!("block `{}` has no GLSL name", b.name)));
+            }
+            blocks.push(Block {
+                data,
+                binding_point: binding_point as u32,
+            });
+        }
+
+        let mut textures = Vec::new();
+        for t in &pass.textures {
+            let Some(map) = MapData::at(t.group, t.binding) else {
+                return Err(fail(format!(
+                    "the host has no texture for `{}` at group {} binding {}",
+                    t.name, t.group, t.binding
+                )));
+            };
+            if t.dimension != "2d" || t.sample_type != "float" || t.multisampled {
+                return Err(fail(format!(
+                    "texture `{}` is a {} {}{} texture; the host's maps are 2D float \
+                     textures",
+                    t.name,
+                    t.dimension,
+                    t.sample_type,
+                    if t.multisampled { " multisampled" } else { "" }
+                )));
+            }
+            if stage_names(&t.glsl_name).is_empty() {
+                return Err(fail(format!("texture `{}` has no GLSL name", t.name)));
+            }
+            let sampler = match &t.sampler {
+                None => None,
+                Some(sampler_name) => {
+                    let Some(s) = pass.samplers.iter().find(|s| &s.name == sampler_name) else {
+                        return Err(fail(format!(
+                            "texture `{}` is paired with sampler `{sampler_name}`, which \
+                             `samplers` does not list",
+                            t.name
+                        )));
+                    };
+                    if s.comparison || !SamplerObjects::knows(s.group, s.binding) {
+                        return Err(fail(format!(
+                            "the host has no sampler for `{}` at group {} binding {}",
+                            s.name, s.group, s.binding
+                        )));
+                    }
+                    Some((s.group, s.binding))
+                }
+            };
+            textures.push(TextureUnit {
+                map,
+                unit: t.unit,
+                sampler,
+            });
+        }
+        Ok(Plan {
+            attributes,
+            blocks,
+            textures,
+        })
+    }
+}
+
+/// The stages that declare a resource, with its name in each.
+fn stage_names(names: &StageNames) -> Vec<(&'static str, &str)> {
+    [("vertex", &names.vertex), ("fragment", &names.fragment)]
+        .into_iter()
+        .filter_map(|(stage, name)| name.as_deref().map(|name| (stage, name)))
+        .collect()
+}
+
+/// Compiles both stages and links them, with each attribute bound to the manifest's
+/// location.
+unsafe fn link(
+    gl: &glow::Context,
+    name: &str,
+    pass: &PassInterface,
+    sources: &PassSources,
+) -> Result<glow::Program, HostError> {
+    // SAFETY: `gl` is current (the caller's promise); every object made here is
+    // deleted on every path out, except the program returned.
+    unsafe {
+        let vertex = compile(
+            gl,
+            glow::VERTEX_SHADER,
+            &sources.vertex.0,
+            &sources.vertex.1,
+        )?;
+        let fragment = match compile(
+            gl,
+            glow::FRAGMENT_SHADER,
+            &sources.fragment.0,
+            &sources.fragment.1,
+        ) {
+            Ok(shader) => shader,
+            Err(e) => {
+                gl.delete_shader(vertex);
+                return Err(e);
+            }
+        };
+        let program = gl
+            .create_program()
+            .map_err(|e| HostError::Gl(format!("glCreateProgram failed: {e}")))?;
+        gl.attach_shader(program, vertex);
+        gl.attach_shader(program, fragment);
+        for a in &pass.vertex_attributes {
+            gl.bind_attrib_location(program, a.location, &a.glsl_name);
+        }
+        gl.link_program(program);
+        let linked = gl.get_program_link_status(program);
+        for shader in [vertex, fragment] {
+            gl.detach_shader(program, shader);
+            gl.delete_shader(shader);
+        }
+        if !linked {
+            let log = gl.get_program_info_log(program);
+            gl.delete_program(program);
+            return Err(HostError::Shaders(format!(
+                "pass `{name}`: `{}` and `{}` do not link:\n{}",
+                sources.vertex.0.display(),
+                sources.fragment.0.display(),
+                log.trim_end()
+            )));
+        }
+        Ok(program)
+    }
+}
+
+/// One stage, compiled; the error carries the file name and GL's info log.
+unsafe fn compile(
+    gl: &glow::Context,
+    kind: u32,
+    path: &Path,
+    source: &str,
+) -> Result<glow::Shader, HostError> {
+    // SAFETY: `gl` is current (the caller's promise).
+    unsafe {
+        let shader = gl
+            .create_shader(kind)
+            .map_err(|e| HostError::Gl(format!("glCreateShader failed: {e}")))?;
+        gl.shader_source(shader, source);
+        gl.compile_shader(shader);
+        if gl.get_shader_compile_status(shader) {
+            Ok(shader)
+        } else {
+            let log = gl.get_shader_info_log(shader);
+            gl.delete_shader(shader);
+            Err(HostError::Shaders(format!(
+                "`{}` does not compile:\n{}",
+                path.display(),
+                log.trim_end()
+            )))
+        }
+    }
+}
+
+/// [`HostError::Gl`] if GL has recorded an error since the last check.
+///
+/// # Safety
+/// `gl` must be current on this thread.
+pub unsafe fn check_error(gl: &glow::Context, during: &str) -> Result<(), HostError> {
+    // SAFETY: the caller's promise.
+    let code = unsafe { gl.get_error() };
+    if code == glow::NO_ERROR {
+        Ok(())
+    } else {
+        Err(HostError::Gl(format!(
+            "GL error 0x{code:04X} while {during}"
+        )))
+    }
+}

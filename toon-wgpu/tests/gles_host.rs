@@ -1,0 +1,271 @@
+//! The GLSL ES 3.00 files of `toon emit`, drawn on OpenGL ES 3 by the `gles_host`
+//! example, bound only through `interface.json`: they draw the CPU simulator's
+//! picture within stated tolerances, and the example's errors say what went wrong.
+//!
+//! The context is Mesa's llvmpipe through EGL's surfaceless platform. Without one the
+//! tests print a notice and pass, unless `TOON_REQUIRE_GPU=1` (set by `scripts/test`)
+//! makes that a failure.
+
+#[allow(
+    dead_code,
+    reason = "the example's `main` and the parts of its host only the binary calls"
+)]
+#[path = "../examples/gles_host.rs"]
+mod example;
+
+use std::path::{Path, PathBuf};
+
+use clap::Parser;
+use example::host::{Host, HostError, RenderOptions};
+use toon_core::export::{emit, write_files, Target};
+use toon_core::scene::Scene;
+use toon_core::sim::{self, SimOptions};
+use toon_wgpu::gpu::device::REQUIRE_GPU_VAR;
+
+/// A fresh folder for one test.
+fn scratch_dir(label: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("gles_host")
+        .join(label);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+/// The default program's GLSL ES files and manifest, as `toon emit` writes them, in a
+/// fresh folder.
+fn emit_default(label: &str) -> PathBuf {
+    let dir = scratch_dir(label);
+    let passes = toon_core::program::default_program().expect("the default program");
+    let files = emit(&passes, &[Target::GlslEs]).expect("emit GLSL ES");
+    write_files(&files, &dir).expect("write the shader files");
+    dir
+}
+
+fn gles_required() -> bool {
+    std::env::var(REQUIRE_GPU_VAR).is_ok_and(|value| value.trim() == "1")
+}
+
+/// `Ok(None)` where the machine has no GLES 3 and the test may skip; panics where it
+/// may not.
+fn skip_without_gles<T>(result: Result<T, HostError>) -> Result<Option<T>, HostError> {
+    match result {
+        Ok(value) => Ok(Some(value)),
+        Err(HostError::NoGles(why)) if gles_required() => panic!(
+            "{REQUIRE_GPU_VAR}=1 is set, so this OpenGL ES test may not be skipped, but there \
+             is no OpenGL ES 3 context: {why}. Install libegl1 libegl-mesa0 libgles2 \
+             (scripts/test installs them)."
+        ),
+        Err(HostError::NoGles(why)) => {
+            eprintln!("skipping OpenGL ES test ({REQUIRE_GPU_VAR}=1 makes this a failure): {why}");
+            Ok(None)
+        }
+        Err(other) => Err(other),
+    }
+}
+
+/// The [`HostError::Shaders`] message of building a host on `dir`; `None` where the
+/// machine has no GLES 3 and the test may skip.
+fn shader_error(dir: &Path) -> Option<String> {
+    match skip_without_gles(Host::new(dir)) {
+        Ok(None) => None,
+        Ok(Some(_)) => panic!("the host on `{}` should not build", dir.display()),
+        Err(HostError::Shaders(why)) => Some(why),
+        Err(other) => panic!("expected a shader error, got: {other}"),
+    }
+}
+
+/// Per-pixel comparison figures of two images of one size.
+struct Agreement {
+    within_2: f64,
+    over_32: f64,
+    worst: u8,
+}
+
+fn compare(a: &image::RgbaImage, b: &image::RgbaImage) -> Agreement {
+    assert_eq!(a.dimensions(), b.dimensions());
+    let total = f64::from(a.width() * a.height());
+    let (mut within_2, mut over_32, mut worst) = (0usize, 0usize, 0u8);
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        let diff = (0..4).map(|c| p.0[c].abs_diff(q.0[c])).max().unwrap_or(0);
+        worst = worst.max(diff);
+        if diff <= 2 {
+            within_2 += 1;
+        }
+        if diff > 32 {
+            over_32 += 1;
+        }
+    }
+    Agreement {
+        within_2: within_2 as f64 / total,
+        over_32: over_32 as f64 / total,
+        worst,
+    }
+}
+
+/// The embedded default scene and every scene in `scenes/`.
+fn scenes() -> Vec<(String, Scene)> {
+    let mut all = vec![("embedded default".to_owned(), Scene::default_scene())];
+    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes"));
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .expect("scenes/ exists")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    for path in files {
+        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        all.push((name, scene));
+    }
+    assert!(
+        all.len() >= 3,
+        "the default scene and at least two scene files"
+    );
+    all
+}
+
+#[test]
+fn gles_host_and_cpu_simulator_agree_on_the_test_scenes() {
+    let dir = emit_default("agreement");
+    let Some(host) = skip_without_gles(Host::new(&dir)).unwrap_or_else(|e| panic!("{e}")) else {
+        return;
+    };
+    println!("OpenGL ES: {}", host.renderer());
+    let mut failures = Vec::new();
+    for (name, scene) in scenes() {
+        let (width, height) = (640, 360);
+        let scene = scene.with_resolution(width, height).expect("resolution");
+        let cpu = sim::render(
+            &scene,
+            &SimOptions {
+                outline: true,
+                threads: None,
+            },
+        )
+        .expect("cpu");
+        let gles = host
+            .render(&scene, &RenderOptions { outline: true })
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let a = compare(&cpu, &gles);
+        println!(
+            "{name} {width}x{height}: {:.3}% of pixels within 2/255, {:.4}% off by more \
+             than 32/255, worst {}/255",
+            a.within_2 * 100.0,
+            a.over_32 * 100.0,
+            a.worst
+        );
+        // Tolerances, as for wgpu on lavapipe (tests/tests/agreement.rs): the same
+        // llvmpipe rasterizer and shader compiler run behind both APIs, and the GLSL
+        // declares `precision highp float`, so the same differences remain.
+        // 2/255: 8-bit quantisation (1 step) plus 1 step for the GPU's transcendental
+        // bounds (pow 1/2.2 inherits exp2/log2's ULP bounds; sqrt, length, normalize a
+        // few ULP) moving values across a rounding boundary.
+        // 32/255: whole-pixel differences where a value sits exactly on a hard edge —
+        // the halftone's zero-width smoothstep on the 45° diagonal, ramp steps at NdL
+        // exactly on a texel boundary, and coverage of pixel centres within float
+        // rounding of an edge; GL adds the depth remap `z * 2 - w` done in the vertex
+        // stage and undone by the viewport, which can round a depth by an ULP.
+        if a.within_2 < 0.995 || a.over_32 > 0.0005 {
+            failures.push(format!("{name} {width}x{height}"));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "disagreement beyond tolerance: {failures:?}"
+    );
+}
+
+#[test]
+fn the_example_renders_a_scene_to_png_end_to_end() {
+    let shaders = emit_default("example");
+    let out = shaders.join("frame.png");
+    let args = example::Args::try_parse_from([
+        "gles_host".as_ref(),
+        "--shaders".as_ref(),
+        shaders.as_os_str(),
+        "--scene".as_ref(),
+        Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../scenes/outlines.toml"
+        ))
+        .as_os_str(),
+        "--width".as_ref(),
+        "320".as_ref(),
+        "--height".as_ref(),
+        "200".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ])
+    .expect("the arguments parse");
+    let Some(said) = skip_without_gles(example::run(&args)).unwrap_or_else(|e| panic!("{e}"))
+    else {
+        return;
+    };
+    assert!(said.contains("320x200"), "{said}");
+    let image = image::open(&out).expect("the PNG reads back").to_rgba8();
+    assert_eq!(image.dimensions(), (320, 200));
+    let background = image.get_pixel(0, 0);
+    let drawn = image.pixels().filter(|p| *p != background).count();
+    assert!(
+        drawn > 320 * 200 / 20,
+        "only {drawn} pixels differ from the background"
+    );
+}
+
+#[test]
+fn a_missing_shader_folder_says_how_to_make_one() {
+    let dir = scratch_dir("missing").join("nothing here");
+    let why = shader_error(&dir).expect("the folder is read before any context is made");
+    assert!(
+        why.contains("does not exist") && why.contains("toon emit --out"),
+        "{why}"
+    );
+}
+
+#[test]
+fn a_broken_manifest_names_the_file() {
+    let dir = emit_default("bad-manifest");
+    std::fs::write(dir.join("interface.json"), "{ \"schema\": 1, ").unwrap();
+    let why = shader_error(&dir).expect("the manifest is read before any context is made");
+    assert!(
+        why.contains("interface.json") && why.contains("not a toon manifest"),
+        "{why}"
+    );
+}
+
+#[test]
+fn a_shader_that_does_not_compile_shows_the_info_log() {
+    let dir = emit_default("bad-shader");
+    let path = dir.join("toon.frag");
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(
+        &path,
+        text.replace("void main() {", "void main() { undeclared();"),
+    )
+    .unwrap();
+    let Some(why) = shader_error(&dir) else {
+        return;
+    };
+    assert!(
+        why.contains("toon.frag") && why.contains("does not compile") && why.contains("undeclared"),
+        "{why}"
+    );
+}
+
+#[test]
+fn a_manifest_that_does_not_describe_the_files_is_refused() {
+    let dir = emit_default("wrong-block");
+    let path = dir.join("interface.json");
+    let json = std::fs::read_to_string(&path).unwrap();
+    assert!(json.contains("\"SceneUniforms_block_0Vertex\""));
+    std::fs::write(
+        &path,
+        json.replace("\"SceneUniforms_block_0Vertex\"", "\"NoSuchBlock\""),
+    )
+    .unwrap();
+    let Some(why) = shader_error(&dir) else {
+        return;
+    };
+    assert!(why.contains("no uniform block `NoSuchBlock`"), "{why}");
+}
