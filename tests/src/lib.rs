@@ -1,3 +1,4 @@
-//! Shared fixtures for the workspace-level integration tests.
+//! Shared fixtures and helpers for the workspace-level integration tests.
 
+pub mod compare;
 pub mod fixtures;

@@ -1,6 +1,7 @@
-//! toon on the GPU: naga modules built by toon-core are handed to wgpu as IR (never as
-//! text), drawn offscreen and read back, so GPU output can be compared with the CPU
-//! twins of the same shading functions.
+//! toon on the GPU: naga modules built by toon-core are handed to wgpu as IR — or, to
+//! prove the files users ship, as the emitted WGSL text or SPIR-V binaries — drawn
+//! offscreen and read back, so GPU output can be compared with the CPU twins of the same
+//! shading functions.
 
 pub mod gpu;
 pub mod render;

@@ -345,3 +345,101 @@ fn demo_writes_both_pictures_and_the_fifteen_shader_files() {
     assert!(printed.contains(&dir.join("shaders").join("toon.wgsl").display().to_string()));
     assert!(stderr(&output).contains("on gpu"), "{}", stderr(&output));
 }
+
+/// The share of pixels of `a` and `b` whose every channel is within 2/255.
+fn share_within_2(a: &Path, b: &Path) -> f64 {
+    let (a, b) = (
+        image::open(a).unwrap().to_rgba8(),
+        image::open(b).unwrap().to_rgba8(),
+    );
+    assert_eq!(a.dimensions(), b.dimensions());
+    let close = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| (0..4).all(|c| p.0[c].abs_diff(q.0[c]) <= 2))
+        .count();
+    close as f64 / f64::from(a.width() * a.height())
+}
+
+#[test]
+fn render_with_the_emitted_shaders_draws_what_the_built_in_program_draws() {
+    if test_gpu().is_none() {
+        return;
+    }
+    let dir = scratch_dir("cli_render", "emitted-shaders");
+    let shaders = dir.join("shaders");
+    assert_success(&toon(&["emit", "--out", s(&shaders)]));
+    let size = ["--width", "96", "--height", "54"];
+    let built_in = dir.join("built-in.png");
+    assert_success(&toon(
+        &[
+            &["render", "--backend", "gpu"][..],
+            &size,
+            &["--out", s(&built_in)],
+        ]
+        .concat(),
+    ));
+    for (format, described) in [("wgsl", "WGSL text"), ("spirv", "SPIR-V binaries")] {
+        let out = dir.join(format!("{format}.png"));
+        let output = toon(
+            &[
+                &[
+                    "render",
+                    "--shaders",
+                    s(&shaders),
+                    "--shader-format",
+                    format,
+                ][..],
+                &size,
+                &["--out", s(&out)],
+            ]
+            .concat(),
+        );
+        assert_success(&output);
+        assert_eq!(png_size(&out), (96, 54));
+        let err = stderr(&output);
+        assert!(err.contains("on gpu ("), "{err}");
+        let expected = format!("from the {described} in `{}`", shaders.display());
+        assert!(err.contains(&expected), "`{expected}` missing from:\n{err}");
+        // The agreement test's first tolerance (tests/src/compare.rs), here between two
+        // GPU frames of the same program.
+        let share = share_within_2(&built_in, &out);
+        assert!(share >= 0.995, "{format}: {share} of pixels within 2/255");
+    }
+}
+
+#[test]
+fn emitted_shaders_that_cannot_be_run_are_refused_with_the_reason() {
+    let dir = scratch_dir("cli_render", "emitted-refused");
+    let shaders = dir.join("shaders");
+    assert_success(&toon(&["emit", "--target", "wgsl", "--out", s(&shaders)]));
+    let out = dir.join("frame.png");
+    let keep = ["shaders"];
+    let base = ["render", "--shaders", s(&shaders), "--out", s(&out)];
+
+    let cpu = toon(&[&base[..], &["--backend", "cpu"]].concat());
+    assert_refused_keeping(&cpu, &dir, &["--shaders", "--backend cpu"], &keep);
+
+    // Only the WGSL was emitted: the SPIR-V files are named, with the command that
+    // writes them.
+    let spirv = toon(&[&base[..], &["--shader-format", "spirv"]].concat());
+    assert_refused_keeping(
+        &spirv,
+        &dir,
+        &["outline.vert.spv", "toon emit --target spirv"],
+        &keep,
+    );
+
+    let no_dir = toon(&["render", "--shader-format", "wgsl", "--out", s(&out)]);
+    assert_refused_keeping(&no_dir, &dir, &["--shaders"], &keep);
+
+    let no_adapter = toon_with(&base, &[NO_ADAPTER]);
+    assert_refused_keeping(&no_adapter, &dir, &["--shaders", "no GPU adapter"], &keep);
+
+    if test_gpu().is_some() {
+        let wgsl = shaders.join("toon.wgsl");
+        std::fs::write(&wgsl, "fn toon_fs( {").unwrap();
+        let broken = toon(&base);
+        assert_refused_keeping(&broken, &dir, &["`toon.wgsl`", "WGSL text"], &keep);
+    }
+}

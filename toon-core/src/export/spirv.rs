@@ -32,7 +32,10 @@ pub(super) fn write(pass: &CheckedPass<'_>, stage: ShaderStage) -> Result<Vec<u8
         // Spelled out rather than taken from `Default`, which adds `DEBUG` only in debug
         // builds and would make the bytes depend on the build profile. `DEBUG` names
         // every id (readable in RenderDoc and `spirv-dis`); `ADJUST_COORDINATE_SPACE`
-        // flips Y from WebGPU's clip space to Vulkan's, as wgpu does.
+        // negates clip-space Y in the vertex stage, from WebGPU's convention (y up) to a
+        // raw Vulkan host's (y down, positive viewport). wgpu instead flips with a
+        // negative viewport, so a wgpu host reads these files back with the same
+        // adjustment undone (see toon-wgpu's `render::shaders`).
         flags: spv::WriterFlags::DEBUG
             | spv::WriterFlags::ADJUST_COORDINATE_SPACE
             | spv::WriterFlags::LABEL_VARYINGS

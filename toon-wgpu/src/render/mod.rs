@@ -1,12 +1,16 @@
 //! Whole scenes on the GPU: both passes of the program, every object, one frame.
 //!
 //! [`GpuRenderer`] builds the outline and toon pipelines once, from the naga IR of
-//! `toon_core::program` (never from text), and draws a [`Scene`] the way the CPU
-//! simulator does: one render pass cleared to the scene's background and a depth of
-//! 1.0, then for each object in scene order its outline (front faces culled, depth
-//! tested, not written) and its toon pass (back faces culled, depth tested and
-//! written), into an `Rgba8Unorm` target, since the toon pass writes display-encoded
-//! colour itself.
+//! `toon_core::program` or from the files `toon emit` wrote ([`ShaderSet`]), and draws
+//! a [`Scene`] the way the CPU simulator does: one render pass cleared to the scene's
+//! background and a depth of 1.0, then for each object in scene order its outline
+//! (front faces culled, depth tested, not written) and its toon pass (back faces
+//! culled, depth tested and written), into an `Rgba8Unorm` target, since the toon pass
+//! writes display-encoded colour itself.
+//!
+//! The data flow is the file layout: `shaders.rs` (where the shaders come from) →
+//! `pipelines.rs` (the layout and both pipelines) → `upload.rs` (each object's buffers,
+//! maps and bind group) → one frame here.
 //!
 //! Meshes and textures stay on the GPU between frames: rendering the same scene again
 //! (a benchmark's frames) only rewrites the two small uniform blocks of each object.
@@ -14,6 +18,7 @@
 pub mod figure;
 pub mod font;
 mod pipelines;
+mod shaders;
 mod upload;
 
 use std::sync::{Mutex, PoisonError};
@@ -29,6 +34,8 @@ use crate::gpu::{Gpu, GpuError};
 
 use pipelines::Pipelines;
 use upload::ObjectResources;
+
+pub use shaders::{ShaderFileError, ShaderFormat, ShaderSet, INTERFACE_FILE};
 
 /// The colour target's format: the toon pass writes display-encoded colour, so the
 /// target stores it as it is.
@@ -93,11 +100,25 @@ impl std::fmt::Debug for GpuRenderer {
 }
 
 impl GpuRenderer {
-    /// The default program: `toon_core::program`'s outline and toon passes.
+    /// The default program: `toon_core::program`'s outline and toon passes, from their
+    /// naga IR ([`ShaderSet::Ir`]).
     pub fn new(gpu: &Gpu) -> Result<GpuRenderer, GpuError> {
-        let toon = toon_core::program::toon_module()
-            .map_err(|e| GpuError::InvalidModule(format!("the toon pass: {e}")))?;
-        GpuRenderer::with_toon_module(gpu, toon, TOON_FRAGMENT_ENTRY)
+        GpuRenderer::from_shaders(gpu, &ShaderSet::Ir)
+    }
+
+    /// The default program from `shaders`: the IR, or the emitted WGSL or SPIR-V files
+    /// (see [`ShaderSet::from_dir`]).
+    ///
+    /// For emitted files, `interface.json` is checked against the bindings, vertex
+    /// buffer and colour target the renderer provides, each file is read by naga's
+    /// front end for its format (a file that does not compile is an error naming it),
+    /// and the entry points are the manifest's names for that target.
+    pub fn from_shaders(gpu: &Gpu, shaders: &ShaderSet) -> Result<GpuRenderer, GpuError> {
+        Ok(GpuRenderer {
+            gpu: gpu.clone(),
+            pipelines: shaders.pipelines(gpu)?,
+            cache: Mutex::new(Cache::default()),
+        })
     }
 
     /// The default outline pass, and a toon pass whose fragment stage is `fs_entry` of

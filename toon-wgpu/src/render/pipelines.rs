@@ -1,5 +1,10 @@
 //! The bind group layout of the program's interface, its two samplers, and the outline
 //! and toon pipelines built on it.
+//!
+//! The pipelines are made from four compiled stages ([`PassStages`]), whatever they
+//! were compiled from: the naga IR here ([`Pipelines::new`]) or the emitted files
+//! (`super::shaders`). The layout is fixed ([`interface_slots`]), so every source of
+//! shaders is checked against one description of what the renderer binds.
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
@@ -10,9 +15,9 @@ use toon_core::naga;
 use toon_core::program::interface::{bindings, Material, SceneUniforms};
 
 use crate::gpu::error::error_chain;
-use crate::gpu::offscreen::{create_pipeline, entry_point, ErrorScope};
+use crate::gpu::offscreen::{entry_point, ErrorScope, DEPTH_FORMAT};
 use crate::gpu::resources::match_bindings;
-use crate::gpu::{Binding, DepthTest, DrawDesc, Gpu, GpuError, VertexBuffer};
+use crate::gpu::{Binding, Gpu, GpuError};
 
 use super::{COLOR_FORMAT, OUTLINE_FRAGMENT_ENTRY, OUTLINE_VERTEX_ENTRY, TOON_VERTEX_ENTRY};
 
@@ -20,12 +25,65 @@ use super::{COLOR_FORMAT, OUTLINE_FRAGMENT_ENTRY, OUTLINE_VERTEX_ENTRY, TOON_VER
 /// `f32`, tightly packed.
 pub(super) const VERTEX_STRIDE: u64 = (3 + 3 + 2 + 3) * 4;
 
-const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 4] = wgpu::vertex_attr_array![
+pub(super) const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 4] = wgpu::vertex_attr_array![
     0 => Float32x3,
     1 => Float32x3,
     2 => Float32x2,
     3 => Float32x3,
 ];
+
+/// What the renderer binds at one binding of group 0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Slot {
+    /// A uniform buffer of `size` bytes (the block's `to_bytes()`).
+    Uniform {
+        /// The block's size without the renderer's rounding to 16 bytes.
+        size: u32,
+    },
+    /// A filterable 2D float texture, single-sampled.
+    Texture,
+    /// A filtering, non-comparison sampler.
+    Sampler,
+}
+
+/// Group 0 as the renderer fills it, binding by binding: the one description both the
+/// bind group layout and the checks of emitted interfaces are made from.
+pub(super) fn interface_slots() -> [(u32, Slot); 8] {
+    [
+        (
+            bindings::SCENE,
+            Slot::Uniform {
+                size: SceneUniforms::LAYOUT.size,
+            },
+        ),
+        (
+            bindings::MATERIAL,
+            Slot::Uniform {
+                size: Material::LAYOUT.size,
+            },
+        ),
+        (bindings::DIFFUSE_MAP, Slot::Texture),
+        (bindings::LIGHT_RAMP, Slot::Texture),
+        (bindings::EMISSION_MAP, Slot::Texture),
+        (bindings::OUTLINE_THICKNESS_MAP, Slot::Texture),
+        (bindings::LINEAR_SAMPLER, Slot::Sampler),
+        (bindings::RAMP_SAMPLER, Slot::Sampler),
+    ]
+}
+
+/// One compiled stage: its module on the device and the entry point to run.
+pub(super) struct StageModule {
+    pub(super) module: wgpu::ShaderModule,
+    pub(super) entry: String,
+}
+
+/// The four stages of the two passes.
+pub(super) struct PassStages {
+    pub(super) outline_vertex: StageModule,
+    pub(super) outline_fragment: StageModule,
+    pub(super) toon_vertex: StageModule,
+    pub(super) toon_fragment: StageModule,
+}
 
 /// Everything that does not depend on the scene.
 pub(super) struct Pipelines {
@@ -40,6 +98,8 @@ pub(super) struct Pipelines {
 }
 
 impl Pipelines {
+    /// The passes from naga IR: the default outline pass, and `fs_entry` of `toon` (with
+    /// `toon`'s vertex stage where it has one, else the default toon pass's).
     pub(super) fn new(
         gpu: &Gpu,
         toon: naga::Module,
@@ -74,56 +134,70 @@ impl Pipelines {
 
         let device = gpu.device();
         let scope = ErrorScope::push(device);
-        let layout = bind_group_layout(device);
         let shader = |label, module: naga::Module| {
             device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(label),
                 source: wgpu::ShaderSource::Naga(Cow::Owned(module)),
             })
         };
-        let outline_shader = shader("toon outline pass", outline.clone());
-        let toon_shader = shader("toon toon pass", toon.clone());
+        let outline_shader = shader("toon outline pass", outline);
+        let toon_shader = shader("toon toon pass", toon);
         let toon_vertex_shader = toon_vertex.map(|module| shader("toon toon pass vertex", module));
-
-        let vertex_buffer = || VertexBuffer {
-            layout: wgpu::VertexBufferLayout {
-                array_stride: VERTEX_STRIDE,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &VERTEX_ATTRIBUTES,
+        scope.pop("shader modules")?;
+        let stage = |module: &wgpu::ShaderModule, entry: &str| StageModule {
+            module: module.clone(),
+            entry: entry.to_string(),
+        };
+        Pipelines::build(
+            gpu,
+            PassStages {
+                outline_vertex: stage(&outline_shader, OUTLINE_VERTEX_ENTRY),
+                outline_fragment: stage(&outline_shader, OUTLINE_FRAGMENT_ENTRY),
+                toon_vertex: stage(
+                    toon_vertex_shader.as_ref().unwrap_or(&toon_shader),
+                    TOON_VERTEX_ENTRY,
+                ),
+                toon_fragment: stage(&toon_shader, fs_entry),
             },
-            data: &[],
+        )
+    }
+
+    /// The layout, both pipelines and the samplers, from compiled stages. wgpu checks
+    /// each stage's resources against the layout here, whatever the stages came from.
+    pub(super) fn build(gpu: &Gpu, stages: PassStages) -> Result<Pipelines, GpuError> {
+        let device = gpu.device();
+        let scope = ErrorScope::push(device);
+        let layout = bind_group_layout(device);
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("toon scene pipeline layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = |label, vertex: &StageModule, fragment: &StageModule, cull, write| {
+            scene_pipeline(
+                device,
+                &pipeline_layout,
+                label,
+                (vertex, fragment),
+                cull,
+                write,
+            )
         };
-        let outline_desc = DrawDesc {
-            vertex_buffers: vec![vertex_buffer()],
-            cull_mode: Some(wgpu::Face::Front),
-            depth: Some(DepthTest {
-                write: false,
-                ..DepthTest::default()
-            }),
-            ..DrawDesc::new(&outline, OUTLINE_VERTEX_ENTRY, OUTLINE_FRAGMENT_ENTRY, 1, 1)
-        };
-        let toon_desc = DrawDesc {
-            vertex_buffers: vec![vertex_buffer()],
-            cull_mode: Some(wgpu::Face::Back),
-            depth: Some(DepthTest::default()),
-            ..DrawDesc::new(&toon, TOON_VERTEX_ENTRY, fs_entry, 1, 1)
-        };
-        debug_assert_eq!(outline_desc.format, COLOR_FORMAT);
-        debug_assert_eq!(outline_desc.front_face, wgpu::FrontFace::Ccw);
-        let layouts = [layout.clone()];
-        let outline_pipeline = create_pipeline(
-            device,
-            &outline_desc,
-            &outline_shader,
-            &outline_shader,
-            &layouts,
+        // The outline is the inverted hull: its front faces are culled and it does not
+        // write depth, so the toon pass drawn after it covers it wherever both are.
+        let outline = pipeline(
+            "toon outline pipeline",
+            &stages.outline_vertex,
+            &stages.outline_fragment,
+            wgpu::Face::Front,
+            false,
         );
-        let toon_pipeline = create_pipeline(
-            device,
-            &toon_desc,
-            toon_vertex_shader.as_ref().unwrap_or(&toon_shader),
-            &toon_shader,
-            &layouts,
+        let toon = pipeline(
+            "toon toon pipeline",
+            &stages.toon_vertex,
+            &stages.toon_fragment,
+            wgpu::Face::Back,
+            true,
         );
         let linear_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("toon linear repeat"),
@@ -148,13 +222,66 @@ impl Pipelines {
         scope.pop("pipelines")?;
         Ok(Pipelines {
             layout,
-            outline: outline_pipeline,
-            toon: toon_pipeline,
+            outline,
+            toon,
             linear_sampler,
             ramp_sampler,
-            toon_fragment_entry: fs_entry.to_string(),
+            toon_fragment_entry: stages.toon_fragment.entry,
         })
     }
+}
+
+/// One pass's pipeline: the scene's vertex buffer, counter-clockwise triangles as front
+/// faces, depth tested (`Less`) against a `Depth32Float` buffer, written into
+/// [`COLOR_FORMAT`] without blending.
+fn scene_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    label: &str,
+    (vertex, fragment): (&StageModule, &StageModule),
+    cull_mode: wgpu::Face,
+    depth_write: bool,
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: &vertex.module,
+            entry_point: Some(&vertex.entry),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: VERTEX_STRIDE,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &VERTEX_ATTRIBUTES,
+            })],
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            front_face: wgpu::FrontFace::Ccw,
+            cull_mode: Some(cull_mode),
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(depth_write),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &fragment.module,
+            entry_point: Some(&fragment.entry),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: COLOR_FORMAT,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
 }
 
 /// Validates `module`, finds `entries` in it and checks their resources against the
@@ -226,50 +353,38 @@ fn interface_scene() -> Vec<u8> {
 
 /// Size of a uniform buffer holding `T`, rounded up to 16 bytes as some backends need.
 pub(super) fn uniform_size<T: ShaderType>() -> u64 {
-    u64::from(T::LAYOUT.size).div_ceil(16).max(1) * 16
+    buffer_size(T::LAYOUT.size)
 }
 
-/// The one bind group layout of both passes: group 0 of the program's interface,
-/// every binding visible to both stages.
+/// A uniform block of `size` bytes as the renderer allocates it: rounded up to 16.
+fn buffer_size(size: u32) -> u64 {
+    u64::from(size).div_ceil(16).max(1) * 16
+}
+
+/// The one bind group layout of both passes: group 0 of the program's interface
+/// ([`interface_slots`]), every binding visible to both stages.
 fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let uniform = |binding, size: u64| wgpu::BindGroupLayoutEntry {
+    let entries = interface_slots().map(|(binding, slot)| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: NonZeroU64::new(size),
+        ty: match slot {
+            Slot::Uniform { size } => wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: NonZeroU64::new(buffer_size(size)),
+            },
+            Slot::Texture => wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            Slot::Sampler => wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
         },
         count: None,
-    };
-    let texture = |binding| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: true },
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
-        count: None,
-    };
-    let sampler = |binding| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-        count: None,
-    };
+    });
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("toon program interface"),
-        entries: &[
-            uniform(bindings::SCENE, uniform_size::<SceneUniforms>()),
-            uniform(bindings::MATERIAL, uniform_size::<Material>()),
-            texture(bindings::DIFFUSE_MAP),
-            texture(bindings::LIGHT_RAMP),
-            texture(bindings::EMISSION_MAP),
-            texture(bindings::OUTLINE_THICKNESS_MAP),
-            sampler(bindings::LINEAR_SAMPLER),
-            sampler(bindings::RAMP_SAMPLER),
-        ],
+        entries: &entries,
     })
 }
 
