@@ -119,21 +119,7 @@ outline_scale = 0.08
 }
 
 fn scenes() -> Vec<(String, Scene)> {
-    let mut all = vec![("embedded default".to_string(), Scene::default_scene())];
-    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes"));
-    let mut files: Vec<_> = std::fs::read_dir(dir)
-        .expect("scenes/ exists")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    files.sort();
-    for path in files {
-        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        all.push((
-            path.file_name().unwrap().to_string_lossy().into_owned(),
-            scene,
-        ));
-    }
+    let mut all = toon_tests::scenes::test_scenes();
     let dir = std::env::temp_dir().join(format!("toon-agreement-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let glb = write_glb_scene(&dir);

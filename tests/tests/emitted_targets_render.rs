@@ -30,21 +30,7 @@ fn emitted_dir(label: &str) -> PathBuf {
 
 /// The default scene and every scene in `scenes/`, at 640x360.
 fn scenes() -> Vec<(String, Scene)> {
-    let mut all = vec![("embedded default".to_string(), Scene::default_scene())];
-    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes"));
-    let mut files: Vec<_> = std::fs::read_dir(dir)
-        .expect("scenes/ exists")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    files.sort();
-    for path in files {
-        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        all.push((
-            path.file_name().unwrap().to_string_lossy().into_owned(),
-            scene,
-        ));
-    }
+    let all = toon_tests::scenes::test_scenes();
     assert!(
         all.len() >= 3,
         "the default scene and at least two test scenes"
