@@ -156,5 +156,6 @@ fn pass(name: &str, source: &str, functions: &[&str]) -> PassModule {
         module,
         variant: "default".to_owned(),
         source_functions: functions.iter().map(|f| (*f).to_owned()).collect(),
+        ..Default::default()
     }
 }

@@ -143,6 +143,7 @@ fn every_intrinsic_lowers_validates_and_is_spelled_as_the_table_says() {
             // Neutral header values: the header must not contain the spelling looked for.
             variant: "probe".into(),
             source_functions: vec!["probe".into()],
+            ..Default::default()
         };
         let files =
             emit(&[pass], &Target::all()).unwrap_or_else(|e| panic!("`{}` exports: {e}", row.name));

@@ -15,7 +15,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use toon_core::export::interface::{Interface, PassInterface, StageNames};
-use toon_core::export::{emit, write_files, ExportError, PassModule, Target};
+use toon_core::export::CullFace;
+use toon_core::export::{
+    emit, emit_with, write_files, EmitOptions, ExportError, GlslFlavor, GlslOptions, PassModule,
+    Precision, Target,
+};
 use toon_core::naga;
 use toon_tests::fixtures::fixture_passes;
 
@@ -87,17 +91,51 @@ fn assert_tool_ok(output: &std::process::Output, what: &str) {
 }
 
 fn write_program(label: &str, passes: &[PassModule]) -> (PathBuf, BTreeMap<String, Vec<u8>>) {
+    write_program_with(label, passes, &EmitOptions::default())
+}
+
+fn write_program_with(
+    label: &str,
+    passes: &[PassModule],
+    options: &EmitOptions,
+) -> (PathBuf, BTreeMap<String, Vec<u8>>) {
     let dir = scratch_dir(label);
-    let files = emit(passes, &Target::all()).unwrap();
+    let files = emit_with(passes, &Target::all(), options).unwrap();
     write_files(&files, &dir).unwrap();
     let by_name = files.into_iter().map(|f| (f.name, f.contents)).collect();
     (dir, by_name)
 }
 
+/// Every combination of the GLSL ES options.
+fn glsl_option_sets() -> Vec<(String, EmitOptions)> {
+    let mut sets = Vec::new();
+    for precision in [Precision::Highp, Precision::Mediump] {
+        for flavor in [GlslFlavor::Gles, GlslFlavor::Webgl2] {
+            for y_flip in [true, false] {
+                let label = format!(
+                    "{precision}-{flavor}-{}",
+                    if y_flip { "flip" } else { "noflip" }
+                );
+                let glsl = GlslOptions {
+                    precision,
+                    flavor,
+                    y_flip,
+                };
+                sets.push((label, EmitOptions { glsl }));
+            }
+        }
+    }
+    sets
+}
+
 #[test]
 fn every_glsl_es_file_passes_glslang_and_the_stages_link() {
-    for (label, passes) in programs() {
-        let (dir, files) = write_program(&format!("glsl-{label}"), &passes);
+    for ((program, passes), (set, options)) in programs()
+        .into_iter()
+        .flat_map(|p| glsl_option_sets().into_iter().map(move |o| (p.clone(), o)))
+    {
+        let label = format!("{program} {set}");
+        let (dir, files) = write_program_with(&format!("glsl-{program}-{set}"), &passes, &options);
         for pass in &passes {
             let vert = format!("{}.vert", pass.name);
             let frag = format!("{}.frag", pass.name);
@@ -461,10 +499,168 @@ fn fixture_manifest_records_per_stage_names_units_and_slots() {
 #[test]
 fn emitting_twice_gives_identical_bytes() {
     for (label, passes) in programs() {
-        let first = emit(&passes, &Target::all()).unwrap();
-        let second = emit(&passes.clone(), &Target::all()).unwrap();
-        assert_eq!(first, second, "{label}");
+        for (set, options) in glsl_option_sets() {
+            let first = emit_with(&passes, &Target::all(), &options).unwrap();
+            let second = emit_with(&passes.clone(), &Target::all(), &options).unwrap();
+            assert_eq!(first, second, "{label} {set}");
+        }
     }
+}
+
+#[test]
+fn mediump_keeps_the_halftone_phase_highp() {
+    let passes = passes_under_test();
+    let options = EmitOptions {
+        glsl: GlslOptions {
+            precision: Precision::Mediump,
+            ..GlslOptions::default()
+        },
+    };
+    let files: BTreeMap<_, _> = emit_with(&passes, &[Target::GlslEs], &options)
+        .unwrap()
+        .into_iter()
+        .map(|f| (f.name, f.contents))
+        .collect();
+    let frag = text(&files, "toon.frag");
+    let lines: Vec<&str> = frag.lines().collect();
+    // The precision in force at each function definition: the last precision statement
+    // above it.
+    let precision_at = |name: &str| {
+        let at = lines
+            .iter()
+            .position(|l| {
+                !l.starts_with(' ') && l.contains(&format!(" {name}(")) && l.ends_with('{')
+            })
+            .unwrap_or_else(|| panic!("`{name}` is defined in toon.frag"));
+        lines[..at]
+            .iter()
+            .rev()
+            .find_map(|l| {
+                l.strip_prefix("precision ")
+                    .and_then(|l| l.strip_suffix(" float;"))
+            })
+            .unwrap_or("none")
+    };
+    for name in toon_core::program::toon::HIGHP_FUNCTIONS {
+        assert_eq!(precision_at(name), "highp", "{name}");
+    }
+    for name in ["softlight", "gamma_convert", "camera_fade", "main"] {
+        assert_eq!(precision_at(name), "mediump", "{name}");
+    }
+    // Everything both stages declare stays highp, so the stages link: no global
+    // declaration follows the switch to mediump.
+    let switch = lines
+        .iter()
+        .position(|l| *l == "precision mediump float;")
+        .expect("a mediump default");
+    let shared = [
+        "struct ",
+        "layout(",
+        "uniform ",
+        "smooth in ",
+        "flat in ",
+        "in ",
+    ];
+    assert!(
+        !lines[switch..]
+            .iter()
+            .any(|l| shared.iter().any(|d| l.starts_with(d))),
+        "{frag}"
+    );
+    // The vertex stage is untouched.
+    assert!(!text(&files, "toon.vert").contains("mediump"));
+}
+
+#[test]
+fn without_the_y_flip_only_depth_is_remapped_and_ddy_keeps_its_sign() {
+    let passes = passes_under_test();
+    let options = EmitOptions {
+        glsl: GlslOptions {
+            y_flip: false,
+            ..GlslOptions::default()
+        },
+    };
+    let files: BTreeMap<_, _> = emit_with(&passes, &[Target::GlslEs], &options)
+        .unwrap()
+        .into_iter()
+        .map(|f| (f.name, f.contents))
+        .collect();
+    for pass in ["toon", "outline"] {
+        let vert = text(&files, &format!("{pass}.vert"));
+        assert!(!vert.contains("-gl_Position.y"), "{pass}.vert:\n{vert}");
+        assert!(vert.contains("gl_Position.z = gl_Position.z * 2.0 - gl_Position.w;"));
+    }
+    let frag = text(&files, "toon.frag");
+    assert!(frag.contains("(-dFdy("), "{frag}");
+    assert!(!frag.replace("(-dFdy(", "").contains("dFdy("), "{frag}");
+    let manifest = manifest(&files);
+    assert!(!manifest.glsl.y_flip);
+    assert_eq!(manifest.glsl.front_face, "ccw");
+}
+
+#[test]
+fn the_manifest_says_how_to_set_up_samplers_textures_and_pipelines() {
+    let files = emitted(&passes_under_test());
+    let manifest = manifest(&files);
+    assert_eq!(manifest.glsl.front_face, "cw");
+    let toon = &manifest.passes["toon"];
+    let state = |name: &str| {
+        toon.samplers
+            .iter()
+            .find(|s| s.name == name)
+            .and_then(|s| s.state.clone())
+            .unwrap_or_else(|| panic!("sampler `{name}` has a state"))
+    };
+    let linear = state("linear_sampler");
+    assert_eq!(
+        (
+            linear.filter.as_str(),
+            linear.address_u.as_str(),
+            linear.address_v.as_str()
+        ),
+        ("linear", "repeat", "repeat")
+    );
+    let ramp = state("ramp_sampler");
+    assert_eq!(
+        (ramp.filter.as_str(), ramp.address_u.as_str()),
+        ("nearest", "clamp-to-edge")
+    );
+    let space = |name: &str| {
+        toon.textures
+            .iter()
+            .find(|t| t.name == name)
+            .and_then(|t| t.color_space.clone())
+            .unwrap_or_else(|| panic!("texture `{name}` has a colour space"))
+    };
+    assert_eq!(space("diffuse_map"), "srgb");
+    assert_eq!(space("emission_map"), "srgb");
+    assert_eq!(space("light_ramp"), "linear");
+    let outline = &manifest.passes["outline"];
+    assert_eq!(
+        outline.textures[0].color_space.as_deref(),
+        Some("linear"),
+        "the thickness map is data"
+    );
+    let (o, t) = (
+        outline.pipeline.as_ref().expect("outline pipeline"),
+        toon.pipeline.as_ref().expect("toon pipeline"),
+    );
+    assert!(o.order < t.order, "outline first");
+    assert_eq!((o.cull, o.depth_write), (CullFace::Front, false));
+    assert_eq!((t.cull, t.depth_write), (CullFace::Back, true));
+    assert_eq!(t.color_encoding, "display");
+
+    // A module built without a program records nothing, and says so with nulls.
+    let fixture = manifest_of(&fixture_passes());
+    for pass in fixture.passes.values() {
+        assert!(pass.pipeline.is_none());
+        assert!(pass.samplers.iter().all(|s| s.state.is_none()));
+        assert!(pass.textures.iter().all(|t| t.color_space.is_none()));
+    }
+}
+
+fn manifest_of(passes: &[PassModule]) -> Interface {
+    manifest(&emitted(passes))
 }
 
 #[test]
@@ -639,6 +835,7 @@ fn two_globals_at_one_binding_are_refused() {
         module: naga::front::wgsl::parse_str(SHARED).unwrap(),
         variant: "default".to_owned(),
         source_functions: Vec::new(),
+        ..Default::default()
     };
     let err = emit(&[pass], &Target::all()).unwrap_err();
     assert!(matches!(err, ExportError::Interface { .. }), "{err:?}");

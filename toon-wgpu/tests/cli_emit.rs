@@ -123,3 +123,51 @@ fn a_read_only_out_folder_fails_with_the_path_and_no_panic() {
     }
     std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o755)).unwrap();
 }
+
+#[test]
+fn glsl_options_reach_the_files_and_the_manifest() {
+    let dir = scratch_dir("cli_emit", "glsl-options");
+    assert_success(&toon(&[
+        "emit",
+        "-t",
+        "glsl-es",
+        "--glsl-precision",
+        "mediump",
+        "--glsl-flavor",
+        "webgl2",
+        "--glsl-no-y-flip",
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    let frag = std::fs::read_to_string(dir.join("toon.frag")).unwrap();
+    assert!(frag.contains("precision mediump float;"), "{frag}");
+    let vert = std::fs::read_to_string(dir.join("toon.vert")).unwrap();
+    assert!(!vert.contains("-gl_Position.y"), "{vert}");
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("interface.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        manifest["glsl"],
+        serde_json::json!({"flavor": "webgl2", "fragment_precision": "mediump",
+                           "y_flip": false, "front_face": "ccw"})
+    );
+}
+
+#[test]
+fn an_unknown_glsl_precision_lists_the_valid_ones() {
+    let dir = scratch_dir("cli_emit", "lowp");
+    let output = toon(&[
+        "emit",
+        "--glsl-precision",
+        "lowp",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(!output.status.success());
+    let err = stderr(&output);
+    assert!(
+        err.contains("lowp") && err.contains("highp") && err.contains("mediump"),
+        "{err}"
+    );
+    assert!(file_names(&dir).is_empty(), "nothing written");
+}

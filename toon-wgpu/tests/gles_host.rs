@@ -17,7 +17,10 @@ use std::path::{Path, PathBuf};
 
 use clap::Parser;
 use example::host::{Host, HostError, RenderOptions};
-use toon_core::export::{emit, write_files, Target};
+use toon_core::export::Interface;
+use toon_core::export::{
+    emit_with, write_files, EmitOptions, GlslFlavor, GlslOptions, Precision, Target,
+};
 use toon_core::scene::Scene;
 use toon_core::sim::{self, SimOptions};
 use toon_wgpu::gpu::device::REQUIRE_GPU_VAR;
@@ -35,11 +38,36 @@ fn scratch_dir(label: &str) -> PathBuf {
 /// The default program's GLSL ES files and manifest, as `toon emit` writes them, in a
 /// fresh folder.
 fn emit_default(label: &str) -> PathBuf {
+    emit_with_options(label, &EmitOptions::default())
+}
+
+/// The same, written with `options`.
+fn emit_with_options(label: &str, options: &EmitOptions) -> PathBuf {
     let dir = scratch_dir(label);
     let passes = toon_core::program::default_program().expect("the default program");
-    let files = emit(&passes, &[Target::GlslEs]).expect("emit GLSL ES");
+    let files = emit_with(&passes, &[Target::GlslEs], options).expect("emit GLSL ES");
     write_files(&files, &dir).expect("write the shader files");
     dir
+}
+
+/// The GLSL option sets drawn by the agreement test: the default, the `mediump`
+/// fragment stage, and WebGL 2 files for drawing straight to the screen (no Y flip).
+fn option_sets() -> Vec<(&'static str, EmitOptions)> {
+    let with = |precision, flavor, y_flip| EmitOptions {
+        glsl: GlslOptions {
+            precision,
+            flavor,
+            y_flip,
+        },
+    };
+    vec![
+        ("highp", EmitOptions::default()),
+        ("mediump", with(Precision::Mediump, GlslFlavor::Gles, true)),
+        (
+            "webgl2-no-y-flip",
+            with(Precision::Highp, GlslFlavor::Webgl2, false),
+        ),
+    ]
 }
 
 fn gles_required() -> bool {
@@ -127,53 +155,135 @@ fn scenes() -> Vec<(String, Scene)> {
 
 #[test]
 fn gles_host_and_cpu_simulator_agree_on_the_test_scenes() {
-    let dir = emit_default("agreement");
-    let Some(host) = skip_without_gles(Host::new(&dir)).unwrap_or_else(|e| panic!("{e}")) else {
-        return;
-    };
-    println!("OpenGL ES: {}", host.renderer());
+    let (width, height) = (640, 360);
+    let mut cpu_images = Vec::new();
     let mut failures = Vec::new();
-    for (name, scene) in scenes() {
-        let (width, height) = (640, 360);
-        let scene = scene.with_resolution(width, height).expect("resolution");
-        let cpu = sim::render(
-            &scene,
-            &SimOptions {
-                outline: true,
-                threads: None,
-            },
-        )
-        .expect("cpu");
-        let gles = host
-            .render(&scene, &RenderOptions { outline: true })
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
-        let a = compare(&cpu, &gles);
-        println!(
-            "{name} {width}x{height}: {:.3}% of pixels within 2/255, {:.4}% off by more \
-             than 32/255, worst {}/255",
-            a.within_2 * 100.0,
-            a.over_32 * 100.0,
-            a.worst
-        );
-        // Tolerances, as for wgpu on lavapipe (tests/tests/agreement.rs): the same
-        // llvmpipe rasterizer and shader compiler run behind both APIs, and the GLSL
-        // declares `precision highp float`, so the same differences remain.
-        // 2/255: 8-bit quantisation (1 step) plus 1 step for the GPU's transcendental
-        // bounds (pow 1/2.2 inherits exp2/log2's ULP bounds; sqrt, length, normalize a
-        // few ULP) moving values across a rounding boundary.
-        // 32/255: whole-pixel differences where a value sits exactly on a hard edge —
-        // the halftone's zero-width smoothstep on the 45° diagonal, ramp steps at NdL
-        // exactly on a texel boundary, and coverage of pixel centres within float
-        // rounding of an edge; GL adds the depth remap `z * 2 - w` done in the vertex
-        // stage and undone by the viewport, which can round a depth by an ULP.
-        if a.within_2 < 0.995 || a.over_32 > 0.0005 {
-            failures.push(format!("{name} {width}x{height}"));
+    for (set, options) in option_sets() {
+        let dir = emit_with_options(&format!("agreement-{set}"), &options);
+        let Some(host) = skip_without_gles(Host::new(&dir)).unwrap_or_else(|e| panic!("{e}"))
+        else {
+            return;
+        };
+        println!("OpenGL ES: {} ({set} files)", host.renderer());
+        if cpu_images.is_empty() {
+            for (name, scene) in scenes() {
+                let scene = scene.with_resolution(width, height).expect("resolution");
+                let cpu = sim::render(
+                    &scene,
+                    &SimOptions {
+                        outline: true,
+                        threads: None,
+                    },
+                )
+                .expect("cpu");
+                cpu_images.push((name, scene, cpu));
+            }
+        }
+        for (name, scene, cpu) in &cpu_images {
+            let gles = host
+                .render(scene, &RenderOptions { outline: true })
+                .unwrap_or_else(|e| panic!("{name} ({set}): {e}"));
+            let a = compare(cpu, &gles);
+            println!(
+                "{set} {name} {width}x{height}: {:.3}% of pixels within 2/255, {:.4}% off by \
+                 more than 32/255, worst {}/255",
+                a.within_2 * 100.0,
+                a.over_32 * 100.0,
+                a.worst
+            );
+            // Tolerances, as for wgpu on lavapipe (tests/tests/agreement.rs): the same
+            // llvmpipe rasterizer and shader compiler run behind both APIs. GLSL ES lets a
+            // driver evaluate `mediump` at more precision than asked, and llvmpipe mostly
+            // does, so the same bounds hold for every option set here (on a GPU with
+            // true half-precision ALUs, `docs/interface.md` gives the expected error).
+            // 2/255: 8-bit quantisation (1 step) plus 1 step for the GPU's transcendental
+            // bounds (pow 1/2.2 inherits exp2/log2's ULP bounds; sqrt, length, normalize
+            // a few ULP) moving values across a rounding boundary.
+            // 32/255: whole-pixel differences where a value sits exactly on a hard edge
+            // — the halftone's zero-width smoothstep on the 45° diagonal, ramp steps at
+            // NdL exactly on a texel boundary, and coverage of pixel centres within float
+            // rounding of an edge; GL adds the depth remap `z * 2 - w` done in the vertex
+            // stage and undone by the viewport, which can round a depth by an ULP.
+            if a.within_2 < 0.995 || a.over_32 > 0.0005 {
+                failures.push(format!("{set} {name} {width}x{height}"));
+            }
         }
     }
     assert!(
         failures.is_empty(),
         "disagreement beyond tolerance: {failures:?}"
     );
+}
+
+#[test]
+fn sampler_state_comes_from_the_manifest() {
+    // Every sampler's filter swapped (nearest <-> linear) in interface.json alone: the
+    // host must draw soft ramp steps and blocky maps, so the picture changes.
+    let scene = Scene::default_scene()
+        .with_resolution(320, 180)
+        .expect("resolution");
+    let as_emitted = emit_default("sampler-as-emitted");
+    let edited = emit_default("sampler-edited");
+    let path = edited.join("interface.json");
+    let mut manifest: Interface =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let mut changed = 0;
+    for pass in manifest.passes.values_mut() {
+        for sampler in &mut pass.samplers {
+            let state = sampler
+                .state
+                .as_mut()
+                .expect("toon's samplers have a state");
+            state.filter = match state.filter.as_str() {
+                "nearest" => "linear",
+                _ => "nearest",
+            }
+            .to_owned();
+            changed += 1;
+        }
+    }
+    assert!(changed > 0, "the passes have samplers");
+    std::fs::write(&path, manifest.to_json()).unwrap();
+
+    let render = |dir: &Path| {
+        let host = skip_without_gles(Host::new(dir)).unwrap_or_else(|e| panic!("{e}"))?;
+        Some(
+            host.render(&scene, &RenderOptions { outline: true })
+                .unwrap_or_else(|e| panic!("{e}")),
+        )
+    };
+    let (Some(nearest), Some(linear)) = (render(&as_emitted), render(&edited)) else {
+        return;
+    };
+    let a = compare(&nearest, &linear);
+    println!(
+        "swapped filters: {:.3}% of pixels within 2/255 of the emitted state's picture",
+        a.within_2 * 100.0
+    );
+    assert!(
+        a.within_2 < 0.99,
+        "swapped sampler filters should change the picture, but {:.2}% of pixels stayed \
+         within 2/255",
+        a.within_2 * 100.0
+    );
+}
+
+#[test]
+fn a_sampler_without_state_is_refused() {
+    let dir = emit_default("no-sampler-state");
+    let path = dir.join("interface.json");
+    let mut manifest: Interface =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    for pass in manifest.passes.values_mut() {
+        for sampler in &mut pass.samplers {
+            sampler.state = None;
+        }
+    }
+    std::fs::write(&path, manifest.to_json()).unwrap();
+    let Some(why) = shader_error(&dir) else {
+        return;
+    };
+    assert!(why.contains("has no `state`"), "{why}");
 }
 
 #[test]

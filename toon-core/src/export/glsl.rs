@@ -1,20 +1,120 @@
 //! GLSL ES 3.00, one file per stage (GLSL has one `main` per shader object).
 //!
-//! naga's default `WriterFlags::ADJUST_COORDINATE_SPACE` is kept: the vertex stage ends
-//! with `gl_Position.yz = vec2(-gl_Position.y, gl_Position.z * 2.0 - gl_Position.w)`.
-//! The IR uses WebGPU's clip space (depth 0..1, and a framebuffer whose first row is the
-//! top); the flag turns it into GL's (depth -1..1) so a GL host needs no projection
-//! change for depth. The Y flip means a GL host that renders to a texture and reads it
-//! back gets rows top-first like the other targets; one that draws straight to the
-//! default framebuffer sees the image upside down and should flip it when presenting
-//! (or render to a texture and blit), and must set `glFrontFace(GL_CW)` for the same
-//! culling as the other targets, since flipping Y reverses winding.
+//! By default the vertex stage ends with naga's `ADJUST_COORDINATE_SPACE` line,
+//! `gl_Position.yz = vec2(-gl_Position.y, gl_Position.z * 2.0 - gl_Position.w)`. The IR
+//! uses WebGPU's clip space (depth 0..1, and a framebuffer whose first row is the top);
+//! the line turns it into GL's (depth -1..1) so a GL host needs no projection change for
+//! depth. The Y flip means a GL host that renders to a texture and reads it back gets
+//! rows top-first like the other targets, and must set `glFrontFace(GL_CW)` for the same
+//! culling, since flipping Y reverses winding. A host that draws straight to the screen
+//! (the default framebuffer, a WebGL canvas) asks for [`GlslOptions::y_flip`] `false`:
+//! the depth remap stays, the picture is upright and front faces are GL's default
+//! counter-clockwise.
+//!
+//! [`GlslOptions`] also chooses the fragment stage's default precision and the WebGL 2
+//! flavour; `docs/interface.md` says what each choice guarantees.
+
+use std::fmt;
+use std::str::FromStr;
 
 use naga::back::glsl;
 use naga::{GlobalVariable, Handle, ShaderStage};
 
 use super::interface::stage_io;
 use super::{header, stage_word, CheckedPass, ExportError};
+
+/// How the GLSL ES files are written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GlslOptions {
+    /// The fragment stage's default float precision.
+    pub precision: Precision,
+    /// Plain OpenGL ES 3.0, or WebGL 2 with its extra rules checked.
+    pub flavor: GlslFlavor,
+    /// Whether the vertex stage flips Y (see the module docs).
+    pub y_flip: bool,
+}
+
+impl Default for GlslOptions {
+    /// `highp`, OpenGL ES, Y flipped: what wgpu's GL back end and render-to-texture
+    /// hosts expect.
+    fn default() -> Self {
+        GlslOptions {
+            precision: Precision::Highp,
+            flavor: GlslFlavor::Gles,
+            y_flip: true,
+        }
+    }
+}
+
+/// The default float precision of the fragment stage. The vertex stage is always
+/// `highp` (positions need it), and so are the declarations both stages share (structs,
+/// uniform blocks, varyings), because GLSL ES requires a uniform's precision to match
+/// across the stages that declare it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// `precision highp float;` everywhere.
+    #[default]
+    Highp,
+    /// The fragment stage's functions and `main` default to `mediump`, except the
+    /// functions the pass lists in [`PassModule::highp_functions`](super::PassModule::highp_functions)
+    /// (toon: the screen-space halftone phase), which are bracketed by
+    /// `precision highp float;`.
+    Mediump,
+}
+
+/// Which GLSL ES 3.00 dialect.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GlslFlavor {
+    /// OpenGL ES 3.0.
+    #[default]
+    Gles,
+    /// WebGL 2: the same language, with WebGL's additional rules (no `webgl_`-prefixed
+    /// identifiers, identifiers of at most 1024 characters, no extensions) checked on
+    /// the written text, and naga told it targets WebGL.
+    Webgl2,
+}
+
+macro_rules! option_names {
+    ($ty:ident, $what:literal, $($variant:ident => $name:literal),+) => {
+        impl $ty {
+            /// The name used on the command line and in `interface.json`.
+            pub const fn name(self) -> &'static str {
+                match self { $($ty::$variant => $name),+ }
+            }
+        }
+
+        impl fmt::Display for $ty {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        impl FromStr for $ty {
+            type Err = String;
+
+            fn from_str(s: &str) -> Result<Self, String> {
+                match s {
+                    $($name => Ok($ty::$variant),)+
+                    _ => Err(format!(
+                        concat!("unknown ", $what, " `{}`; use one of: {}"),
+                        s,
+                        [$($name),+].join(", ")
+                    )),
+                }
+            }
+        }
+    };
+}
+
+option_names!(Precision, "GLSL precision", Highp => "highp", Mediump => "mediump");
+option_names!(GlslFlavor, "GLSL flavour", Gles => "gles", Webgl2 => "webgl2");
+
+/// The line naga's `ADJUST_COORDINATE_SPACE` writes before every return of a vertex
+/// entry point.
+const FLIP_LINE: &str =
+    "gl_Position.yz = vec2(-gl_Position.y, gl_Position.z * 2.0 - gl_Position.w);";
+/// The same without the Y flip: only GL's depth range.
+const DEPTH_ONLY_LINE: &str = "gl_Position.z = gl_Position.z * 2.0 - gl_Position.w;";
 
 /// One stage written as GLSL ES 3.00, with the names naga gave to what the host binds.
 pub(crate) struct GlslStage {
@@ -35,12 +135,16 @@ pub(crate) struct GlslStage {
     pub outputs: Vec<(u32, String)>,
 }
 
-pub(super) fn write(pass: &CheckedPass<'_>, stage: ShaderStage) -> Result<GlslStage, ExportError> {
-    let target = format!("GLSL ES 3.00 {} stage", stage_word(stage));
+pub(super) fn write(
+    pass: &CheckedPass<'_>,
+    stage: ShaderStage,
+    glsl_options: &GlslOptions,
+) -> Result<GlslStage, ExportError> {
+    let target = target_name(stage, glsl_options);
     let options = glsl::Options {
         version: glsl::Version::Embedded {
             version: 300,
-            is_webgl: false,
+            is_webgl: glsl_options.flavor == GlslFlavor::Webgl2,
         },
         writer_flags: glsl::WriterFlags::ADJUST_COORDINATE_SPACE,
         binding_map: Default::default(),
@@ -62,6 +166,21 @@ pub(super) fn write(pass: &CheckedPass<'_>, stage: ShaderStage) -> Result<GlslSt
     )
     .and_then(|mut writer| writer.write())
     .map_err(|e| pass.backend_error(&target, e))?;
+
+    let body_error = |message: String| pass.backend_error(&target, message);
+    if !glsl_options.y_flip {
+        body = match stage {
+            ShaderStage::Vertex => drop_y_flip(&body),
+            _ => negate_dfdy(&body),
+        }
+        .map_err(body_error)?;
+    }
+    if stage == ShaderStage::Fragment && glsl_options.precision == Precision::Mediump {
+        body = mediump_fragment(&body, &pass.pass.highp_functions).map_err(body_error)?;
+    }
+    if glsl_options.flavor == GlslFlavor::Webgl2 {
+        check_webgl2(&body).map_err(body_error)?;
+    }
 
     // `#version` must stay the first line, so the header goes right after it.
     let (version_line, rest) = body.split_once('\n').unwrap_or((body.as_str(), ""));
@@ -94,6 +213,172 @@ pub(super) fn write(pass: &CheckedPass<'_>, stage: ShaderStage) -> Result<GlslSt
         inputs,
         outputs,
     })
+}
+
+/// What the header says the file is, e.g. `GLSL ES 3.00 fragment stage (mediump)`.
+fn target_name(stage: ShaderStage, options: &GlslOptions) -> String {
+    let mut notes = Vec::new();
+    if options.flavor == GlslFlavor::Webgl2 {
+        notes.push("WebGL 2".to_owned());
+    }
+    if stage == ShaderStage::Fragment && options.precision == Precision::Mediump {
+        notes.push("mediump by default".to_owned());
+    }
+    if stage == ShaderStage::Vertex && !options.y_flip {
+        notes.push("no Y flip".to_owned());
+    }
+    let mut name = format!("GLSL ES 3.00 {} stage", stage_word(stage));
+    if !notes.is_empty() {
+        name.push_str(&format!(" ({})", notes.join(", ")));
+    }
+    name
+}
+
+/// Replaces naga's Y flip with the depth remap alone.
+fn drop_y_flip(text: &str) -> Result<String, String> {
+    if !text.contains(FLIP_LINE) {
+        return Err(format!(
+            "the vertex stage has no `{FLIP_LINE}` line to replace; \
+             the naga GLSL writer changed, so the Y flip cannot be turned off"
+        ));
+    }
+    Ok(text.replace(FLIP_LINE, DEPTH_ONLY_LINE))
+}
+
+/// Negates every `dFdy(..)` of a fragment stage written for no Y flip.
+///
+/// Without the flip, GL's window y grows upwards while WebGPU's framebuffer y (which
+/// `ddy` differentiates along) grows downwards, so `dFdy` has the opposite sign. Most
+/// uses do not care (`fwidth`, `abs`), but the chapter's halftone width
+/// `length(ddx - ddy)` does: unnegated it becomes `length(ddx + ddy)`, which blurs dots
+/// along the other diagonal.
+fn negate_dfdy(text: &str) -> Result<String, String> {
+    const CALL: &str = "dFdy(";
+    let mut out = String::with_capacity(text.len() + 64);
+    let mut rest = text;
+    while let Some(start) = rest.find(CALL) {
+        let preceded_by_ident = rest[..start]
+            .chars()
+            .next_back()
+            .is_some_and(|c| c.is_ascii_alphanumeric() || c == '_');
+        out.push_str(&rest[..start]);
+        let args = &rest[start + CALL.len()..];
+        if preceded_by_ident {
+            out.push_str(CALL);
+            rest = args;
+            continue;
+        }
+        let mut depth = 1usize;
+        let end = args
+            .char_indices()
+            .find(|&(_, c)| {
+                match c {
+                    '(' => depth += 1,
+                    ')' => depth -= 1,
+                    _ => {}
+                }
+                depth == 0
+            })
+            .map(|(i, _)| i)
+            .ok_or("a `dFdy(` call is not closed")?;
+        out.push_str(&format!("(-{CALL}{}))", &args[..end]));
+        rest = &args[end + 1..];
+    }
+    out.push_str(rest);
+    Ok(out)
+}
+
+/// The function definition that starts on `line`, if one does: naga writes each at
+/// column 0 as `type name(params) {`.
+fn defined_function(line: &str) -> Option<&str> {
+    if line.starts_with(char::is_whitespace) || !line.ends_with(") {") {
+        return None;
+    }
+    let (head, _) = line.split_once('(')?;
+    let mut words = head.split_whitespace();
+    let (_ty, name) = (words.next()?, words.next()?);
+    (words.next().is_none() && name != "struct").then_some(name)
+}
+
+/// Makes `mediump` the default precision of every function of a fragment stage, except
+/// those in `highp`, which are bracketed by `precision highp float;`.
+///
+/// Declarations before the first function (structs, uniform blocks, samplers, varyings)
+/// keep `highp`: GLSL ES requires uniforms to have the same precision in both stages,
+/// and the varyings carry the screen position the halftone phase is computed from.
+/// Inside a function, GLSL ES evaluates an operation at the highest precision of its
+/// operands, so a `highp` function fed `highp` varyings computes in `highp` throughout.
+fn mediump_fragment(text: &str, highp: &[String]) -> Result<String, String> {
+    let mut out = String::with_capacity(text.len() + 256);
+    let mut seen_function = false;
+    let mut in_highp = false;
+    let mut found = Vec::new();
+    for line in text.lines() {
+        if let Some(name) = defined_function(line) {
+            if !seen_function {
+                out.push_str("precision mediump float;\n\n");
+                seen_function = true;
+            }
+            if highp.iter().any(|h| h == name) {
+                out.push_str("precision highp float;\n");
+                in_highp = true;
+                found.push(name.to_owned());
+            }
+        }
+        out.push_str(line);
+        out.push('\n');
+        if in_highp && line == "}" {
+            out.push_str("precision mediump float;\n");
+            in_highp = false;
+        }
+    }
+    if !seen_function {
+        return Err("the fragment stage defines no function to make mediump".to_owned());
+    }
+    let missing: Vec<&String> = highp.iter().filter(|h| !found.contains(h)).collect();
+    if !missing.is_empty() {
+        return Err(format!(
+            "the functions to keep highp are not defined in the fragment stage under \
+             these names: {}; list the names naga writes, or leave them out of \
+             `highp_functions`",
+            missing
+                .iter()
+                .map(|m| format!("`{m}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    Ok(out)
+}
+
+/// The rules WebGL 2 adds to GLSL ES 3.00 that naga's output could break (WebGL 2.0
+/// specification, section 5 "Differences between WebGL and OpenGL ES 3.0").
+fn check_webgl2(text: &str) -> Result<(), String> {
+    if let Some(line) = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("#extension"))
+    {
+        return Err(format!(
+            "WebGL 2 enables extensions only at run time, but the file requires `{}`",
+            line.trim()
+        ));
+    }
+    for word in text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
+        if word.starts_with("webgl_") || word.starts_with("_webgl_") {
+            return Err(format!(
+                "`{word}`: WebGL 2 reserves identifiers starting with `webgl_` and `_webgl_`; \
+                 rename the Rust item it comes from"
+            ));
+        }
+        if word.len() > 1024 {
+            return Err(format!(
+                "an identifier of {} characters (`{}...`): WebGL 2 allows at most 1024",
+                word.len(),
+                &word[..40]
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The global `in` and `out` variables of a GLSL file, in declaration order.
@@ -161,4 +446,48 @@ fn match_locations(
         .zip(declared)
         .map(|(slot, name)| (slot.location, name.clone()))
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dfdy_is_negated_with_its_whole_argument() {
+        let text = "float a = dFdy(x);\nvec2 b = dFdy(f(x, (y)));\nfloat c = mydFdy(z);\n";
+        assert_eq!(
+            negate_dfdy(text).unwrap(),
+            "float a = (-dFdy(x));\nvec2 b = (-dFdy(f(x, (y))));\nfloat c = mydFdy(z);\n"
+        );
+        assert!(negate_dfdy("float a = dFdy(x;\n").is_err());
+    }
+
+    #[test]
+    fn mediump_brackets_only_the_listed_functions() {
+        let text = "precision highp float;\nstruct S {\n    float a;\n};\n\
+                    float keep(float x) {\n    return x;\n}\n\
+                    float fast(float x) {\n    return x;\n}\n\
+                    void main() {\n    return;\n}\n";
+        let out = mediump_fragment(text, &["keep".to_owned()]).unwrap();
+        let expected = "precision highp float;\nstruct S {\n    float a;\n};\n\
+                        precision mediump float;\n\n\
+                        precision highp float;\nfloat keep(float x) {\n    return x;\n}\n\
+                        precision mediump float;\n\
+                        float fast(float x) {\n    return x;\n}\n\
+                        void main() {\n    return;\n}\n";
+        assert_eq!(out, expected);
+        let missing = mediump_fragment(text, &["absent".to_owned()]).unwrap_err();
+        assert!(missing.contains("`absent`"), "{missing}");
+    }
+
+    #[test]
+    fn webgl2_rules_are_checked() {
+        assert!(check_webgl2("float x;\n").is_ok());
+        assert!(check_webgl2("#extension GL_OES_foo : require\n").is_err());
+        assert!(check_webgl2("float webgl_x;\n")
+            .unwrap_err()
+            .contains("webgl_"));
+        let long = format!("float {};\n", "a".repeat(1025));
+        assert!(check_webgl2(&long).unwrap_err().contains("1024"));
+    }
 }

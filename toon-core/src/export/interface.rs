@@ -11,6 +11,8 @@ use naga::{
 };
 use serde::{Deserialize, Serialize};
 
+use super::glsl::{GlslFlavor, GlslOptions};
+use super::host::{address_name, color_space_name, filter_name, PipelineState};
 use super::{CheckedPass, ExportError, PassOutputs, GENERATOR};
 
 /// The version of the manifest's layout; it changes when a field changes meaning or
@@ -24,15 +26,49 @@ pub struct Interface {
     pub schema: u32,
     /// The tool that wrote the file, e.g. `toon 0.1.0`.
     pub generator: String,
+    /// How the GLSL ES files were written.
+    pub glsl: GlslManifest,
     /// The passes by name.
     pub passes: BTreeMap<String, PassInterface>,
 }
 
+/// The choices the GLSL ES files were written with, and what they ask of the host.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GlslManifest {
+    /// `gles` or `webgl2`.
+    pub flavor: String,
+    /// The fragment stage's default float precision: `highp` or `mediump`.
+    pub fragment_precision: String,
+    /// Whether the vertex stage flips Y (render-to-texture convention, rows read back
+    /// top-first); `false` for drawing straight to the screen.
+    pub y_flip: bool,
+    /// The winding of front faces to give `glFrontFace`: `cw` with the Y flip (which
+    /// reverses winding), `ccw` without.
+    pub front_face: String,
+}
+
+impl GlslManifest {
+    fn new(options: &GlslOptions) -> Self {
+        GlslManifest {
+            flavor: options.flavor.name().to_owned(),
+            fragment_precision: options.precision.name().to_owned(),
+            y_flip: options.y_flip,
+            front_face: if options.y_flip { "cw" } else { "ccw" }.to_owned(),
+        }
+    }
+
+    /// Whether the files follow WebGL 2's rules.
+    pub fn is_webgl2(&self) -> bool {
+        self.flavor == GlslFlavor::Webgl2.name()
+    }
+}
+
 impl Interface {
-    pub(crate) fn new() -> Self {
+    pub(crate) fn new(glsl: &GlslOptions) -> Self {
         Interface {
             schema: SCHEMA,
             generator: GENERATOR.to_owned(),
+            glsl: GlslManifest::new(glsl),
             passes: BTreeMap::new(),
         }
     }
@@ -66,6 +102,9 @@ pub struct PassInterface {
     pub samplers: Vec<Sampler>,
     /// The entry point names in each target's files.
     pub entry_points: EntryPoints,
+    /// The fixed-function state to draw the pass with; `null` when the module was built
+    /// without a program that records it.
+    pub pipeline: Option<PipelineState>,
 }
 
 /// One vertex attribute.
@@ -204,6 +243,10 @@ pub struct Texture {
     pub sample_type: String,
     /// Whether it is multisampled.
     pub multisampled: bool,
+    /// How its texels are encoded: `srgb` (upload as `Rgba8UnormSrgb` /
+    /// `GL_SRGB8_ALPHA8`, so sampling decodes to linear) or `linear`; `null` when not
+    /// recorded.
+    pub color_space: Option<String>,
     /// The stages that read it.
     pub stages: Vec<String>,
     /// The MSL `[[texture(N)]]` slot.
@@ -223,12 +266,26 @@ pub struct Sampler {
     pub binding: u32,
     /// Whether it is a comparison sampler.
     pub comparison: bool,
+    /// The filtering and addressing to create it with; `null` when not recorded.
+    pub state: Option<SamplerState>,
     /// The stages that use it.
     pub stages: Vec<String>,
     /// The MSL `[[sampler(N)]]` slot.
     pub msl_slot: u32,
     /// The position in `nagaGroup<group>SamplerIndexArray` of the HLSL file.
     pub hlsl: HlslRegister,
+}
+
+/// A sampler's filtering and addressing, in wgpu's spelling.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SamplerState {
+    /// `nearest` or `linear`, for magnification and minification alike (the textures
+    /// have one level, so there is no mipmap filter).
+    pub filter: String,
+    /// `repeat` or `clamp-to-edge`, horizontally (GL's S).
+    pub address_u: String,
+    /// The same, vertically (GL's T).
+    pub address_v: String,
 }
 
 /// A vertex and a fragment entry point name.
@@ -659,6 +716,11 @@ pub(crate) fn reflect(
             dimension: dimension_name(dim, arrayed).to_owned(),
             sample_type: sample_type.to_owned(),
             multisampled,
+            color_space: pass
+                .pass
+                .host
+                .color_space(r.binding.group, r.binding.binding)
+                .map(|c| color_space_name(c).to_owned()),
             stages: stages(r),
             msl_slot: r.msl_slot,
             hlsl: hlsl(r),
@@ -675,6 +737,15 @@ pub(crate) fn reflect(
                 module.types[module.global_variables[r.handle].ty].inner,
                 TypeInner::Sampler { comparison: true }
             ),
+            state: pass
+                .pass
+                .host
+                .sampler(r.binding.group, r.binding.binding)
+                .map(|s| SamplerState {
+                    filter: filter_name(s.filter).to_owned(),
+                    address_u: address_name(s.address_u).to_owned(),
+                    address_v: address_name(s.address_v).to_owned(),
+                }),
             stages: stages(r),
             msl_slot: r.msl_slot,
             hlsl: hlsl(r),
@@ -703,6 +774,7 @@ pub(crate) fn reflect(
         textures,
         samplers,
         entry_points,
+        pipeline: pass.pass.host.pipeline.clone(),
     })
 }
 

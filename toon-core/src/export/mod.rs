@@ -20,6 +20,7 @@
 
 mod glsl;
 mod hlsl;
+pub mod host;
 pub mod interface;
 mod msl;
 mod spirv;
@@ -32,6 +33,8 @@ use std::str::FromStr;
 use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
 use naga::ShaderStage;
 
+pub use glsl::{GlslFlavor, GlslOptions, Precision};
+pub use host::{BindingSetup, CullFace, HostSetup, PipelineState};
 pub use interface::Interface;
 
 /// The version written into every header and into `interface.json`, so a file found in
@@ -40,7 +43,7 @@ pub const GENERATOR: &str = concat!("toon ", env!("CARGO_PKG_VERSION"));
 
 /// One render pass of a program: a naga module holding exactly one vertex and one
 /// fragment entry point.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct PassModule {
     /// The pass name ("toon", "outline"); it names the files, so it must be a plain
     /// file-name stem (letters, digits, `_`, `-`).
@@ -52,6 +55,20 @@ pub struct PassModule {
     /// Rust paths of the `#[shader]` functions the module was built from, listed in the
     /// header of every file so a reader can find the source of generated code.
     pub source_functions: Vec<String>,
+    /// Functions of the fragment stage whose arithmetic needs `highp` (by their names in
+    /// the GLSL text, which are the Rust names): they stay `highp` when the GLSL is
+    /// written with [`Precision::Mediump`].
+    pub highp_functions: Vec<String>,
+    /// What the host must set up that the IR does not say (texture encodings, sampler
+    /// state, pipeline state), written into `interface.json`.
+    pub host: HostSetup,
+}
+
+/// Choices about how the files are written that the IR leaves open.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct EmitOptions {
+    /// The GLSL ES files' precision, flavour and Y convention.
+    pub glsl: GlslOptions,
 }
 
 /// A shading language (or binary format) the passes can be written in.
@@ -248,6 +265,15 @@ impl CheckedPass<'_> {
 ///
 /// The result depends only on the input: the same passes give byte-identical files.
 pub fn emit(passes: &[PassModule], targets: &[Target]) -> Result<Vec<EmittedFile>, ExportError> {
+    emit_with(passes, targets, &EmitOptions::default())
+}
+
+/// [`emit`] with the choices in `options`.
+pub fn emit_with(
+    passes: &[PassModule],
+    targets: &[Target],
+    options: &EmitOptions,
+) -> Result<Vec<EmittedFile>, ExportError> {
     let mut seen = std::collections::BTreeSet::new();
     for pass in passes {
         check_pass_name(&pass.name)?;
@@ -257,10 +283,10 @@ pub fn emit(passes: &[PassModule], targets: &[Target]) -> Result<Vec<EmittedFile
     }
 
     let mut files = Vec::new();
-    let mut manifest = interface::Interface::new();
+    let mut manifest = interface::Interface::new(&options.glsl);
     for pass in passes {
         let checked = check(pass)?;
-        let outputs = write_all(&checked)?;
+        let outputs = write_all(&checked, options)?;
         manifest
             .passes
             .insert(pass.name.clone(), interface::reflect(&checked, &outputs)?);
@@ -404,15 +430,15 @@ impl PassOutputs {
     }
 }
 
-fn write_all(pass: &CheckedPass<'_>) -> Result<PassOutputs, ExportError> {
+fn write_all(pass: &CheckedPass<'_>, options: &EmitOptions) -> Result<PassOutputs, ExportError> {
     let resources = interface::Resources::collect(pass)?;
     Ok(PassOutputs {
         msl: msl::write(pass, &resources)?,
         hlsl: hlsl::write(pass, &resources)?,
         resources,
         wgsl: wgsl::write(pass)?,
-        glsl_vertex: glsl::write(pass, ShaderStage::Vertex)?,
-        glsl_fragment: glsl::write(pass, ShaderStage::Fragment)?,
+        glsl_vertex: glsl::write(pass, ShaderStage::Vertex, &options.glsl)?,
+        glsl_fragment: glsl::write(pass, ShaderStage::Fragment, &options.glsl)?,
         spirv_vertex: spirv::write(pass, ShaderStage::Vertex)?,
         spirv_fragment: spirv::write(pass, ShaderStage::Fragment)?,
     })

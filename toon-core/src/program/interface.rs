@@ -89,6 +89,8 @@ impl Default for Material {
 
 /// Group-0 binding slots, the same in both passes.
 pub mod bindings {
+    use crate::dsl::texture::{ColorSpace, Sampler};
+
     /// [`super::SceneUniforms`].
     pub const SCENE: u32 = 0;
     /// [`super::Material`].
@@ -105,4 +107,37 @@ pub mod bindings {
     pub const LINEAR_SAMPLER: u32 = 6;
     /// Nearest filtering, clamp to edge: the light ramp.
     pub const RAMP_SAMPLER: u32 = 7;
+
+    /// The state of [`LINEAR_SAMPLER`]: the material maps tile and blend.
+    pub const LINEAR_SAMPLER_STATE: Sampler = Sampler::linear_repeat();
+    /// The state of [`RAMP_SAMPLER`]: nearest, so the ramp's steps stay hard, and
+    /// clamped, so `n·l = 1` does not wrap round to the dark end.
+    pub const RAMP_SAMPLER_STATE: Sampler = Sampler::nearest_clamp();
+
+    /// The encoding each map binding expects: colour maps are sRGB, data maps linear.
+    pub const MAP_COLOR_SPACES: [(u32, ColorSpace); 4] = [
+        (DIFFUSE_MAP, ColorSpace::Srgb),
+        (LIGHT_RAMP, ColorSpace::Linear),
+        (EMISSION_MAP, ColorSpace::Srgb),
+        (OUTLINE_THICKNESS_MAP, ColorSpace::Linear),
+    ];
+}
+
+/// The host set-up shared by both passes' bindings (group 0): each map's encoding and
+/// each sampler's state, for `interface.json`.
+pub fn binding_setup() -> std::collections::BTreeMap<(u32, u32), crate::export::BindingSetup> {
+    use crate::export::BindingSetup;
+    let mut setup: std::collections::BTreeMap<_, _> = bindings::MAP_COLOR_SPACES
+        .iter()
+        .map(|&(binding, color_space)| ((0, binding), BindingSetup::Texture { color_space }))
+        .collect();
+    setup.insert(
+        (0, bindings::LINEAR_SAMPLER),
+        BindingSetup::Sampler(bindings::LINEAR_SAMPLER_STATE),
+    );
+    setup.insert(
+        (0, bindings::RAMP_SAMPLER),
+        BindingSetup::Sampler(bindings::RAMP_SAMPLER_STATE),
+    );
+    setup
 }

@@ -6,7 +6,7 @@ pub mod outline;
 pub mod stages;
 pub mod toon;
 
-use crate::export::PassModule;
+use crate::export::{CullFace, HostSetup, PassModule, PipelineState};
 use crate::ir::{IrError, ModuleBuilder};
 
 /// A program that failed to build.
@@ -38,6 +38,22 @@ pub fn toon_module() -> Result<naga::Module, IrError> {
     mb.finish()
 }
 
+/// How the technique draws a pass: per object, the outline (order 0, front faces culled,
+/// depth tested but not written, so the hull never hides the object's own toon pass)
+/// then the toon pass (order 1, back faces culled, depth tested and written), into an
+/// `Rgba8Unorm` target that receives display-encoded colour (`gamma_convert` is the
+/// shader's last step).
+fn pipeline_state(order: u32, cull: CullFace, depth_write: bool) -> PipelineState {
+    PipelineState {
+        order,
+        cull,
+        depth_compare: Some("less".to_owned()),
+        depth_write,
+        color_format: "rgba8unorm".to_owned(),
+        color_encoding: "display".to_owned(),
+    }
+}
+
 /// The Rust paths of the shader functions a pass is built from, for file headers.
 fn sources(pass: &str) -> Vec<String> {
     let functions: &[&str] = match pass {
@@ -49,7 +65,7 @@ fn sources(pass: &str) -> Vec<String> {
         _ => &[
             "toon_core::program::toon::toon_vs",
             "toon_core::program::toon::toon_fs",
-            "toon_core::shading::{rotate_uv, camera_fade, ramp_sample, halftone, softlight, gamma_convert}",
+            "toon_core::shading::{camera_fade, ramp_sample, screen_halftone, rotate_uv, halftone, softlight, gamma_convert}",
         ],
     };
     functions.iter().map(|s| s.to_string()).collect()
@@ -71,12 +87,25 @@ pub fn default_program() -> Result<Vec<PassModule>, ProgramError> {
             module: outline,
             variant: "default".into(),
             source_functions: sources("outline"),
+            highp_functions: Vec::new(),
+            host: HostSetup {
+                bindings: interface::binding_setup(),
+                pipeline: Some(pipeline_state(0, CullFace::Front, false)),
+            },
         },
         PassModule {
             name: "toon".into(),
             module: toon,
             variant: "default".into(),
             source_functions: sources("toon"),
+            highp_functions: toon::HIGHP_FUNCTIONS
+                .iter()
+                .map(|f| f.to_string())
+                .collect(),
+            host: HostSetup {
+                bindings: interface::binding_setup(),
+                pipeline: Some(pipeline_state(1, CullFace::Back, true)),
+            },
         },
     ])
 }

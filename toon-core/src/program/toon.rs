@@ -4,6 +4,12 @@ use super::interface::{Material, SceneUniforms, ToonVertex};
 use crate::dsl::*;
 use crate::shading::*;
 
+/// The fragment stage's functions that must run at `highp` when the GLSL ES files are
+/// written with a `mediump` default: the screen-space halftone phase, whose cell phase
+/// `fmod(uv, 1 / repeat_rate)` and derivative-based width need more than half
+/// precision's 11 significant bits (`docs/interface.md`, "Precision").
+pub const HIGHP_FUNCTIONS: [&str; 3] = ["screen_halftone", "rotate_uv", "halftone"];
+
 /// What the toon vertex stage hands the fragment stage.
 #[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
 pub struct ToonVaryings {
@@ -53,10 +59,6 @@ pub fn toon_fs(
     #[sampler(binding = 6)] linear_sampler: &Sampler,
     #[sampler(binding = 7)] ramp_sampler: &Sampler,
 ) -> Vec4 {
-    let screen_uv = rotate_uv(
-        v.screen.xy() / v.screen.w * 0.5 + 0.5,
-        material.ht_pattern_angle,
-    );
     let cam_dist = length(v.world_position - scene.camera_position);
     let ht_alpha_fade = camera_fade(cam_dist, material.min_fade, material.max_fade);
     let diffuse = sample(diffuse_map, linear_sampler, v.uv).xyz();
@@ -64,7 +66,13 @@ pub fn toon_fs(
     let lbtn = ramp_sample(light_ramp, ramp_sampler, n_dot_l) * 0.5;
     let dot_size = (1.0 - n_dot_l) * material.ht_scale;
     let ht_cutoff = step(material.ht_cutoff, dot_size);
-    let ht = halftone(material.repeat_rate, dot_size, screen_uv) * ht_cutoff * ht_alpha_fade;
+    let ht = screen_halftone(
+        v.screen,
+        material.ht_pattern_angle,
+        material.repeat_rate,
+        dot_size,
+    ) * ht_cutoff
+        * ht_alpha_fade;
     let ht_color = mix(Vec3::splat(lbtn), material.ht_color, ht);
     let emission = sample(emission_map, linear_sampler, v.uv).xyz();
     let result = softlight(ht_color, diffuse) + diffuse * emission * material.emission_intensity;

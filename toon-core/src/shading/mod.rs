@@ -31,6 +31,17 @@ pub fn halftone(repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32 {
     smoothstep(dist - width, dist + width, radius)
 }
 
+/// The halftone at a fragment from its interpolated clip position `screen` (the
+/// chapter's `screenPos`): the normalized screen position, rotated by `angle`
+/// ([`rotate_uv`]), through [`halftone`]. The whole screen-space phase sits in this one
+/// function so a target with reduced precision can keep it at full precision as a
+/// unit: at 80 cells per screen, half precision would misplace a 1080p dot by a pixel.
+#[shader]
+pub fn screen_halftone(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
+    let uv = rotate_uv(screen.xy() / screen.w * 0.5 + 0.5, angle);
+    halftone(repeat_rate, dot_size, uv)
+}
+
 /// One channel of soft light: `blend` (the shading layer) lightens or darkens `base`.
 #[shader]
 pub fn softlight_channel(blend: f32, base: f32) -> f32 {

@@ -12,7 +12,7 @@ use super::target::Target;
 use super::{ClipVertex, SimError, SimOptions, MAX_SIZE};
 use crate::dsl::lanes::{Vec2x4, Vec3x4, Vec4x4};
 use crate::dsl::texture::Sampler;
-use crate::program::interface::{Material, SceneUniforms, ToonVertex};
+use crate::program::interface::{bindings, Material, SceneUniforms, ToonVertex};
 use crate::program::outline::{outline_fs, outline_vs};
 use crate::program::toon::{toon_fs, toon_vs, ToonVaryings, ToonVaryingsLanes};
 use crate::scene::{Maps, Object, Scene};
@@ -114,8 +114,8 @@ pub fn render_with(
             uniforms,
             material: object.material,
             maps: &object.maps,
-            linear_sampler: Sampler::linear_repeat(),
-            ramp_sampler: Sampler::nearest_clamp(),
+            linear_sampler: bindings::LINEAR_SAMPLER_STATE,
+            ramp_sampler: bindings::RAMP_SAMPLER_STATE,
         };
         let state = RasterState {
             cull: Cull::Back,
@@ -149,7 +149,7 @@ fn outline_draw<'a>(
     object: &'a Object,
     uniforms: &SceneUniforms,
 ) -> impl BandRaster + 'a {
-    let linear = Sampler::linear_repeat();
+    let linear = bindings::LINEAR_SAMPLER_STATE;
     let vertices: Vec<ClipVertex<0>> = object
         .mesh
         .vertices

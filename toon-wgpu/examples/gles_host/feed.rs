@@ -8,6 +8,7 @@
 
 use glow::HasContext;
 use toon_core::dsl::Texture2d;
+use toon_core::export::interface::SamplerState;
 use toon_core::ir::{ShaderType, UniformBlock};
 use toon_core::mesh::Mesh;
 use toon_core::program::interface::{bindings, Material, SceneUniforms};
@@ -100,36 +101,45 @@ impl MapData {
     }
 }
 
-/// A sampler's filtering and addressing, as the wgpu renderer creates it.
+/// A sampler's filtering and addressing as GL enums, read from the manifest's
+/// `samplers[].state`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct SamplerState {
+pub struct SamplerGl {
     /// `GL_LINEAR` or `GL_NEAREST`, for both minification and magnification: the maps
     /// have one level, so no mipmap filter applies.
     filter: u32,
-    /// `GL_REPEAT` or `GL_CLAMP_TO_EDGE`, in s, t and r.
-    wrap: u32,
+    /// `GL_REPEAT` or `GL_CLAMP_TO_EDGE`, in s.
+    wrap_s: u32,
+    /// The same in t (and r).
+    wrap_t: u32,
 }
 
-/// The samplers the host has, by `(group, binding)`.
-const SAMPLERS: [((u32, u32), SamplerState); 2] = [
-    // The material maps: bilinear, tiled.
-    (
-        (GROUP, bindings::LINEAR_SAMPLER),
-        SamplerState {
-            filter: glow::LINEAR,
-            wrap: glow::REPEAT,
-        },
-    ),
-    // The light ramp: nearest, so its steps stay hard, and clamped, so n·l = 1 does
-    // not wrap round to the dark end.
-    (
-        (GROUP, bindings::RAMP_SAMPLER),
-        SamplerState {
-            filter: glow::NEAREST,
-            wrap: glow::CLAMP_TO_EDGE,
-        },
-    ),
-];
+impl SamplerGl {
+    /// The GL state for the manifest's description, or what is wrong with it.
+    pub fn from_manifest(state: &SamplerState) -> Result<SamplerGl, String> {
+        let filter = match state.filter.as_str() {
+            "linear" => glow::LINEAR,
+            "nearest" => glow::NEAREST,
+            other => {
+                return Err(format!(
+                    "filter `{other}` is neither `linear` nor `nearest`"
+                ))
+            }
+        };
+        let wrap = |mode: &str| match mode {
+            "repeat" => Ok(glow::REPEAT),
+            "clamp-to-edge" => Ok(glow::CLAMP_TO_EDGE),
+            other => Err(format!(
+                "address mode `{other}` is neither `repeat` nor `clamp-to-edge`"
+            )),
+        };
+        Ok(SamplerGl {
+            filter,
+            wrap_s: wrap(&state.address_u)?,
+            wrap_t: wrap(&state.address_v)?,
+        })
+    }
+}
 
 /// GL sampler objects, one per sampler the host has, by `(group, binding)`.
 ///
@@ -141,20 +151,35 @@ pub struct SamplerObjects {
 }
 
 impl SamplerObjects {
-    /// Whether the host has a sampler at `@group(group) @binding(binding)`.
-    pub fn knows(group: u32, binding: u32) -> bool {
-        SAMPLERS.iter().any(|&(key, _)| key == (group, binding))
-    }
-
-    /// Creates every sampler object.
+    /// Creates one sampler object per `(group, binding)` in `states` (the passes'
+    /// samplers, as their manifest entries describe them). Two passes that give one
+    /// binding different states are refused: the wgpu renderer shares one sampler
+    /// between the passes, and so does this host.
     ///
     /// # Safety
     /// `gl` must be current on this thread.
-    pub unsafe fn new(gl: &glow::Context) -> Result<SamplerObjects, HostError> {
+    pub unsafe fn new(
+        gl: &glow::Context,
+        states: &[((u32, u32), SamplerGl)],
+    ) -> Result<SamplerObjects, HostError> {
+        let mut unique: Vec<((u32, u32), SamplerGl)> = Vec::new();
+        for &(key, state) in states {
+            match unique.iter().find(|(k, _)| *k == key) {
+                Some((_, known)) if *known != state => {
+                    return Err(HostError::Shaders(format!(
+                        "interface.json gives the sampler at group {} binding {} a different \
+                         state in each pass; emit the shaders again",
+                        key.0, key.1
+                    )))
+                }
+                Some(_) => {}
+                None => unique.push((key, state)),
+            }
+        }
         let mut objects = SamplerObjects {
             objects: Vec::new(),
         };
-        for (key, state) in SAMPLERS {
+        for (key, state) in unique {
             // SAFETY: `gl` is current (the caller's promise).
             unsafe {
                 let sampler = match gl.create_sampler() {
@@ -164,12 +189,12 @@ impl SamplerObjects {
                         return Err(HostError::Gl(format!("glGenSamplers failed: {e}")));
                     }
                 };
-                let (filter, wrap) = (state.filter as i32, state.wrap as i32);
+                let filter = state.filter as i32;
                 gl.sampler_parameter_i32(sampler, glow::TEXTURE_MIN_FILTER, filter);
                 gl.sampler_parameter_i32(sampler, glow::TEXTURE_MAG_FILTER, filter);
-                gl.sampler_parameter_i32(sampler, glow::TEXTURE_WRAP_S, wrap);
-                gl.sampler_parameter_i32(sampler, glow::TEXTURE_WRAP_T, wrap);
-                gl.sampler_parameter_i32(sampler, glow::TEXTURE_WRAP_R, wrap);
+                gl.sampler_parameter_i32(sampler, glow::TEXTURE_WRAP_S, state.wrap_s as i32);
+                gl.sampler_parameter_i32(sampler, glow::TEXTURE_WRAP_T, state.wrap_t as i32);
+                gl.sampler_parameter_i32(sampler, glow::TEXTURE_WRAP_R, state.wrap_t as i32);
                 objects.objects.push((key, sampler));
             }
         }

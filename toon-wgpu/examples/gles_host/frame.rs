@@ -1,16 +1,19 @@
 //! One frame: every object's outline and toon pass into a framebuffer object, read
 //! back as an image.
 //!
-//! The GL state reproduces the wgpu renderer's pipelines: an RGBA8 (linear) colour
-//! target, since the toon pass writes display-encoded colour itself; a 32-bit float
-//! depth buffer cleared to 1.0 with the `GL_LESS` test; the outline pass with front
-//! faces culled and depth writes off, then the toon pass with back faces culled and
-//! depth writes on.
+//! The GL state is what each pass's `pipeline` entry in the manifest says (the wgpu
+//! renderer's pipelines): an RGBA8 (linear) colour target, since the toon pass writes
+//! display-encoded colour itself; a 32-bit float depth buffer cleared to 1.0 with the
+//! `GL_LESS` test; per object, the passes in `order` with their culling and depth
+//! writes (the outline with front faces culled and depth writes off, then the toon pass
+//! with back faces culled and depth writes on).
 
 use glow::HasContext;
 use image::RgbaImage;
 use toon_core::dsl::ColorSpace;
 use toon_core::scene::{Object, Scene};
+
+use toon_core::export::interface::GlslManifest;
 
 use super::feed::{self, BlockData, MapData, SamplerObjects};
 use super::program::{check_error, PassProgram};
@@ -30,15 +33,55 @@ impl Default for RenderOptions {
     }
 }
 
+/// How the GLSL files map clip space to the framebuffer (`interface.json`'s `glsl`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Conventions {
+    /// `GL_CW` or `GL_CCW`: front faces as they land in window space.
+    front_face: u32,
+    /// Whether the vertex stage flips Y. With the flip, WebGPU's top row lands at GL's
+    /// window y = 0, which `glReadPixels` returns first; without it the rows come back
+    /// bottom first and are reversed here.
+    y_flip: bool,
+}
+
+impl Conventions {
+    /// The conventions the manifest describes.
+    pub fn from_manifest(glsl: &GlslManifest) -> Result<Conventions, HostError> {
+        let front_face = match glsl.front_face.as_str() {
+            "cw" => glow::CW,
+            "ccw" => glow::CCW,
+            other => {
+                return Err(HostError::Shaders(format!(
+                    "interface.json: glsl.front_face is `{other}`, neither `cw` nor `ccw`"
+                )))
+            }
+        };
+        Ok(Conventions {
+            front_face,
+            y_flip: glsl.y_flip,
+        })
+    }
+}
+
+/// Everything built from the shader folder that a frame draws with.
+pub struct Programs<'a> {
+    /// The outline pass.
+    pub outline: &'a PassProgram,
+    /// The toon pass.
+    pub toon: &'a PassProgram,
+    /// The sampler objects both passes use.
+    pub samplers: &'a SamplerObjects,
+    /// How the files map clip space to the framebuffer.
+    pub conventions: &'a Conventions,
+}
+
 /// Draws `scene` and reads it back, rows top to bottom.
 ///
 /// # Safety
 /// `gl` must be current on this thread, and the programs and samplers made in it.
 pub unsafe fn draw(
     gl: &glow::Context,
-    outline: &PassProgram,
-    toon: &PassProgram,
-    samplers: &SamplerObjects,
+    programs: &Programs<'_>,
     scene: &Scene,
     options: &RenderOptions,
 ) -> Result<RgbaImage, HostError> {
@@ -58,7 +101,7 @@ pub unsafe fn draw(
             )));
         }
         let target = Target::new(gl, width as i32, height as i32)?;
-        let result = draw_into(gl, &target, outline, toon, samplers, scene, options);
+        let result = draw_into(gl, &target, programs, scene, options);
         target.delete(gl);
         result
     }
@@ -67,12 +110,16 @@ pub unsafe fn draw(
 unsafe fn draw_into(
     gl: &glow::Context,
     target: &Target,
-    outline: &PassProgram,
-    toon: &PassProgram,
-    samplers: &SamplerObjects,
+    programs: &Programs<'_>,
     scene: &Scene,
     options: &RenderOptions,
 ) -> Result<RgbaImage, HostError> {
+    let Programs {
+        outline,
+        toon,
+        samplers,
+        conventions,
+    } = *programs;
     // SAFETY: `gl` is current and `target` is its framebuffer (the caller's promise).
     unsafe {
         gl.bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
@@ -87,11 +134,11 @@ unsafe fn draw_into(
         // The GLSL maps WebGPU's depth 0..1 to GL's -1..1 itself (`z * 2 - w`), so the
         // default depth range gives back the depth WebGPU would store.
         gl.depth_range_f32(0.0, 1.0);
-        gl.enable(glow::CULL_FACE);
-        // Meshes are counter-clockwise seen from the front in WebGPU's clip space. The
-        // vertex stage negates y (naga's `ADJUST_COORDINATE_SPACE`), which mirrors the
-        // triangles on screen, so in GL's window space front faces are clockwise.
-        gl.front_face(glow::CW);
+        // Meshes are counter-clockwise seen from the front in WebGPU's clip space. A
+        // vertex stage that negates y (naga's `ADJUST_COORDINATE_SPACE`) mirrors the
+        // triangles on screen, so in GL's window space front faces are then clockwise;
+        // the manifest says which.
+        gl.front_face(conventions.front_face);
         gl.color_mask(true, true, true, true);
         gl.depth_mask(true);
         let bg = scene.background;
@@ -101,15 +148,32 @@ unsafe fn draw_into(
         check_error(gl, "clearing the target")?;
 
         for object in &scene.objects {
+            // Each map is uploaded in the format of its own encoding; the shaders must
+            // expect that encoding, or sampling would decode it wrongly.
+            for unit in outline.textures.iter().chain(&toon.textures) {
+                let stored = unit.map.texture(&object.maps).color_space();
+                if stored != unit.color_space {
+                    return Err(HostError::Shaders(format!(
+                        "object `{}`: its {:?} map is stored {stored:?}, but interface.json \
+                         says the shaders read it as {:?}",
+                        object.name, unit.map, unit.color_space
+                    )));
+                }
+            }
             let Some(uploaded) = ObjectGl::upload(gl, scene, object)? else {
                 continue;
             };
-            let mut result = Ok(());
+            let mut passes = vec![toon];
             if options.outline {
-                result = draw_pass(gl, outline, samplers, &uploaded, glow::FRONT, false);
+                passes.push(outline);
             }
-            if result.is_ok() {
-                result = draw_pass(gl, toon, samplers, &uploaded, glow::BACK, true);
+            passes.sort_by_key(|pass| pass.order);
+            let mut result = Ok(());
+            for pass in passes {
+                result = draw_pass(gl, pass, samplers, &uploaded);
+                if result.is_err() {
+                    break;
+                }
             }
             uploaded.delete(gl);
             result.map_err(|e| match e {
@@ -118,9 +182,6 @@ unsafe fn draw_into(
             })?;
         }
 
-        // The vertex stage negated y, so WebGPU's top row (clip y = +1) arrived at
-        // GL's window y = 0, the bottom row, which glReadPixels returns first: the rows
-        // come back top to bottom already, and are not reversed here.
         let mut pixels = vec![0u8; target.width as usize * target.height as usize * 4];
         gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
         gl.read_pixels(
@@ -134,6 +195,10 @@ unsafe fn draw_into(
         );
         gl.bind_framebuffer(glow::FRAMEBUFFER, None);
         check_error(gl, "reading the frame back")?;
+        if !conventions.y_flip {
+            let row = target.width as usize * 4;
+            pixels = pixels.chunks_exact(row).rev().flatten().copied().collect();
+        }
         Ok(
             RgbaImage::from_raw(target.width as u32, target.height as u32, pixels)
                 .expect("the buffer holds width * height RGBA pixels"),
@@ -148,8 +213,6 @@ unsafe fn draw_pass(
     pass: &PassProgram,
     samplers: &SamplerObjects,
     object: &ObjectGl,
-    cull: u32,
-    depth_write: bool,
 ) -> Result<(), HostError> {
     // SAFETY: `gl` is current and every object used was made in it (the caller's
     // promise).
@@ -187,8 +250,14 @@ unsafe fn draw_pass(
         }
         gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(object.indices));
 
-        gl.cull_face(cull);
-        gl.depth_mask(depth_write);
+        match pass.cull {
+            Some(face) => {
+                gl.enable(glow::CULL_FACE);
+                gl.cull_face(face);
+            }
+            None => gl.disable(glow::CULL_FACE),
+        }
+        gl.depth_mask(pass.depth_write);
         gl.draw_elements(glow::TRIANGLES, object.index_count, glow::UNSIGNED_INT, 0);
 
         gl.bind_vertex_array(None);

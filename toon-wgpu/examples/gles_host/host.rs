@@ -8,14 +8,17 @@
 //! 2. [`egl::Headless`]: a GLES 3 context (an app already has one);
 //! 3. [`program::PassProgram::build`]: compile and link each pass, then bind it as the
 //!    manifest says: attribute locations, uniform blocks (per stage) to binding
-//!    points, combined samplers to texture units;
-//! 4. [`frame::draw`]: per object, upload the mesh, the four maps and the two uniform
-//!    blocks, draw the outline pass and then the toon pass into a framebuffer object,
-//!    and read the picture back.
+//!    points, combined samplers to texture units, sampler objects with each
+//!    sampler's `state`;
+//! 4. [`frame::draw`]: per object, upload the mesh, the four maps (sRGB or linear as
+//!    each texture's `color_space` says) and the two uniform blocks, draw the passes
+//!    in their `pipeline.order` with their culling and depth writes into a framebuffer
+//!    object, with `glsl.front_face`, and read the picture back (reversing the rows
+//!    when the files were written without the Y flip).
 //!
 //! What the manifest cannot say, because it is the app's data, is in [`feed`]: which
-//! bytes go to which block, which map to which texture, which filtering each sampler
-//! has and where each attribute sits in the vertex buffer.
+//! bytes go to which block, which map to which texture, and where each attribute sits
+//! in the vertex buffer.
 
 mod egl;
 mod feed;
@@ -166,6 +169,7 @@ pub struct Host {
     outline: PassProgram,
     toon: PassProgram,
     samplers: feed::SamplerObjects,
+    conventions: frame::Conventions,
     renderer: String,
     context: egl::Headless,
     /// A GL context is current on one thread only; this keeps `Host` on the thread that
@@ -208,7 +212,19 @@ impl Host {
                     return Err(e);
                 }
             };
-            let samplers = match feed::SamplerObjects::new(&gl) {
+            let states: Vec<_> = [&outline, &toon]
+                .iter()
+                .flat_map(|pass| pass.samplers.iter().copied())
+                .collect();
+            let conventions = match frame::Conventions::from_manifest(&files.interface.glsl) {
+                Ok(conventions) => conventions,
+                Err(e) => {
+                    outline.delete(&gl);
+                    toon.delete(&gl);
+                    return Err(e);
+                }
+            };
+            let samplers = match feed::SamplerObjects::new(&gl, &states) {
                 Ok(samplers) => samplers,
                 Err(e) => {
                     outline.delete(&gl);
@@ -220,6 +236,7 @@ impl Host {
                 outline,
                 toon,
                 samplers,
+                conventions,
                 renderer: format!("{renderer}, {version}"),
                 context,
                 gl,
@@ -241,14 +258,13 @@ impl Host {
         // SAFETY: the context was just made current on this thread, the one that made
         // it: a `Host` never leaves it.
         unsafe {
-            frame::draw(
-                &self.gl,
-                &self.outline,
-                &self.toon,
-                &self.samplers,
-                scene,
-                options,
-            )
+            let programs = frame::Programs {
+                outline: &self.outline,
+                toon: &self.toon,
+                samplers: &self.samplers,
+                conventions: &self.conventions,
+            };
+            frame::draw(&self.gl, &programs, scene, options)
         }
     }
 }

@@ -9,9 +9,11 @@
 use std::path::Path;
 
 use glow::HasContext;
+use toon_core::dsl::ColorSpace;
 use toon_core::export::interface::{PassInterface, StageNames};
+use toon_core::export::CullFace;
 
-use super::feed::{self, BlockData, MapData, SamplerObjects, VertexAttribute};
+use super::feed::{self, BlockData, MapData, SamplerGl, VertexAttribute};
 use super::{HostError, PassSources};
 
 /// One vertex attribute: the manifest's location, the host's place in the buffer.
@@ -42,6 +44,8 @@ pub struct TextureUnit {
     /// The `(group, binding)` of the sampler whose state the unit gets; `None` for a
     /// texture the shaders only load texels from.
     pub sampler: Option<(u32, u32)>,
+    /// The encoding the shaders expect (`textures[].color_space`).
+    pub color_space: ColorSpace,
 }
 
 /// A pass, compiled, linked and bound.
@@ -56,6 +60,14 @@ pub struct PassProgram {
     pub blocks: Vec<Block>,
     /// The textures to bind before drawing.
     pub textures: Vec<TextureUnit>,
+    /// The samplers the textures use, with the state the manifest gives them.
+    pub samplers: Vec<((u32, u32), SamplerGl)>,
+    /// The pass's place in each object's draws (`pipeline.order`).
+    pub order: u32,
+    /// `GL_FRONT` or `GL_BACK`, or `None` to cull nothing (`pipeline.cull`).
+    pub cull: Option<u32>,
+    /// Whether the pass writes depth (`pipeline.depth_write`).
+    pub depth_write: bool,
 }
 
 impl PassProgram {
@@ -81,6 +93,10 @@ impl PassProgram {
                 attributes: plan.attributes,
                 blocks: plan.blocks,
                 textures: plan.textures,
+                samplers: plan.samplers,
+                order: plan.order,
+                cull: plan.cull,
+                depth_write: plan.depth_write,
             };
             match built.bind(gl, pass) {
                 Ok(()) => Ok(built),
@@ -179,6 +195,10 @@ struct Plan {
     attributes: Vec<Attribute>,
     blocks: Vec<Block>,
     textures: Vec<TextureUnit>,
+    samplers: Vec<((u32, u32), SamplerGl)>,
+    order: u32,
+    cull: Option<u32>,
+    depth_write: bool,
 }
 
 impl Plan {
@@ -253,6 +273,7 @@ impl Plan {
         }
 
         let mut textures = Vec::new();
+        let mut samplers = Vec::new();
         for t in &pass.textures {
             let Some(map) = MapData::at(t.group, t.binding) else {
                 return Err(fail(format!(
@@ -283,25 +304,72 @@ impl Plan {
                             t.name
                         )));
                     };
-                    if s.comparison || !SamplerObjects::knows(s.group, s.binding) {
+                    if s.comparison {
                         return Err(fail(format!(
-                            "the host has no sampler for `{}` at group {} binding {}",
-                            s.name, s.group, s.binding
+                            "`{}` is a comparison sampler, which the host does not make",
+                            s.name
                         )));
                     }
+                    let Some(state) = &s.state else {
+                        return Err(fail(format!(
+                            "sampler `{}` has no `state` (filtering and addressing)",
+                            s.name
+                        )));
+                    };
+                    let state = SamplerGl::from_manifest(state)
+                        .map_err(|why| fail(format!("sampler `{}`: {why}", s.name)))?;
+                    samplers.push(((s.group, s.binding), state));
                     Some((s.group, s.binding))
+                }
+            };
+            let color_space = match t.color_space.as_deref() {
+                Some("srgb") => ColorSpace::Srgb,
+                Some("linear") => ColorSpace::Linear,
+                other => {
+                    return Err(fail(format!(
+                        "texture `{}` has colour space {other:?}, neither \"srgb\" nor \"linear\"",
+                        t.name
+                    )))
                 }
             };
             textures.push(TextureUnit {
                 map,
                 unit: t.unit,
                 sampler,
+                color_space,
             });
+        }
+        let Some(pipeline) = &pass.pipeline else {
+            return Err(fail(
+                "`pipeline` is null, so nothing says how the pass is drawn".to_owned(),
+            ));
+        };
+        let cull = match pipeline.cull {
+            CullFace::None => None,
+            CullFace::Front => Some(glow::FRONT),
+            CullFace::Back => Some(glow::BACK),
+        };
+        if pipeline.depth_compare.as_deref() != Some("less") {
+            return Err(fail(format!(
+                "the host draws with the `less` depth test, but the pass asks for {:?}",
+                pipeline.depth_compare
+            )));
+        }
+        if pipeline.color_format != "rgba8unorm" || pipeline.color_encoding != "display" {
+            return Err(fail(format!(
+                "the host draws into an RGBA8 (linear) target that receives display-encoded \
+                 colour, but the pass asks for a `{}` target receiving `{}` colour",
+                pipeline.color_format, pipeline.color_encoding
+            )));
         }
         Ok(Plan {
             attributes,
             blocks,
             textures,
+            samplers,
+            order: pipeline.order,
+            cull,
+            depth_write: pipeline.depth_write,
         })
     }
 }

@@ -58,7 +58,11 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     let written = (|| -> anyhow::Result<_> {
         write_png(&render_path, &render)?;
         write_png(&stages_path, &stages)?;
-        write_shaders(&Target::all(), &args.out.join("shaders"))
+        write_shaders(
+            &Target::all(),
+            &args.out.join("shaders"),
+            &Default::default(),
+        )
     })();
     steps.inc(1);
     steps.finish_and_clear();

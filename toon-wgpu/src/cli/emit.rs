@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
-use toon_core::export::{self, Target};
+use toon_core::export::{self, EmitOptions, GlslFlavor, GlslOptions, Precision, Target};
 
 /// Write the default program's passes for the chosen targets, plus `interface.json`
 /// (what a host must bind, for every target).
@@ -24,6 +24,43 @@ pub struct EmitArgs {
     /// The folder to write into (created if missing; only the emitted files are replaced).
     #[arg(long, short = 'o', value_name = "DIR")]
     out: PathBuf,
+
+    #[command(flatten)]
+    glsl: GlslArgs,
+}
+
+/// How the GLSL ES files are written (`docs/interface.md`, "GLSL ES options").
+#[derive(Debug, Clone, clap::Args)]
+pub struct GlslArgs {
+    /// Default float precision of the GLSL ES fragment stage: `mediump` keeps only the
+    /// screen-space halftone phase at highp.
+    #[arg(long = "glsl-precision", value_name = "PRECISION", default_value = "highp",
+          value_parser = PossibleValuesParser::new(["highp", "mediump"]).map(|s: String| s.parse::<Precision>().expect("listed")))]
+    precision: Precision,
+
+    /// GLSL ES dialect: `gles` (OpenGL ES 3.0) or `webgl2` (WebGL 2's extra rules checked).
+    #[arg(long = "glsl-flavor", value_name = "FLAVOR", default_value = "gles",
+          value_parser = PossibleValuesParser::new(["gles", "webgl2"]).map(|s: String| s.parse::<GlslFlavor>().expect("listed")))]
+    flavor: GlslFlavor,
+
+    /// Do not flip Y in the GLSL ES vertex stage: for drawing straight to the screen or a
+    /// WebGL canvas (upright picture, counter-clockwise front faces) rather than into a
+    /// texture that is read back.
+    #[arg(long = "glsl-no-y-flip")]
+    no_y_flip: bool,
+}
+
+impl GlslArgs {
+    /// The export options these flags ask for.
+    pub fn options(&self) -> EmitOptions {
+        EmitOptions {
+            glsl: GlslOptions {
+                precision: self.precision,
+                flavor: self.flavor,
+                y_flip: !self.no_y_flip,
+            },
+        }
+    }
 }
 
 /// One `--target` value: a target, or `all` of them.
@@ -50,7 +87,7 @@ pub fn run(args: EmitArgs) -> anyhow::Result<()> {
         }
     }
 
-    for path in write_shaders(&targets, &args.out)? {
+    for path in write_shaders(&targets, &args.out, &args.glsl.options())? {
         println!("{}", path.display());
     }
     Ok(())
@@ -58,10 +95,15 @@ pub fn run(args: EmitArgs) -> anyhow::Result<()> {
 
 /// Writes the default program's passes for `targets`, plus `interface.json`, into
 /// `out`; returns the paths written.
-pub fn write_shaders(targets: &[Target], out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+pub fn write_shaders(
+    targets: &[Target],
+    out: &Path,
+    options: &EmitOptions,
+) -> anyhow::Result<Vec<PathBuf>> {
     let passes = toon_core::program::default_program()
         .map_err(|e| anyhow::anyhow!("could not build the default program: {e}"))?;
-    let files = export::emit(&passes, targets).context("could not export the default program")?;
+    let files = export::emit_with(&passes, targets, options)
+        .context("could not export the default program")?;
     export::write_files(&files, out).with_context(|| {
         format!(
             "could not write the shaders into `{}`; choose a folder you can create and write to with --out",

@@ -10,6 +10,7 @@ use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::num::NonZeroU64;
 
+use toon_core::dsl::texture::{AddressMode, Filter, Sampler};
 use toon_core::ir::{ShaderType, UniformBlock};
 use toon_core::naga;
 use toon_core::program::interface::{bindings, Material, SceneUniforms};
@@ -199,26 +200,13 @@ impl Pipelines {
             wgpu::Face::Back,
             true,
         );
-        let linear_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("toon linear repeat"),
-            address_mode_u: wgpu::AddressMode::Repeat,
-            address_mode_v: wgpu::AddressMode::Repeat,
-            address_mode_w: wgpu::AddressMode::Repeat,
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            mipmap_filter: wgpu::MipmapFilterMode::Nearest,
-            ..Default::default()
-        });
-        let ramp_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("toon nearest clamp"),
-            address_mode_u: wgpu::AddressMode::ClampToEdge,
-            address_mode_v: wgpu::AddressMode::ClampToEdge,
-            address_mode_w: wgpu::AddressMode::ClampToEdge,
-            mag_filter: wgpu::FilterMode::Nearest,
-            min_filter: wgpu::FilterMode::Nearest,
-            mipmap_filter: wgpu::MipmapFilterMode::Nearest,
-            ..Default::default()
-        });
+        let linear_sampler = create_sampler(
+            device,
+            "toon linear sampler",
+            &bindings::LINEAR_SAMPLER_STATE,
+        );
+        let ramp_sampler =
+            create_sampler(device, "toon ramp sampler", &bindings::RAMP_SAMPLER_STATE);
         scope.pop("pipelines")?;
         Ok(Pipelines {
             layout,
@@ -229,6 +217,29 @@ impl Pipelines {
             toon_fragment_entry: stages.toon_fragment.entry,
         })
     }
+}
+
+/// A wgpu sampler with the program's state for a sampler binding (the textures have one
+/// level, so the mipmap filter never applies).
+fn create_sampler(device: &wgpu::Device, label: &str, state: &Sampler) -> wgpu::Sampler {
+    let address = |mode| match mode {
+        AddressMode::Repeat => wgpu::AddressMode::Repeat,
+        AddressMode::ClampToEdge => wgpu::AddressMode::ClampToEdge,
+    };
+    let filter = match state.filter {
+        Filter::Nearest => wgpu::FilterMode::Nearest,
+        Filter::Linear => wgpu::FilterMode::Linear,
+    };
+    device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some(label),
+        address_mode_u: address(state.address_u),
+        address_mode_v: address(state.address_v),
+        address_mode_w: address(state.address_v),
+        mag_filter: filter,
+        min_filter: filter,
+        mipmap_filter: wgpu::MipmapFilterMode::Nearest,
+        ..Default::default()
+    })
 }
 
 /// One pass's pipeline: the scene's vertex buffer, counter-clockwise triangles as front

@@ -1,0 +1,112 @@
+//! What a host must set up for a pass that the IR cannot say: how each texture's texels
+//! are encoded, each sampler's filtering and addressing, and the pipeline state the
+//! pass is drawn with. The program that builds a pass records it here
+//! ([`PassModule::host`](super::PassModule::host)); `interface.json` writes it out, so
+//! a host can bind everything from the manifest alone.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::dsl::texture::{AddressMode, ColorSpace, Filter, Sampler};
+
+/// The host-side set-up of one pass. Empty (the default) for modules built without a
+/// program, e.g. a user's own module: the manifest then says `null` where it would
+/// describe the set-up.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct HostSetup {
+    /// Per resource binding `(group, binding)`.
+    pub bindings: BTreeMap<(u32, u32), BindingSetup>,
+    /// How the pass is drawn.
+    pub pipeline: Option<PipelineState>,
+}
+
+impl HostSetup {
+    /// The colour space a texture binding expects, if recorded.
+    pub fn color_space(&self, group: u32, binding: u32) -> Option<ColorSpace> {
+        match self.bindings.get(&(group, binding)) {
+            Some(BindingSetup::Texture { color_space }) => Some(*color_space),
+            _ => None,
+        }
+    }
+
+    /// The state a sampler binding must have, if recorded.
+    pub fn sampler(&self, group: u32, binding: u32) -> Option<Sampler> {
+        match self.bindings.get(&(group, binding)) {
+            Some(BindingSetup::Sampler(sampler)) => Some(*sampler),
+            _ => None,
+        }
+    }
+}
+
+/// The part of a binding's set-up that its WGSL type does not carry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BindingSetup {
+    /// A sampled texture: how its texels are stored. sRGB maps must be uploaded in an
+    /// sRGB format (`Rgba8UnormSrgb`, `GL_SRGB8_ALPHA8`) so that sampling decodes them
+    /// to linear before filtering, as the shading math expects.
+    Texture {
+        /// The texels' encoding.
+        color_space: ColorSpace,
+    },
+    /// A sampler: its filter (for magnification and minification; the maps have one
+    /// level) and addressing.
+    Sampler(Sampler),
+}
+
+/// Which faces a pass culls (its front faces are counter-clockwise on screen, WebGPU's
+/// default).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CullFace {
+    /// Nothing is culled.
+    None,
+    /// Front faces are culled (the inverted hull of an outline pass).
+    Front,
+    /// Back faces are culled.
+    Back,
+}
+
+/// The fixed-function state a pass is drawn with.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PipelineState {
+    /// The pass's place in the frame: passes are drawn per object in increasing order.
+    pub order: u32,
+    /// Faces culled.
+    pub cull: CullFace,
+    /// The depth comparison (`less`, `less-equal`, ..., wgpu's spelling), or `None`
+    /// without a depth test.
+    pub depth_compare: Option<String>,
+    /// Whether the pass writes depth.
+    pub depth_write: bool,
+    /// The colour target's format in wgpu's spelling (e.g. `rgba8unorm`).
+    pub color_format: String,
+    /// What the fragment stage writes: `display` when the shader already encodes for
+    /// display (then the target must not be an sRGB format, or the curve is applied
+    /// twice), `linear` when the target should encode.
+    pub color_encoding: String,
+}
+
+/// The manifest's spelling of a colour space.
+pub(crate) fn color_space_name(space: ColorSpace) -> &'static str {
+    match space {
+        ColorSpace::Srgb => "srgb",
+        ColorSpace::Linear => "linear",
+    }
+}
+
+/// The manifest's spelling of a filter (wgpu's `FilterMode`).
+pub(crate) fn filter_name(filter: Filter) -> &'static str {
+    match filter {
+        Filter::Nearest => "nearest",
+        Filter::Linear => "linear",
+    }
+}
+
+/// The manifest's spelling of an address mode (wgpu's `AddressMode`).
+pub(crate) fn address_name(address: AddressMode) -> &'static str {
+    match address {
+        AddressMode::Repeat => "repeat",
+        AddressMode::ClampToEdge => "clamp-to-edge",
+    }
+}
