@@ -863,3 +863,192 @@ fn float_remainder_is_the_truncated_one_on_every_target() {
     const OP_FREM: u32 = (5 << 16) | 140;
     assert!(words.contains(&OP_FREM), "no OpFRem in toon.frag.spv");
 }
+
+/// What a SPIR-V file declares, read from `spirv-dis --raw-id`: entry point names by
+/// stage, and the descriptor set and binding of each named variable.
+struct SpirvDeclarations {
+    entry_points: Vec<(String, String)>,
+    bindings: Vec<(String, u32, u32)>,
+    input_locations: Vec<u32>,
+}
+
+fn spirv_declarations(dir: &Path, file: &str) -> SpirvDeclarations {
+    let out = run_tool("spirv-dis", &["--raw-id", file], dir);
+    assert_tool_ok(&out, &format!("spirv-dis {file}"));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut names = BTreeMap::new();
+    let mut sets = BTreeMap::new();
+    let mut bindings = BTreeMap::new();
+    let mut locations = BTreeMap::new();
+    let mut inputs = Vec::new();
+    let mut entry_points = Vec::new();
+    for line in text.lines() {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        match words.as_slice() {
+            ["OpName", id, name] => {
+                names.insert(id.to_string(), name.trim_matches('"').to_owned());
+            }
+            ["OpDecorate", id, "DescriptorSet", n] => {
+                sets.insert(id.to_string(), n.parse::<u32>().unwrap());
+            }
+            ["OpDecorate", id, "Binding", n] => {
+                bindings.insert(id.to_string(), n.parse::<u32>().unwrap());
+            }
+            ["OpDecorate", id, "Location", n] => {
+                locations.insert(id.to_string(), n.parse::<u32>().unwrap());
+            }
+            ["OpEntryPoint", stage, _, name, ..] => {
+                entry_points.push((stage.to_string(), name.trim_matches('"').to_owned()));
+            }
+            [id, "=", "OpVariable", _, "Input", ..] => inputs.push(id.to_string()),
+            _ => {}
+        }
+    }
+    let bindings = sets
+        .iter()
+        .map(|(id, &set)| {
+            let name = names.get(id).cloned().unwrap_or_default();
+            (name, set, bindings[id])
+        })
+        .collect();
+    let mut input_locations: Vec<u32> = inputs
+        .iter()
+        .filter_map(|id| locations.get(id).copied())
+        .collect();
+    input_locations.sort();
+    SpirvDeclarations {
+        entry_points,
+        bindings,
+        input_locations,
+    }
+}
+
+#[test]
+fn manifest_names_and_slots_match_the_wgsl_and_spirv_files() {
+    for (label, passes) in programs() {
+        let (dir, files) = write_program(&format!("slots-{label}"), &passes);
+        let manifest = manifest(&files);
+        for (pass_name, pass) in &manifest.passes {
+            // WGSL: parsed from the text the file holds.
+            let wgsl = text(&files, &format!("{pass_name}.wgsl"));
+            let module = naga::front::wgsl::parse_str(&wgsl)
+                .unwrap_or_else(|e| panic!("{label} {pass_name}.wgsl: {e}"));
+            let binding_of = |name: &str| {
+                module
+                    .global_variables
+                    .iter()
+                    .find(|(_, g)| g.name.as_deref() == Some(name))
+                    .and_then(|(_, g)| g.binding.as_ref())
+                    .map(|b| (b.group, b.binding))
+            };
+            let resources = pass
+                .uniform_blocks
+                .iter()
+                .map(|b| (&b.name, b.group, b.binding))
+                .chain(pass.textures.iter().map(|t| (&t.name, t.group, t.binding)))
+                .chain(pass.samplers.iter().map(|s| (&s.name, s.group, s.binding)));
+            let resources: Vec<_> = resources.collect();
+            for &(name, group, binding) in &resources {
+                assert_eq!(
+                    binding_of(name),
+                    Some((group, binding)),
+                    "{label} {pass_name}.wgsl: `{name}`"
+                );
+            }
+            for (stage, entry) in [
+                (naga::ShaderStage::Vertex, &pass.entry_points.wgsl.vertex),
+                (
+                    naga::ShaderStage::Fragment,
+                    &pass.entry_points.wgsl.fragment,
+                ),
+            ] {
+                assert!(
+                    module
+                        .entry_points
+                        .iter()
+                        .any(|ep| ep.stage == stage && &ep.name == entry),
+                    "{label} {pass_name}.wgsl: {stage:?} entry point `{entry}`"
+                );
+            }
+            let vertex = module
+                .entry_points
+                .iter()
+                .find(|ep| ep.stage == naga::ShaderStage::Vertex)
+                .unwrap();
+            let mut wgsl_locations = Vec::new();
+            for arg in &vertex.function.arguments {
+                let mut push = |binding: &Option<naga::Binding>| {
+                    if let Some(naga::Binding::Location { location, .. }) = binding {
+                        wgsl_locations.push(*location);
+                    }
+                };
+                push(&arg.binding);
+                if let naga::TypeInner::Struct { members, .. } = &module.types[arg.ty].inner {
+                    members.iter().for_each(|m| push(&m.binding));
+                }
+            }
+            wgsl_locations.sort();
+            let mut manifest_locations: Vec<u32> =
+                pass.vertex_attributes.iter().map(|a| a.location).collect();
+            manifest_locations.sort();
+            assert_eq!(
+                wgsl_locations, manifest_locations,
+                "{label} {pass_name}.wgsl"
+            );
+
+            // SPIR-V: decorations in the binaries, disassembled.
+            for (stage_file, stage_word, entry) in [
+                ("vert", "Vertex", &pass.entry_points.spirv.vertex),
+                ("frag", "Fragment", &pass.entry_points.spirv.fragment),
+            ] {
+                let file = format!("{pass_name}.{stage_file}.spv");
+                let spirv = spirv_declarations(&dir, &file);
+                assert_eq!(
+                    spirv.entry_points,
+                    vec![(stage_word.to_owned(), entry.clone())],
+                    "{label} {file}"
+                );
+                let uses: Vec<_> = resources
+                    .iter()
+                    .filter(|(name, ..)| {
+                        let stages = pass
+                            .uniform_blocks
+                            .iter()
+                            .find(|b| &b.name == *name)
+                            .map(|b| &b.stages)
+                            .or_else(|| {
+                                pass.textures
+                                    .iter()
+                                    .find(|t| &t.name == *name)
+                                    .map(|t| &t.stages)
+                            })
+                            .or_else(|| {
+                                pass.samplers
+                                    .iter()
+                                    .find(|s| &s.name == *name)
+                                    .map(|s| &s.stages)
+                            })
+                            .unwrap();
+                        stages.iter().any(|s| s.eq_ignore_ascii_case(stage_word))
+                    })
+                    .collect();
+                for &&(name, group, binding) in &uses {
+                    assert!(
+                        spirv.bindings.contains(&(name.clone(), group, binding)),
+                        "{label} {file}: `{name}` at set {group} binding {binding}; declared: {:?}",
+                        spirv.bindings
+                    );
+                }
+                assert_eq!(
+                    spirv.bindings.len(),
+                    uses.len(),
+                    "{label} {file}: every bound variable is in the manifest: {:?}",
+                    spirv.bindings
+                );
+                if stage_file == "vert" {
+                    assert_eq!(spirv.input_locations, manifest_locations, "{label} {file}");
+                }
+            }
+        }
+    }
+}

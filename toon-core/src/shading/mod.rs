@@ -74,15 +74,19 @@ pub fn rotate_uv(uv: Vec2, angle: f32) -> Vec2 {
 }
 
 /// The light-ramp lookup at `(n_dot_l, 0)`: the red channel of the ramp texture.
+/// `nearest` should be a nearest, clamped sampler so the ramp's steps stay hard. (The
+/// parameter is not called `ramp_sampler` so that it does not take the name of the
+/// program's sampler binding: naga's writers give every name one meaning per file, and
+/// would rename the binding.)
 #[shader]
-pub fn ramp_sample(ramp: &Texture2d, ramp_sampler: &Sampler, n_dot_l: f32) -> f32 {
-    sample(ramp, ramp_sampler, vec2(n_dot_l, 0.0)).x
+pub fn ramp_sample(ramp: &Texture2d, nearest: &Sampler, n_dot_l: f32) -> f32 {
+    sample(ramp, nearest, vec2(n_dot_l, 0.0)).x
 }
 
 /// The ramp lookup at an explicit level, for stages without derivatives.
 #[shader]
-pub fn ramp_sample_level(ramp: &Texture2d, ramp_sampler: &Sampler, n_dot_l: f32) -> f32 {
-    sample_level(ramp, ramp_sampler, vec2(n_dot_l, 0.0), 0.0).x
+pub fn ramp_sample_level(ramp: &Texture2d, nearest: &Sampler, n_dot_l: f32) -> f32 {
+    sample_level(ramp, nearest, vec2(n_dot_l, 0.0), 0.0).x
 }
 
 /// How far the outline hull pushes a vertex along its averaged normal: the threshold
