@@ -285,3 +285,88 @@ fn loop_counters_are_i32_in_every_form() {
     assert_eq!(counted(2.0), 3.0);
     assert!(wgsl_round_trip(&counted::module()).contains("var i: i32"));
 }
+
+/// Build-time choices for [`knobbed_fs`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Knobs {
+    /// Anti-alias with `fwidth` (else a constant).
+    pub smooth: bool,
+    /// Add a bias through a helper.
+    pub biased: bool,
+}
+
+/// Branches on `#[specialize]` knobs: as a statement, as a value, nested and negated.
+#[shader(fragment)]
+pub fn knobbed_fs(#[specialize] knobs: Knobs, #[location(0)] x: f32) -> Vec4 {
+    let width = if knobs.smooth { fwidth(x) * 2.0 } else { 0.25 };
+    let mut v = x + width;
+    if knobs.biased && !knobs.smooth {
+        v = bias(v, 1.0);
+    } else if knobs.biased {
+        v = bias(v, 2.0);
+    }
+    if x > 0.5 {
+        v -= 1.0;
+    }
+    vec4(v, width, 0.0, 1.0)
+}
+
+/// How many expressions of `kind` the module's functions hold.
+fn count_expressions(module: &naga::Module, kind: fn(&naga::Expression) -> bool) -> usize {
+    let entries = module.entry_points.iter().map(|ep| &ep.function);
+    let functions = module.functions.iter().map(|(_, f)| f);
+    entries
+        .chain(functions)
+        .map(|f| f.expressions.iter().filter(|(_, e)| kind(e)).count())
+        .sum()
+}
+
+#[test]
+fn specialize_parameters_build_only_the_taken_branches() {
+    let derivative = |e: &naga::Expression| matches!(e, naga::Expression::Derivative { .. });
+    let call = |e: &naga::Expression| matches!(e, naga::Expression::CallResult(_));
+    let plain = knobbed_fs::try_module_for(Knobs::default()).expect("validates");
+    assert_eq!(count_expressions(&plain, derivative), 0);
+    assert_eq!(count_expressions(&plain, call), 0);
+    assert!(plain.functions.is_empty(), "no helper without `biased`");
+    let smooth = knobbed_fs::try_module_for(Knobs {
+        smooth: true,
+        biased: true,
+    })
+    .expect("validates");
+    assert_eq!(count_expressions(&smooth, derivative), 1);
+    assert_eq!(count_expressions(&smooth, call), 1);
+    assert!(wgsl_round_trip(&smooth).contains("fwidth("));
+    // `module()` builds the default choices.
+    assert_eq!(
+        wgsl_round_trip(&knobbed_fs::module()),
+        wgsl_round_trip(&plain)
+    );
+
+    // The CPU twins take the same choices as plain Rust values.
+    let x = F32x4([0.0, 0.1, 0.2, 0.9]);
+    let plain_quad = knobbed_fs::quad(Knobs::default(), x);
+    assert_eq!(plain_quad.y.0, [0.25; 4]);
+    assert_eq!(plain_quad.x.0[0], 0.25);
+    let biased = Knobs {
+        smooth: false,
+        biased: true,
+    };
+    assert_eq!(knobbed_fs::quad(biased, x).x.0[0], 1.25);
+    assert_eq!(knobbed_fs(biased, 0.0).x, 1.25);
+    let smooth_quad = knobbed_fs::quad(
+        Knobs {
+            smooth: true,
+            biased: false,
+        },
+        x,
+    );
+    // fwidth on the quad: |ddx| + |ddy| = 0.1 + 0.2, doubled.
+    assert!(
+        (smooth_quad.y.0[0] - 0.6).abs() < 1e-6,
+        "{:?}",
+        smooth_quad.y
+    );
+    // Lanes above 0.5 took the dynamic branch, lane by lane.
+    assert_eq!(plain_quad.x.0[3], 0.9 + 0.25 - 1.0);
+}

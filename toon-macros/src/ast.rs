@@ -26,6 +26,10 @@ pub enum Stage {
 pub struct Param {
     pub name: Ident,
     pub mutable: bool,
+    /// `#[specialize]`: a Rust value the shader is built for, not a shader value. The
+    /// body may only branch on it (`if fx.halftone { .. }`); each value builds its own
+    /// module, and the CPU twins branch on it like ordinary Rust.
+    pub specialize: bool,
     pub ty: ParamType,
     pub resource: Option<Resource>,
     pub binding: Option<IoBinding>,
@@ -85,6 +89,10 @@ pub enum Stmt {
 }
 
 pub struct If {
+    /// For an `if` on `#[specialize]` parameters only: the condition as written, decided
+    /// in Rust when the shader is built (and when the CPU twins run), so only the taken
+    /// branch is lowered. `cond` is then a placeholder.
+    pub static_cond: Option<syn::Expr>,
     pub cond: Box<Expr>,
     pub then: Block,
     pub otherwise: Option<Else>,
@@ -220,6 +228,13 @@ pub fn parse_function(cx: &Ctxt, item: syn::ItemFn, stage: Option<Stage>) -> Fun
             }
         }
     }
+    cx.set_specialized(
+        params
+            .iter()
+            .filter(|p| p.specialize)
+            .map(|p| p.name.to_string())
+            .collect(),
+    );
     let result = match &sig.output {
         syn::ReturnType::Default => None,
         syn::ReturnType::Type(_, t) => {
@@ -280,10 +295,25 @@ fn parse_param(cx: &Ctxt, pt: &syn::PatType, stage: Option<Stage>) -> Option<Par
     };
     let mut resource = None;
     let mut binding = None;
+    let mut specialize = false;
     for attr in &pt.attrs {
         let path = attr.path();
         let kind = path.get_ident().map(|i| i.to_string()).unwrap_or_default();
         match kind.as_str() {
+            "specialize" => {
+                if stage.is_none() {
+                    cx.error_spanned_by(
+                        attr,
+                        "`#[specialize]` parameters belong on entry points (`#[shader(vertex)]` / \
+                         `#[shader(fragment)]`): branch there on the choice, and call a different \
+                         helper function in each branch",
+                    );
+                }
+                if let Err(e) = attr.meta.require_path_only() {
+                    cx.error_at(e.span(), "`#[specialize]` takes no arguments");
+                }
+                specialize = true;
+            }
             "uniform" | "texture" | "sampler" => {
                 if stage.is_none() {
                     cx.error_spanned_by(attr, "resource bindings belong on entry points (`#[shader(vertex)]` / `#[shader(fragment)]`); helper functions take the values as parameters");
@@ -306,9 +336,27 @@ fn parse_param(cx: &Ctxt, pt: &syn::PatType, stage: Option<Stage>) -> Option<Par
             _ => cx.error_spanned_by(
                 attr,
                 "unknown parameter attribute: use `#[uniform(binding = N)]`, `#[texture(binding = N)]`, \
-                 `#[sampler(binding = N)]`, `#[location(N)]` or `#[builtin(NAME)]`",
+                 `#[sampler(binding = N)]`, `#[location(N)]`, `#[builtin(NAME)]` or `#[specialize]`",
             ),
         }
+    }
+    if specialize {
+        if resource.is_some() || binding.is_some() {
+            cx.error_spanned_by(
+                pt,
+                "a `#[specialize]` parameter is a build-time choice, not a shader input: it takes \
+                 no binding, location or builtin",
+            );
+        }
+        // Any Rust type: it never reaches the shader.
+        return Some(Param {
+            name,
+            mutable,
+            specialize,
+            ty: ParamType::Value((*pt.ty).clone()),
+            resource,
+            binding,
+        });
     }
     let ty = match &*pt.ty {
         Type::Reference(r) => {
@@ -340,6 +388,7 @@ fn parse_param(cx: &Ctxt, pt: &syn::PatType, stage: Option<Stage>) -> Option<Par
     Some(Param {
         name,
         mutable,
+        specialize,
         ty,
         resource,
         binding,
@@ -620,11 +669,78 @@ fn parse_if(cx: &Ctxt, i: &syn::ExprIf, fn_name: &Ident) -> If {
             })
         }
     });
+    let (static_cond, cond) = if mentions_specialized(cx, &i.cond) {
+        if !is_static_condition(cx, &i.cond) {
+            cx.error_spanned_by(
+                &i.cond,
+                "an `if` on a `#[specialize]` parameter is decided when the shader is built, so its \
+                 condition may only combine the parameter (and its fields) with `!`, `&&`, `||`, \
+                 `==`, `!=`, literals and constants; branch on shader values in a nested `if`",
+            );
+        }
+        (
+            Some((*i.cond).clone()),
+            Expr::Lit(Lit::Bool(true), i.if_token.span),
+        )
+    } else {
+        (None, parse_expr(cx, &i.cond, fn_name))
+    };
     If {
-        cond: Box::new(parse_expr(cx, &i.cond, fn_name)),
+        static_cond,
+        cond: Box::new(cond),
         then: parse_block(cx, &i.then_branch, fn_name),
         otherwise,
         span: i.if_token.span,
+    }
+}
+
+/// Whether `e` names a `#[specialize]` parameter anywhere.
+fn mentions_specialized(cx: &Ctxt, e: &syn::Expr) -> bool {
+    struct Finder<'a> {
+        cx: &'a Ctxt,
+        found: bool,
+    }
+    impl<'ast> syn::visit::Visit<'ast> for Finder<'_> {
+        fn visit_expr_path(&mut self, p: &'ast syn::ExprPath) {
+            if let Some(ident) = p.path.get_ident() {
+                self.found |= self.cx.is_specialized(&ident.to_string());
+            }
+        }
+    }
+    let mut finder = Finder { cx, found: false };
+    syn::visit::visit_expr(&mut finder, e);
+    finder.found
+}
+
+/// Whether `e` can be decided in Rust when the shader is built: `#[specialize]`
+/// parameters and their fields, constants (paths of more than one segment or in
+/// upper case), literals, and `!`, `&&`, `||`, `==`, `!=`.
+fn is_static_condition(cx: &Ctxt, e: &syn::Expr) -> bool {
+    match e {
+        syn::Expr::Path(p) => match p.path.get_ident() {
+            Some(ident) => {
+                let name = ident.to_string();
+                cx.is_specialized(&name)
+                    || name
+                        .chars()
+                        .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_')
+            }
+            None => true,
+        },
+        syn::Expr::Field(f) => is_static_condition(cx, &f.base),
+        syn::Expr::Lit(_) => true,
+        syn::Expr::Paren(p) => is_static_condition(cx, &p.expr),
+        syn::Expr::Unary(u) => {
+            matches!(u.op, syn::UnOp::Not(_)) && is_static_condition(cx, &u.expr)
+        }
+        syn::Expr::Binary(b) => {
+            matches!(
+                b.op,
+                syn::BinOp::And(_) | syn::BinOp::Or(_) | syn::BinOp::Eq(_) | syn::BinOp::Ne(_)
+            ) && is_static_condition(cx, &b.left)
+                && is_static_condition(cx, &b.right)
+        }
+        _ => false,
     }
 }
 
@@ -682,6 +798,16 @@ pub fn parse_expr(cx: &Ctxt, e: &syn::Expr, fn_name: &Ident) -> Expr {
         syn::Expr::Path(p) => {
             if let Some(q) = &p.qself {
                 cx.error_spanned_by(&q.ty, "qualified paths are not supported");
+            }
+            if p.path
+                .get_ident()
+                .is_some_and(|i| cx.is_specialized(&i.to_string()))
+            {
+                cx.error_spanned_by(
+                    p,
+                    "a `#[specialize]` parameter is a choice made when the shader is built, not a \
+                     shader value: use it only in `if` conditions (`if fx.halftone { .. } else { .. }`)",
+                );
             }
             Expr::Path(p.path.clone())
         }

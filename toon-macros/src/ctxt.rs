@@ -1,4 +1,5 @@
-//! Collects every error of one macro invocation, so all of them are reported at once.
+//! Collects every error of one macro invocation, so all of them are reported at once,
+//! and carries what the parse of one function needs to know throughout its body.
 
 use proc_macro2::TokenStream;
 use std::cell::RefCell;
@@ -8,9 +9,20 @@ use std::fmt::Display;
 #[derive(Default)]
 pub struct Ctxt {
     errors: RefCell<Vec<syn::Error>>,
+    specialized: RefCell<Vec<String>>,
 }
 
 impl Ctxt {
+    /// Records the names of the function's `#[specialize]` parameters.
+    pub fn set_specialized(&self, names: Vec<String>) {
+        *self.specialized.borrow_mut() = names;
+    }
+
+    /// Whether `name` is a `#[specialize]` parameter of the function being parsed.
+    pub fn is_specialized(&self, name: &str) -> bool {
+        self.specialized.borrow().iter().any(|n| n == name)
+    }
+
     /// Records an error at the tokens of `at`.
     pub fn error_spanned_by<T: quote::ToTokens, M: Display>(&self, at: T, message: M) {
         self.errors

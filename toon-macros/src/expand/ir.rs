@@ -135,6 +135,22 @@ fn stmt(s: &Stmt) -> TokenStream {
 }
 
 fn if_stmt(i: &If) -> TokenStream {
+    if let Some(cond) = &i.static_cond {
+        // Decided now: only the taken branch is lowered.
+        let then = block_stmts(&i.then);
+        let otherwise = match &i.otherwise {
+            None => quote!(),
+            Some(Else::Block(b)) => {
+                let b = block_stmts(b);
+                quote! { else #b }
+            }
+            Some(Else::If(nested)) => {
+                let n = if_stmt(nested);
+                quote! { else { #n } }
+            }
+        };
+        return quote! { if #cond #then #otherwise };
+    }
     let l = loc(i.span);
     let c = expr(&i.cond);
     let then = block_stmts(&i.then);
@@ -180,6 +196,32 @@ fn if_value(i: &If, slot: &TokenStream) -> TokenStream {
         #otherwise
         __f.end_if();
     } }
+}
+
+/// An `if` value decided per invocation: both branches lowered, each storing its value
+/// into a slot read after the `if`.
+fn dynamic_if_value(i: &If) -> TokenStream {
+    let slot = quote!(__slot);
+    let body = if_value(i, &slot);
+    let l = loc(i.span);
+    quote! { {
+        let mut __slot = __f.new_slot();
+        #body
+        __f.read_slot(&__slot, #l)
+    } }
+}
+
+/// An `if` value decided now: the taken branch's value, lowered alone.
+fn static_if_value(i: &If) -> TokenStream {
+    let cond = i.static_cond.as_ref().expect("a static if");
+    let then = block_value(&i.then);
+    let otherwise = match &i.otherwise {
+        Some(Else::Block(b)) => block_value(b),
+        Some(Else::If(nested)) if nested.static_cond.is_some() => static_if_value(nested),
+        Some(Else::If(nested)) => dynamic_if_value(nested),
+        None => quote! { ::toon_core::ir::Val::Unit },
+    };
+    quote! { if #cond { #then } else { #otherwise } }
 }
 
 pub fn binop(op: BinOp) -> TokenStream {
@@ -296,16 +338,8 @@ fn expr(e: &Expr) -> TokenStream {
                 __f.compose_struct::<#path>(&[#((#names, #vars)),*], #l)
             } }
         }
-        Expr::If(i) => {
-            let slot = quote!(__slot);
-            let body = if_value(i, &slot);
-            let l = loc(i.span);
-            quote! { {
-                let mut __slot = __f.new_slot();
-                #body
-                __f.read_slot(&__slot, #l)
-            } }
-        }
+        Expr::If(i) if i.static_cond.is_some() => static_if_value(i),
+        Expr::If(i) => dynamic_if_value(i),
         Expr::Block(b) => block_value(b),
     }
 }

@@ -55,6 +55,12 @@ fn strip_param_attrs(item: &mut syn::ItemFn) {
 
 fn quad_param(p: &Param) -> (TokenStream, TokenStream) {
     let name = &p.name;
+    if p.specialize {
+        let ParamType::Value(t) = &p.ty else {
+            unreachable!("specialize parameters are values")
+        };
+        return (quote! { #name: #t }, quote!());
+    }
     match &p.ty {
         ParamType::Handle(t) => (quote! { #name: &#t }, quote!()),
         ParamType::Value(t) => {
@@ -119,8 +125,29 @@ pub fn expand(f: Function) -> TokenStream {
         .map(|t| quote! { -> ::toon_core::dsl::Lanes<#t> });
     let quad_body = quad::body(&f.body, f.result.is_some());
 
-    // The IR builder.
-    let ir_params: Vec<_> = f.params.iter().map(|p| ir_param(p, &mut errors)).collect();
+    // The IR builder. `#[specialize]` parameters are arguments of `ir` itself.
+    let ir_params: Vec<_> = f
+        .params
+        .iter()
+        .filter(|p| !p.specialize)
+        .map(|p| ir_param(p, &mut errors))
+        .collect();
+    let spec: Vec<_> = f.params.iter().filter(|p| p.specialize).collect();
+    let spec_names: Vec<_> = spec.iter().map(|p| &p.name).collect();
+    let spec_decls: Vec<_> = spec
+        .iter()
+        .map(|p| {
+            let name = &p.name;
+            let ParamType::Value(t) = &p.ty else {
+                unreachable!("specialize parameters are values")
+            };
+            quote! { #name: #t }
+        })
+        .collect();
+    let spec_defaults: Vec<_> = spec
+        .iter()
+        .map(|_| quote! { ::core::default::Default::default() })
+        .collect();
     let result = f.result.as_ref().map(|t| {
         let ty = ir::ty_fn(t);
         let binding = match (f.stage, is_vec4(t)) {
@@ -167,13 +194,26 @@ pub fn expand(f: Function) -> TokenStream {
                 Stage::Vertex => quote!(::toon_core::naga::ShaderStage::Vertex),
                 Stage::Fragment => quote!(::toon_core::naga::ShaderStage::Fragment),
             };
+            let specialized = (!spec.is_empty()).then(|| {
+                quote! {
+                    /// A standalone module of this entry point built for the given
+                    /// `#[specialize]` choices, or the error that stops it validating.
+                    pub fn try_module_for(#(#spec_decls),*) -> ::core::result::Result<::toon_core::naga::Module, ::toon_core::ir::IrError> {
+                        let mut __mb = ::toon_core::ir::ModuleBuilder::new();
+                        Self::ir(&mut __mb, #(#spec_names),*);
+                        __mb.finish()
+                    }
+                }
+            });
             (
                 quote! {
                     /// Adds this entry point, and every function it calls, to the module
-                    /// being built.
-                    pub fn ir(__mb: &mut ::toon_core::ir::ModuleBuilder) {
+                    /// being built (for the given `#[specialize]` choices, if it has any).
+                    pub fn ir(__mb: &mut ::toon_core::ir::ModuleBuilder, #(#spec_decls),*) {
                         __mb.entry_point(#name_str, #stage, #build)
                     }
+
+                    #specialized
                 },
                 quote!(),
             )
@@ -210,11 +250,12 @@ pub fn expand(f: Function) -> TokenStream {
             #ir_fn
             #ir_call
 
-            /// A standalone module with this function and its callees, or the error
-            /// (with Rust locations) that stops it from validating.
+            /// A standalone module with this function and its callees (with the default of
+            /// each `#[specialize]` parameter), or the error (with Rust locations) that
+            /// stops it from validating.
             pub fn try_module() -> ::core::result::Result<::toon_core::naga::Module, ::toon_core::ir::IrError> {
                 let mut __mb = ::toon_core::ir::ModuleBuilder::new();
-                Self::ir(&mut __mb);
+                Self::ir(&mut __mb, #(#spec_defaults),*);
                 __mb.finish()
             }
 

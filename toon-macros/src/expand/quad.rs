@@ -210,6 +210,22 @@ fn stmt(s: &Stmt, cx: &QuadCx) -> TokenStream {
 }
 
 fn if_stmt(i: &If, cx: &QuadCx) -> TokenStream {
+    if let Some(cond) = &i.static_cond {
+        // The same choice for every lane: plain Rust, no mask.
+        let then = block(&i.then, cx);
+        let otherwise = match &i.otherwise {
+            None => quote!(),
+            Some(Else::Block(b)) => {
+                let b = block(b, cx);
+                quote! { else #b }
+            }
+            Some(Else::If(nested)) => {
+                let nested = if_stmt(nested, cx);
+                quote! { else { #nested } }
+            }
+        };
+        return quote_spanned! {i.span=> if #cond #then #otherwise };
+    }
     let l = lanes();
     let c = expr(&i.cond, cx);
     let inner = QuadCx {
@@ -330,6 +346,16 @@ fn expr(e: &Expr, cx: &QuadCx) -> TokenStream {
 }
 
 fn if_value(i: &If, cx: &QuadCx) -> TokenStream {
+    if let Some(cond) = &i.static_cond {
+        let l = lanes();
+        let then = block(&i.then, cx);
+        let otherwise = match &i.otherwise {
+            Some(Else::Block(b)) => block(b, cx),
+            Some(Else::If(nested)) => if_value(nested, cx),
+            None => quote! { () },
+        };
+        return quote_spanned! {i.span=> #l::choose(#cond, || #then, || #otherwise) };
+    }
     let l = lanes();
     let c = expr(&i.cond, cx);
     let then = block(&i.then, cx);

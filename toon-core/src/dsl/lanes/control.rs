@@ -392,6 +392,26 @@ where
     cond.select_if(t, e)
 }
 
+/// The value of an `if` decided in Rust (on `#[specialize]` parameters): only the
+/// taken branch runs, and its value is widened to the type both branches join to, so
+/// `if fx.halftone { lanes } else { 0.0 }` has one type.
+#[inline]
+pub fn choose<A, B>(
+    pick: bool,
+    then_value: impl FnOnce() -> A,
+    else_value: impl FnOnce() -> B,
+) -> A::Out
+where
+    A: Join<B> + Widen<<A as Join<B>>::Out>,
+    B: Widen<<A as Join<B>>::Out>,
+{
+    if pick {
+        then_value().widen()
+    } else {
+        else_value().widen()
+    }
+}
+
 /// The mask of a nested branch: the lanes active in `mask` where `cond` also holds.
 #[inline]
 pub fn mask_and<C: IntoMask>(mask: Boolx4, cond: C) -> Boolx4 {
