@@ -1,5 +1,6 @@
 //! Shared fixtures and helpers for the workspace-level integration tests.
 
+pub mod accuracy;
 pub mod compare;
 pub mod fixtures;
 pub mod scenes;

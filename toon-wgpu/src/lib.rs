@@ -3,6 +3,7 @@
 //! offscreen and read back, so GPU output can be compared with the CPU twins of the same
 //! shading functions.
 
+pub mod eval;
 pub mod gpu;
 pub mod render;
 

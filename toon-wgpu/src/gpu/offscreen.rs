@@ -498,15 +498,7 @@ impl Target {
     /// Asks for the read-back buffer to be mapped once the submitted copy is done;
     /// call right after the submit, then [`Mapping::wait`].
     pub(crate) fn request_map(&self) -> Mapping {
-        let (sender, receiver) = mpsc::channel();
-        self.readback
-            .slice(..)
-            .map_async(wgpu::MapMode::Read, move |result| {
-                // The receiver only goes away when the caller has already returned an
-                // error.
-                let _ = sender.send(result);
-            });
-        Mapping { receiver }
+        Mapping::request(&self.readback)
     }
 
     /// The mapped read-back buffer without its row padding; unmaps it again, so the
@@ -538,6 +530,20 @@ pub(crate) struct Mapping {
 }
 
 impl Mapping {
+    /// Asks for `buffer` (a `MAP_READ` buffer) to be mapped once the work submitted
+    /// before is done; call right after the submit, then [`Mapping::wait`].
+    pub(crate) fn request(buffer: &wgpu::Buffer) -> Mapping {
+        let (sender, receiver) = mpsc::channel();
+        buffer
+            .slice(..)
+            .map_async(wgpu::MapMode::Read, move |result| {
+                // The receiver only goes away when the caller has already returned an
+                // error.
+                let _ = sender.send(result);
+            });
+        Mapping { receiver }
+    }
+
     /// Waits until `submission` has finished and the buffer is mapped.
     pub(crate) fn wait(
         self,
