@@ -39,7 +39,11 @@
 //!   comparisons are indeterminate. llvmpipe returns neither the CPU's value nor -inf
 //!   (`log2(3e-45)` is -127 there, -148.3 on the CPU; `pow(1e-45, 1 / 2.2)` is 4.19e-18,
 //!   4.09e-21 on the CPU). The random inputs of these functions are normal, so such
-//!   comparisons stay few (at most 5% of a function's are allowed).
+//!   comparisons stay few (at most 5% of a function's are allowed);
+//! - `screen_halftone` rotates before taking the cell phase, and the spec's absolute
+//!   2^-11 bound on `sin`/`cos` moves the phase by up to `rate * 2^-11` cells: pixels
+//!   that close to a cell edge are indeterminate, so its random inputs keep to 20 cells
+//!   per screen, where they stay under 5%.
 //!
 //! Seen on llvmpipe and accepted by the bounds: `_coarse` derivatives computed fine;
 //! `%` off by |y| where `x / y` is within its error of an integer (`30999.998 %
@@ -872,15 +876,20 @@ fn test_texture(width: u32, height: u32) -> Arc<Texture2d> {
 /// One of `halftone`'s lanes, as the function computes it: the distance to the cell
 /// centre and the radius.
 fn halftone_parts(rate: f32, dot_size: f32, uv: Vec2) -> (Approx, Approx) {
+    halftone_parts_at(rate, dot_size, [e(uv.x), e(uv.y)])
+}
+
+/// [`halftone_parts`] at a position that is itself computed (and so carries a bound).
+fn halftone_parts_at(rate: f32, dot_size: f32, uv: [Approx; 2]) -> (Approx, Approx) {
     let size = c(1.0).div(e(rate));
     let center = size.mul(c(0.5));
-    let local = |u: f32| {
-        let a = e(u).abs();
+    let local = |u: Approx| {
+        let a = u.abs();
         let q = a.div(size).stepwise(f64::trunc);
         a.sub(size.mul(q))
     };
-    let dx = local(uv.x).sub(center);
-    let dy = local(uv.y).sub(center);
+    let dx = local(uv[0]).sub(center);
+    let dy = local(uv[1]).sub(center);
     let dist = accuracy::length(&[dx, dy]);
     (dist, center.mul(e(dot_size)))
 }
@@ -892,9 +901,35 @@ type HalftoneArgs = (f32, f32, Vec2);
 /// lanes), then `smoothstep(dist - width, dist + width, radius)`.
 fn halftone_bound(quad: &[HalftoneArgs; 4], lane: usize) -> Vec<Vec<Approx>> {
     let parts = quad.map(|(rate, dot, uv)| halftone_parts(rate, dot, uv));
+    halftone_bound_of(parts, equal_lanes(quad), lane)
+}
+
+type ScreenHalftoneArgs = (Vec4, f32, f32, f32);
+
+/// `screen_halftone`'s bound: the normalized screen position `xy / w * 0.5 + 0.5`, its
+/// rotation (as [`rotate_uv_bound`] composes it), then [`halftone_bound`]'s steps.
+fn screen_halftone_bound(quad: &[ScreenHalftoneArgs; 4], lane: usize) -> Vec<Vec<Approx>> {
+    let parts = quad.map(|(screen, angle, rate, dot)| {
+        let normalized = |v: f32| e(v).div(e(screen.w)).mul(c(0.5)).add(c(0.5));
+        let (px, py) = (
+            normalized(screen.x).sub(c(0.5)),
+            normalized(screen.y).sub(c(0.5)),
+        );
+        let (co, si) = (e(angle).cos(), e(angle).sin());
+        let uv = [
+            co.mul(px).sub(si.mul(py)).add(c(0.5)),
+            si.mul(px).add(co.mul(py)).add(c(0.5)),
+        ];
+        halftone_parts_at(rate, dot, uv)
+    });
+    halftone_bound_of(parts, equal_lanes(quad), lane)
+}
+
+/// The width and `smoothstep` of `halftone` from each lane's distance and radius.
+fn halftone_bound_of(parts: [(Approx, Approx); 4], flat: bool, lane: usize) -> Vec<Vec<Approx>> {
     let dist = parts.map(|p| p.0);
     let (own_dist, radius) = parts[lane];
-    let widths: Vec<Approx> = if equal_lanes(quad) {
+    let widths: Vec<Approx> = if flat {
         vec![Approx {
             v: 0.0,
             gpu: 0.0,
@@ -1292,6 +1327,40 @@ fn shading_cases() -> Vec<Box<dyn Check>> {
         }
         quads
     };
+    let screen_halftone_quads = {
+        let mut runner = runner("screen_halftone quads");
+        let strategy = (
+            float(-1.0, 1.0),
+            float(-1.0, 1.0),
+            float(0.5, 20.0),
+            float(-PI_BELOW, PI_BELOW),
+            // Up to 20 cells per screen: the spec lets sin/cos be off by 2^-11, which
+            // moves the rotated position by up to 2^-11 and the cell phase by
+            // `rate * 2^-11` cells, so at higher rates most comparisons near a cell
+            // edge become indeterminate (checked: at most 5 % may be).
+            1.0f32..20.0,
+            0.0f32..=1.0,
+            0u8..10,
+        )
+            .prop_map(|(x, y, w, angle, rate, dot, kind)| {
+                // Neighbouring pixels of a 256..2048-pixel screen in clip space (two
+                // clip units per screen), some quads flat.
+                let step = if kind == 0 {
+                    0.0
+                } else {
+                    1.0 / (64.0 * f32::from(kind))
+                };
+                [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)].map(|(dx, dy)| {
+                    let screen = Vec4::new((x + dx * step) * w, (y - dy * step) * w, 0.5, w);
+                    (screen, angle, rate, dot)
+                })
+            });
+        let mut quads = Vec::new();
+        while quads.len() < N / 4 {
+            quads.push(strategy.new_tree(&mut runner).expect("draw").current());
+        }
+        quads
+    };
     vec![
         case!("halftone", shading::halftone, (repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32,
             inputs("halftone",
@@ -1299,6 +1368,12 @@ fn shading_cases() -> Vec<Box<dyn Check>> {
                 (1.0f32..64.0, float(0.0, 1.0), float(-2.0, 2.0), float(-2.0, 2.0)).prop_map(|(r, d, x, y)| (r, d, Vec2::new(x, y)))),
             halftone_quads,
             Arc::new(halftone_bound)),
+        case!("screen_halftone", shading::screen_halftone, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
+            inputs("screen_halftone",
+                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
+                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_halftone_quads,
+            Arc::new(screen_halftone_bound)),
         case!("softlight_channel", shading::softlight_channel, (blend: f32, base: f32) -> f32,
             inputs("softlight_channel", blend_specials.clone(), (float(0.0, 1.0), float(0.0, 1.0))),
             lanewise(|&(blend, base)| vec![softlight_channel_bound(blend, base, false)])),
