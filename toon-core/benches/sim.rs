@@ -99,6 +99,7 @@ fn scene() -> Scene {
                 emission: black.clone(),
                 thickness,
             },
+            effects: toon_core::program::effects::Effects::ALL,
         }],
     }
 }

@@ -45,8 +45,9 @@ pub const GENERATOR: &str = concat!("toon ", env!("CARGO_PKG_VERSION"));
 /// fragment entry point.
 #[derive(Debug, Clone, Default)]
 pub struct PassModule {
-    /// The pass name ("toon", "outline"); it names the files, so it must be a plain
-    /// file-name stem (letters, digits, `_`, `-`).
+    /// The pass name ("toon", "outline", or with a variant key, "toon.<key>"); it names
+    /// the files, so it must be a plain file-name stem (letters, digits, `_`, `-`, and
+    /// single `.`s inside).
     pub name: String,
     /// The IR of both stages of the pass.
     pub module: naga::Module,
@@ -172,7 +173,7 @@ pub enum ExportError {
         found: String,
     },
     /// A pass name that cannot be used as a file-name stem.
-    #[error("pass name `{0}` is not usable in file names (use letters, digits, `_` and `-`)")]
+    #[error("pass name `{0}` is not usable in file names (use letters, digits, `_`, `-`, and `.` inside)")]
     PassName(String),
     /// Two passes share a name, so their files would overwrite each other.
     #[error("two passes are named `{0}`")]
@@ -321,9 +322,11 @@ pub fn write_files(files: &[EmittedFile], dir: &Path) -> Result<(), ExportError>
 fn check_pass_name(name: &str) -> Result<(), ExportError> {
     let usable = !name.is_empty()
         && !name.starts_with('-')
+        && !name.starts_with('.')
+        && !name.contains("..")
         && name
             .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.');
     if usable {
         Ok(())
     } else {
@@ -392,6 +395,67 @@ pub(crate) fn describe_validation_error<E: std::error::Error>(err: &naga::WithSp
         }
     }
     message
+}
+
+/// The number of instructions in a SPIR-V binary (little-endian words, as
+/// [`Target::Spirv`] files are): after the five-word header, each instruction's first
+/// word holds its length in words in its high 16 bits. A size measure of shader code,
+/// e.g. after `spirv-opt -O`.
+pub fn spirv_instruction_count(bytes: &[u8]) -> Result<usize, String> {
+    if !bytes.len().is_multiple_of(4) || bytes.len() < 20 {
+        return Err("not a SPIR-V binary (its length is not a whole number of words)".to_owned());
+    }
+    let words: Vec<u32> = bytes
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    if words[0] != 0x0723_0203 {
+        return Err("not a SPIR-V binary (no magic number)".to_owned());
+    }
+    let mut at = 5;
+    let mut count = 0;
+    while at < words.len() {
+        let length = (words[at] >> 16) as usize;
+        if length == 0 {
+            return Err(format!("a SPIR-V instruction of length 0 at word {at}"));
+        }
+        at += length;
+        count += 1;
+    }
+    if at != words.len() {
+        return Err("the last SPIR-V instruction runs past the end".to_owned());
+    }
+    Ok(count)
+}
+
+/// The number of instructions in `spirv` after `spirv-opt -O` (SPIRV-Tools, which must
+/// be on the `PATH`), working in the folder `scratch`: how much code a driver is left
+/// with once the obvious is optimised away. The error says what went wrong, e.g. that
+/// `spirv-opt` is not installed.
+pub fn optimized_spirv_instruction_count(spirv: &[u8], scratch: &Path) -> Result<usize, String> {
+    std::fs::create_dir_all(scratch)
+        .map_err(|e| format!("cannot create {}: {e}", scratch.display()))?;
+    let input = scratch.join("in.spv");
+    let output = scratch.join("out.spv");
+    std::fs::write(&input, spirv).map_err(|e| format!("cannot write {}: {e}", input.display()))?;
+    let run = std::process::Command::new("spirv-opt")
+        .arg("-O")
+        .arg(&input)
+        .arg("-o")
+        .arg(&output)
+        .output()
+        .map_err(|e| {
+            format!("cannot run spirv-opt ({e}); install SPIRV-Tools (Debian: spirv-tools)")
+        })?;
+    if !run.status.success() {
+        return Err(format!(
+            "spirv-opt -O failed: {}",
+            String::from_utf8_lossy(&run.stderr).trim()
+        ));
+    }
+    let bytes =
+        std::fs::read(&output).map_err(|e| format!("cannot read {}: {e}", output.display()))?;
+    spirv_instruction_count(&bytes)
 }
 
 /// Everything the back ends wrote for one pass.

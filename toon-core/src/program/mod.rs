@@ -1,13 +1,16 @@
 //! Programs: the technique's entry points grouped into passes, each pass one naga module
 //! ready for export or for a GPU pipeline.
 
+pub mod effects;
 pub mod interface;
 pub mod outline;
 pub mod stages;
 pub mod toon;
+pub mod variants;
 
 use crate::export::{CullFace, HostSetup, PassModule, PipelineState};
 use crate::ir::{IrError, ModuleBuilder};
+use effects::Effects;
 
 /// A program that failed to build.
 #[derive(Debug, thiserror::Error)]
@@ -27,15 +30,30 @@ pub fn outline_module() -> Result<naga::Module, IrError> {
     let mut mb = ModuleBuilder::new();
     outline::outline_vs::ir(&mut mb);
     outline::outline_fs::ir(&mut mb);
-    mb.finish()
+    mb.finish().map(compacted)
 }
 
-/// The toon pass module (`toon_vs`, `toon_fs`).
+/// The toon pass module of the full program (every effect on).
 pub fn toon_module() -> Result<naga::Module, IrError> {
+    toon_module_for(Effects::ALL)
+}
+
+/// The toon pass module built for `effects`: `toon_fs` lowers only the effects that are
+/// on, and whatever that leaves unused (helper functions, texture and sampler bindings)
+/// is dropped from the module.
+pub fn toon_module_for(effects: Effects) -> Result<naga::Module, IrError> {
     let mut mb = ModuleBuilder::new();
     toon::toon_vs::ir(&mut mb);
-    toon::toon_fs::ir(&mut mb);
-    mb.finish()
+    toon::toon_fs::ir(&mut mb, effects);
+    mb.finish().map(compacted)
+}
+
+/// `module` without the functions, globals, types and constants its entry points do not
+/// use (naga's compaction). A binding a variant does not read is thereby not declared,
+/// so hosts need not bind it.
+fn compacted(mut module: naga::Module) -> naga::Module {
+    naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
+    module
 }
 
 /// How the technique draws a pass: per object, the outline (order 0, front faces culled,
@@ -54,58 +72,86 @@ fn pipeline_state(order: u32, cull: CullFace, depth_write: bool) -> PipelineStat
     }
 }
 
-/// The Rust paths of the shader functions a pass is built from, for file headers.
-fn sources(pass: &str) -> Vec<String> {
-    let functions: &[&str] = match pass {
-        "outline" => &[
-            "toon_core::program::outline::outline_vs",
-            "toon_core::program::outline::outline_fs",
-            "toon_core::shading::outline_width",
-        ],
-        _ => &[
-            "toon_core::program::toon::toon_vs",
-            "toon_core::program::toon::toon_fs",
-            "toon_core::shading::{camera_fade, ramp_sample, screen_halftone, rotate_uv, halftone, softlight, gamma_convert}",
-        ],
-    };
-    functions.iter().map(|s| s.to_string()).collect()
+/// The Rust paths of the shader functions a pass is built from, for file headers: its
+/// entry points, and the shading functions its module holds.
+fn sources(entries: &[&str], module: &naga::Module) -> Vec<String> {
+    let mut sources: Vec<String> = entries.iter().map(|s| s.to_string()).collect();
+    let shading: Vec<&str> = module
+        .functions
+        .iter()
+        .filter_map(|(_, f)| f.name.as_deref())
+        .collect();
+    match shading.as_slice() {
+        [] => {}
+        [one] => sources.push(format!("toon_core::shading::{one}")),
+        many => sources.push(format!("toon_core::shading::{{{}}}", many.join(", "))),
+    }
+    sources
 }
 
-/// The default material's program: the outline pass, then the toon pass.
-pub fn default_program() -> Result<Vec<PassModule>, ProgramError> {
-    let outline = outline_module().map_err(|source| ProgramError::Pass {
-        pass: "outline",
-        source,
-    })?;
-    let toon = toon_module().map_err(|source| ProgramError::Pass {
-        pass: "toon",
-        source,
-    })?;
-    Ok(vec![
-        PassModule {
+/// The passes of the program for `effects`: the outline pass (only when the outline is
+/// on), then the toon pass. `variant` names the variant in file headers and the
+/// manifest.
+pub fn program_for(effects: Effects, variant: &str) -> Result<Vec<PassModule>, ProgramError> {
+    let mut passes = Vec::new();
+    if effects.outline {
+        let outline = outline_module().map_err(|source| ProgramError::Pass {
+            pass: "outline",
+            source,
+        })?;
+        passes.push(PassModule {
             name: "outline".into(),
+            source_functions: sources(
+                &[
+                    "toon_core::program::outline::outline_vs",
+                    "toon_core::program::outline::outline_fs",
+                ],
+                &outline,
+            ),
             module: outline,
-            variant: "default".into(),
-            source_functions: sources("outline"),
+            variant: variant.to_owned(),
             highp_functions: Vec::new(),
             host: HostSetup {
                 bindings: interface::binding_setup(),
                 pipeline: Some(pipeline_state(0, CullFace::Front, false)),
             },
+        });
+    }
+    let toon = toon_module_for(effects).map_err(|source| ProgramError::Pass {
+        pass: "toon",
+        source,
+    })?;
+    let has = |name: &str| {
+        toon.functions
+            .iter()
+            .any(|(_, f)| f.name.as_deref() == Some(name))
+    };
+    passes.push(PassModule {
+        name: "toon".into(),
+        source_functions: sources(
+            &[
+                "toon_core::program::toon::toon_vs",
+                "toon_core::program::toon::toon_fs",
+            ],
+            &toon,
+        ),
+        highp_functions: toon::HIGHP_FUNCTIONS
+            .iter()
+            .filter(|f| has(f))
+            .map(|f| f.to_string())
+            .collect(),
+        module: toon,
+        variant: variant.to_owned(),
+        host: HostSetup {
+            bindings: interface::binding_setup(),
+            pipeline: Some(pipeline_state(1, CullFace::Back, true)),
         },
-        PassModule {
-            name: "toon".into(),
-            module: toon,
-            variant: "default".into(),
-            source_functions: sources("toon"),
-            highp_functions: toon::HIGHP_FUNCTIONS
-                .iter()
-                .map(|f| f.to_string())
-                .collect(),
-            host: HostSetup {
-                bindings: interface::binding_setup(),
-                pipeline: Some(pipeline_state(1, CullFace::Back, true)),
-            },
-        },
-    ])
+    });
+    Ok(passes)
+}
+
+/// The default material's program: every effect on, the outline pass, then the toon
+/// pass.
+pub fn default_program() -> Result<Vec<PassModule>, ProgramError> {
+    program_for(Effects::ALL, "default")
 }

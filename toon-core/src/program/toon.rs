@@ -1,5 +1,6 @@
 //! The main ("Halftone") pass: Listing 3.2's fragment program, in the chapter's order.
 
+use super::effects::Effects;
 use super::interface::{Material, SceneUniforms, ToonVertex};
 use crate::dsl::*;
 use crate::shading::*;
@@ -46,10 +47,13 @@ pub fn toon_vs(vertex: ToonVertex, #[uniform(binding = 0)] scene: SceneUniforms)
 }
 
 /// Flat ramp shading, halftone in the shadows, soft light over the albedo, emission,
-/// gamma.
+/// gamma: Listing 3.2, built for the `effects` a material uses. An effect that is off
+/// is not lowered at all (no derivative without the halftone, no emission texture read
+/// without emission), and with every effect on this is the chapter's program.
 #[shader(fragment)]
 #[allow(clippy::too_many_arguments)]
 pub fn toon_fs(
+    #[specialize] effects: Effects,
     v: ToonVaryings,
     #[uniform(binding = 0)] scene: SceneUniforms,
     #[uniform(binding = 1)] material: Material,
@@ -59,23 +63,44 @@ pub fn toon_fs(
     #[sampler(binding = 6)] linear_sampler: &Sampler,
     #[sampler(binding = 7)] ramp_sampler: &Sampler,
 ) -> Vec4 {
-    let cam_dist = length(v.world_position - scene.camera_position);
-    let ht_alpha_fade = camera_fade(cam_dist, material.min_fade, material.max_fade);
     let diffuse = sample(diffuse_map, linear_sampler, v.uv).xyz();
-    let n_dot_l = saturate(dot(normalize(v.normal), normalize(scene.light_direction)));
-    let lbtn = ramp_sample(light_ramp, ramp_sampler, n_dot_l) * 0.5;
-    let dot_size = (1.0 - n_dot_l) * material.ht_scale;
-    let ht_cutoff = step(material.ht_cutoff, dot_size);
-    let ht = screen_halftone(
-        v.screen,
-        material.ht_pattern_angle,
-        material.repeat_rate,
-        dot_size,
-    ) * ht_cutoff
-        * ht_alpha_fade;
-    let ht_color = mix(Vec3::splat(lbtn), material.ht_color, ht);
-    let emission = sample(emission_map, linear_sampler, v.uv).xyz();
-    let result = softlight(ht_color, diffuse) + diffuse * emission * material.emission_intensity;
-    let color = gamma_convert(result);
+    let shaded = if effects.soft_light {
+        let n_dot_l = saturate(dot(normalize(v.normal), normalize(scene.light_direction)));
+        let lbtn = if effects.ramp {
+            ramp_sample(light_ramp, ramp_sampler, n_dot_l) * 0.5
+        } else {
+            n_dot_l * 0.5
+        };
+        let ht_color = if effects.halftone {
+            let cam_dist = length(v.world_position - scene.camera_position);
+            let ht_alpha_fade = camera_fade(cam_dist, material.min_fade, material.max_fade);
+            let dot_size = (1.0 - n_dot_l) * material.ht_scale;
+            let ht_cutoff = step(material.ht_cutoff, dot_size);
+            let ht = screen_halftone(
+                v.screen,
+                material.ht_pattern_angle,
+                material.repeat_rate,
+                dot_size,
+            ) * ht_cutoff
+                * ht_alpha_fade;
+            mix(Vec3::splat(lbtn), material.ht_color, ht)
+        } else {
+            Vec3::splat(lbtn)
+        };
+        softlight(ht_color, diffuse)
+    } else {
+        diffuse
+    };
+    let result = if effects.emission {
+        let emission = sample(emission_map, linear_sampler, v.uv).xyz();
+        shaded + diffuse * emission * material.emission_intensity
+    } else {
+        shaded
+    };
+    let color = if effects.gamma {
+        gamma_convert(result)
+    } else {
+        result
+    };
     vec4(color.x, color.y, color.z, 1.0)
 }

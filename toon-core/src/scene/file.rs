@@ -127,6 +127,7 @@ pub(crate) struct MaterialFile {
     pub light_ramp: Option<S<MapFile>>,
     pub emission_map: Option<S<MapFile>>,
     pub outline_thickness_map: Option<S<MapFile>>,
+    pub effects: Option<S<Vec<S<String>>>>,
 }
 
 /// A map: an image file's path, or a table describing a generated texture.

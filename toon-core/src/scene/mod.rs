@@ -16,6 +16,7 @@ pub use resolve::{MAX_PIXELS, MAX_SIDE};
 
 use crate::dsl::{Mat3, Mat4, Texture2d, Vec3, Vec4};
 use crate::mesh::Mesh;
+use crate::program::effects::Effects;
 use crate::program::interface::{Material, SceneUniforms};
 
 /// A perspective camera.
@@ -76,6 +77,9 @@ pub struct Object {
     pub material: Material,
     /// The material's textures.
     pub maps: Maps,
+    /// The effects the material uses (its `effects` list, or what its parameters can
+    /// show: [`Effects::of_material`]), which pick its program variant.
+    pub effects: Effects,
 }
 
 /// One frame: resolution, background, camera, light and objects, drawn in order (each

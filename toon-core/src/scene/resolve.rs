@@ -15,6 +15,7 @@ use super::textures::{load_image, StripeAxis, TextureSpec, MAX_TEXTURE_SIDE};
 use super::{Camera, Location, Maps, Object, Scene, SceneError};
 use crate::dsl::{ColorSpace, Texture2d};
 use crate::mesh::{generate, gltf, MeshError};
+use crate::program::effects::{Effect, Effects};
 use crate::program::interface::Material;
 
 /// Largest output side, in pixels.
@@ -111,6 +112,8 @@ struct ObjectPlan {
     transform: Mat4,
     material: Material,
     maps: [MapPlan; 4],
+    /// The material's `effects` list, when it has one.
+    effects: Option<Effects>,
 }
 
 enum MeshPlan {
@@ -472,6 +475,21 @@ impl Cx<'_> {
             o.material.as_ref(),
             outline_color,
         )?;
+        let effects = match o.material.as_ref().and_then(|m| m.effects.as_ref()) {
+            None => None,
+            Some(list) => {
+                let mut effects = Vec::new();
+                for name in list.get_ref() {
+                    match name.get_ref().parse::<Effect>() {
+                        Ok(effect) => effects.push(effect),
+                        Err(why) => {
+                            return self.fail(&name.span(), &format!("{key}.material.effects"), why)
+                        }
+                    }
+                }
+                Some(Effects::from_list(&effects))
+            }
+        };
         Ok(ObjectPlan {
             name,
             mesh,
@@ -480,6 +498,7 @@ impl Cx<'_> {
             transform,
             material,
             maps,
+            effects,
         })
     }
 
@@ -922,17 +941,22 @@ impl Cx<'_> {
             }
         }
         let [diffuse, ramp, emission, thickness] = plan.maps.map(|m| self.texture(m, textures));
+        let maps = Maps {
+            diffuse: diffuse?,
+            ramp: ramp?,
+            emission: emission?,
+            thickness: thickness?,
+        };
+        let effects = plan
+            .effects
+            .unwrap_or_else(|| Effects::of_material(&plan.material, &maps.ramp, &maps.emission));
         Ok(Object {
             name: plan.name,
             mesh,
             transform: plan.transform,
             material: plan.material,
-            maps: Maps {
-                diffuse: diffuse?,
-                ramp: ramp?,
-                emission: emission?,
-                thickness: thickness?,
-            },
+            maps,
+            effects,
         })
     }
 

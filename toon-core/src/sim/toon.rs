@@ -12,6 +12,7 @@ use super::target::Target;
 use super::{ClipVertex, SimError, SimOptions, MAX_SIZE};
 use crate::dsl::lanes::{Vec2x4, Vec3x4, Vec4x4};
 use crate::dsl::texture::Sampler;
+use crate::program::effects::Effects;
 use crate::program::interface::{bindings, Material, SceneUniforms, ToonVertex};
 use crate::program::outline::{outline_fs, outline_vs};
 use crate::program::toon::{toon_fs, toon_vs, ToonVaryings, ToonVaryingsLanes};
@@ -21,6 +22,8 @@ use crate::scene::{Maps, Object, Scene};
 /// maps, with the two samplers of `program::interface::bindings`.
 #[derive(Clone, Copy, Debug)]
 pub struct ToonContext<'a> {
+    /// The effects of the object's material: the variant its fragment stage runs.
+    pub effects: Effects,
     /// The per-object scene block.
     pub uniforms: SceneUniforms,
     /// The material block.
@@ -41,6 +44,7 @@ pub type ToonFragment<'f> = dyn Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x
 /// The toon pass's fragment stage: `toon_fs` on a quad.
 pub fn toon_fragment(cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
     toon_fs::quad(
+        cx.effects,
         v,
         cx.uniforms,
         cx.material,
@@ -102,7 +106,8 @@ pub fn render_with(
     for object in &scene.objects {
         let uniforms = scene.uniforms(object);
         let mesh = &object.mesh;
-        if options.outline {
+        // No outline pass at all for a material without an outline.
+        if options.outline && object.effects.outline {
             draws.push(Box::new(outline_draw(width, height, object, &uniforms)));
         }
         let vertices: Vec<_> = mesh
@@ -111,6 +116,7 @@ pub fn render_with(
             .map(|&v| flatten(&toon_vs(v, uniforms)))
             .collect();
         let cx = ToonContext {
+            effects: object.effects,
             uniforms,
             material: object.material,
             maps: &object.maps,
@@ -268,6 +274,7 @@ mod tests {
                 transform: Mat4::from_rotation_y(0.3),
                 material,
                 maps,
+                effects: crate::program::effects::Effects::ALL,
             }],
         }
     }

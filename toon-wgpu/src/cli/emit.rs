@@ -1,4 +1,5 @@
-//! `toon emit`: writes the default program's shaders and `interface.json`.
+//! `toon emit`: writes the program's shaders and `interface.json`: the default program,
+//! or with `--scene`, one set of files per program variant the scene's materials use.
 
 use std::path::{Path, PathBuf};
 
@@ -24,6 +25,12 @@ pub struct EmitArgs {
     /// The folder to write into (created if missing; only the emitted files are replaced).
     #[arg(long, short = 'o', value_name = "DIR")]
     out: PathBuf,
+
+    /// Write the program variants this scene's materials use (file names carry the
+    /// variant key, e.g. `toon.halftone-softlight-ramp-gamma.frag`, unless the scene
+    /// has only one) instead of the default program.
+    #[arg(long, value_name = "FILE")]
+    scene: Option<PathBuf>,
 
     #[command(flatten)]
     glsl: GlslArgs,
@@ -87,7 +94,18 @@ pub fn run(args: EmitArgs) -> anyhow::Result<()> {
         }
     }
 
-    for path in write_shaders(&targets, &args.out, &args.glsl.options())? {
+    let passes = match &args.scene {
+        None => toon_core::program::default_program()
+            .map_err(|e| anyhow::anyhow!("could not build the default program: {e}"))?,
+        Some(path) => {
+            let scene = toon_core::scene::Scene::load(path)
+                .with_context(|| format!("could not load the scene `{}`", path.display()))?;
+            toon_core::program::variants::SceneVariants::build(&scene)
+                .map_err(|e| anyhow::anyhow!("could not build the scene's program variants: {e}"))?
+                .passes()
+        }
+    };
+    for path in write_passes(&passes, &targets, &args.out, &args.glsl.options())? {
         println!("{}", path.display());
     }
     Ok(())
@@ -102,8 +120,19 @@ pub fn write_shaders(
 ) -> anyhow::Result<Vec<PathBuf>> {
     let passes = toon_core::program::default_program()
         .map_err(|e| anyhow::anyhow!("could not build the default program: {e}"))?;
-    let files = export::emit_with(&passes, targets, options)
-        .context("could not export the default program")?;
+    write_passes(&passes, targets, out, options)
+}
+
+/// Writes `passes` for `targets`, plus `interface.json`, into `out`; returns the paths
+/// written.
+fn write_passes(
+    passes: &[export::PassModule],
+    targets: &[Target],
+    out: &Path,
+    options: &EmitOptions,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let files =
+        export::emit_with(passes, targets, options).context("could not export the program")?;
     export::write_files(&files, out).with_context(|| {
         format!(
             "could not write the shaders into `{}`; choose a folder you can create and write to with --out",

@@ -6,6 +6,7 @@ mod emit;
 mod progress;
 mod render;
 mod stages;
+mod variants;
 
 use clap::{Parser, Subcommand};
 
@@ -29,6 +30,7 @@ enum Command {
     Stages(stages::StagesArgs),
     Bench(bench::BenchArgs),
     Demo(demo::DemoArgs),
+    Variants(variants::VariantsArgs),
 }
 
 impl Cli {
@@ -40,6 +42,7 @@ impl Cli {
             Command::Stages(args) => stages::run(args),
             Command::Bench(args) => bench::run(args),
             Command::Demo(args) => demo::run(args),
+            Command::Variants(args) => variants::run(args),
         }
     }
 }

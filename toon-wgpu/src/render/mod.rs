@@ -21,13 +21,15 @@ mod pipelines;
 mod shaders;
 mod upload;
 
-use std::sync::{Mutex, PoisonError};
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
 use image::RgbaImage;
 use toon_core::naga;
+use toon_core::program::effects::Effects;
 use toon_core::program::stages::Stage;
-use toon_core::scene::Scene;
+use toon_core::scene::{Object, Scene};
 
 use crate::gpu::offscreen::{padded_row_bytes, ErrorScope, Target};
 use crate::gpu::{Gpu, GpuError};
@@ -78,7 +80,21 @@ pub struct Frame {
 pub struct GpuRenderer {
     gpu: Gpu,
     pipelines: Pipelines,
+    programs: Programs,
     cache: Mutex<Cache>,
+}
+
+/// Which toon pipeline draws each object.
+enum Programs {
+    /// Built from `toon_core::program`'s IR: each object's material picks its variant
+    /// (`Object::effects`), built when first needed and kept.
+    Variants(Mutex<HashMap<Effects, Arc<wgpu::RenderPipeline>>>),
+    /// Emitted files of the full program: every object is drawn with it, which gives
+    /// the variant's picture only where the variant's effects are those the material's
+    /// parameters can show; an object whose `effects` list turns off more is refused.
+    Files,
+    /// One fixed fragment program for every object (the technique's stages).
+    Fixed,
 }
 
 /// What stays on the GPU between frames.
@@ -114,11 +130,65 @@ impl GpuRenderer {
     /// front end for its format (a file that does not compile is an error naming it),
     /// and the entry points are the manifest's names for that target.
     pub fn from_shaders(gpu: &Gpu, shaders: &ShaderSet) -> Result<GpuRenderer, GpuError> {
+        let programs = match shaders {
+            ShaderSet::Ir => Programs::Variants(Mutex::new(HashMap::new())),
+            _ => Programs::Files,
+        };
         Ok(GpuRenderer {
             gpu: gpu.clone(),
             pipelines: shaders.pipelines(gpu)?,
+            programs,
             cache: Mutex::new(Cache::default()),
         })
+    }
+
+    /// The toon pipeline for `object`, and whether its outline pass is drawn.
+    fn toon_pipeline(
+        &self,
+        object: &Object,
+    ) -> Result<Option<Arc<wgpu::RenderPipeline>>, GpuError> {
+        match &self.programs {
+            Programs::Variants(_) | Programs::Files | Programs::Fixed
+                if object.effects == Effects::ALL =>
+            {
+                Ok(None)
+            }
+            Programs::Variants(built) => {
+                let mut built = built.lock().unwrap_or_else(PoisonError::into_inner);
+                if let Some(pipeline) = built.get(&object.effects) {
+                    return Ok(Some(pipeline.clone()));
+                }
+                let pipeline = Arc::new(self.pipelines.toon_variant(&self.gpu, object.effects)?);
+                built.insert(object.effects, pipeline.clone());
+                Ok(Some(pipeline))
+            }
+            Programs::Files => {
+                let shown = Effects::of_material(
+                    &object.material,
+                    &object.maps.ramp,
+                    &object.maps.emission,
+                );
+                if object.effects == shown {
+                    Ok(None)
+                } else {
+                    Err(GpuError::InvalidDraw(format!(
+                        "object `{}` is drawn with the effects `{}` (its material's `effects` \
+                         list), but the shader files hold the full program, which would show \
+                         `{shown}`; render from the IR (without --shaders), or drop the list",
+                        object.name, object.effects
+                    )))
+                }
+            }
+            Programs::Fixed => Ok(None),
+        }
+    }
+
+    /// How many toon pipelines of program variants this renderer has built.
+    pub fn variant_pipelines(&self) -> usize {
+        match &self.programs {
+            Programs::Variants(built) => built.lock().unwrap_or_else(PoisonError::into_inner).len(),
+            _ => 0,
+        }
     }
 
     /// The default outline pass, and a toon pass whose fragment stage is `fs_entry` of
@@ -138,6 +208,7 @@ impl GpuRenderer {
         Ok(GpuRenderer {
             gpu: gpu.clone(),
             pipelines,
+            programs: Programs::Fixed,
             cache: Mutex::new(Cache::default()),
         })
     }
@@ -198,7 +269,9 @@ impl GpuRenderer {
             ));
         }
         cache.objects.truncate(scene.objects.len());
+        let mut toon_pipelines = Vec::with_capacity(scene.objects.len());
         for (index, object) in scene.objects.iter().enumerate() {
+            toon_pipelines.push(self.toon_pipeline(object)?);
             let reusable = cache
                 .objects
                 .get(index)
@@ -253,18 +326,24 @@ impl GpuRenderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            for object in &cache.objects {
-                let Some(geometry) = &object.geometry else {
+            for ((object, uploaded), toon) in scene
+                .objects
+                .iter()
+                .zip(&cache.objects)
+                .zip(&toon_pipelines)
+            {
+                let Some(geometry) = &uploaded.geometry else {
                     continue;
                 };
-                pass.set_bind_group(0, &object.bind_group, &[]);
+                pass.set_bind_group(0, &uploaded.bind_group, &[]);
                 pass.set_vertex_buffer(0, geometry.vertices.slice(..));
                 pass.set_index_buffer(geometry.indices.slice(..), wgpu::IndexFormat::Uint32);
-                if options.outline {
+                // No outline pass for a material without an outline.
+                if options.outline && object.effects.outline {
                     pass.set_pipeline(&self.pipelines.outline);
                     pass.draw_indexed(0..geometry.index_count, 0, 0..1);
                 }
-                pass.set_pipeline(&self.pipelines.toon);
+                pass.set_pipeline(toon.as_deref().unwrap_or(&self.pipelines.toon));
                 pass.draw_indexed(0..geometry.index_count, 0, 0..1);
             }
         }

@@ -13,6 +13,7 @@ use std::num::NonZeroU64;
 use toon_core::dsl::texture::{AddressMode, Filter, Sampler};
 use toon_core::ir::{ShaderType, UniformBlock};
 use toon_core::naga;
+use toon_core::program::effects::Effects;
 use toon_core::program::interface::{bindings, Material, SceneUniforms};
 
 use crate::gpu::error::error_chain;
@@ -20,7 +21,10 @@ use crate::gpu::offscreen::{entry_point, ErrorScope, DEPTH_FORMAT};
 use crate::gpu::resources::match_bindings;
 use crate::gpu::{Binding, Gpu, GpuError};
 
-use super::{COLOR_FORMAT, OUTLINE_FRAGMENT_ENTRY, OUTLINE_VERTEX_ENTRY, TOON_VERTEX_ENTRY};
+use super::{
+    COLOR_FORMAT, OUTLINE_FRAGMENT_ENTRY, OUTLINE_VERTEX_ENTRY, TOON_FRAGMENT_ENTRY,
+    TOON_VERTEX_ENTRY,
+};
 
 /// Bytes of one `ToonVertex` in the vertex buffer: position, normal, uv, tangent, all
 /// `f32`, tightly packed.
@@ -89,6 +93,9 @@ pub(super) struct PassStages {
 /// Everything that does not depend on the scene.
 pub(super) struct Pipelines {
     pub(super) layout: wgpu::BindGroupLayout,
+    /// The layout every pipeline is made with: the program's full interface, of which a
+    /// variant's shaders may use fewer bindings.
+    pipeline_layout: wgpu::PipelineLayout,
     pub(super) outline: wgpu::RenderPipeline,
     pub(super) toon: wgpu::RenderPipeline,
     /// Linear filtering, repeat (binding 6).
@@ -210,12 +217,55 @@ impl Pipelines {
         scope.pop("pipelines")?;
         Ok(Pipelines {
             layout,
+            pipeline_layout,
             outline,
             toon,
             linear_sampler,
             ramp_sampler,
             toon_fragment_entry: stages.toon_fragment.entry,
         })
+    }
+}
+
+impl Pipelines {
+    /// The toon pipeline of the program variant for `effects`: `toon_core::program`'s
+    /// toon pass built for them, with the layout and vertex buffer of every other
+    /// pipeline here.
+    pub(super) fn toon_variant(
+        &self,
+        gpu: &Gpu,
+        effects: Effects,
+    ) -> Result<wgpu::RenderPipeline, GpuError> {
+        let module = toon_core::program::toon_module_for(effects).map_err(|e| {
+            GpuError::InvalidModule(format!("the toon pass for effects `{effects}`: {e}"))
+        })?;
+        check_module(
+            &module,
+            &[
+                (naga::ShaderStage::Vertex, TOON_VERTEX_ENTRY),
+                (naga::ShaderStage::Fragment, TOON_FRAGMENT_ENTRY),
+            ],
+        )?;
+        let device = gpu.device();
+        let scope = ErrorScope::push(device);
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("toon toon pass variant"),
+            source: wgpu::ShaderSource::Naga(Cow::Owned(module)),
+        });
+        let stage = |entry: &str| StageModule {
+            module: shader.clone(),
+            entry: entry.to_owned(),
+        };
+        let pipeline = scene_pipeline(
+            device,
+            &self.pipeline_layout,
+            "toon toon pipeline variant",
+            (&stage(TOON_VERTEX_ENTRY), &stage(TOON_FRAGMENT_ENTRY)),
+            wgpu::Face::Back,
+            true,
+        );
+        scope.pop("the toon pipeline of a program variant")?;
+        Ok(pipeline)
     }
 }
 

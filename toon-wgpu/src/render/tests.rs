@@ -80,6 +80,7 @@ fn scene(width: u32, height: u32) -> Scene {
             transform: Mat4::IDENTITY,
             material,
             maps: maps(),
+            effects: toon_core::program::effects::Effects::ALL,
         }],
     }
 }

@@ -1,0 +1,238 @@
+//! Program variants: each scene in `scenes/effects/` turns effects off, and the variant
+//! its materials pick must (1) be the one its header names, (2) draw on the CPU exactly
+//! the picture the full program draws for the same scene, bit for bit, where the effect
+//! is neutralised through parameters, (3) agree with the GPU within the renderer's
+//! tolerances, and (4) hold less code than the full program.
+
+use std::path::{Path, PathBuf};
+
+use toon_core::naga;
+use toon_core::program::effects::{Effect, Effects};
+use toon_core::program::variants::SceneVariants;
+use toon_core::scene::Scene;
+use toon_core::sim::{self, SimOptions};
+use toon_tests::compare::Agreement;
+use toon_wgpu::gpu::test_gpu;
+use toon_wgpu::render::{GpuRenderer, RenderOptions};
+
+fn effects_dir() -> PathBuf {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/effects")).to_owned()
+}
+
+/// Every scene of `scenes/effects/`, by file stem.
+fn effect_scenes() -> Vec<(String, Scene, String)> {
+    let mut files: Vec<_> = std::fs::read_dir(effects_dir())
+        .expect("scenes/effects exists")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 8, "full, flat-only and one scene per effect");
+    files
+        .into_iter()
+        .map(|path| {
+            let text = std::fs::read_to_string(&path).unwrap();
+            let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+            (stem, scene, text)
+        })
+        .collect()
+}
+
+/// The scene at 640x360 (the agreement tests' smaller size).
+fn small(scene: &Scene) -> Scene {
+    scene.clone().with_resolution(640, 360).expect("resolution")
+}
+
+fn cpu(scene: &Scene) -> image::RgbaImage {
+    sim::render(
+        scene,
+        &SimOptions {
+            outline: true,
+            threads: None,
+        },
+    )
+    .expect("cpu render")
+}
+
+/// The same scene with every object drawn by the full program.
+fn with_full_program(scene: &Scene) -> Scene {
+    let mut full = scene.clone();
+    for object in &mut full.objects {
+        object.effects = Effects::ALL;
+    }
+    full
+}
+
+#[test]
+fn each_scene_uses_the_variant_its_header_names() {
+    for (name, scene, text) in effect_scenes() {
+        let keys: Vec<String> = SceneVariants::build(&scene)
+            .unwrap()
+            .variants
+            .iter()
+            .map(|v| v.effects.key())
+            .collect();
+        assert_eq!(keys.len(), 1, "{name}: one variant for all its objects");
+        assert!(
+            text.contains(&format!("`{}`", keys[0])),
+            "{name}: uses `{}`, which its header does not name",
+            keys[0]
+        );
+    }
+}
+
+#[test]
+fn neutralised_effects_draw_bit_identical_pictures_on_the_cpu() {
+    // The scenes whose effects are turned off through parameters (the others say so
+    // with an `effects` list, which changes the picture on purpose).
+    let neutralised = [
+        "flat-only",
+        "no-outline",
+        "no-halftone",
+        "no-emission",
+        "no-softlight",
+    ];
+    let mut checked = 0;
+    for (name, scene, _) in effect_scenes() {
+        if !neutralised.contains(&name.as_str()) {
+            continue;
+        }
+        let scene = small(&scene);
+        assert!(
+            scene.objects.iter().all(|o| o.effects != Effects::ALL),
+            "{name}: every object should use a smaller variant"
+        );
+        let variant = cpu(&scene);
+        let full = cpu(&with_full_program(&scene));
+        let differing = variant
+            .pixels()
+            .zip(full.pixels())
+            .filter(|(a, b)| a != b)
+            .count();
+        println!("{name}: {differing} pixels differ between the variant and the full program");
+        assert_eq!(differing, 0, "{name}: the variant changed the picture");
+        checked += 1;
+    }
+    assert_eq!(checked, neutralised.len());
+}
+
+#[test]
+fn every_variant_agrees_with_the_gpu() {
+    let Some(gpu) = test_gpu() else { return };
+    let renderer = GpuRenderer::new(&gpu).expect("renderer");
+    let mut failures = Vec::new();
+    for (name, scene, _) in effect_scenes() {
+        let scene = small(&scene);
+        let gpu_frame = renderer
+            .render(&scene, &RenderOptions::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let a = Agreement::of(&cpu(&scene), &gpu_frame.image);
+        println!(
+            "{name} ({}): {:.3}% of pixels within 2/255, {:.4}% off by more than 32/255, worst {}/255",
+            scene.objects[0].effects,
+            a.within * 100.0,
+            a.far * 100.0,
+            a.worst
+        );
+        // The renderer's tolerances (tests/src/compare.rs says where each comes from).
+        if !a.passes() {
+            failures.push(name);
+        }
+    }
+    assert!(failures.is_empty(), "beyond tolerance: {failures:?}");
+    // Only the variants the scenes use were built (the full program's pipelines are the
+    // renderer's own): one per effects scene except `full`.
+    assert_eq!(renderer.variant_pipelines(), effect_scenes().len() - 1);
+}
+
+#[test]
+fn one_variant_is_built_per_distinct_feature_set() {
+    let mut scene = Scene::default_scene();
+    assert_eq!(scene.objects.len(), 3);
+    scene.objects[1].effects = Effects::ALL.without(Effect::Halftone);
+    scene.objects[2].effects = Effects::ALL.without(Effect::Halftone);
+    let variants = SceneVariants::build(&scene).unwrap();
+    assert_eq!(variants.variants.len(), 2);
+    let names: Vec<String> = variants.passes().iter().map(|p| p.name.clone()).collect();
+    assert!(
+        names.contains(&"toon.outline-softlight-emission-ramp-gamma".to_owned()),
+        "{names:?}"
+    );
+    let without = &variants.variants[0];
+    assert_eq!(without.objects.len(), 2);
+    for v in &variants.variants {
+        println!(
+            "{}: built in {:.2} ms",
+            v.effects,
+            v.build_time.as_secs_f64() * 1e3
+        );
+    }
+    // A single variant keeps the plain pass names.
+    let single = SceneVariants::build(&Scene::default_scene()).unwrap();
+    let names: Vec<String> = single.passes().iter().map(|p| p.name.clone()).collect();
+    assert_eq!(names, ["outline", "toon"]);
+}
+
+fn count(module: &naga::Module, kind: fn(&naga::Expression) -> bool) -> usize {
+    module
+        .entry_points
+        .iter()
+        .map(|ep| &ep.function)
+        .chain(module.functions.iter().map(|(_, f)| f))
+        .map(|f| f.expressions.iter().filter(|(_, e)| kind(e)).count())
+        .sum()
+}
+
+#[test]
+fn an_effect_that_is_off_leaves_nothing_in_the_module() {
+    let module = |e: Effects| toon_core::program::toon_module_for(e).expect("validates");
+    let derivative = |e: &naga::Expression| matches!(e, naga::Expression::Derivative { .. });
+    let bindings = |m: &naga::Module| -> Vec<u32> {
+        m.global_variables
+            .iter()
+            .filter_map(|(_, g)| g.binding.as_ref().map(|b| b.binding))
+            .collect()
+    };
+    let full = module(Effects::ALL);
+    assert!(count(&full, derivative) > 0);
+    let no_halftone = module(Effects::ALL.without(Effect::Halftone));
+    assert_eq!(
+        count(&no_halftone, derivative),
+        0,
+        "no derivative without the halftone"
+    );
+    assert!(!bindings(&module(Effects::ALL.without(Effect::Emission))).contains(&4));
+    assert!(!bindings(&module(Effects::ALL.without(Effect::Ramp))).contains(&3));
+    assert!(!bindings(&module(Effects::ALL.without(Effect::Ramp))).contains(&7));
+    let no_gamma = module(Effects::ALL.without(Effect::Gamma));
+    assert!(no_gamma
+        .functions
+        .iter()
+        .all(|(_, f)| f.name.as_deref() != Some("gamma_convert")));
+    // No outline pass without the outline.
+    let passes =
+        toon_core::program::program_for(Effects::ALL.without(Effect::Outline), "x").unwrap();
+    assert_eq!(passes.len(), 1);
+}
+
+#[test]
+fn removing_an_effect_shrinks_the_optimised_fragment_shader() {
+    let scratch = Path::new(env!("CARGO_TARGET_TMPDIR")).join("variants-spirv");
+    let instructions = |effects: Effects| {
+        let passes = toon_core::program::program_for(effects, "x").unwrap();
+        let files = toon_core::export::emit(&passes, &[toon_core::export::Target::Spirv]).unwrap();
+        let frag = files.iter().find(|f| f.name == "toon.frag.spv").unwrap();
+        toon_core::export::optimized_spirv_instruction_count(&frag.contents, &scratch)
+            .unwrap_or_else(|e| panic!("{e}; scripts/test installs spirv-tools"))
+    };
+    let full = instructions(Effects::ALL);
+    for effect in Effect::ALL {
+        if effect == Effect::Outline {
+            continue; // a pass of its own: the saving is the whole outline pass
+        }
+        let without = instructions(Effects::ALL.without(effect));
+        println!("without {effect}: {without} instructions (full program {full})");
+        assert!(without < full, "without {effect}: {without} >= {full}");
+    }
+}

@@ -1,0 +1,117 @@
+//! `toon variants`: the program variants a scene's materials use, and what each costs in
+//! shader code.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use toon_core::export::{self, Target};
+use toon_core::program::variants::{SceneVariants, Variant};
+use toon_core::scene::Scene;
+
+/// Print a table of the scene's program variants: key, the objects using it, the toon
+/// fragment shader's SPIR-V instruction count after `spirv-opt -O`, the GLSL ES line
+/// count of both passes, the bindings the toon pass declares, and the build time.
+#[derive(Debug, clap::Args)]
+pub struct VariantsArgs {
+    /// A scene file (TOML); the built-in default scene when left out.
+    #[arg(long, value_name = "FILE")]
+    scene: Option<PathBuf>,
+}
+
+/// What one variant costs, measured on its emitted files.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct VariantCost {
+    /// `spirv-opt -O` instruction count of the toon pass's fragment stage, or why it is
+    /// missing.
+    pub fragment_instructions: Result<usize, String>,
+    /// Lines of GLSL ES in all of the variant's `.vert` and `.frag` files.
+    pub glsl_lines: usize,
+    /// The `@binding`s the toon pass declares.
+    pub toon_bindings: Vec<u32>,
+}
+
+pub fn run(args: VariantsArgs) -> anyhow::Result<()> {
+    let scene = match &args.scene {
+        Some(path) => Scene::load(path)
+            .with_context(|| format!("could not load the scene `{}`", path.display()))?,
+        None => Scene::default_scene(),
+    };
+    let variants = SceneVariants::build(&scene)
+        .map_err(|e| anyhow::anyhow!("could not build the scene's program variants: {e}"))?;
+    let scratch = std::env::temp_dir().join(format!("toon-variants-{}", std::process::id()));
+    let mut rows = Vec::new();
+    let mut missing_tool = None;
+    for variant in &variants.variants {
+        let cost = measure(variant, &scratch)?;
+        if let Err(why) = &cost.fragment_instructions {
+            missing_tool.get_or_insert_with(|| why.clone());
+        }
+        rows.push((variant, cost));
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
+
+    println!(
+        "{} variant(s) for {} object(s)",
+        variants.variants.len(),
+        scene.objects.len()
+    );
+    println!(
+        "{:<46} {:>10} {:>10} {:>10} {:<22} objects",
+        "variant", "frag SPIR-V", "GLSL lines", "build ms", "toon bindings"
+    );
+    for (variant, cost) in rows {
+        let instructions = match cost.fragment_instructions {
+            Ok(n) => n.to_string(),
+            Err(_) => "-".to_owned(),
+        };
+        let bindings: Vec<String> = cost.toon_bindings.iter().map(u32::to_string).collect();
+        println!(
+            "{:<46} {:>10} {:>10} {:>10.2} {:<22} {}",
+            variant.effects.key(),
+            instructions,
+            cost.glsl_lines,
+            variant.build_time.as_secs_f64() * 1e3,
+            bindings.join(","),
+            variant.objects.join(", ")
+        );
+    }
+    if let Some(why) = missing_tool {
+        println!("(no SPIR-V instruction counts: {why})");
+    }
+    Ok(())
+}
+
+/// Emits `variant` and measures its files.
+pub fn measure(variant: &Variant, scratch: &Path) -> anyhow::Result<VariantCost> {
+    let files = export::emit(&variant.passes, &[Target::GlslEs, Target::Spirv])
+        .context("could not export the variant")?;
+    let toon = variant
+        .passes
+        .iter()
+        .find(|p| p.name.starts_with("toon"))
+        .expect("every variant has a toon pass");
+    let glsl_lines = files
+        .iter()
+        .filter(|f| f.name.ends_with(".vert") || f.name.ends_with(".frag"))
+        .map(|f| String::from_utf8_lossy(&f.contents).lines().count())
+        .sum();
+    let fragment = files
+        .iter()
+        .find(|f| f.name == format!("{}.frag.spv", toon.name))
+        .expect("the toon fragment stage was emitted");
+    let mut toon_bindings: Vec<u32> = toon
+        .module
+        .global_variables
+        .iter()
+        .filter_map(|(_, g)| g.binding.as_ref().map(|b| b.binding))
+        .collect();
+    toon_bindings.sort_unstable();
+    Ok(VariantCost {
+        fragment_instructions: export::optimized_spirv_instruction_count(
+            &fragment.contents,
+            scratch,
+        ),
+        glsl_lines,
+        toon_bindings,
+    })
+}
