@@ -210,6 +210,39 @@ fn an_effect_that_is_off_leaves_nothing_in_the_module() {
         .functions
         .iter()
         .all(|(_, f)| f.name.as_deref() != Some("gamma_convert")));
+    // Uniform blocks hold only the members the variant's passes read, laid out alike in
+    // both passes (they share one bind group).
+    let members = |m: &naga::Module, binding: u32| -> Vec<String> {
+        let (_, g) = m
+            .global_variables
+            .iter()
+            .find(|(_, g)| g.binding.as_ref().is_some_and(|b| b.binding == binding))
+            .expect("the block is declared");
+        match &m.types[g.ty].inner {
+            naga::TypeInner::Struct { members, .. } => members
+                .iter()
+                .map(|m| format!("{}@{}", m.name.as_deref().unwrap_or(""), m.offset))
+                .collect(),
+            _ => unreachable!("blocks are structs"),
+        }
+    };
+    let no_halftone =
+        toon_core::program::program_for(Effects::ALL.without(Effect::Halftone), "x").unwrap();
+    let (outline, toon) = (&no_halftone[0].module, &no_halftone[1].module);
+    let material = members(toon, 1);
+    assert_eq!(material, members(outline, 1));
+    assert!(
+        material
+            .iter()
+            .all(|m| !m.starts_with("ht_") && !m.starts_with("repeat_rate")),
+        "{material:?}"
+    );
+    assert!(
+        material.iter().any(|m| m.starts_with("outline_color@")),
+        "{material:?}"
+    );
+    let full_material = members(&toon_core::program::toon_module().unwrap(), 1);
+    assert!(material.len() < full_material.len());
     // No outline pass without the outline.
     let passes =
         toon_core::program::program_for(Effects::ALL.without(Effect::Outline), "x").unwrap();

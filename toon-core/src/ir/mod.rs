@@ -8,6 +8,7 @@
 mod error;
 mod function;
 mod lower;
+pub mod prune;
 mod types;
 mod value;
 

@@ -9,7 +9,7 @@ pub mod toon;
 pub mod variants;
 
 use crate::export::{CullFace, HostSetup, PassModule, PipelineState};
-use crate::ir::{IrError, ModuleBuilder};
+use crate::ir::{prune, IrError, ModuleBuilder};
 use effects::Effects;
 
 /// A program that failed to build.
@@ -22,6 +22,15 @@ pub enum ProgramError {
         pass: &'static str,
         /// What went wrong, with Rust locations.
         source: IrError,
+    },
+    /// A pass no longer validated once its uniform blocks were cut down to the members
+    /// the program reads (a bug in toon, not in the program).
+    #[error("pass `{pass}` with its uniform blocks cut down: {message}")]
+    Pruned {
+        /// The pass.
+        pass: &'static str,
+        /// naga's validation message.
+        message: String,
     },
 }
 
@@ -147,6 +156,29 @@ pub fn program_for(effects: Effects, variant: &str) -> Result<Vec<PassModule>, P
             pipeline: Some(pipeline_state(1, CullFace::Back, true)),
         },
     });
+    // The passes share one bind group, so a uniform block has one layout for both:
+    // the members either pass reads.
+    let used = passes
+        .iter()
+        .map(|p| prune::used_members(&p.module))
+        .fold(prune::UsedMembers::new(), prune::union);
+    for pass in &mut passes {
+        prune::keep_members(&mut pass.module, &used);
+        naga::compact::compact(&mut pass.module, naga::compact::KeepUnused::No);
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::default(),
+        )
+        .validate(&pass.module)
+        .map_err(|e| ProgramError::Pruned {
+            pass: if pass.name.starts_with("outline") {
+                "outline"
+            } else {
+                "toon"
+            },
+            message: crate::export::describe_validation_error(&e),
+        })?;
+    }
     Ok(passes)
 }
 

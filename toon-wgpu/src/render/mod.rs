@@ -34,7 +34,7 @@ use toon_core::scene::{Object, Scene};
 use crate::gpu::offscreen::{padded_row_bytes, ErrorScope, Target};
 use crate::gpu::{Gpu, GpuError};
 
-use pipelines::Pipelines;
+use pipelines::{Pipelines, VariantPipelines};
 use upload::ObjectResources;
 
 pub use shaders::{ShaderFileError, ShaderFormat, ShaderSet, INTERFACE_FILE};
@@ -88,7 +88,7 @@ pub struct GpuRenderer {
 enum Programs {
     /// Built from `toon_core::program`'s IR: each object's material picks its variant
     /// (`Object::effects`), built when first needed and kept.
-    Variants(Mutex<HashMap<Effects, Arc<wgpu::RenderPipeline>>>),
+    Variants(Mutex<HashMap<Effects, Arc<VariantPipelines>>>),
     /// Emitted files of the full program: every object is drawn with it, which gives
     /// the variant's picture only where the variant's effects are those the material's
     /// parameters can show; an object whose `effects` list turns off more is refused.
@@ -142,11 +142,8 @@ impl GpuRenderer {
         })
     }
 
-    /// The toon pipeline for `object`, and whether its outline pass is drawn.
-    fn toon_pipeline(
-        &self,
-        object: &Object,
-    ) -> Result<Option<Arc<wgpu::RenderPipeline>>, GpuError> {
+    /// The pipelines of `object`'s program variant; `None` for this renderer's own.
+    fn variant_of(&self, object: &Object) -> Result<Option<Arc<VariantPipelines>>, GpuError> {
         match &self.programs {
             Programs::Variants(_) | Programs::Files | Programs::Fixed
                 if object.effects == Effects::ALL =>
@@ -158,7 +155,7 @@ impl GpuRenderer {
                 if let Some(pipeline) = built.get(&object.effects) {
                     return Ok(Some(pipeline.clone()));
                 }
-                let pipeline = Arc::new(self.pipelines.toon_variant(&self.gpu, object.effects)?);
+                let pipeline = Arc::new(self.pipelines.variant(&self.gpu, object.effects)?);
                 built.insert(object.effects, pipeline.clone());
                 Ok(Some(pipeline))
             }
@@ -269,9 +266,9 @@ impl GpuRenderer {
             ));
         }
         cache.objects.truncate(scene.objects.len());
-        let mut toon_pipelines = Vec::with_capacity(scene.objects.len());
+        let mut variants = Vec::with_capacity(scene.objects.len());
         for (index, object) in scene.objects.iter().enumerate() {
-            toon_pipelines.push(self.toon_pipeline(object)?);
+            variants.push(self.variant_of(object)?);
             let reusable = cache
                 .objects
                 .get(index)
@@ -285,7 +282,14 @@ impl GpuRenderer {
                     cache.objects.push(uploaded);
                 }
             }
-            cache.objects[index].write_uniforms(queue, scene, object);
+            let variant = variants[index].as_deref();
+            cache.objects[index].write_uniforms(
+                queue,
+                scene,
+                object,
+                variant.and_then(|v| v.scene_block.as_ref()),
+                variant.and_then(|v| v.material_block.as_ref()),
+            );
         }
         scope.pop("upload of the scene")?;
 
@@ -326,11 +330,8 @@ impl GpuRenderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            for ((object, uploaded), toon) in scene
-                .objects
-                .iter()
-                .zip(&cache.objects)
-                .zip(&toon_pipelines)
+            for ((object, uploaded), variant) in
+                scene.objects.iter().zip(&cache.objects).zip(&variants)
             {
                 let Some(geometry) = &uploaded.geometry else {
                     continue;
@@ -339,11 +340,18 @@ impl GpuRenderer {
                 pass.set_vertex_buffer(0, geometry.vertices.slice(..));
                 pass.set_index_buffer(geometry.indices.slice(..), wgpu::IndexFormat::Uint32);
                 // No outline pass for a material without an outline.
-                if options.outline && object.effects.outline {
-                    pass.set_pipeline(&self.pipelines.outline);
+                let (outline, toon) = match variant {
+                    Some(v) => (v.outline.as_ref(), &v.toon),
+                    None => (
+                        object.effects.outline.then_some(&self.pipelines.outline),
+                        &self.pipelines.toon,
+                    ),
+                };
+                if let (true, Some(outline)) = (options.outline, outline) {
+                    pass.set_pipeline(outline);
                     pass.draw_indexed(0..geometry.index_count, 0, 0..1);
                 }
-                pass.set_pipeline(toon.as_deref().unwrap_or(&self.pipelines.toon));
+                pass.set_pipeline(toon);
                 pass.draw_indexed(0..geometry.index_count, 0, 0..1);
             }
         }

@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 use std::num::NonZeroU64;
 
 use toon_core::dsl::texture::{AddressMode, Filter, Sampler};
+use toon_core::ir::prune::Repack;
 use toon_core::ir::{ShaderType, UniformBlock};
 use toon_core::naga;
 use toon_core::program::effects::Effects;
@@ -227,45 +228,106 @@ impl Pipelines {
     }
 }
 
+/// The pipelines of one program variant, and how to lay out its uniform blocks.
+pub(super) struct VariantPipelines {
+    /// The outline pass, when the variant has one.
+    pub(super) outline: Option<wgpu::RenderPipeline>,
+    /// The toon pass.
+    pub(super) toon: wgpu::RenderPipeline,
+    /// How to turn `SceneUniforms::to_bytes()` into the variant's block, where its
+    /// passes read fewer members than the full program.
+    pub(super) scene_block: Option<Repack>,
+    /// The same for `Material::to_bytes()`.
+    pub(super) material_block: Option<Repack>,
+}
+
 impl Pipelines {
-    /// The toon pipeline of the program variant for `effects`: `toon_core::program`'s
-    /// toon pass built for them, with the layout and vertex buffer of every other
+    /// The pipelines of the program variant for `effects` (`toon_core::program`'s
+    /// passes built for them), with the layout and vertex buffer of every other
     /// pipeline here.
-    pub(super) fn toon_variant(
+    pub(super) fn variant(
         &self,
         gpu: &Gpu,
         effects: Effects,
-    ) -> Result<wgpu::RenderPipeline, GpuError> {
-        let module = toon_core::program::toon_module_for(effects).map_err(|e| {
-            GpuError::InvalidModule(format!("the toon pass for effects `{effects}`: {e}"))
+    ) -> Result<VariantPipelines, GpuError> {
+        let passes = toon_core::program::program_for(effects, &effects.key()).map_err(|e| {
+            GpuError::InvalidModule(format!("the program for effects `{effects}`: {e}"))
         })?;
-        check_module(
-            &module,
-            &[
-                (naga::ShaderStage::Vertex, TOON_VERTEX_ENTRY),
-                (naga::ShaderStage::Fragment, TOON_FRAGMENT_ENTRY),
-            ],
-        )?;
+        let full = toon_core::program::default_program()
+            .map_err(|e| GpuError::InvalidModule(format!("the full program: {e}")))?;
+        let full_toon = &full
+            .last()
+            .expect("the full program has a toon pass")
+            .module;
         let device = gpu.device();
         let scope = ErrorScope::push(device);
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("toon toon pass variant"),
-            source: wgpu::ShaderSource::Naga(Cow::Owned(module)),
-        });
-        let stage = |entry: &str| StageModule {
-            module: shader.clone(),
-            entry: entry.to_owned(),
-        };
-        let pipeline = scene_pipeline(
-            device,
-            &self.pipeline_layout,
-            "toon toon pipeline variant",
-            (&stage(TOON_VERTEX_ENTRY), &stage(TOON_FRAGMENT_ENTRY)),
-            wgpu::Face::Back,
-            true,
-        );
-        scope.pop("the toon pipeline of a program variant")?;
-        Ok(pipeline)
+        let mut outline = None;
+        let mut toon = None;
+        let mut scene_block = None;
+        let mut material_block = None;
+        for pass in passes {
+            let is_outline = pass.name.starts_with("outline");
+            let (vertex_entry, fragment_entry, cull, depth_write) = if is_outline {
+                (
+                    OUTLINE_VERTEX_ENTRY,
+                    OUTLINE_FRAGMENT_ENTRY,
+                    wgpu::Face::Front,
+                    false,
+                )
+            } else {
+                (
+                    TOON_VERTEX_ENTRY,
+                    TOON_FRAGMENT_ENTRY,
+                    wgpu::Face::Back,
+                    true,
+                )
+            };
+            check_module(
+                &pass.module,
+                &[
+                    (naga::ShaderStage::Vertex, vertex_entry),
+                    (naga::ShaderStage::Fragment, fragment_entry),
+                ],
+            )?;
+            // Both passes share the bind group, so they cut each block alike; the plans
+            // of either pass are the variant's.
+            let full_module = if is_outline {
+                &full[0].module
+            } else {
+                full_toon
+            };
+            let plan = |binding| Repack::plan(full_module, &pass.module, 0, binding);
+            scene_block = scene_block.or_else(|| plan(bindings::SCENE));
+            material_block = material_block.or_else(|| plan(bindings::MATERIAL));
+            let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("toon pass of a program variant"),
+                source: wgpu::ShaderSource::Naga(Cow::Owned(pass.module)),
+            });
+            let stage = |entry: &str| StageModule {
+                module: shader.clone(),
+                entry: entry.to_owned(),
+            };
+            let pipeline = scene_pipeline(
+                device,
+                &self.pipeline_layout,
+                "toon pipeline of a program variant",
+                (&stage(vertex_entry), &stage(fragment_entry)),
+                cull,
+                depth_write,
+            );
+            if is_outline {
+                outline = Some(pipeline);
+            } else {
+                toon = Some(pipeline);
+            }
+        }
+        scope.pop("the pipelines of a program variant")?;
+        Ok(VariantPipelines {
+            outline,
+            toon: toon.expect("every variant has a toon pass"),
+            scene_block,
+            material_block,
+        })
     }
 }
 

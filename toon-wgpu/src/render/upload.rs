@@ -2,6 +2,7 @@
 //! buffers and the bind group that ties them to the program's interface.
 
 use toon_core::dsl::{ColorSpace, Texture2d};
+use toon_core::ir::prune::Repack;
 use toon_core::ir::UniformBlock;
 use toon_core::mesh::Mesh;
 use toon_core::program::interface::{bindings, Material, SceneUniforms};
@@ -105,10 +106,24 @@ impl ObjectResources {
             && mine.thickness == theirs.thickness
     }
 
-    /// Writes the object's two uniform blocks for this frame.
-    pub(super) fn write_uniforms(&self, queue: &wgpu::Queue, scene: &Scene, object: &Object) {
-        queue.write_buffer(&self.scene_uniforms, 0, &scene.uniforms(object).to_bytes());
-        queue.write_buffer(&self.material, 0, &object.material.to_bytes());
+    /// Writes the object's two uniform blocks for this frame, laid out for its program
+    /// variant where that reads fewer members (`scene_block`, `material_block`).
+    pub(super) fn write_uniforms(
+        &self,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        object: &Object,
+        scene_block: Option<&Repack>,
+        material_block: Option<&Repack>,
+    ) {
+        let laid_out = |bytes: Vec<u8>, plan: Option<&Repack>| match plan {
+            Some(plan) => plan.apply(&bytes),
+            None => bytes,
+        };
+        let scene_bytes = laid_out(scene.uniforms(object).to_bytes(), scene_block);
+        queue.write_buffer(&self.scene_uniforms, 0, &scene_bytes);
+        let material_bytes = laid_out(object.material.to_bytes(), material_block);
+        queue.write_buffer(&self.material, 0, &material_bytes);
     }
 }
 
