@@ -141,9 +141,8 @@ fn every_variant_agrees_with_the_gpu() {
         }
     }
     assert!(failures.is_empty(), "beyond tolerance: {failures:?}");
-    // Only the variants the scenes use were built (the full program's pipelines are the
-    // renderer's own): one per effects scene except `full`.
-    assert_eq!(renderer.variant_pipelines(), effect_scenes().len() - 1);
+    // Only the variants the scenes use were built, one per effects scene.
+    assert_eq!(renderer.variant_pipelines(), effect_scenes().len());
 }
 
 #[test]

@@ -130,13 +130,17 @@ impl GpuRenderer {
     /// front end for its format (a file that does not compile is an error naming it),
     /// and the entry points are the manifest's names for that target.
     pub fn from_shaders(gpu: &Gpu, shaders: &ShaderSet) -> Result<GpuRenderer, GpuError> {
-        let programs = match shaders {
-            ShaderSet::Ir => Programs::Variants(Mutex::new(HashMap::new())),
-            _ => Programs::Files,
+        // From the IR, every pipeline is a variant's, built when an object needs it.
+        let (programs, pipelines) = match shaders {
+            ShaderSet::Ir => (
+                Programs::Variants(Mutex::new(HashMap::new())),
+                Pipelines::bare(gpu)?,
+            ),
+            _ => (Programs::Files, shaders.pipelines(gpu)?),
         };
         Ok(GpuRenderer {
             gpu: gpu.clone(),
-            pipelines: shaders.pipelines(gpu)?,
+            pipelines,
             programs,
             cache: Mutex::new(Cache::default()),
         })
@@ -145,11 +149,7 @@ impl GpuRenderer {
     /// The pipelines of `object`'s program variant; `None` for this renderer's own.
     fn variant_of(&self, object: &Object) -> Result<Option<Arc<VariantPipelines>>, GpuError> {
         match &self.programs {
-            Programs::Variants(_) | Programs::Files | Programs::Fixed
-                if object.effects == Effects::ALL =>
-            {
-                Ok(None)
-            }
+            Programs::Files | Programs::Fixed if object.effects == Effects::ALL => Ok(None),
             Programs::Variants(built) => {
                 let mut built = built.lock().unwrap_or_else(PoisonError::into_inner);
                 if let Some(pipeline) = built.get(&object.effects) {
@@ -180,7 +180,8 @@ impl GpuRenderer {
         }
     }
 
-    /// How many toon pipelines of program variants this renderer has built.
+    /// How many program variants this renderer has built pipelines for (from the IR,
+    /// one per distinct feature set among the objects drawn so far).
     pub fn variant_pipelines(&self) -> usize {
         match &self.programs {
             Programs::Variants(built) => built.lock().unwrap_or_else(PoisonError::into_inner).len(),
@@ -343,8 +344,14 @@ impl GpuRenderer {
                 let (outline, toon) = match variant {
                     Some(v) => (v.outline.as_ref(), &v.toon),
                     None => (
-                        object.effects.outline.then_some(&self.pipelines.outline),
-                        &self.pipelines.toon,
+                        self.pipelines
+                            .outline
+                            .as_ref()
+                            .filter(|_| object.effects.outline),
+                        self.pipelines
+                            .toon
+                            .as_ref()
+                            .expect("a fixed program's renderer has its pipelines"),
                     ),
                 };
                 if let (true, Some(outline)) = (options.outline, outline) {

@@ -97,8 +97,10 @@ pub(super) struct Pipelines {
     /// The layout every pipeline is made with: the program's full interface, of which a
     /// variant's shaders may use fewer bindings.
     pipeline_layout: wgpu::PipelineLayout,
-    pub(super) outline: wgpu::RenderPipeline,
-    pub(super) toon: wgpu::RenderPipeline,
+    /// The outline pipeline of a fixed program (`None` where each variant has its own).
+    pub(super) outline: Option<wgpu::RenderPipeline>,
+    /// The toon pipeline of a fixed program (`None` where each variant has its own).
+    pub(super) toon: Option<wgpu::RenderPipeline>,
     /// Linear filtering, repeat (binding 6).
     pub(super) linear_sampler: wgpu::Sampler,
     /// Nearest filtering, clamp to edge (binding 7).
@@ -174,18 +176,13 @@ impl Pipelines {
     /// The layout, both pipelines and the samplers, from compiled stages. wgpu checks
     /// each stage's resources against the layout here, whatever the stages came from.
     pub(super) fn build(gpu: &Gpu, stages: PassStages) -> Result<Pipelines, GpuError> {
+        let mut pipelines = Pipelines::bare(gpu)?;
         let device = gpu.device();
         let scope = ErrorScope::push(device);
-        let layout = bind_group_layout(device);
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("toon scene pipeline layout"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
         let pipeline = |label, vertex: &StageModule, fragment: &StageModule, cull, write| {
             scene_pipeline(
                 device,
-                &pipeline_layout,
+                &pipelines.pipeline_layout,
                 label,
                 (vertex, fragment),
                 cull,
@@ -208,6 +205,24 @@ impl Pipelines {
             wgpu::Face::Back,
             true,
         );
+        scope.pop("pipelines")?;
+        pipelines.outline = Some(outline);
+        pipelines.toon = Some(toon);
+        pipelines.toon_fragment_entry = stages.toon_fragment.entry;
+        Ok(pipelines)
+    }
+
+    /// The layout and the samplers, without pipelines: for a renderer that builds the
+    /// pipelines of each program variant only when an object needs them.
+    pub(super) fn bare(gpu: &Gpu) -> Result<Pipelines, GpuError> {
+        let device = gpu.device();
+        let scope = ErrorScope::push(device);
+        let layout = bind_group_layout(device);
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("toon scene pipeline layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
         let linear_sampler = create_sampler(
             device,
             "toon linear sampler",
@@ -215,15 +230,15 @@ impl Pipelines {
         );
         let ramp_sampler =
             create_sampler(device, "toon ramp sampler", &bindings::RAMP_SAMPLER_STATE);
-        scope.pop("pipelines")?;
+        scope.pop("pipeline layout and samplers")?;
         Ok(Pipelines {
             layout,
             pipeline_layout,
-            outline,
-            toon,
+            outline: None,
+            toon: None,
             linear_sampler,
             ramp_sampler,
-            toon_fragment_entry: stages.toon_fragment.entry,
+            toon_fragment_entry: TOON_FRAGMENT_ENTRY.to_owned(),
         })
     }
 }
