@@ -94,7 +94,7 @@ intrinsics! {
     round(x) = crate::dsl::math::round, Lowering::Math(M::Round), ["round", "roundEven", "round", "rint", "RoundEven"],
         "x rounded to the nearest integer, ties to even (unlike f32::round).";
     fmod(x, y) = crate::dsl::math::fmod, Lowering::Binary(crate::ir::BinOp::Rem), ["%", "trunc", "naga_mod", "fmod", "OpFRem"],
-        "Truncated remainder x - y * trunc(x / y), sign of x (Rust `%`, WGSL `%`; GLSL and HLSL get `x - y * trunc(x / y)` written out, never GLSL's floored mod()).";
+        "Truncated remainder x - y * trunc(x / y), computed as written (WGSL's `%` and what llvmpipe computes; not Rust's exact `%`), sign of x; GLSL and HLSL get `x - y * trunc(x / y)` written out, never GLSL's floored mod().";
     min(a, b) = crate::dsl::math::min, Lowering::Math(M::Min), ["min", "min", "min", "min", "FMin"],
         "Smaller of a and b, componentwise (a NaN operand gives the other on the CPU).";
     max(a, b) = crate::dsl::math::max, Lowering::Math(M::Max), ["max", "max", "max", "max", "FMax"],
@@ -114,15 +114,15 @@ intrinsics! {
     inverse_sqrt(x) = crate::dsl::math::inverse_sqrt, Lowering::Math(M::InverseSqrt), ["inverseSqrt", "inversesqrt", "rsqrt", "rsqrt", "InverseSqrt"],
         "1 / sqrt(x).";
     pow(x, y) = crate::dsl::math::pow, Lowering::Math(M::Pow), ["pow", "pow", "pow", "pow", "Pow"],
-        "x^y (powf: pow(0, 0) = 1 on the CPU; llvmpipe returns 0 for pow(0, y)).";
+        "x^y as exp2(y * log2(x)), within 0.54 ULP on the CPU; pow(x, 0) = 1 on the CPU, llvmpipe returns 0 for pow(0, y); NaN for x < 0.";
     exp(x) = crate::dsl::math::exp, Lowering::Math(M::Exp), ["exp", "exp", "exp", "exp", "Exp"],
         "e^x.";
     exp2(x) = crate::dsl::math::exp2, Lowering::Math(M::Exp2), ["exp2", "exp2", "exp2", "exp2", "Exp2"],
-        "2^x.";
+        "2^x (a polynomial within 0.54 ULP on the CPU).";
     log(x) = crate::dsl::math::log, Lowering::Math(M::Log), ["log", "log", "log", "log", "Log"],
         "Natural logarithm.";
     log2(x) = crate::dsl::math::log2, Lowering::Math(M::Log2), ["log2", "log2", "log2", "log2", "Log2"],
-        "Base-2 logarithm.";
+        "Base-2 logarithm (a polynomial within 0.51 ULP on the CPU).";
     sin(x) = crate::dsl::math::sin, Lowering::Math(M::Sin), ["sin", "sin", "sin", "sin", "Sin"],
         "Sine (radians).";
     cos(x) = crate::dsl::math::cos, Lowering::Math(M::Cos), ["cos", "cos", "cos", "cos", "Cos"],

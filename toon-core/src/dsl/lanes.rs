@@ -168,15 +168,30 @@ macro_rules! scalar_lanes {
             }
 
             /// Applies `f` to each lane.
-            #[inline]
+            ///
+            /// The four calls are written out (not `array::map`), so that a large `f`
+            /// is inlined four times side by side and vectorized, rather than called
+            /// through the array machinery once per lane.
+            #[inline(always)]
             pub fn map(self, f: impl Fn($T) -> $T) -> Self {
-                Self(self.0.map(f))
+                let [a0, a1, a2, a3] = self.0;
+                Self([f(a0), f(a1), f(a2), f(a3)])
             }
 
-            /// Combines lane `i` of `self` with lane `i` of `b`.
-            #[inline]
+            /// Combines lane `i` of `self` with lane `i` of `b` (written out, as
+            /// [`Self::map`] is).
+            #[inline(always)]
             pub fn zip(self, b: Self, f: impl Fn($T, $T) -> $T) -> Self {
-                Self(core::array::from_fn(|i| f(self.0[i], b.0[i])))
+                let ([a0, a1, a2, a3], [b0, b1, b2, b3]) = (self.0, b.0);
+                Self([f(a0, b0), f(a1, b1), f(a2, b2), f(a3, b3)])
+            }
+
+            /// Combines lane `i` of `self`, `b` and `c` (written out, as [`Self::map`] is).
+            #[inline(always)]
+            pub fn zip3(self, b: Self, c: Self, f: impl Fn($T, $T, $T) -> $T) -> Self {
+                let ([a0, a1, a2, a3], [b0, b1, b2, b3]) = (self.0, b.0);
+                let [c0, c1, c2, c3] = c.0;
+                Self([f(a0, b0, c0), f(a1, b1, c1), f(a2, b2, c2), f(a3, b3, c3)])
             }
         }
 

@@ -11,7 +11,13 @@
 //!
 //! Results are computed with Rust's `f32` operations, which are correctly rounded where
 //! IEEE 754 requires it; GPUs are allowed larger errors (see DESIGN.md, "Semantics and
-//! tolerances"), so compare CPU and GPU results with per-function tolerances.
+//! tolerances"), so compare CPU and GPU results with per-function tolerances. `exp2`,
+//! `log2` and `pow` are the exception: they are polynomials within the GPU's bounds
+//! ([`exp_log`]), as the GPU's own are. The roundings ([`rounding`]) avoid libm calls so
+//! that lane forms vectorize.
+
+mod exp_log;
+pub(crate) mod rounding;
 
 use glam::{Vec2, Vec3, Vec4};
 
@@ -21,6 +27,10 @@ use super::lanes::{
 
 /// A value made of components of one element type, evaluated component by component
 /// (and lane by lane for lanes): the shape every componentwise intrinsic shares.
+///
+/// The implementations are always inlined, like the quad twins that call them, so
+/// that a large per-component function (`pow`) is compiled in its caller, for the
+/// caller's instruction set and side by side for the lanes.
 pub trait Components: Copy {
     /// The type of one component of one lane (`f32` for `Vec3x4`).
     type Elem: Copy;
@@ -52,6 +62,28 @@ pub trait Float: Components<Elem = f32> {
     /// `f` applied to each component seen as a quad. A uniform value is a quad of four
     /// identical pixels, so lane differences of it are `x - x` (0 for finite `x`).
     fn map_quad(self, f: impl Fn(F32x4) -> F32x4) -> Self;
+    /// `K` applied to every component: to the four lanes of a lane component at once,
+    /// and to four copies of a uniform component (keeping one). `K` computes each value
+    /// on its own, so both forms give each value the same bits.
+    fn map_lanes<K: LaneFn>(self) -> Self;
+    /// `K` as in [`Float::map_lanes`], on matching components of `self` and `b`.
+    fn zip_lanes<K: LaneFn2>(self, b: Self) -> Self;
+}
+
+/// A function computed on four values at once, each on its own: an algorithm written
+/// on arrays, one step at a time, so that each step is a vector instruction (see
+/// `exp_log`). A type rather than a closure, so that it is always inlined where it is
+/// applied (a closure's inlining cannot be forced).
+pub trait LaneFn {
+    /// The function of each of the four values.
+    fn apply(x: [f32; 4]) -> [f32; 4];
+}
+
+/// A function of two arguments computed on four pairs at once, each on its own (see
+/// [`LaneFn`]).
+pub trait LaneFn2 {
+    /// The function of each of the four pairs.
+    fn apply(x: [f32; 4], y: [f32; 4]) -> [f32; 4];
 }
 
 /// Element types with WGSL's `min`, `max` and `abs`.
@@ -139,15 +171,15 @@ macro_rules! components_scalar {
     ($($T:ty),+) => {$(
         impl Components for $T {
             type Elem = $T;
-            #[inline]
+            #[inline(always)]
             fn map(self, f: impl Fn($T) -> $T) -> $T {
                 f(self)
             }
-            #[inline]
+            #[inline(always)]
             fn zip(self, b: $T, f: impl Fn($T, $T) -> $T) -> $T {
                 f(self, b)
             }
-            #[inline]
+            #[inline(always)]
             fn zip3(self, b: $T, c: $T, f: impl Fn($T, $T, $T) -> $T) -> $T {
                 f(self, b, c)
             }
@@ -161,17 +193,17 @@ macro_rules! components_lanes {
     ($($L:ident: $T:ty),+) => {$(
         impl Components for $L {
             type Elem = $T;
-            #[inline]
+            #[inline(always)]
             fn map(self, f: impl Fn($T) -> $T) -> $L {
-                $L(self.0.map(f))
+                $L::map(self, f)
             }
-            #[inline]
+            #[inline(always)]
             fn zip(self, b: $L, f: impl Fn($T, $T) -> $T) -> $L {
-                $L(core::array::from_fn(|i| f(self.0[i], b.0[i])))
+                $L::zip(self, b, f)
             }
-            #[inline]
+            #[inline(always)]
             fn zip3(self, b: $L, c: $L, f: impl Fn($T, $T, $T) -> $T) -> $L {
-                $L(core::array::from_fn(|i| f(self.0[i], b.0[i], c.0[i])))
+                $L::zip3(self, b, c, f)
             }
         }
     )+};
@@ -183,15 +215,15 @@ macro_rules! components_vector {
     ($($V:ident { $($c:ident),+ });+ $(;)?) => {$(
         impl Components for $V {
             type Elem = f32;
-            #[inline]
+            #[inline(always)]
             fn map(self, f: impl Fn(f32) -> f32) -> $V {
                 $V { $($c: Components::map(self.$c, &f)),+ }
             }
-            #[inline]
+            #[inline(always)]
             fn zip(self, b: $V, f: impl Fn(f32, f32) -> f32) -> $V {
                 $V { $($c: Components::zip(self.$c, b.$c, &f)),+ }
             }
-            #[inline]
+            #[inline(always)]
             fn zip3(self, b: $V, c: $V, f: impl Fn(f32, f32, f32) -> f32) -> $V {
                 $V { $($c: Components::zip3(self.$c, b.$c, c.$c, &f)),+ }
             }
@@ -209,15 +241,15 @@ macro_rules! components_glam {
     ($($V:ident { $($c:ident),+ });+ $(;)?) => {$(
         impl Components for $V {
             type Elem = f32;
-            #[inline]
+            #[inline(always)]
             fn map(self, f: impl Fn(f32) -> f32) -> $V {
                 $V::new($(f(self.$c)),+)
             }
-            #[inline]
+            #[inline(always)]
             fn zip(self, b: $V, f: impl Fn(f32, f32) -> f32) -> $V {
                 $V::new($(f(self.$c, b.$c)),+)
             }
-            #[inline]
+            #[inline(always)]
             fn zip3(self, b: $V, c: $V, f: impl Fn(f32, f32, f32) -> f32) -> $V {
                 $V::new($(f(self.$c, b.$c, c.$c)),+)
             }
@@ -249,6 +281,14 @@ impl Float for f32 {
     fn map_quad(self, f: impl Fn(F32x4) -> F32x4) -> f32 {
         f(F32x4::splat(self)).0[0]
     }
+    #[inline(always)]
+    fn map_lanes<K: LaneFn>(self) -> f32 {
+        K::apply([self; 4])[0]
+    }
+    #[inline(always)]
+    fn zip_lanes<K: LaneFn2>(self, b: f32) -> f32 {
+        K::apply([self; 4], [b; 4])[0]
+    }
 }
 
 impl Float for F32x4 {
@@ -268,6 +308,14 @@ impl Float for F32x4 {
     #[inline]
     fn map_quad(self, f: impl Fn(F32x4) -> F32x4) -> F32x4 {
         f(self)
+    }
+    #[inline(always)]
+    fn map_lanes<K: LaneFn>(self) -> F32x4 {
+        F32x4(K::apply(self.0))
+    }
+    #[inline(always)]
+    fn zip_lanes<K: LaneFn2>(self, b: F32x4) -> F32x4 {
+        F32x4(K::apply(self.0, b.0))
     }
 }
 
@@ -290,6 +338,17 @@ macro_rules! float_vector {
             #[inline]
             fn map_quad(self, f: impl Fn(F32x4) -> F32x4) -> $V {
                 $V::new(self.$first.map_quad(&f) $(, self.$c.map_quad(&f))+)
+            }
+            #[inline(always)]
+            fn map_lanes<K: LaneFn>(self) -> $V {
+                $V::new(self.$first.map_lanes::<K>() $(, self.$c.map_lanes::<K>())+)
+            }
+            #[inline(always)]
+            fn zip_lanes<K: LaneFn2>(self, b: $V) -> $V {
+                $V::new(
+                    self.$first.zip_lanes::<K>(b.$first)
+                    $(, self.$c.zip_lanes::<K>(b.$c))+
+                )
             }
         }
     )+};
@@ -408,32 +467,32 @@ where
 /// The largest integer `<= e`, componentwise.
 #[inline]
 pub fn floor<T: Float>(e: T) -> T {
-    e.map(f32::floor)
+    e.map(rounding::floor)
 }
 
 /// The smallest integer `>= e`, componentwise.
 #[inline]
 pub fn ceil<T: Float>(e: T) -> T {
-    e.map(f32::ceil)
+    e.map(rounding::ceil)
 }
 
 /// `e - floor(e)` (WGSL's definition, not Rust's `e - trunc(e)`): `fract(-0.25) == 0.75`;
 /// may round up to 1.0 for tiny negative `e`.
 #[inline]
 pub fn fract<T: Float>(e: T) -> T {
-    e.map(|x| x - x.floor())
+    e.map(|x| x - rounding::floor(x))
 }
 
 /// `e` rounded toward zero, componentwise.
 #[inline]
 pub fn trunc<T: Float>(e: T) -> T {
-    e.map(f32::trunc)
+    e.map(rounding::trunc)
 }
 
 /// `e` rounded to the nearest integer, ties to even (`round(2.5) == 2`, `round(-0.5) == -0`).
 #[inline]
 pub fn round<T: Float>(e: T) -> T {
-    e.map(f32::round_ties_even)
+    e.map(rounding::round_ties_even)
 }
 
 /// `clamp(e, 0, 1)`; NaN gives 0 (`max` returns the non-NaN operand).
@@ -464,10 +523,11 @@ pub fn exp<T: Float>(e: T) -> T {
     e.map(f32::exp)
 }
 
-/// `2^e`, componentwise.
-#[inline]
+/// `2^e`, componentwise: a polynomial within 1 ULP (the GPU bound is 3 + 2|e| ULP);
+/// exact for integers, +inf from 128 up.
+#[inline(always)]
 pub fn exp2<T: Float>(e: T) -> T {
-    e.map(f32::exp2)
+    e.map_lanes::<exp_log::Exp2>()
 }
 
 /// The natural logarithm, componentwise; 0 gives -inf, negative `e` gives NaN.
@@ -476,10 +536,11 @@ pub fn log<T: Float>(e: T) -> T {
     e.map(f32::ln)
 }
 
-/// The base-2 logarithm, componentwise; 0 gives -inf, negative `e` gives NaN.
-#[inline]
+/// The base-2 logarithm, componentwise: a polynomial within 2 ULP (the GPU bound is
+/// 3 ULP); 0 gives -inf, +inf gives +inf, negative `e` gives NaN.
+#[inline(always)]
 pub fn log2<T: Float>(e: T) -> T {
-    e.map(f32::log2)
+    e.map_lanes::<exp_log::Log2>()
 }
 
 /// The sine of `e` radians, componentwise (GPUs guarantee accuracy only in [-pi, pi]).
@@ -502,15 +563,18 @@ pub fn tan<T: Float>(e: T) -> T {
 
 // ---- componentwise, several arguments -----------------------------------------------
 
-/// `x - y * trunc(x / y)` (truncated, the sign of `x`; computed with Rust's `%`, as WGSL
-/// `%` and HLSL `fmod`, unlike GLSL `mod`): `fmod(-7.5, 2) == -1.5`; `y == 0` gives NaN.
+/// `x - y * trunc(x / y)`, computed as written: WGSL's definition of float `%`, and what
+/// llvmpipe computes for it (unlike GLSL `mod`, truncated, so the sign of `x`):
+/// `fmod(-7.5, 2) == -1.5`; `y == 0` gives NaN. This is not Rust's `%` (the exact
+/// remainder): the two differ in the last bits where `x / y` rounds, and grow apart
+/// when `|x / y|` is large.
 #[inline]
 pub fn fmod<A: Join<B>, B>(x: A, y: B) -> A::Out
 where
     A::Out: Float,
 {
     let (x, y) = x.join(y);
-    x.zip(y, |x, y| x % y)
+    x.zip(y, |x, y| x - y * rounding::trunc(x / y))
 }
 
 /// The smaller of `a` and `b`, componentwise; a NaN operand yields the other.
@@ -586,16 +650,17 @@ where
     })
 }
 
-/// `e1^e2` (Rust's `powf`), componentwise: `pow(0, 0) == 1` and `pow(-8, 1/3)` is NaN
-/// here; GPUs compute `exp2(e2 * log2(e1))`, undefined for `e1 < 0`, and llvmpipe gives
-/// 0 for `pow(0, 0)`.
-#[inline]
+/// `e1^e2` as GPUs compute it, `exp2(e2 * log2(e1))` (with this module's `exp2` and
+/// `log2`), componentwise, except that `e2 == 0` gives 1: `pow(0, 0) == 1` here, where
+/// llvmpipe gives 0 for `pow(0, y)`; `pow(0, y > 0) == 0`; a negative `e1` gives NaN
+/// (GPUs leave it undefined).
+#[inline(always)]
 pub fn pow<A: Join<B>, B>(e1: A, e2: B) -> A::Out
 where
     A::Out: Float,
 {
     let (e1, e2) = e1.join(e2);
-    e1.zip(e2, f32::powf)
+    e1.zip_lanes::<exp_log::Pow>(e2)
 }
 
 /// The angle of `(x, y)` in radians in [-pi, pi] (WGSL order: `atan2(y, x)`), componentwise.

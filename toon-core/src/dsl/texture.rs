@@ -15,6 +15,7 @@ use glam::{Vec2, Vec4};
 use image::RgbaImage;
 
 use super::lanes::{F32x4, Vec2x4, Vec4x4};
+use super::math::rounding::{floor, small_integer_to_i32};
 
 /// How the 8-bit texels of a texture encode color: which GPU format it is uploaded as.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -211,26 +212,80 @@ impl Texture2d {
         }
     }
 
+    /// [`Texture2d::sample`] at the four coordinates of a quad, with the same results
+    /// bit for bit.
+    ///
+    /// Coordinates, texel indices, addressing and weights are computed for the four
+    /// lanes together (arrays the compiler turns into SIMD, with `i32` indices); only
+    /// the texel reads and their blend are per lane, with the very operations of the
+    /// one-coordinate path. A quad with a coordinate that is not finite or lies more
+    /// than 2^22 texels out takes the one-coordinate path lane by lane: there the `i64`
+    /// indices and the saturation of huge values matter.
+    // Always inlined, like the quad twins that call it, so that it is compiled for the
+    // caller's instruction set.
+    #[inline(always)]
+    pub fn sample_quad(&self, sampler: &Sampler, uv: Vec2x4) -> Vec4x4 {
+        let (width, height) = (self.width as f32, self.height as f32);
+        let u = uv.x.0.map(|c| c * width);
+        let v = uv.y.0.map(|c| c * height);
+        // NaN fails the comparison too. Texel indices are computed in `u32` below.
+        let near = u
+            .iter()
+            .chain(&v)
+            .fold(true, |ok, t| ok & (t.abs() < LANE_RANGE));
+        if !near || self.texels.len() > u32::MAX as usize {
+            return Vec4x4::from_fn(|l| self.sample(sampler, uv.lane(l)));
+        }
+        let texels: [Vec4; 4] = match sampler.filter {
+            Filter::Nearest => {
+                let index = |t: f32| small_integer_to_i32(floor(t));
+                let x = address_lanes(u.map(index), self.width, sampler.address_u);
+                let y = address_lanes(v.map(index), self.height, sampler.address_v);
+                self.texels_at(self.row_starts(y), x)
+            }
+            Filter::Linear => {
+                let u = u.map(|t| t - 0.5);
+                let v = v.map(|t| t - 0.5);
+                let (fu0, fv0) = (u.map(floor), v.map(floor));
+                let fu: [f32; 4] = std::array::from_fn(|l| u[l] - fu0[l]);
+                let fv: [f32; 4] = std::array::from_fn(|l| v[l] - fv0[l]);
+                let (i, j) = (fu0.map(small_integer_to_i32), fv0.map(small_integer_to_i32));
+                let (mode_u, mode_v) = (sampler.address_u, sampler.address_v);
+                let x0 = address_lanes(i, self.width, mode_u);
+                let x1 = address_lanes(i.map(|i| i + 1), self.width, mode_u);
+                let y0 = address_lanes(j, self.height, mode_v);
+                let y1 = address_lanes(j.map(|j| j + 1), self.height, mode_v);
+                let (r0, r1) = (self.row_starts(y0), self.row_starts(y1));
+                let (t00, t10) = (self.texels_at(r0, x0), self.texels_at(r0, x1));
+                let (t01, t11) = (self.texels_at(r1, x0), self.texels_at(r1, x1));
+                std::array::from_fn(|l| {
+                    let (fu, fv) = (fu[l], fv[l]);
+                    let top = t00[l] * (1.0 - fu) + t10[l] * fu;
+                    let bottom = t01[l] * (1.0 - fu) + t11[l] * fu;
+                    top * (1.0 - fv) + bottom * fv
+                })
+            }
+        };
+        Vec4x4::from(texels)
+    }
+
+    /// The index of the first texel of each of four rows (addressed, so in range; the
+    /// caller has checked that indices fit `u32`).
+    #[inline(always)]
+    fn row_starts(&self, y: [u32; 4]) -> [u32; 4] {
+        y.map(|y| y * self.width)
+    }
+
+    /// The texels at columns `x` of rows starting at `row` (see [`Self::row_starts`]).
+    #[inline(always)]
+    fn texels_at(&self, row: [u32; 4], x: [u32; 4]) -> [Vec4; 4] {
+        std::array::from_fn(|l| self.texels[(row[l] + x[l]) as usize])
+    }
+
     /// The texel at an index [`address`] produced (always in range).
     #[inline]
     fn texel_unchecked(&self, x: u32, y: u32) -> Vec4 {
         self.texels[y as usize * self.width as usize + x as usize]
-    }
-}
-
-/// `floor(t)` without a libm call (the baseline x86-64 target has no rounding
-/// instruction): exact for every f32, since from 2^23 up every f32 is an integer.
-#[inline]
-fn floor(t: f32) -> f32 {
-    if t.abs() < 8_388_608.0 {
-        let truncated = t as i32 as f32;
-        if truncated > t {
-            truncated - 1.0
-        } else {
-            truncated
-        }
-    } else {
-        t
     }
 }
 
@@ -296,6 +351,22 @@ fn address(i: i64, size: u32, mode: AddressMode) -> u32 {
         AddressMode::ClampToEdge => i.clamp(0, size - 1),
     };
     i as u32
+}
+
+/// How far out (in texels) [`Texture2d::sample_quad`] computes indices in `i32`: far
+/// enough that `t - 0.5` and `floor(t) + 1` stay exact, and `i32` addressing equals the
+/// `i64` addressing of the one-coordinate path.
+const LANE_RANGE: f32 = 4_194_304.0;
+
+/// [`address`] for four in-range `i32` indices at once.
+#[inline]
+fn address_lanes(i: [i32; 4], size: u32, mode: AddressMode) -> [u32; 4] {
+    let size = size as i32;
+    match mode {
+        AddressMode::Repeat if size & (size - 1) == 0 => i.map(|i| (i & (size - 1)) as u32),
+        AddressMode::Repeat => i.map(|i| i.rem_euclid(size) as u32),
+        AddressMode::ClampToEdge => i.map(|i| i.clamp(0, size - 1) as u32),
+    }
 }
 
 /// How a sampler reads between texels.
@@ -380,9 +451,9 @@ impl SampleCoord for Vec2 {
 
 impl SampleCoord for Vec2x4 {
     type Out = Vec4x4;
-    #[inline]
+    #[inline(always)]
     fn sample_from(self, texture: &Texture2d, sampler: &Sampler) -> Vec4x4 {
-        Vec4x4::from_fn(|i| texture.sample(sampler, self.lane(i)))
+        texture.sample_quad(sampler, self)
     }
 }
 
@@ -395,14 +466,14 @@ impl MipLevel for F32x4 {}
 
 /// `textureSample(tex, s, uv)`: the filtered texel at `uv` (see [`Texture2d::sample`]);
 /// lane coordinates give lane results.
-#[inline]
+#[inline(always)]
 pub fn sample<U: SampleCoord>(tex: &Texture2d, s: &Sampler, uv: U) -> U::Out {
     uv.sample_from(tex, s)
 }
 
 /// `textureSampleLevel(tex, s, uv, level)`: the same as [`sample`], since textures have
 /// a single level; the result's uniformity follows `uv`.
-#[inline]
+#[inline(always)]
 pub fn sample_level<U: SampleCoord, L: MipLevel>(
     tex: &Texture2d,
     s: &Sampler,
@@ -572,6 +643,75 @@ mod tests {
     }
 
     #[test]
+    fn quads_sample_bit_for_bit_as_single_coordinates_do() {
+        // Power-of-two and other sizes, every filter and addressing mode, coordinates
+        // from a fixed pseudo-random sequence over several tiles, plus texel edges and
+        // values that take the one-coordinate path (far out, infinite, NaN).
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let textures = [(4, 2), (64, 64), (5, 3), (1, 7)].map(|(w, h)| {
+            Texture2d::from_fn(w, h, ColorSpace::Srgb, |x, y| {
+                let b = (x * 37 + y * 101) as u8;
+                [b, b.wrapping_mul(3), 255 - b, b ^ 0x5a]
+            })
+            .unwrap()
+        });
+        let samplers = [
+            Sampler::nearest_clamp(),
+            Sampler::nearest_repeat(),
+            Sampler::linear_clamp(),
+            Sampler::linear_repeat(),
+            Sampler {
+                filter: Filter::Linear,
+                address_u: AddressMode::Repeat,
+                address_v: AddressMode::ClampToEdge,
+            },
+        ];
+        let special = [
+            0.0,
+            -0.0,
+            0.5,
+            1.0,
+            -1.0,
+            0.125,
+            3e5,
+            -2e6,
+            1e7,
+            f32::INFINITY,
+            f32::NAN,
+        ];
+        for t in &textures {
+            for s in &samplers {
+                for k in 0..20_000 {
+                    let mut coord = || {
+                        if k % 16 == 0 {
+                            special[(next() * special.len() as f32) as usize % special.len()]
+                        } else {
+                            (next() - 0.5) * 6.0
+                        }
+                    };
+                    let uv: [Vec2; 4] = std::array::from_fn(|_| Vec2::new(coord(), coord()));
+                    let quad = t.sample_quad(s, Vec2x4::from(uv));
+                    for l in 0..4 {
+                        let (a, b) = (quad.lane(l), t.sample(s, uv[l]));
+                        assert_eq!(
+                            a.to_array().map(f32::to_bits),
+                            b.to_array().map(f32::to_bits),
+                            "{s:?} at {:?}",
+                            uv[l]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn lane_coordinates_sample_lane_by_lane() {
         let t = grid();
         let s = Sampler::linear_repeat();
@@ -590,36 +730,5 @@ mod tests {
             sample_level(&t, &s, centre(1, 1), F32x4::splat(0.0)),
             t.texel(1, 1)
         );
-    }
-
-    #[test]
-    fn the_inline_floor_is_f32_floor_for_every_kind_of_value() {
-        let mut values = vec![
-            0.0,
-            -0.0,
-            0.5,
-            -0.5,
-            1.0,
-            -1.0,
-            2.5,
-            -2.5,
-            8_388_607.5,
-            -8_388_607.5,
-        ];
-        values.extend([
-            8_388_608.0,
-            -8_388_609.0,
-            1e30,
-            -1e30,
-            f32::MAX,
-            f32::MIN,
-            1e-40,
-            -1e-40,
-        ]);
-        values.extend((0..2000).map(|i| (i as f32 - 1000.0) * 0.173));
-        for t in values {
-            assert_eq!(floor(t), t.floor(), "floor({t})");
-        }
-        assert!(floor(f32::NAN).is_nan());
     }
 }

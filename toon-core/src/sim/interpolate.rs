@@ -23,9 +23,9 @@
 //! naturally past the triangle's edges, which is what derivatives need.
 //!
 //! The evaluation uses `f32::mul_add` so that results do not depend on the host; the
-//! rasterizer's inner loop is compiled a second time with the FMA instruction set and
-//! runs that way where the CPU has it (same results, much faster than the library
-//! call).
+//! rasterizer's band loop is compiled a second time with FMA and runs that way where
+//! the CPU has it (same results, much faster than the library call; see
+//! `sim::cpu_features`).
 
 use super::clip::WindowVertex;
 
@@ -138,24 +138,6 @@ impl<const N: usize> Interpolants<N> {
     }
 }
 
-/// Runs `f`, compiled with the FMA instruction set where the CPU has it. The results are
-/// the same either way (`mul_add` is exactly rounded everywhere); only the speed differs.
-#[inline(always)]
-pub(crate) fn fused<R>(f: impl FnOnce() -> R) -> R {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("fma") {
-        // SAFETY: the CPU supports FMA, checked just above.
-        return unsafe { with_fma(f) };
-    }
-    f()
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "fma")]
-fn with_fma<R>(f: impl FnOnce() -> R) -> R {
-    f()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -201,16 +183,5 @@ mod tests {
         // a/w at the midpoint: (0 + 1/3) / 2; 1/w: (1 + 1/3) / 2; a = 1/4.
         assert!((q.varyings[0][0] - 0.25).abs() < 1e-6, "{q:?}");
         assert!((p.z.at(&[4.0; 4], &[0.0; 4])[0] - 0.5).abs() < 1e-6);
-    }
-
-    #[test]
-    fn fused_and_plain_evaluation_agree() {
-        let plane = Plane {
-            a0: 0.1,
-            dadx: 1.0 / 3.0,
-            dady: -2.0 / 7.0,
-        };
-        let (x, y) = ([10.0, 11.0, 10.0, 11.0], [20.0, 20.0, 21.0, 21.0]);
-        assert_eq!(fused(|| plane.at(&x, &y)), plane.at(&x, &y));
     }
 }

@@ -22,19 +22,25 @@
 //!   whole bands and replays every draw over them in order, so any thread count gives
 //!   the same bytes.
 //!
+//! The band loop and the toon pass's fragment stage also exist compiled for AVX2 and
+//! FMA, taken where the CPU has them, with the same results (`cpu_features`).
+//!
 //! Each module's documentation names the Mesa code it follows. What remains different
 //! from the GPU is arithmetic inside shaders (transcendentals, texture filtering
 //! weights; see `dsl::texture`) and, at most, the last bit of interpolated values where
 //! llvmpipe's compiled code orders operations differently.
 
 pub mod clip;
+mod cpu_features;
 pub mod interpolate;
 pub mod raster;
 pub mod target;
 pub mod toon;
 
 pub use clip::{ClipVertex, Viewport, WindowVertex};
-pub use raster::{execute, BandRaster, Cull, Draw, FragmentStage, QuadInput, RasterState};
+pub use raster::{
+    execute, render_target, BandRaster, Cull, Draw, FragmentStage, QuadInput, RasterState,
+};
 pub use target::{encode_unorm8, Band, Target};
 pub use toon::{render, render_with, toon_fragment, ToonContext, ToonFragment};
 

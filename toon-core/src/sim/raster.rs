@@ -32,8 +32,9 @@ use std::sync::{Mutex, PoisonError};
 use glam::Vec4;
 
 use super::clip::{clip_triangle, ClipVertex, Viewport, WindowVertex};
-use super::interpolate::{fused, Interpolants};
-use super::target::{encode_unorm8, Band, Target};
+use super::cpu_features;
+use super::interpolate::Interpolants;
+use super::target::{encode_unorm8, encode_unorm8_quad, Band, Target};
 use crate::dsl::lanes::{Boolx4, F32x4, Vec4x4};
 
 /// Fractional bits of snapped window coordinates.
@@ -123,6 +124,9 @@ struct Triangle<const N: usize> {
 /// its fragment stage.
 pub struct Draw<const N: usize, F> {
     triangles: Vec<Triangle<N>>,
+    /// Each triangle's first and last row, apart from the rest: every band scans them
+    /// all, and 8 bytes a triangle stay in cache where the whole triangle does not.
+    rows: Vec<[i32; 2]>,
     width: u32,
     depth_write: bool,
     fragment: F,
@@ -154,6 +158,7 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
             });
         }
         Self {
+            rows: triangles.iter().map(|t| [t.bbox[1], t.bbox[3]]).collect(),
             triangles,
             width,
             depth_write: state.depth_write,
@@ -166,7 +171,25 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         self.triangles.len()
     }
 
-    // Inlined into `raster_band`'s loop so that it is compiled with FMA there.
+    /// Every triangle of the draw that touches `band`, in order. Inlined into both
+    /// compilations of [`BandRaster::raster_band`] (see `cpu_features`).
+    #[inline(always)]
+    fn raster_band_body(&self, band: &mut Band<'_>) {
+        let (y0, y1) = (band.y0() as i32, band.y1() as i32);
+        for (&[first, last], tri) in self.rows.iter().zip(&self.triangles) {
+            if last >= y0 && first < y1 {
+                self.raster_triangle(tri, band);
+            }
+        }
+    }
+
+    /// [`Self::raster_band_body`] compiled with AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn raster_band_wide(&self, band: &mut Band<'_>) {
+        self.raster_band_body(band);
+    }
+
     #[inline(always)]
     fn raster_triangle(&self, tri: &Triangle<N>, band: &mut Band<'_>) {
         let [bx0, by0, bx1, by1] = tri.bbox;
@@ -179,27 +202,34 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         const DY: [i64; 4] = [0, 0, 1, 1];
         let lane_step: [[i64; 4]; 3] =
             std::array::from_fn(|i| std::array::from_fn(|l| dcdy[i] * DY[l] - dcdx[i] * DX[l]));
-        let (width, y_limit) = (self.width as i32, band.y1() as i32);
+        // Only the right lanes of the last quad column and the lower lanes of the last
+        // quad row can lie outside the target or band (odd sizes); the box is inside.
+        let width = self.width as i32;
 
         for qy in (y_start..=y_end).step_by(2) {
+            let lower_ok = qy + 1 < band.y1() as i32;
             let mut row: [i64; 3] =
                 std::array::from_fn(|i| c[i] + dcdy[i] * qy as i64 - dcdx[i] * x_start as i64);
             for qx in (x_start..=bx1).step_by(2) {
-                let e: [[i64; 4]; 3] =
-                    std::array::from_fn(|i| std::array::from_fn(|l| row[i] + lane_step[i][l]));
+                // Non-short-circuit `&`, so the four lanes' tests are one vector each.
+                let inside: [bool; 4] = std::array::from_fn(|l| {
+                    (row[0] + lane_step[0][l] > 0)
+                        & (row[1] + lane_step[1][l] > 0)
+                        & (row[2] + lane_step[2][l] > 0)
+                });
                 for (r, d) in row.iter_mut().zip(dcdx) {
                     *r -= 2 * d;
                 }
-                let inside: [bool; 4] = std::array::from_fn(|l| {
-                    e[0][l] > 0
-                        && e[1][l] > 0
-                        && e[2][l] > 0
-                        && qx + (DX[l] as i32) < width
-                        && qy + (DY[l] as i32) < y_limit
-                });
                 if inside == [false; 4] {
                     continue;
                 }
+                let right = qx + 1 < width;
+                let inside = [
+                    inside[0],
+                    inside[1] & right,
+                    inside[2] & lower_ok,
+                    inside[3] & right & lower_ok,
+                ];
                 self.shade_quad(tri, band, qx as u32, qy as u32, inside);
             }
         }
@@ -220,10 +250,8 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         let y = [yf, yf, yf + 1.0, yf + 1.0];
         let z = tri.interp.z.at(&x, &y).map(|z| z.clamp(0.0, 1.0));
         let base = band.index(qx, qy);
-        let w = band.width() as usize;
-        let index = [base, base + 1, base + w, base + w + 1];
-        let covered: [bool; 4] =
-            std::array::from_fn(|l| inside[l] && z[l] < band.depth_at(index[l]));
+        let stored = band.depth_quad(base);
+        let covered: [bool; 4] = std::array::from_fn(|l| inside[l] & (z[l] < stored[l]));
         if covered == [false; 4] {
             return;
         }
@@ -241,33 +269,19 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
             },
             varyings: values.varyings.map(F32x4),
         };
-        let color = self.fragment.shade(&quad);
-        for l in 0..4 {
-            if covered[l] {
-                band.set_color(index[l], encode_unorm8(lane(&color, l)));
-                if self.depth_write {
-                    band.set_depth(index[l], z[l]);
-                }
-            }
-        }
+        let color = encode_unorm8_quad(&self.fragment.shade(&quad));
+        band.write_quad(base, covered, color, self.depth_write.then_some(z));
     }
-}
-
-#[inline(always)]
-fn lane(c: &Vec4x4, l: usize) -> Vec4 {
-    Vec4::new(c.x.0[l], c.y.0[l], c.z.0[l], c.w.0[l])
 }
 
 impl<const N: usize, F: FragmentStage<N>> BandRaster for Draw<N, F> {
     fn raster_band(&self, band: &mut Band<'_>) {
-        let (y0, y1) = (band.y0() as i32, band.y1() as i32);
-        fused(|| {
-            for tri in &self.triangles {
-                if tri.bbox[3] >= y0 && tri.bbox[1] < y1 {
-                    self.raster_triangle(tri, band);
-                }
-            }
-        });
+        #[cfg(target_arch = "x86_64")]
+        if cpu_features::wide() {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { self.raster_band_wide(band) };
+        }
+        self.raster_band_body(band);
     }
 }
 
@@ -278,9 +292,38 @@ const BAND_ROWS: u32 = 16;
 /// Runs `draws` in order over `target` on `threads` threads (at least one). Each band
 /// of rows replays all draws, so the output is identical for any number of threads.
 pub fn execute(target: &mut Target, draws: &[&dyn BandRaster], threads: usize) {
+    run_bands(target, None, draws, threads);
+}
+
+/// A `width` x `height` target cleared to `clear` (as [`Target::new`] clears) with
+/// `draws` run over it as [`execute`] runs them. The same bytes as `Target::new` then
+/// `execute`, but each band is cleared by the thread that draws it, just before, rather
+/// than the whole target up front on one thread.
+pub fn render_target(
+    width: u32,
+    height: u32,
+    clear: Vec4,
+    draws: &[&dyn BandRaster],
+    threads: usize,
+) -> Target {
+    let mut target = Target::zeroed(width, height);
+    run_bands(&mut target, Some(encode_unorm8(clear)), draws, threads);
+    target
+}
+
+/// [`execute`], clearing each band to `clear` first if it is given.
+fn run_bands(
+    target: &mut Target,
+    clear: Option<[u8; 4]>,
+    draws: &[&dyn BandRaster],
+    threads: usize,
+) {
     let bands = target.bands(BAND_ROWS);
     let threads = threads.clamp(1, bands.len().max(1));
     let run = |band: &mut Band<'_>| {
+        if let Some(rgba) = clear {
+            band.clear(rgba);
+        }
         let _float_mode = GpuFloatMode::enter();
         for draw in draws {
             draw.raster_band(band);
@@ -775,6 +818,15 @@ mod tests {
         let one = render(1);
         assert_eq!(one, render(2));
         assert_eq!(one, render(5));
+        // Clearing band by band gives the same target as clearing up front.
+        let draw = Draw::new(SIZE * 4, SIZE * 4 + 3, &v, &indices, state, f);
+        let clear = Vec4::new(0.2, 0.4, 0.6, 1.0);
+        for threads in [1, 2] {
+            let mut up_front = Target::new(SIZE * 4, SIZE * 4 + 3, clear);
+            execute(&mut up_front, &[&draw], threads);
+            let banded = render_target(SIZE * 4, SIZE * 4 + 3, clear, &[&draw], threads);
+            assert_eq!(up_front, banded);
+        }
     }
 
     #[test]

@@ -8,6 +8,9 @@
 use glam::Vec4;
 use image::RgbaImage;
 
+use crate::dsl::lanes::{F32x4, Vec4x4};
+use crate::dsl::math::rounding::small_integer_to_i32;
+
 /// An 8-bit RGBA colour buffer and an `f32` depth buffer of the same size, row 0 at the
 /// top.
 #[derive(Clone, Debug, PartialEq)]
@@ -30,6 +33,19 @@ impl Target {
             height,
             color,
             depth: vec![1.0; pixels],
+        }
+    }
+
+    /// A target of zeroed buffers, for [`super::raster::render_target`] only, which
+    /// clears each band itself before drawing into it (on the thread that draws it,
+    /// while its rows are in cache). Zeroed memory costs nothing until it is touched.
+    pub(super) fn zeroed(width: u32, height: u32) -> Self {
+        let pixels = width as usize * height as usize;
+        Self {
+            width,
+            height,
+            color: vec![0; pixels * 4],
+            depth: vec![0.0; pixels],
         }
     }
 
@@ -118,6 +134,15 @@ impl Band<'_> {
         self.width
     }
 
+    /// Sets every pixel of the band to the encoded colour `rgba` and depth 1.0, as
+    /// [`Target::new`] clears.
+    pub(crate) fn clear(&mut self, rgba: [u8; 4]) {
+        for pixel in self.color.chunks_exact_mut(4) {
+            pixel.copy_from_slice(&rgba);
+        }
+        self.depth.fill(1.0);
+    }
+
     /// Index of pixel `(x, y)` in this band's depth buffer (four times it in colour).
     /// The caller keeps `x < width` and `y0 <= y < y1`.
     #[inline]
@@ -125,22 +150,42 @@ impl Band<'_> {
         (y - self.y0) as usize * self.width as usize + x as usize
     }
 
-    /// The stored depth at `index`.
+    /// The stored depths of the 2x2 quad whose upper-left pixel is at `index`, in lane
+    /// order. Where a quad sticks out of an odd-sized target, a lane outside the band
+    /// reads the band's last pixel and a lane past the row's end reads the next row:
+    /// the caller masks those lanes.
     #[inline]
-    pub(crate) fn depth_at(&self, index: usize) -> f32 {
-        self.depth[index]
+    pub(crate) fn depth_quad(&self, index: usize) -> [f32; 4] {
+        let w = self.width as usize;
+        let last = self.depth.len() - 1;
+        [index, index + 1, index + w, index + w + 1].map(|i| self.depth[i.min(last)])
     }
 
-    /// Stores a depth value.
+    /// Writes the lanes of a quad (upper-left pixel at `index`) where `covered`: the
+    /// encoded colour, and the depth if given. Covered lanes are inside the band.
     #[inline]
-    pub(crate) fn set_depth(&mut self, index: usize, z: f32) {
-        self.depth[index] = z;
-    }
-
-    /// Stores an encoded colour.
-    #[inline]
-    pub(crate) fn set_color(&mut self, index: usize, rgba: [u8; 4]) {
-        self.color[index * 4..index * 4 + 4].copy_from_slice(&rgba);
+    pub(crate) fn write_quad(
+        &mut self,
+        index: usize,
+        covered: [bool; 4],
+        rgba: [[u8; 4]; 4],
+        depth: Option<[f32; 4]>,
+    ) {
+        let w = self.width as usize;
+        let at = [index, index + 1, index + w, index + w + 1];
+        for l in 0..4 {
+            if covered[l] {
+                let i = at[l];
+                self.color[i * 4..i * 4 + 4].copy_from_slice(&rgba[l]);
+            }
+        }
+        if let Some(z) = depth {
+            for l in 0..4 {
+                if covered[l] {
+                    self.depth[at[l]] = z[l];
+                }
+            }
+        }
     }
 }
 
@@ -151,13 +196,41 @@ pub fn encode_unorm8(c: Vec4) -> [u8; 4] {
     c.to_array().map(unorm8)
 }
 
+/// [`encode_unorm8`] for the four lanes of a quad's colour, channel by channel in lane
+/// form (so it is vector code), with the same results.
+#[inline(always)]
+pub fn encode_unorm8_quad(c: &Vec4x4) -> [[u8; 4]; 4] {
+    // Each channel's four values as integers (exact: they are in [0, 255]), packed
+    // into one little-endian RGBA word per lane. Written out rather than with
+    // `array::map`, which is not always inlined into the rasterizer's loop.
+    let channel = |v: F32x4| {
+        let [a, b, c, d] = v.0;
+        let q = |x: f32| small_integer_to_i32(unorm8_value(x)) as u32;
+        [q(a), q(b), q(c), q(d)]
+    };
+    let (r, g, b, a) = (channel(c.x), channel(c.y), channel(c.z), channel(c.w));
+    let word = |l: usize| (r[l] | g[l] << 8 | b[l] << 16 | a[l] << 24).to_le_bytes();
+    [word(0), word(1), word(2), word(3)]
+}
+
 #[inline]
 fn unorm8(c: f32) -> u8 {
-    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
+    unorm8_value(c) as u8
+}
+
+/// The 8-bit value of `c` as an `f32` integer in [0, 255].
+#[inline(always)]
+#[allow(
+    clippy::manual_clamp,
+    reason = "f32::clamp returns NaN for NaN; max then min gives the 0 the GPU stores"
+)]
+fn unorm8_value(c: f32) -> f32 {
+    // max gives 0 for NaN; for other values this is clamp(c, 0, 1).
+    let c = c.max(0.0).min(1.0);
     // Adding and removing 2^23 rounds a value in [0, 255] to an integer, ties to even,
     // without a call to `rintf` (the same trick llvmpipe's conversions use).
     const ROUND: f32 = 8_388_608.0;
-    ((c * 255.0 + ROUND) - ROUND) as u8
+    (c * 255.0 + ROUND) - ROUND
 }
 
 #[cfg(test)]

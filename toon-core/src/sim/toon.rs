@@ -7,8 +7,11 @@
 //! programs with the same inputs and bindings (the technique's intermediate stages) can
 //! be rendered the same way.
 
-use super::raster::{execute, BandRaster, Cull, Draw, QuadInput, RasterState};
-use super::target::Target;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, PoisonError};
+
+use super::cpu_features;
+use super::raster::{render_target, BandRaster, Cull, Draw, QuadInput, RasterState};
 use super::{ClipVertex, SimError, SimOptions, MAX_SIZE};
 use crate::dsl::lanes::{Vec2x4, Vec3x4, Vec4x4};
 use crate::dsl::texture::Sampler;
@@ -40,6 +43,23 @@ pub type ToonFragment<'f> = dyn Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x
 
 /// The toon pass's fragment stage: `toon_fs` on a quad.
 pub fn toon_fragment(cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
+    #[cfg(target_arch = "x86_64")]
+    if cpu_features::wide() {
+        // SAFETY: the CPU has AVX2 and FMA, checked just above.
+        return unsafe { toon_fragment_wide(cx, v) };
+    }
+    toon_fragment_body(cx, v)
+}
+
+/// [`toon_fragment`] compiled with AVX2 and FMA (see `sim::cpu_features`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn toon_fragment_wide(cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
+    toon_fragment_body(cx, v)
+}
+
+#[inline(always)]
+fn toon_fragment_body(cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
     toon_fs::quad(
         v,
         cx.uniforms,
@@ -77,7 +97,9 @@ fn lanes(q: &QuadInput<TOON_VARYINGS>) -> ToonVaryingsLanes {
 
 /// Renders `scene` with the technique's own fragment stages.
 pub fn render(scene: &Scene, options: &SimOptions) -> Result<image::RgbaImage, SimError> {
-    render_with(scene, options, &toon_fragment)
+    // A static call of `toon_fragment` (not through `dyn`), so that it is inlined into
+    // the rasterizer's loop.
+    render_generic(scene, options, &toon_fragment)
 }
 
 /// Renders `scene` with `fragment` as the toon pass's fragment stage (the outline pass,
@@ -87,6 +109,18 @@ pub fn render_with(
     options: &SimOptions,
     fragment: &ToonFragment<'_>,
 ) -> Result<image::RgbaImage, SimError> {
+    render_generic(scene, options, fragment)
+}
+
+/// [`render_with`] for any fragment stage type.
+fn render_generic<F>(
+    scene: &Scene,
+    options: &SimOptions,
+    fragment: &F,
+) -> Result<image::RgbaImage, SimError>
+where
+    F: Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x4 + Sync + ?Sized,
+{
     let (width, height) = (scene.width, scene.height);
     if width == 0 || height == 0 {
         return Err(SimError::EmptyTarget { width, height });
@@ -98,47 +132,101 @@ pub fn render_with(
         check_indices(object)?;
     }
 
-    let mut draws: Vec<Box<dyn BandRaster + '_>> = Vec::new();
-    for object in &scene.objects {
-        let uniforms = scene.uniforms(object);
-        let mesh = &object.mesh;
-        if options.outline {
-            draws.push(Box::new(outline_draw(width, height, object, &uniforms)));
-        }
-        let vertices: Vec<_> = mesh
-            .vertices
-            .iter()
-            .map(|&v| flatten(&toon_vs(v, uniforms)))
-            .collect();
-        let cx = ToonContext {
-            uniforms,
-            material: object.material,
-            maps: &object.maps,
-            linear_sampler: Sampler::linear_repeat(),
-            ramp_sampler: Sampler::nearest_clamp(),
-        };
-        let state = RasterState {
-            cull: Cull::Back,
-            depth_write: true,
-        };
-        let shade = move |q: &QuadInput<TOON_VARYINGS>| fragment(&cx, lanes(q));
-        draws.push(Box::new(Draw::new(
-            width,
-            height,
-            &vertices,
-            &mesh.indices,
-            state,
-            shade,
-        )));
-    }
-
     let threads = options.threads.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
-    let mut target = Target::new(width, height, scene.background);
-    let refs: Vec<&dyn BandRaster> = draws.iter().map(|d| d.as_ref()).collect();
-    execute(&mut target, &refs, threads);
+    // Vertex stages, clipping and triangle setup per object, objects spread over the
+    // threads; the draws keep the scene's order.
+    let per_object = map_in_parallel(&scene.objects, threads, |object| {
+        object_draws(scene, object, options.outline, fragment)
+    });
+    let refs: Vec<&dyn BandRaster> = per_object
+        .iter()
+        .flatten()
+        .map(|d| d.as_ref() as &dyn BandRaster)
+        .collect();
+    let target = render_target(width, height, scene.background, &refs, threads);
     Ok(target.into_image())
+}
+
+/// A draw that can be built on one thread and rasterized on others.
+type BoxedDraw<'a> = Box<dyn BandRaster + Send + 'a>;
+
+/// One object's draws in order: its outline pass (if `outline`), then its toon pass
+/// with `fragment`.
+fn object_draws<'a, F>(
+    scene: &Scene,
+    object: &'a Object,
+    outline: bool,
+    fragment: &'a F,
+) -> Vec<BoxedDraw<'a>>
+where
+    F: Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x4 + Sync + ?Sized,
+{
+    let (width, height) = (scene.width, scene.height);
+    let uniforms = scene.uniforms(object);
+    let mesh = &object.mesh;
+    let mut draws: Vec<BoxedDraw<'a>> = Vec::with_capacity(2);
+    if outline {
+        draws.push(Box::new(outline_draw(width, height, object, &uniforms)));
+    }
+    let vertices: Vec<_> = mesh
+        .vertices
+        .iter()
+        .map(|&v| flatten(&toon_vs(v, uniforms)))
+        .collect();
+    let cx = ToonContext {
+        uniforms,
+        material: object.material,
+        maps: &object.maps,
+        linear_sampler: Sampler::linear_repeat(),
+        ramp_sampler: Sampler::nearest_clamp(),
+    };
+    let state = RasterState {
+        cull: Cull::Back,
+        depth_write: true,
+    };
+    let shade = move |q: &QuadInput<TOON_VARYINGS>| fragment(&cx, lanes(q));
+    draws.push(Box::new(Draw::new(
+        width,
+        height,
+        &vertices,
+        &mesh.indices,
+        state,
+        shade,
+    )));
+    draws
+}
+
+/// `f` of every item, in order, computed on up to `threads` threads that take items as
+/// they finish (objects differ widely in size).
+fn map_in_parallel<'a, T: Sync, R: Send>(
+    items: &'a [T],
+    threads: usize,
+    f: impl Fn(&'a T) -> R + Sync,
+) -> Vec<R> {
+    let threads = threads.clamp(1, items.len().max(1));
+    if threads == 1 {
+        return items.iter().map(f).collect();
+    }
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<R>>> = Mutex::new(items.iter().map(|_| None).collect());
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(item) = items.get(i) else { break };
+                let r = f(item);
+                results.lock().unwrap_or_else(PoisonError::into_inner)[i] = Some(r);
+            });
+        }
+    });
+    results
+        .into_inner()
+        .unwrap_or_else(PoisonError::into_inner)
+        .into_iter()
+        .map(|r| r.expect("every item was mapped"))
+        .collect()
 }
 
 /// The outline pass of one object: the hull pushed out by `outline_vs`, front faces
@@ -201,7 +289,6 @@ mod tests {
     use crate::mesh::Mesh;
     use crate::scene::Camera;
     use crate::sim::target::encode_unorm8;
-    use std::sync::atomic::{AtomicUsize, Ordering};
 
     fn texture(rgba: [u8; 4], color_space: ColorSpace) -> Texture2d {
         Texture2d::from_fn(1, 1, color_space, |_, _| rgba).unwrap()
@@ -315,6 +402,18 @@ mod tests {
         let one = render(&s, &options(true, 1)).unwrap();
         for threads in [2, 3, 8] {
             assert!(one == render(&s, &options(true, threads)).unwrap());
+        }
+    }
+
+    #[test]
+    fn the_wide_and_baseline_compilations_render_the_same_bytes() {
+        // The default scene (textures, halftone, gamma, outlines) at an odd size, and
+        // the test cube; one thread, so that the baseline switch covers every band.
+        let default = Scene::default_scene().with_resolution(331, 187).unwrap();
+        for s in [default, scene(97, 65)] {
+            let wide = render(&s, &options(true, 1)).unwrap();
+            let baseline = cpu_features::baseline_only(|| render(&s, &options(true, 1)).unwrap());
+            assert!(wide == baseline);
         }
     }
 

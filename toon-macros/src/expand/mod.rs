@@ -201,7 +201,10 @@ pub fn expand(f: Function) -> TokenStream {
         #[allow(unused_variables, unused_mut, unused_braces, unused_parens, non_snake_case, clippy::all)]
         impl #name {
             /// The same function on a 2x2 quad of lanes; derivatives are lane differences.
-            #[inline]
+            // Always inlined, so that a caller compiled for a wider instruction set (the
+            // CPU simulator's fragment stage, see `toon_core::sim`) compiles the whole
+            // twin, callees included, that way.
+            #[inline(always)]
             pub fn quad(#(#quad_params),*) #quad_result {
                 #(#quad_converts)*
                 #quad_body

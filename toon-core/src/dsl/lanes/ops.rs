@@ -2,8 +2,9 @@
 //! glam and the primitive types allow, so that a shader body type-checks unchanged when
 //! some of its values become lanes.
 //!
-//! Float arithmetic is lane by lane with Rust's operators (`%` is the truncated
-//! remainder, as WGSL `%` and HLSL `fmod`). Integer arithmetic follows WGSL: it wraps,
+//! Float arithmetic is lane by lane with Rust's operators (`%` is Rust's exact truncated
+//! remainder, as the untouched scalar function computes it; the `fmod` intrinsic is
+//! WGSL's `x - y * trunc(x / y)`). Integer arithmetic follows WGSL: it wraps,
 //! `e / 0 == e`, `e % 0 == 0`, `i32::MIN / -1 == i32::MIN` and `i32::MIN % -1 == 0`, and
 //! shift amounts are taken modulo 32.
 

@@ -1,0 +1,142 @@
+//! `floor`, `ceil`, `trunc` and `round` (ties to even) for `f32`, exact for every input,
+//! without a libm call.
+//!
+//! The baseline x86-64 target has no rounding instruction (that is SSE4.1), so
+//! `f32::floor` and friends compile to calls of `floorf` and co., one per component,
+//! which also keeps the lane forms from being vectorized. These are float additions and
+//! selects only (not even a conversion to `i32`, whose saturation on NaN and overflow
+//! costs more than the rounding): adding and removing 2^23 rounds a magnitude below
+//! 2^23 to an integer, and from 2^23 up, and for infinities and NaN, every `f32` is its
+//! own rounding. The sign of a zero result follows the input, as IEEE 754 rounds do.
+
+/// 2^23: from here up every `f32` is an integer, and below it adding and removing it
+/// rounds a magnitude to the nearest integer, ties to even (the default rounding mode).
+const NO_FRACTION: f32 = 8_388_608.0;
+
+/// `x` rounded toward zero: `f32::trunc`, bit for bit.
+#[inline(always)]
+pub(crate) fn trunc(x: f32) -> f32 {
+    let a = x.abs();
+    let nearest = (a + NO_FRACTION) - NO_FRACTION;
+    let down = if nearest > a { nearest - 1.0 } else { nearest };
+    if a < NO_FRACTION {
+        down.copysign(x)
+    } else {
+        x
+    }
+}
+
+/// The largest integer `<= x`: `f32::floor`, bit for bit.
+#[inline(always)]
+pub(crate) fn floor(x: f32) -> f32 {
+    let t = trunc(x);
+    // Only a negative value with a fraction moves; -0.5 goes to -1, and -0.0 stays.
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
+/// The smallest integer `>= x`: `f32::ceil`, bit for bit (`ceil(-0.5) == -0.0`).
+#[inline(always)]
+pub(crate) fn ceil(x: f32) -> f32 {
+    -floor(-x)
+}
+
+/// `x` rounded to the nearest integer, ties to even: `f32::round_ties_even`, bit for bit.
+#[inline(always)]
+pub(crate) fn round_ties_even(x: f32) -> f32 {
+    let a = x.abs();
+    let nearest = (a + NO_FRACTION) - NO_FRACTION;
+    if a < NO_FRACTION {
+        nearest.copysign(x)
+    } else {
+        x
+    }
+}
+
+/// 1.5 * 2^23, whose bits are [`INTEGER_BITS`]: an integer-valued `k` with
+/// `|k| < 2^22` added to it lands where the low mantissa bits are `k` itself.
+const INTEGER_BIAS: f32 = 12_582_912.0;
+const INTEGER_BITS: i32 = 0x4b40_0000;
+
+/// An integer-valued `k` with `|k| < 2^22` as an `i32`: `k as i32`, but with an
+/// addition and bit operations instead of a conversion, whose saturation rules cost
+/// more (and keep four lanes of it from being one vector instruction).
+#[inline(always)]
+pub(crate) fn small_integer_to_i32(k: f32) -> i32 {
+    ((k + INTEGER_BIAS).to_bits() as i32).wrapping_sub(INTEGER_BITS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Values of every kind: zeros, halves, near-integers, the 2^23 boundary, huge,
+    /// subnormal, infinite; and a sweep of bit patterns across the whole range.
+    fn values() -> Vec<f32> {
+        let mut v = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            -2.5,
+            0.49999997,
+            -0.49999997,
+            1.0,
+            -1.0,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+            -8_388_609.0,
+            16_777_215.0,
+            1e30,
+            -1e30,
+            f32::MAX,
+            f32::MIN,
+            1e-40,
+            -1e-40,
+            f32::MIN_POSITIVE,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        v.extend((0..4000).map(|i| (i as f32 - 2000.0) * 0.173));
+        v.extend((0..200_000u32).map(|i| f32::from_bits(i.wrapping_mul(21_473))));
+        v
+    }
+
+    fn same(a: f32, b: f32) -> bool {
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
+    #[test]
+    fn each_rounding_is_the_std_one_bit_for_bit() {
+        for x in values() {
+            assert!(same(trunc(x), x.trunc()), "trunc({x:e})");
+            assert!(same(floor(x), x.floor()), "floor({x:e})");
+            assert!(same(ceil(x), x.ceil()), "ceil({x:e})");
+            assert!(
+                same(round_ties_even(x), x.round_ties_even()),
+                "round({x:e})"
+            );
+        }
+        for r in [trunc, floor, ceil, round_ties_even] {
+            assert!(r(f32::NAN).is_nan());
+        }
+    }
+
+    #[test]
+    fn small_integers_convert_exactly() {
+        for k in (-4_194_303..=4_194_303)
+            .step_by(7)
+            .chain([-4_194_303, -1, 0, 1, 4_194_303])
+        {
+            assert_eq!(small_integer_to_i32(k as f32), k);
+        }
+        assert_eq!(small_integer_to_i32(-0.0), 0);
+    }
+}
