@@ -1,4 +1,5 @@
-//! Program variants: each scene in `scenes/effects/` turns effects off, and the variant
+//! Program variants: `scenes/full.toml`, `scenes/flat-only.toml` and each scene in
+//! `scenes/effects/` (one effect turned off each) pick a variant, and the variant
 //! its materials pick must (1) be the one its header names, (2) draw on the CPU exactly
 //! the picture the full program draws for the same scene, bit for bit, where the effect
 //! is neutralised through parameters, (3) agree with the GPU within the renderer's
@@ -19,7 +20,8 @@ fn effects_dir() -> PathBuf {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/effects")).to_owned()
 }
 
-/// Every scene of `scenes/effects/`, by file stem.
+/// `scenes/full.toml`, `scenes/flat-only.toml` and every scene of `scenes/effects/`, by
+/// file stem.
 fn effect_scenes() -> Vec<(String, Scene, String)> {
     let mut files: Vec<_> = std::fs::read_dir(effects_dir())
         .expect("scenes/effects exists")
@@ -27,6 +29,9 @@ fn effect_scenes() -> Vec<(String, Scene, String)> {
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     files.sort();
+    let top = effects_dir().join("..");
+    files.insert(0, top.join("full.toml"));
+    files.insert(1, top.join("flat-only.toml"));
     assert!(files.len() >= 8, "full, flat-only and one scene per effect");
     files
         .into_iter()
