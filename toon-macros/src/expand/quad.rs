@@ -354,7 +354,14 @@ fn if_value(i: &If, cx: &QuadCx) -> TokenStream {
             Some(Else::If(nested)) => if_value(nested, cx),
             None => quote! { () },
         };
-        return quote_spanned! {i.span=> #l::choose(#cond, || #then, || #otherwise) };
+        return quote_spanned! {i.span=> {
+            let __pick: bool = #cond;
+            #l::choose(
+                __pick,
+                if __pick { ::core::option::Option::Some(#then) } else { ::core::option::Option::None },
+                if __pick { ::core::option::Option::None } else { ::core::option::Option::Some(#otherwise) },
+            )
+        } };
     }
     let l = lanes();
     let c = expr(&i.cond, cx);

@@ -393,22 +393,21 @@ where
 }
 
 /// The value of an `if` decided in Rust (on `#[specialize]` parameters): only the
-/// taken branch runs, and its value is widened to the type both branches join to, so
-/// `if fx.halftone { lanes } else { 0.0 }` has one type.
-#[inline]
-pub fn choose<A, B>(
-    pick: bool,
-    then_value: impl FnOnce() -> A,
-    else_value: impl FnOnce() -> B,
-) -> A::Out
+/// taken branch runs (the other is `None`), and its value is widened to the type both
+/// branches join to, so `if fx.halftone { lanes } else { 0.0 }` has one type.
+///
+/// The branches are plain blocks in the caller, not closures, so they are compiled
+/// with the caller (and inlined into a caller built for wider instructions).
+#[inline(always)]
+pub fn choose<A, B>(pick: bool, then_value: Option<A>, else_value: Option<B>) -> A::Out
 where
     A: Join<B> + Widen<<A as Join<B>>::Out>,
     B: Widen<<A as Join<B>>::Out>,
 {
-    if pick {
-        then_value().widen()
-    } else {
-        else_value().widen()
+    match (pick, then_value, else_value) {
+        (true, Some(a), _) => a.widen(),
+        (false, _, Some(b)) => b.widen(),
+        _ => unreachable!("the taken branch has a value"),
     }
 }
 
