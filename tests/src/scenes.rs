@@ -3,6 +3,7 @@
 
 use std::path::Path;
 use toon_core::scene::Scene;
+use toon_core::sim::{self, SimOptions};
 
 /// The embedded default scene, then each `scenes/*.toml` in file-name order.
 pub fn test_scenes() -> Vec<(String, Scene)> {
@@ -20,4 +21,11 @@ pub fn test_scenes() -> Vec<(String, Scene)> {
         all.push((name, scene));
     }
     all
+}
+
+/// `scene` on the CPU simulator with the whole technique on every core: the reference
+/// picture of the agreement tests.
+pub fn render_cpu(scene: &Scene) -> image::RgbaImage {
+    sim::render(scene, &SimOptions::default())
+        .unwrap_or_else(|e| panic!("the simulator renders the scene: {e}"))
 }

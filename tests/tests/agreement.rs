@@ -4,8 +4,8 @@
 
 use std::path::Path;
 use toon_core::scene::Scene;
-use toon_core::sim::{self, SimOptions};
 use toon_tests::compare::Agreement;
+use toon_tests::scenes::render_cpu;
 use toon_wgpu::gpu::test_gpu;
 use toon_wgpu::render::{GpuRenderer, RenderOptions};
 
@@ -144,14 +144,7 @@ fn cpu_simulator_and_gpu_agree_on_every_test_scene() {
                 .clone()
                 .with_resolution(width, height)
                 .expect("resolution");
-            let cpu = sim::render(
-                &scene,
-                &SimOptions {
-                    outline: true,
-                    threads: None,
-                },
-            )
-            .expect("cpu");
+            let cpu = render_cpu(&scene);
             let gpu_image = renderer
                 .render(&scene, &RenderOptions { outline: true })
                 .expect("gpu")

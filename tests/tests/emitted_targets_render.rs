@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 
 use toon_core::export::{self, Target};
 use toon_core::scene::Scene;
-use toon_core::sim::{self, SimOptions};
 use toon_tests::compare::{Agreement, FAR, MAX_FAR_SHARE, MIN_WITHIN_SHARE, WITHIN};
+use toon_tests::scenes::render_cpu;
 use toon_wgpu::gpu::test_gpu;
 use toon_wgpu::render::{GpuRenderer, RenderOptions, ShaderFormat, ShaderSet};
 
@@ -45,17 +45,6 @@ fn scenes() -> Vec<(String, Scene)> {
         .collect()
 }
 
-fn cpu(scene: &Scene) -> image::RgbaImage {
-    sim::render(
-        scene,
-        &SimOptions {
-            outline: true,
-            threads: None,
-        },
-    )
-    .expect("the simulator renders the scene")
-}
-
 #[test]
 fn the_emitted_wgsl_and_spirv_render_what_the_simulator_draws() {
     let Some(gpu) = test_gpu() else { return };
@@ -78,7 +67,7 @@ fn the_emitted_wgsl_and_spirv_render_what_the_simulator_draws() {
     );
     let mut failures = Vec::new();
     for (name, scene) in scenes() {
-        let reference = cpu(&scene);
+        let reference = render_cpu(&scene);
         for (format, renderer) in &renderers {
             let frame = renderer
                 .render(&scene, &RenderOptions { outline: true })

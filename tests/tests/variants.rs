@@ -11,8 +11,8 @@ use toon_core::naga;
 use toon_core::program::effects::{Effect, Effects};
 use toon_core::program::variants::SceneVariants;
 use toon_core::scene::Scene;
-use toon_core::sim::{self, SimOptions};
 use toon_tests::compare::Agreement;
+use toon_tests::scenes::render_cpu;
 use toon_wgpu::gpu::test_gpu;
 use toon_wgpu::render::{GpuRenderer, RenderOptions};
 
@@ -47,17 +47,6 @@ fn effect_scenes() -> Vec<(String, Scene, String)> {
 /// The scene at 640x360 (the agreement tests' smaller size).
 fn small(scene: &Scene) -> Scene {
     scene.clone().with_resolution(640, 360).expect("resolution")
-}
-
-fn cpu(scene: &Scene) -> image::RgbaImage {
-    sim::render(
-        scene,
-        &SimOptions {
-            outline: true,
-            threads: None,
-        },
-    )
-    .expect("cpu render")
 }
 
 /// The same scene with every object drawn by the full program.
@@ -108,8 +97,8 @@ fn neutralised_effects_draw_bit_identical_pictures_on_the_cpu() {
             scene.objects.iter().all(|o| o.effects != Effects::ALL),
             "{name}: every object should use a smaller variant"
         );
-        let variant = cpu(&scene);
-        let full = cpu(&with_full_program(&scene));
+        let variant = render_cpu(&scene);
+        let full = render_cpu(&with_full_program(&scene));
         let differing = variant
             .pixels()
             .zip(full.pixels())
@@ -132,14 +121,8 @@ fn every_variant_agrees_with_the_gpu() {
         let gpu_frame = renderer
             .render(&scene, &RenderOptions::default())
             .unwrap_or_else(|e| panic!("{name}: {e}"));
-        let a = Agreement::of(&cpu(&scene), &gpu_frame.image);
-        println!(
-            "{name} ({}): {:.3}% of pixels within 2/255, {:.4}% off by more than 32/255, worst {}/255",
-            scene.objects[0].effects,
-            a.within * 100.0,
-            a.far * 100.0,
-            a.worst
-        );
+        let a = Agreement::of(&render_cpu(&scene), &gpu_frame.image);
+        println!("{name} ({}): {a}", scene.objects[0].effects);
         // The renderer's tolerances (tests/src/compare.rs says where each comes from).
         if !a.passes() {
             failures.push(name);

@@ -738,8 +738,7 @@ where
     T: Join<F>,
     C: SelectCond<T::Out>,
 {
-    let (t, f) = t.join(f);
-    cond.select_if(t, f)
+    super::lanes::select_if(cond, t, f)
 }
 
 // ---- derivatives --------------------------------------------------------------------

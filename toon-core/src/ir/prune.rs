@@ -80,11 +80,12 @@ pub fn union(mut a: UsedMembers, b: UsedMembers) -> UsedMembers {
 
 /// Rewrites every uniform block of `module` listed in `keep` to a struct of only the
 /// kept members (in their order, offsets by WGSL's uniform layout) and renumbers the
-/// member reads. Blocks read whole (`None`) or not listed stay as they are.
-pub fn keep_members(module: &mut Module, keep: &UsedMembers) {
+/// member reads. Blocks read whole (`None`) or not listed stay as they are. Returns
+/// whether any block was cut.
+pub fn keep_members(module: &mut Module, keep: &UsedMembers) -> bool {
     let mut layouter = naga::proc::Layouter::default();
     if layouter.update(module.to_ctx()).is_err() {
-        return;
+        return false;
     }
     let mut renumber: BTreeMap<Handle<naga::GlobalVariable>, BTreeMap<u32, u32>> = BTreeMap::new();
     let blocks: Vec<_> = module
@@ -138,7 +139,7 @@ pub fn keep_members(module: &mut Module, keep: &UsedMembers) {
         renumber.insert(handle, map);
     }
     if renumber.is_empty() {
-        return;
+        return false;
     }
     let functions = module
         .functions
@@ -162,6 +163,7 @@ pub fn keep_members(module: &mut Module, keep: &UsedMembers) {
             }
         }
     }
+    true
 }
 
 /// How a host turns a block's bytes in the full layout (`UniformBlock::to_bytes`) into

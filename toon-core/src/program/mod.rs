@@ -163,8 +163,12 @@ pub fn program_for(effects: Effects, variant: &str) -> Result<Vec<PassModule>, P
         .map(|p| prune::used_members(&p.module))
         .fold(prune::UsedMembers::new(), prune::union);
     for pass in &mut passes {
-        prune::keep_members(&mut pass.module, &used);
+        if !prune::keep_members(&mut pass.module, &used) {
+            continue;
+        }
         naga::compact::compact(&mut pass.module, naga::compact::KeepUnused::No);
+        // A cut is toon's own rewrite of a module that validated: check it here, so a
+        // mistake in it is reported as such and not by a back end later.
         naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
             naga::valid::Capabilities::default(),

@@ -147,17 +147,19 @@ pub fn stage_halftone_fs(
     #[sampler(binding = 6)] linear_sampler: &Sampler,
     #[sampler(binding = 7)] ramp_sampler: &Sampler,
 ) -> Vec4 {
-    let screen_uv = rotate_uv(
-        v.screen.xy() / v.screen.w * 0.5 + 0.5,
-        material.ht_pattern_angle,
-    );
     let cam_dist = length(v.world_position - scene.camera_position);
     let ht_alpha_fade = camera_fade(cam_dist, material.min_fade, material.max_fade);
     let n_dot_l = saturate(dot(normalize(v.normal), normalize(scene.light_direction)));
     let ramp = ramp_sample(light_ramp, ramp_sampler, n_dot_l);
     let dot_size = (1.0 - n_dot_l) * material.ht_scale;
     let ht_cutoff = step(material.ht_cutoff, dot_size);
-    let ht = halftone(material.repeat_rate, dot_size, screen_uv) * ht_cutoff * ht_alpha_fade;
+    let ht = screen_halftone(
+        v.screen,
+        material.ht_pattern_angle,
+        material.repeat_rate,
+        dot_size,
+    ) * ht_cutoff
+        * ht_alpha_fade;
     let color = gamma_convert(mix(Vec3::splat(ramp), material.ht_color, ht));
     vec4(color.x, color.y, color.z, 1.0)
 }

@@ -10,7 +10,6 @@ use glow::HasContext;
 use toon_core::dsl::Texture2d;
 use toon_core::export::interface::SamplerState;
 use toon_core::ir::{ShaderType, UniformBlock};
-use toon_core::mesh::Mesh;
 use toon_core::program::interface::{bindings, Material, SceneUniforms};
 use toon_core::scene::{Maps, Object, Scene};
 
@@ -232,12 +231,13 @@ pub struct VertexAttribute {
     pub format: &'static str,
 }
 
-/// Bytes of one vertex: [`ToonVertex`]'s four fields as `f32`s, tightly packed.
+/// Bytes of one vertex of [`Mesh::vertex_bytes`], as GL takes it.
 ///
-/// [`ToonVertex`]: toon_core::program::interface::ToonVertex
-pub const VERTEX_STRIDE: i32 = (3 + 3 + 2 + 3) * 4;
+/// [`Mesh::vertex_bytes`]: toon_core::mesh::Mesh::vertex_bytes
+pub const VERTEX_STRIDE: i32 = toon_core::mesh::VERTEX_STRIDE as i32;
 
-/// The attribute named `name` in the IR (a `ToonVertex` field), if the host feeds one.
+/// The attribute named `name` in the IR (a `ToonVertex` field), if the host feeds one,
+/// at its offset in [`toon_core::mesh::VERTEX_STRIDE`]'s layout.
 pub fn vertex_attribute(name: &str) -> Option<VertexAttribute> {
     let (offset, components, format) = match name {
         "position" => (0, 3, "float32x3"),
@@ -251,28 +251,4 @@ pub fn vertex_attribute(name: &str) -> Option<VertexAttribute> {
         components,
         format,
     })
-}
-
-/// The vertex buffer of `mesh`, in the layout [`vertex_attribute`] describes.
-pub fn vertex_bytes(mesh: &Mesh) -> Vec<u8> {
-    let mut bytes = Vec::with_capacity(mesh.vertices.len() * VERTEX_STRIDE as usize);
-    for v in &mesh.vertices {
-        let floats = [
-            v.position.x,
-            v.position.y,
-            v.position.z,
-            v.normal.x,
-            v.normal.y,
-            v.normal.z,
-            v.uv.x,
-            v.uv.y,
-            v.tangent.x,
-            v.tangent.y,
-            v.tangent.z,
-        ];
-        for f in floats {
-            bytes.extend_from_slice(&f.to_le_bytes());
-        }
-    }
-    bytes
 }

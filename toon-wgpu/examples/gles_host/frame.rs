@@ -379,7 +379,7 @@ impl ObjectGl {
             };
             let index_bytes: Vec<u8> = mesh.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
             let mut uploaded = ObjectGl {
-                vertices: buffer(glow::ARRAY_BUFFER, &feed::vertex_bytes(mesh))?,
+                vertices: buffer(glow::ARRAY_BUFFER, &mesh.vertex_bytes())?,
                 indices: buffer(glow::ELEMENT_ARRAY_BUFFER, &index_bytes)?,
                 index_count,
                 blocks: Vec::new(),

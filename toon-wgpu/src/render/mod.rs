@@ -149,7 +149,10 @@ impl GpuRenderer {
     /// The pipelines of `object`'s program variant; `None` for this renderer's own.
     fn variant_of(&self, object: &Object) -> Result<Option<Arc<VariantPipelines>>, GpuError> {
         match &self.programs {
-            Programs::Files | Programs::Fixed if object.effects == Effects::ALL => Ok(None),
+            Programs::Fixed => Ok(None),
+            // The files are the full program, which is what an object with every
+            // effect on asks for.
+            Programs::Files if object.effects == Effects::ALL => Ok(None),
             Programs::Variants(built) => {
                 let mut built = built.lock().unwrap_or_else(PoisonError::into_inner);
                 if let Some(pipeline) = built.get(&object.effects) {
@@ -176,7 +179,6 @@ impl GpuRenderer {
                     )))
                 }
             }
-            Programs::Fixed => Ok(None),
         }
     }
 

@@ -29,7 +29,7 @@ use super::{
 
 /// Bytes of one `ToonVertex` in the vertex buffer: position, normal, uv, tangent, all
 /// `f32`, tightly packed.
-pub(super) const VERTEX_STRIDE: u64 = (3 + 3 + 2 + 3) * 4;
+pub(super) const VERTEX_STRIDE: u64 = toon_core::mesh::VERTEX_STRIDE as u64;
 
 pub(super) const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 4] = wgpu::vertex_attr_array![
     0 => Float32x3,

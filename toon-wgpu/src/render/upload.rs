@@ -170,25 +170,7 @@ fn upload_mesh(
     let index_count = u32::try_from(mesh.indices.len())
         .map_err(|_| invalid("more than 2^32 indices".to_string()))?;
 
-    let mut vertices = Vec::with_capacity(vertex_bytes as usize);
-    for v in &mesh.vertices {
-        let floats = [
-            v.position.x,
-            v.position.y,
-            v.position.z,
-            v.normal.x,
-            v.normal.y,
-            v.normal.z,
-            v.uv.x,
-            v.uv.y,
-            v.tangent.x,
-            v.tangent.y,
-            v.tangent.z,
-        ];
-        for f in floats {
-            vertices.extend_from_slice(&f.to_le_bytes());
-        }
-    }
+    let vertices = mesh.vertex_bytes();
     let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("toon vertices"),
         contents: &vertices,

@@ -10,7 +10,7 @@
     dead_code,
     reason = "the example's `main` and the parts of its host only the binary calls"
 )]
-#[path = "../examples/gles_host.rs"]
+#[path = "../../toon-wgpu/examples/gles_host.rs"]
 mod example;
 
 use std::path::{Path, PathBuf};
@@ -22,7 +22,9 @@ use toon_core::export::{
     emit_with, write_files, EmitOptions, GlslFlavor, GlslOptions, Precision, Target,
 };
 use toon_core::scene::Scene;
-use toon_core::sim::{self, SimOptions};
+use toon_tests::compare::Agreement;
+
+use toon_tests::scenes::{render_cpu, test_scenes};
 use toon_wgpu::gpu::device::REQUIRE_GPU_VAR;
 
 /// A fresh folder for one test.
@@ -103,56 +105,6 @@ fn shader_error(dir: &Path) -> Option<String> {
     }
 }
 
-/// Per-pixel comparison figures of two images of one size.
-struct Agreement {
-    within_2: f64,
-    over_32: f64,
-    worst: u8,
-}
-
-fn compare(a: &image::RgbaImage, b: &image::RgbaImage) -> Agreement {
-    assert_eq!(a.dimensions(), b.dimensions());
-    let total = f64::from(a.width() * a.height());
-    let (mut within_2, mut over_32, mut worst) = (0usize, 0usize, 0u8);
-    for (p, q) in a.pixels().zip(b.pixels()) {
-        let diff = (0..4).map(|c| p.0[c].abs_diff(q.0[c])).max().unwrap_or(0);
-        worst = worst.max(diff);
-        if diff <= 2 {
-            within_2 += 1;
-        }
-        if diff > 32 {
-            over_32 += 1;
-        }
-    }
-    Agreement {
-        within_2: within_2 as f64 / total,
-        over_32: over_32 as f64 / total,
-        worst,
-    }
-}
-
-/// The embedded default scene and every scene in `scenes/`.
-fn scenes() -> Vec<(String, Scene)> {
-    let mut all = vec![("embedded default".to_owned(), Scene::default_scene())];
-    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes"));
-    let mut files: Vec<_> = std::fs::read_dir(dir)
-        .expect("scenes/ exists")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    files.sort();
-    for path in files {
-        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        all.push((name, scene));
-    }
-    assert!(
-        all.len() >= 3,
-        "the default scene and at least two scene files"
-    );
-    all
-}
-
 #[test]
 fn gles_host_and_cpu_simulator_agree_on_the_test_scenes() {
     let (width, height) = (640, 360);
@@ -166,16 +118,9 @@ fn gles_host_and_cpu_simulator_agree_on_the_test_scenes() {
         };
         println!("OpenGL ES: {} ({set} files)", host.renderer());
         if cpu_images.is_empty() {
-            for (name, scene) in scenes() {
+            for (name, scene) in test_scenes() {
                 let scene = scene.with_resolution(width, height).expect("resolution");
-                let cpu = sim::render(
-                    &scene,
-                    &SimOptions {
-                        outline: true,
-                        threads: None,
-                    },
-                )
-                .expect("cpu");
+                let cpu = render_cpu(&scene);
                 cpu_images.push((name, scene, cpu));
             }
         }
@@ -183,28 +128,16 @@ fn gles_host_and_cpu_simulator_agree_on_the_test_scenes() {
             let gles = host
                 .render(scene, &RenderOptions { outline: true })
                 .unwrap_or_else(|e| panic!("{name} ({set}): {e}"));
-            let a = compare(cpu, &gles);
-            println!(
-                "{set} {name} {width}x{height}: {:.3}% of pixels within 2/255, {:.4}% off by \
-                 more than 32/255, worst {}/255",
-                a.within_2 * 100.0,
-                a.over_32 * 100.0,
-                a.worst
-            );
-            // Tolerances, as for wgpu on lavapipe (tests/tests/agreement.rs): the same
-            // llvmpipe rasterizer and shader compiler run behind both APIs. GLSL ES lets a
-            // driver evaluate `mediump` at more precision than asked, and llvmpipe mostly
-            // does, so the same bounds hold for every option set here (on a GPU with
-            // true half-precision ALUs, `docs/interface.md` gives the expected error).
-            // 2/255: 8-bit quantisation (1 step) plus 1 step for the GPU's transcendental
-            // bounds (pow 1/2.2 inherits exp2/log2's ULP bounds; sqrt, length, normalize
-            // a few ULP) moving values across a rounding boundary.
-            // 32/255: whole-pixel differences where a value sits exactly on a hard edge
-            // — the halftone's zero-width smoothstep on the 45° diagonal, ramp steps at
-            // NdL exactly on a texel boundary, and coverage of pixel centres within float
-            // rounding of an edge; GL adds the depth remap `z * 2 - w` done in the vertex
-            // stage and undone by the viewport, which can round a depth by an ULP.
-            if a.within_2 < 0.995 || a.over_32 > 0.0005 {
+            let a = Agreement::of(cpu, &gles);
+            println!("{set} {name} {width}x{height}: {a}");
+            // The tolerances of every CPU-against-GPU test (tests/src/compare.rs says
+            // where each comes from): the same llvmpipe rasterizer and shader compiler run
+            // behind both APIs. GL adds the depth remap `z * 2 - w` done in the vertex
+            // stage and undone by the viewport, which can round a depth by an ULP, and
+            // GLSL ES lets a driver evaluate `mediump` at more precision than asked, which
+            // llvmpipe mostly does (on a GPU with half-precision ALUs,
+            // `docs/interface.md` gives the expected error).
+            if !a.passes() {
                 failures.push(format!("{set} {name} {width}x{height}"));
             }
         }
@@ -255,16 +188,19 @@ fn sampler_state_comes_from_the_manifest() {
     let (Some(nearest), Some(linear)) = (render(&as_emitted), render(&edited)) else {
         return;
     };
-    let a = compare(&nearest, &linear);
+    let a = Agreement::of(&nearest, &linear);
     println!(
         "swapped filters: {:.3}% of pixels within 2/255 of the emitted state's picture",
-        a.within_2 * 100.0
+        a.within * 100.0
     );
+    // Swapped filters change every ramp band edge and every magnified map texel (97.6 %
+    // of pixels stay within 2/255 here); an ignored `state` would leave the picture
+    // unchanged, so 1 % of pixels changed tells the two apart.
     assert!(
-        a.within_2 < 0.99,
+        a.within < 0.99,
         "swapped sampler filters should change the picture, but {:.2}% of pixels stayed \
          within 2/255",
-        a.within_2 * 100.0
+        a.within * 100.0
     );
 }
 
