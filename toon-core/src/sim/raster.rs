@@ -269,7 +269,11 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
             },
             varyings: values.varyings.map(F32x4),
         };
-        let color = encode_unorm8_quad(&self.fragment.shade(&quad));
+        let shaded = self.fragment.shade(&quad);
+        if band.keeps_linear() {
+            band.write_linear_quad(base, covered, &shaded);
+        }
+        let color = encode_unorm8_quad(&shaded);
         band.write_quad(base, covered, color, self.depth_write.then_some(z));
     }
 }

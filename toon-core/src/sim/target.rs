@@ -3,7 +3,10 @@
 //! bands of rows that threads own while they rasterize.
 //!
 //! Colour is stored already encoded, 4 bytes a pixel, as the GPU stores it: a frame at
-//! 3840x2160 needs 8 bytes a pixel (about 66 MB) and no float colour buffer.
+//! 3840x2160 needs 8 bytes a pixel (about 66 MB) and no float colour buffer. A target
+//! made with [`Target::with_linear`] also keeps each pixel's colour as the shader wrote
+//! it, unclamped `f32`, for measurements that must not see the 8-bit rounding (the
+//! accuracy reference).
 
 use glam::Vec4;
 use image::RgbaImage;
@@ -19,6 +22,8 @@ pub struct Target {
     height: u32,
     color: Vec<u8>,
     depth: Vec<f32>,
+    /// The shader's colours before encoding, or empty when not kept.
+    linear: Vec<Vec4>,
 }
 
 impl Target {
@@ -33,7 +38,17 @@ impl Target {
             height,
             color,
             depth: vec![1.0; pixels],
+            linear: Vec::new(),
         }
+    }
+
+    /// [`Target::new`] that also keeps every pixel's colour unencoded: `clear` where
+    /// nothing is drawn, else the last written fragment's shader output as it was
+    /// (not clamped, not rounded). Costs 16 more bytes a pixel.
+    pub fn with_linear(width: u32, height: u32, clear: Vec4) -> Self {
+        let mut target = Self::new(width, height, clear);
+        target.linear = vec![clear; target.depth.len()];
+        target
     }
 
     /// A target of zeroed buffers, for [`super::raster::render_target`] only, which
@@ -46,6 +61,7 @@ impl Target {
             height,
             color: vec![0; pixels * 4],
             depth: vec![0.0; pixels],
+            linear: Vec::new(),
         }
     }
 
@@ -62,6 +78,12 @@ impl Target {
     /// The depth buffer, row-major from the top row.
     pub fn depth(&self) -> &[f32] {
         &self.depth
+    }
+
+    /// The unencoded colours, row-major from the top row, if the target was made with
+    /// [`Target::with_linear`].
+    pub fn linear(&self) -> Option<&[Vec4]> {
+        (!self.linear.is_empty()).then_some(&self.linear[..])
     }
 
     /// The colour of pixel `(x, y)`, or `None` outside the target.
@@ -93,6 +115,9 @@ impl Target {
         if per_band == 0 {
             return Vec::new();
         }
+        // Without a linear buffer every band gets an empty slice of it.
+        let linear_per_band = if self.linear.is_empty() { 0 } else { per_band };
+        let mut linear = self.linear.chunks_mut(linear_per_band.max(1));
         self.color
             .chunks_mut(per_band * 4)
             .zip(self.depth.chunks_mut(per_band))
@@ -103,6 +128,11 @@ impl Target {
                 width: self.width,
                 color,
                 depth,
+                linear: if linear_per_band == 0 {
+                    &mut []
+                } else {
+                    linear.next().expect("one linear chunk per band")
+                },
             })
             .collect()
     }
@@ -116,6 +146,8 @@ pub struct Band<'a> {
     width: u32,
     color: &'a mut [u8],
     depth: &'a mut [f32],
+    /// This band's rows of [`Target::with_linear`]'s buffer, or empty.
+    linear: &'a mut [Vec4],
 }
 
 impl Band<'_> {
@@ -141,6 +173,28 @@ impl Band<'_> {
             pixel.copy_from_slice(&rgba);
         }
         self.depth.fill(1.0);
+        debug_assert!(
+            self.linear.is_empty(),
+            "linear targets are cleared up front"
+        );
+    }
+
+    /// Whether this band keeps unencoded colours ([`Target::with_linear`]).
+    #[inline]
+    pub(crate) fn keeps_linear(&self) -> bool {
+        !self.linear.is_empty()
+    }
+
+    /// Stores the unencoded colours of a quad's `covered` lanes (upper-left pixel at
+    /// `index`), for a band that [`Band::keeps_linear`].
+    pub(crate) fn write_linear_quad(&mut self, index: usize, covered: [bool; 4], c: &Vec4x4) {
+        let w = self.width as usize;
+        let at = [index, index + 1, index + w, index + w + 1];
+        for l in 0..4 {
+            if covered[l] {
+                self.linear[at[l]] = Vec4::new(c.x.0[l], c.y.0[l], c.z.0[l], c.w.0[l]);
+            }
+        }
     }
 
     /// Index of pixel `(x, y)` in this band's depth buffer (four times it in colour).

@@ -11,7 +11,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
 
 use super::cpu_features;
-use super::raster::{render_target, BandRaster, Cull, Draw, QuadInput, RasterState};
+use super::raster::{execute, render_target, BandRaster, Cull, Draw, QuadInput, RasterState};
+use super::target::Target;
 use super::{ClipVertex, SimError, SimOptions, MAX_SIZE};
 use crate::dsl::lanes::{Vec2x4, Vec3x4, Vec4x4};
 use crate::dsl::texture::Sampler;
@@ -116,12 +117,45 @@ pub fn render_with(
     render_generic(scene, options, fragment)
 }
 
+/// [`render_with`] that returns every pixel's colour as the fragment stage wrote it,
+/// before the 8-bit encoding (unclamped, row-major from the top row; the background is
+/// the scene's, unencoded): for measurements finer than the target's rounding.
+pub fn render_linear_with(
+    scene: &Scene,
+    options: &SimOptions,
+    fragment: &ToonFragment<'_>,
+) -> Result<Vec<glam::Vec4>, SimError> {
+    let mut target = Target::with_linear(scene.width, scene.height, scene.background);
+    draw_scene(scene, options, fragment, |draws, threads| {
+        execute(&mut target, draws, threads);
+    })?;
+    Ok(target.linear().expect("made with a linear buffer").to_vec())
+}
+
 /// [`render_with`] for any fragment stage type.
 fn render_generic<F>(
     scene: &Scene,
     options: &SimOptions,
     fragment: &F,
 ) -> Result<image::RgbaImage, SimError>
+where
+    F: Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x4 + Sync + ?Sized,
+{
+    let mut image = None;
+    draw_scene(scene, options, fragment, |draws, threads| {
+        let target = render_target(scene.width, scene.height, scene.background, draws, threads);
+        image = Some(target.into_image());
+    })?;
+    Ok(image.expect("the scene was drawn"))
+}
+
+/// Checks `scene`, builds its draws and hands them, with the thread count, to `run`.
+fn draw_scene<F>(
+    scene: &Scene,
+    options: &SimOptions,
+    fragment: &F,
+    run: impl FnOnce(&[&dyn BandRaster], usize),
+) -> Result<(), SimError>
 where
     F: Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x4 + Sync + ?Sized,
 {
@@ -149,8 +183,8 @@ where
         .flatten()
         .map(|d| d.as_ref() as &dyn BandRaster)
         .collect();
-    let target = render_target(width, height, scene.background, &refs, threads);
-    Ok(target.into_image())
+    run(&refs, threads);
+    Ok(())
 }
 
 /// A draw that can be built on one thread and rasterized on others.
@@ -409,6 +443,27 @@ mod tests {
         let one = render(&s, &options(true, 1)).unwrap();
         for threads in [2, 3, 8] {
             assert!(one == render(&s, &options(true, threads)).unwrap());
+        }
+    }
+
+    #[test]
+    fn a_linear_render_keeps_the_colours_that_the_image_encodes() {
+        // Every pixel of the linear render, encoded, is the image's pixel; and somewhere
+        // the shader wrote a value the encoding rounds (so the linear buffer holds more
+        // than the bytes do).
+        let s = Scene::default_scene().with_resolution(160, 90).unwrap();
+        for threads in [1, 2] {
+            let image = render(&s, &options(true, threads)).unwrap();
+            let linear = render_linear_with(&s, &options(true, threads), &toon_fragment).unwrap();
+            assert_eq!(linear.len(), image.pixels().len());
+            for (c, p) in linear.iter().zip(image.pixels()) {
+                assert_eq!(crate::sim::encode_unorm8(*c), p.0);
+            }
+            let rounded = linear
+                .iter()
+                .filter(|c| (c.x * 255.0 - (c.x * 255.0).round()).abs() > 1e-3)
+                .count();
+            assert!(rounded > 100, "{rounded} pixels off the 8-bit grid");
         }
     }
 
