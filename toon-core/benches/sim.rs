@@ -86,6 +86,7 @@ fn scene() -> Scene {
             fov_y_degrees: 40.0,
             near: 0.1,
             far: 100.0,
+            jitter: glam::Vec2::ZERO,
         },
         light_direction: Vec3::new(-0.55, 0.75, 0.45),
         objects: vec![Object {

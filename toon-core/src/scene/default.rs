@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
-use glam::{Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 
 use super::textures::{StripeAxis, TextureSpec};
 use super::{Camera, Scene};
@@ -30,6 +30,7 @@ pub const DEFAULT_CAMERA: Camera = Camera {
     fov_y_degrees: 40.0,
     near: 0.1,
     far: 100.0,
+    jitter: Vec2::ZERO,
 };
 
 /// `[light] direction` (towards the light): from the upper left, in front of the scene.

@@ -14,7 +14,7 @@ pub use default::{
 pub use error::{Location, SceneError};
 pub use resolve::{MAX_PIXELS, MAX_SIDE};
 
-use crate::dsl::{Mat3, Mat4, Texture2d, Vec3, Vec4};
+use crate::dsl::{Mat3, Mat4, Texture2d, Vec2, Vec3, Vec4};
 use crate::mesh::Mesh;
 use crate::program::effects::Effects;
 use crate::program::interface::{Material, SceneUniforms};
@@ -34,6 +34,10 @@ pub struct Camera {
     pub near: f32,
     /// Far plane distance (> near).
     pub far: f32,
+    /// A shift of the whole image by a fraction of a pixel (x right, y down, in pixels):
+    /// zero for an ordinary frame (scene files cannot set it). Frames rendered at a grid
+    /// of shifts and averaged are a supersampled frame (`toon_core::accuracy`).
+    pub jitter: Vec2,
 }
 
 impl Camera {
@@ -102,12 +106,29 @@ pub struct Scene {
 
 impl Scene {
     /// The per-object uniform block both passes read.
+    /// Clip space to clip space, shifting normalized device coordinates by the camera's
+    /// [`Camera::jitter`] (the identity for no jitter): `x + tx w`, `y + ty w`, where a
+    /// pixel is `2 / width` across in x and `-2 / height` in y (clip y points up).
+    pub fn jitter_matrix(&self) -> Mat4 {
+        let [tx, ty] = self.jitter_ndc();
+        Mat4::from_translation(Vec3::new(tx, ty, 0.0))
+    }
+
+    /// [`Camera::jitter`] in normalized device coordinates.
+    pub fn jitter_ndc(&self) -> [f32; 2] {
+        let j = self.camera.jitter;
+        [
+            2.0 * j.x / self.width as f32,
+            -2.0 * j.y / self.height as f32,
+        ]
+    }
+
     pub fn uniforms(&self, object: &Object) -> SceneUniforms {
         let aspect = self.width as f32 / self.height as f32;
         let normal_matrix = Mat3::from_mat4(object.transform).inverse().transpose();
         SceneUniforms {
             model: object.transform,
-            view_proj: self.camera.view_proj(aspect),
+            view_proj: self.jitter_matrix() * self.camera.view_proj(aspect),
             normal_matrix,
             camera_position: self.camera.position,
             light_direction: self.light_direction.normalize(),

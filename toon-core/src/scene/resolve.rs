@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::ops::{Range, RangeInclusive};
 use std::path::{Path, PathBuf};
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use super::default::*;
 use super::file::{GenerateFile, MapFile, MaterialFile, MeshFile, ObjectFile, SceneFile, S};
@@ -434,6 +434,7 @@ impl Cx<'_> {
             fov_y_degrees: fov,
             near,
             far,
+            jitter: Vec2::ZERO,
         })
     }
 

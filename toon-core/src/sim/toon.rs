@@ -387,6 +387,7 @@ mod tests {
                 fov_y_degrees: 45.0,
                 near: 0.1,
                 far: 50.0,
+                jitter: glam::Vec2::ZERO,
             },
             light_direction: Vec3::new(0.3, 1.0, 0.5),
             objects: vec![Object {
@@ -465,6 +466,45 @@ mod tests {
                 .count();
             assert!(rounded > 100, "{rounded} pixels off the 8-bit grid");
         }
+    }
+
+    #[test]
+    fn a_jitter_of_two_pixels_shifts_the_image_by_two_pixels() {
+        // Two pixels right and two down (a whole quad, so every pixel keeps its place
+        // in its 2x2 quad and its derivatives): pixel (x, y) of the plain frame is pixel
+        // (x + 2, y + 2) of the jittered one, within one 8-bit step: the shifted clip
+        // coordinates round differently in their last bits, which moves interpolated
+        // values (and so an encoded channel) by about one ULP.
+        // The halftone is off: its dots are fixed to the screen, not to the surfaces.
+        let mut plain = Scene::default_scene().with_resolution(160, 90).unwrap();
+        for object in &mut plain.objects {
+            object.effects.halftone = false;
+        }
+        let mut shifted = plain.clone();
+        shifted.camera.jitter = glam::Vec2::new(2.0, 2.0);
+        let a = render(&plain, &options(true, 2)).unwrap();
+        let b = render(&shifted, &options(true, 2)).unwrap();
+        let (mut same, mut total) = (0, 0);
+        for y in 0..88 {
+            for x in 0..158 {
+                total += 1;
+                let (p, q) = (a.get_pixel(x, y).0, b.get_pixel(x + 2, y + 2).0);
+                same += usize::from((0..4).all(|c| p[c].abs_diff(q[c]) <= 1));
+            }
+        }
+        assert!(
+            same * 100 >= total * 99,
+            "{same} of {total} pixels moved along"
+        );
+        // And it did move: in place, far fewer pixels are equal.
+        let stayed = (0..88)
+            .flat_map(|y| (0..158).map(move |x| (x, y)))
+            .filter(|&(x, y)| a.get_pixel(x, y) == b.get_pixel(x, y))
+            .count();
+        assert!(
+            stayed < same,
+            "{stayed} pixels equal in place vs {same} shifted"
+        );
     }
 
     #[test]

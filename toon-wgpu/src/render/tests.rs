@@ -72,6 +72,7 @@ fn scene(width: u32, height: u32) -> Scene {
             fov_y_degrees: 40.0,
             near: 0.1,
             far: 50.0,
+            jitter: toon_core::dsl::Vec2::ZERO,
         },
         light_direction: Vec3::new(0.4, 1.0, 0.6),
         objects: vec![Object {
