@@ -541,7 +541,15 @@ fn mediump_keeps_the_halftone_phase_highp() {
             })
             .unwrap_or("none")
     };
-    for name in toon_core::program::toon::HIGHP_FUNCTIONS {
+    // The default program defines the first three; the others belong to other
+    // anti-aliasing forms (`program::numerics`).
+    for name in toon_core::program::toon::HIGHP_FUNCTIONS
+        .into_iter()
+        .filter(|name| {
+            ["screen_halftone", "rotate_uv", "halftone"].contains(name)
+                || frag.contains(&format!(" {name}("))
+        })
+    {
         assert_eq!(precision_at(name), "highp", "{name}");
     }
     for name in ["softlight", "gamma_convert", "camera_fade", "main"] {

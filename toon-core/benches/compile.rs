@@ -26,7 +26,11 @@ fn build_ir() -> (naga::Module, naga::Module) {
     program::outline::outline_fs::ir(&mut outline);
     let mut toon = toon_core::ir::ModuleBuilder::new();
     program::toon::toon_vs::ir(&mut toon);
-    program::toon::toon_fs::ir(&mut toon, program::effects::Effects::ALL);
+    program::toon::toon_fs::ir(
+        &mut toon,
+        program::effects::Effects::ALL,
+        program::numerics::Numerics::default(),
+    );
     (outline.module().clone(), toon.module().clone())
 }
 
@@ -42,7 +46,11 @@ fn benches(c: &mut Criterion) {
             program::outline::outline_fs::ir(&mut outline);
             let mut toon = toon_core::ir::ModuleBuilder::new();
             program::toon::toon_vs::ir(&mut toon);
-            program::toon::toon_fs::ir(&mut toon, program::effects::Effects::ALL);
+            program::toon::toon_fs::ir(
+                &mut toon,
+                program::effects::Effects::ALL,
+                program::numerics::Numerics::default(),
+            );
             black_box((outline, toon));
         })
     });

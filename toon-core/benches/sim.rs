@@ -119,6 +119,7 @@ fn benches(c: &mut Criterion) {
         let options = SimOptions {
             outline: true,
             threads: Some(1),
+            ..SimOptions::default()
         };
         b.iter(|| render(black_box(&scene), &options).expect("render"))
     });

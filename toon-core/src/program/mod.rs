@@ -3,6 +3,7 @@
 
 pub mod effects;
 pub mod interface;
+pub mod numerics;
 pub mod outline;
 pub mod stages;
 pub mod toon;
@@ -11,6 +12,7 @@ pub mod variants;
 use crate::export::{CullFace, HostSetup, PassModule, PipelineState};
 use crate::ir::{prune, IrError, ModuleBuilder};
 use effects::Effects;
+use numerics::Numerics;
 
 /// A program that failed to build.
 #[derive(Debug, thiserror::Error)]
@@ -51,9 +53,15 @@ pub fn toon_module() -> Result<naga::Module, IrError> {
 /// on, and whatever that leaves unused (helper functions, texture and sampler bindings)
 /// is dropped from the module.
 pub fn toon_module_for(effects: Effects) -> Result<naga::Module, IrError> {
+    toon_module_with(effects, Numerics::default())
+}
+
+/// [`toon_module_for`] with other numeric choices than the technique's
+/// (`program::numerics`): the forms `toon accuracy` measures.
+pub fn toon_module_with(effects: Effects, numerics: Numerics) -> Result<naga::Module, IrError> {
     let mut mb = ModuleBuilder::new();
     toon::toon_vs::ir(&mut mb);
-    toon::toon_fs::ir(&mut mb, effects);
+    toon::toon_fs::ir(&mut mb, effects, numerics);
     mb.finish().map(compacted)
 }
 

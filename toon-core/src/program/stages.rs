@@ -191,6 +191,10 @@ pub fn module() -> Result<naga::Module, IrError> {
     stage_soft_light_fs::ir(&mut mb);
     stage_halftone_fs::ir(&mut mb);
     stage_outline_fs::ir(&mut mb);
-    super::toon::toon_fs::ir(&mut mb, super::effects::Effects::ALL);
+    super::toon::toon_fs::ir(
+        &mut mb,
+        super::effects::Effects::ALL,
+        super::numerics::Numerics::default(),
+    );
     mb.finish()
 }

@@ -2,14 +2,32 @@
 
 use super::effects::Effects;
 use super::interface::{Material, SceneUniforms, ToonVertex};
+use super::numerics::{GammaCurve, HalftoneAa, Numerics};
 use crate::dsl::*;
+use crate::shading::variants::*;
 use crate::shading::*;
 
 /// The fragment stage's functions that must run at `highp` when the GLSL ES files are
 /// written with a `mediump` default: the screen-space halftone phase, whose cell phase
 /// `fmod(uv, 1 / repeat_rate)` and derivative-based width need more than half
 /// precision's 11 significant bits (`docs/interface.md`, "Precision").
-pub const HIGHP_FUNCTIONS: [&str; 3] = ["screen_halftone", "rotate_uv", "halftone"];
+/// The other anti-aliasing forms (`shading::variants`) are listed too, so that a
+/// program built with them keeps the same precision.
+pub const HIGHP_FUNCTIONS: [&str; 13] = [
+    "screen_halftone",
+    "rotate_uv",
+    "halftone",
+    "halftone_uv",
+    "halftone_cell_distance",
+    "halftone_radius",
+    "halftone_edge",
+    "screen_halftone_step",
+    "screen_halftone_fwidth",
+    "screen_halftone_gradient",
+    "halftone_step_2x2",
+    "screen_halftone_4x",
+    "screen_halftone_16x",
+];
 
 /// What the toon vertex stage hands the fragment stage.
 #[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
@@ -50,10 +68,13 @@ pub fn toon_vs(vertex: ToonVertex, #[uniform(binding = 0)] scene: SceneUniforms)
 /// gamma: Listing 3.2, built for the `effects` a material uses. An effect that is off
 /// is not lowered at all (no derivative without the halftone, no emission texture read
 /// without emission), and with every effect on this is the chapter's program.
+/// `numerics` picks the halftone's anti-aliasing and the display curve
+/// (`program::numerics`); only the chosen form is lowered.
 #[shader(fragment)]
 #[allow(clippy::too_many_arguments)]
 pub fn toon_fs(
     #[specialize] effects: Effects,
+    #[specialize] numerics: Numerics,
     v: ToonVaryings,
     #[uniform(binding = 0)] scene: SceneUniforms,
     #[uniform(binding = 1)] material: Material,
@@ -76,13 +97,50 @@ pub fn toon_fs(
             let ht_alpha_fade = camera_fade(cam_dist, material.min_fade, material.max_fade);
             let dot_size = (1.0 - n_dot_l) * material.ht_scale;
             let ht_cutoff = step(material.ht_cutoff, dot_size);
-            let ht = screen_halftone(
-                v.screen,
-                material.ht_pattern_angle,
-                material.repeat_rate,
-                dot_size,
-            ) * ht_cutoff
-                * ht_alpha_fade;
+            let pattern = if numerics.halftone_aa == HalftoneAa::Difference {
+                screen_halftone(
+                    v.screen,
+                    material.ht_pattern_angle,
+                    material.repeat_rate,
+                    dot_size,
+                )
+            } else if numerics.halftone_aa == HalftoneAa::Step {
+                screen_halftone_step(
+                    v.screen,
+                    material.ht_pattern_angle,
+                    material.repeat_rate,
+                    dot_size,
+                )
+            } else if numerics.halftone_aa == HalftoneAa::Fwidth {
+                screen_halftone_fwidth(
+                    v.screen,
+                    material.ht_pattern_angle,
+                    material.repeat_rate,
+                    dot_size,
+                )
+            } else if numerics.halftone_aa == HalftoneAa::Gradient {
+                screen_halftone_gradient(
+                    v.screen,
+                    material.ht_pattern_angle,
+                    material.repeat_rate,
+                    dot_size,
+                )
+            } else if numerics.halftone_aa == HalftoneAa::Supersample4 {
+                screen_halftone_4x(
+                    v.screen,
+                    material.ht_pattern_angle,
+                    material.repeat_rate,
+                    dot_size,
+                )
+            } else {
+                screen_halftone_16x(
+                    v.screen,
+                    material.ht_pattern_angle,
+                    material.repeat_rate,
+                    dot_size,
+                )
+            };
+            let ht = pattern * ht_cutoff * ht_alpha_fade;
             mix(Vec3::splat(lbtn), material.ht_color, ht)
         } else {
             Vec3::splat(lbtn)
@@ -98,7 +156,13 @@ pub fn toon_fs(
         shaded
     };
     let color = if effects.gamma {
-        gamma_convert(result)
+        if numerics.gamma == GammaCurve::Pow22 {
+            gamma_convert(result)
+        } else if numerics.gamma == GammaCurve::Srgb {
+            gamma_srgb(result)
+        } else {
+            gamma_sqrt(result)
+        }
     } else {
         result
     };

@@ -12,6 +12,7 @@
 //!   reversed edges (defined in WGSL; a stable lowering is a separate variant).
 
 pub mod paper;
+pub mod variants;
 
 use crate::dsl::*;
 

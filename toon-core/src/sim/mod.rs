@@ -30,6 +30,8 @@
 //! weights; see `dsl::texture`) and, at most, the last bit of interpolated values where
 //! llvmpipe's compiled code orders operations differently.
 
+use crate::program::numerics::Numerics;
+
 pub mod clip;
 mod cpu_features;
 pub mod interpolate;
@@ -55,6 +57,9 @@ pub struct SimOptions {
     pub outline: bool,
     /// Threads to rasterize on; `None` uses every available core. At least one is used.
     pub threads: Option<usize>,
+    /// The program's numeric choices (`program::numerics`); the default is the
+    /// technique's.
+    pub numerics: Numerics,
 }
 
 impl Default for SimOptions {
@@ -63,6 +68,7 @@ impl Default for SimOptions {
         Self {
             outline: true,
             threads: None,
+            numerics: Numerics::default(),
         }
     }
 }

@@ -18,6 +18,7 @@ use crate::dsl::lanes::{Vec2x4, Vec3x4, Vec4x4};
 use crate::dsl::texture::Sampler;
 use crate::program::effects::Effects;
 use crate::program::interface::{bindings, Material, SceneUniforms, ToonVertex};
+use crate::program::numerics::Numerics;
 use crate::program::outline::{outline_fs, outline_vs};
 use crate::program::toon::{toon_fs, toon_vs, ToonVaryings, ToonVaryingsLanes};
 use crate::scene::{Maps, Object, Scene};
@@ -28,6 +29,9 @@ use crate::scene::{Maps, Object, Scene};
 pub struct ToonContext<'a> {
     /// The effects of the object's material: the variant its fragment stage runs.
     pub effects: Effects,
+    /// The numeric choices the fragment stage is built with (`SimOptions::numerics`);
+    /// the ramp sampler's state follows its ramp filter.
+    pub numerics: Numerics,
     /// The per-object scene block.
     pub uniforms: SceneUniforms,
     /// The material block.
@@ -36,7 +40,7 @@ pub struct ToonContext<'a> {
     pub maps: &'a Maps,
     /// Binding 6: bilinear, repeat.
     pub linear_sampler: Sampler,
-    /// Binding 7: nearest, clamp to edge.
+    /// Binding 7: nearest, clamp to edge (or linear, for the linear ramp filter).
     pub ramp_sampler: Sampler,
 }
 
@@ -66,6 +70,7 @@ fn toon_fragment_wide(cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
 fn toon_fragment_body(cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
     toon_fs::quad(
         cx.effects,
+        cx.numerics,
         v,
         cx.uniforms,
         cx.material,
@@ -176,7 +181,7 @@ where
     // Vertex stages, clipping and triangle setup per object, objects spread over the
     // threads; the draws keep the scene's order.
     let per_object = map_in_parallel(&scene.objects, threads, |object| {
-        object_draws(scene, object, options.outline, fragment)
+        object_draws(scene, object, options, fragment)
     });
     let refs: Vec<&dyn BandRaster> = per_object
         .iter()
@@ -190,12 +195,12 @@ where
 /// A draw that can be built on one thread and rasterized on others.
 type BoxedDraw<'a> = Box<dyn BandRaster + Send + 'a>;
 
-/// One object's draws in order: its outline pass (if `outline`), then its toon pass
+/// One object's draws in order: its outline pass (if `options.outline`), then its toon pass
 /// with `fragment`.
 fn object_draws<'a, F>(
     scene: &Scene,
     object: &'a Object,
-    outline: bool,
+    options: &SimOptions,
     fragment: &'a F,
 ) -> Vec<BoxedDraw<'a>>
 where
@@ -206,7 +211,7 @@ where
     let mesh = &object.mesh;
     let mut draws: Vec<BoxedDraw<'a>> = Vec::with_capacity(2);
     // No outline pass at all for a material without an outline.
-    if outline && object.effects.outline {
+    if options.outline && object.effects.outline {
         draws.push(Box::new(outline_draw(width, height, object, &uniforms)));
     }
     let vertices: Vec<_> = mesh
@@ -216,11 +221,12 @@ where
         .collect();
     let cx = ToonContext {
         effects: object.effects,
+        numerics: options.numerics,
         uniforms,
         material: object.material,
         maps: &object.maps,
         linear_sampler: bindings::LINEAR_SAMPLER_STATE,
-        ramp_sampler: bindings::RAMP_SAMPLER_STATE,
+        ramp_sampler: options.numerics.ramp_sampler_state(),
     };
     let state = RasterState {
         cull: Cull::Back,
@@ -405,6 +411,7 @@ mod tests {
         SimOptions {
             outline,
             threads: Some(threads),
+            ..SimOptions::default()
         }
     }
 

@@ -197,7 +197,7 @@ impl Engine {
 pub fn render_cpu(scene: &Scene, outline: bool) -> anyhow::Result<RgbaImage> {
     let options = SimOptions {
         outline,
-        threads: None,
+        ..SimOptions::default()
     };
     sim::render(scene, &options).context("the CPU render failed")
 }
@@ -233,7 +233,7 @@ pub fn render_cpu_stage(scene: &Scene, stage: Stage) -> anyhow::Result<RgbaImage
     };
     let options = SimOptions {
         outline: stage.outline(),
-        threads: None,
+        ..SimOptions::default()
     };
     sim::render_with(scene, &options, fragment)
         .with_context(|| format!("the CPU render of stage {} failed", stage.label()))

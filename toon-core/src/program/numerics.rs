@@ -1,0 +1,184 @@
+//! The program's numeric choices: how the halftone dot's edge is anti-aliased, which
+//! curve encodes the display colour, and how the light ramp is filtered. The defaults
+//! are the technique's; the others are the variants `toon accuracy` measures against a
+//! reference (`toon_core::accuracy`, `docs/numerics.md`).
+//!
+//! The first two are shader code: `toon_fs` takes a [`Numerics`] as a `#[specialize]`
+//! parameter, so a choice lowers only its own function. The ramp filter is the state
+//! of the ramp's sampler (binding 7), which hosts set; the shader is the same.
+
+use std::fmt;
+
+use crate::dsl::texture::{Filter, Sampler};
+use crate::program::interface::bindings;
+
+/// How the halftone dot's edge is anti-aliased (`shading::screen_halftone` and the
+/// forms in `shading::variants`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum HalftoneAa {
+    /// No anti-aliasing: a hard step at the radius.
+    Step,
+    /// The chapter's width `length(ddx(dist) - ddy(dist))`.
+    #[default]
+    Difference,
+    /// `fwidth(dist)`.
+    Fwidth,
+    /// The gradient length `length(vec2(ddx(dist), ddy(dist)))`.
+    Gradient,
+    /// The hard step at 4 points inside the pixel, averaged.
+    Supersample4,
+    /// The hard step at 16 points inside the pixel, averaged.
+    Supersample16,
+}
+
+/// Which curve turns the linear result into display colour.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum GammaCurve {
+    /// `pow(c, 1 / 2.2)` (`shading::gamma_convert`).
+    #[default]
+    Pow22,
+    /// The exact sRGB encoding (`shading::variants::gamma_srgb`).
+    Srgb,
+    /// `sqrt(c)`, gamma 2.0 (`shading::variants::gamma_sqrt`).
+    Sqrt,
+}
+
+/// How the light ramp is read.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum RampFilter {
+    /// Nearest texel: the ramp's steps stay hard.
+    #[default]
+    Nearest,
+    /// Bilinear between the two nearest texels (clamped at the ends).
+    Linear,
+}
+
+/// One choice of each.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Numerics {
+    /// The halftone's anti-aliasing.
+    pub halftone_aa: HalftoneAa,
+    /// The display curve.
+    pub gamma: GammaCurve,
+    /// The ramp's filter.
+    pub ramp_filter: RampFilter,
+}
+
+impl HalftoneAa {
+    /// Every form, the default's second.
+    pub const ALL: [HalftoneAa; 6] = [
+        HalftoneAa::Step,
+        HalftoneAa::Difference,
+        HalftoneAa::Fwidth,
+        HalftoneAa::Gradient,
+        HalftoneAa::Supersample4,
+        HalftoneAa::Supersample16,
+    ];
+}
+
+impl GammaCurve {
+    /// Every curve, the default first.
+    pub const ALL: [GammaCurve; 3] = [GammaCurve::Pow22, GammaCurve::Srgb, GammaCurve::Sqrt];
+}
+
+impl Numerics {
+    /// The state of the ramp's sampler (binding 7) for this choice.
+    pub const fn ramp_sampler_state(self) -> Sampler {
+        match self.ramp_filter {
+            RampFilter::Nearest => bindings::RAMP_SAMPLER_STATE,
+            RampFilter::Linear => Sampler {
+                filter: Filter::Linear,
+                ..bindings::RAMP_SAMPLER_STATE
+            },
+        }
+    }
+
+    /// Whether the shader code is the default's (the ramp filter is sampler state).
+    pub fn default_shader(self) -> bool {
+        self.halftone_aa == HalftoneAa::default() && self.gamma == GammaCurve::default()
+    }
+}
+
+impl fmt::Display for Numerics {
+    /// `halftone_aa/gamma/ramp_filter` in lower case, e.g. `difference/pow22/nearest`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let lower = |d: &dyn fmt::Debug| format!("{d:?}").to_lowercase();
+        write!(
+            f,
+            "{}/{}/{}",
+            lower(&self.halftone_aa),
+            lower(&self.gamma),
+            lower(&self.ramp_filter)
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dsl::texture::AddressMode;
+
+    #[test]
+    fn the_default_is_the_technique_and_only_the_filter_changes_the_ramp_sampler() {
+        let n = Numerics::default();
+        assert_eq!(n.to_string(), "difference/pow22/nearest");
+        assert!(n.default_shader());
+        assert_eq!(n.ramp_sampler_state(), bindings::RAMP_SAMPLER_STATE);
+        let linear = Numerics {
+            ramp_filter: RampFilter::Linear,
+            ..n
+        };
+        assert!(linear.default_shader());
+        let s = linear.ramp_sampler_state();
+        assert_eq!(s.filter, Filter::Linear);
+        assert_eq!(s.address_u, AddressMode::ClampToEdge);
+    }
+
+    #[test]
+    fn every_choice_builds_a_valid_program_and_only_its_own_function() {
+        use crate::program::effects::Effects;
+        use crate::program::{toon_module_for, toon_module_with};
+        let names = |m: &naga::Module| -> Vec<String> {
+            m.functions
+                .iter()
+                .filter_map(|(_, f)| f.name.clone())
+                .collect()
+        };
+        for halftone_aa in HalftoneAa::ALL {
+            for gamma in GammaCurve::ALL {
+                let n = Numerics {
+                    halftone_aa,
+                    gamma,
+                    ..Numerics::default()
+                };
+                let module =
+                    toon_module_with(Effects::ALL, n).unwrap_or_else(|e| panic!("{n}: {e}"));
+                let functions = names(&module);
+                let has = |f: &str| functions.iter().any(|g| g == f);
+                assert_eq!(
+                    has("screen_halftone_16x"),
+                    halftone_aa == HalftoneAa::Supersample16,
+                    "{n}: {functions:?}"
+                );
+                assert_eq!(
+                    has("screen_halftone_step"),
+                    halftone_aa == HalftoneAa::Step,
+                    "{n}"
+                );
+                assert_eq!(
+                    has("screen_halftone"),
+                    halftone_aa == HalftoneAa::Difference,
+                    "{n}"
+                );
+                assert_eq!(has("gamma_srgb"), gamma == GammaCurve::Srgb, "{n}");
+                assert_eq!(has("gamma_convert"), gamma == GammaCurve::Pow22, "{n}");
+            }
+        }
+        // The default choice is the program every other path builds.
+        let default = toon_module_with(Effects::ALL, Numerics::default()).unwrap();
+        assert_eq!(
+            names(&default),
+            names(&toon_module_for(Effects::ALL).unwrap())
+        );
+    }
+}
