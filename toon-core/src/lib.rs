@@ -15,6 +15,7 @@ extern crate self as toon_core;
 #[doc(hidden)]
 pub use inventory;
 
+pub mod accuracy;
 pub mod dsl;
 pub mod export;
 pub mod ir;

@@ -1,0 +1,87 @@
+//! The error of an 8-bit render against a float reference.
+
+use image::RgbaImage;
+
+use super::Reference;
+
+/// How far a render is from the reference, over the RGB channels of every pixel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ErrorStats {
+    /// The largest absolute difference of a channel, in [0, 1].
+    pub max_abs: f64,
+    /// Root mean square difference over all channels.
+    pub rmse: f64,
+    /// Peak signal-to-noise ratio in dB, `20 log10(1 / rmse)` (infinite for no error).
+    pub psnr: f64,
+    /// The share of pixels (0 to 1) with a channel more than 1/255 from the reference:
+    /// more than the 8-bit target's own rounding (at most 0.5/255) can explain.
+    pub over_1_255: f64,
+}
+
+impl ErrorStats {
+    /// `image` (8-bit, display-encoded) against `reference` of the same size. `None`
+    /// when the sizes differ.
+    pub fn of(image: &RgbaImage, reference: &Reference) -> Option<ErrorStats> {
+        if (image.width(), image.height()) != (reference.width, reference.height) {
+            return None;
+        }
+        let (mut max_abs, mut squares, mut over) = (0.0f64, 0.0f64, 0usize);
+        for (p, r) in image.pixels().zip(&reference.pixels) {
+            let mut worst = 0.0f64;
+            for c in 0..3 {
+                let d = (f64::from(p.0[c]) / 255.0 - r[c]).abs();
+                worst = worst.max(d);
+                squares += d * d;
+            }
+            max_abs = max_abs.max(worst);
+            over += usize::from(worst > 1.0 / 255.0);
+        }
+        let n = reference.pixels.len().max(1) as f64;
+        let rmse = (squares / (3.0 * n)).sqrt();
+        Some(ErrorStats {
+            max_abs,
+            rmse,
+            psnr: 20.0 * (1.0 / rmse).log10(),
+            over_1_255: over as f64 / n,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn reference(pixels: Vec<[f64; 3]>, width: u32) -> Reference {
+        Reference {
+            width,
+            height: pixels.len() as u32 / width,
+            samples: 1,
+            pixels,
+        }
+    }
+
+    #[test]
+    fn exact_pixels_have_no_error_and_one_step_is_counted_only_past_1_255() {
+        let r = reference(vec![[0.0, 0.5, 1.0], [0.2, 0.2, 0.2]], 2);
+        let mut img = RgbaImage::new(2, 1);
+        img.put_pixel(0, 0, image::Rgba([0, 128, 255, 255]));
+        img.put_pixel(1, 0, image::Rgba([51, 51, 51, 255]));
+        let e = ErrorStats::of(&img, &r).unwrap();
+        // 128/255 - 0.5 = 0.5/255: the rounding of 8 bits, not counted.
+        assert!((e.max_abs - 0.5 / 255.0).abs() < 1e-12, "{e:?}");
+        assert_eq!(e.over_1_255, 0.0);
+        img.put_pixel(1, 0, image::Rgba([53, 51, 51, 255]));
+        let e = ErrorStats::of(&img, &r).unwrap();
+        assert!((e.max_abs - 2.0 / 255.0).abs() < 1e-12);
+        assert_eq!(e.over_1_255, 0.5);
+        let expected = (((0.5f64 / 255.0).powi(2) + (2.0f64 / 255.0).powi(2)) / 6.0).sqrt();
+        assert!((e.rmse - expected).abs() < 1e-12);
+        assert!((e.psnr - 20.0 * (1.0 / expected).log10()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn sizes_must_match() {
+        let r = reference(vec![[0.0; 3]; 4], 2);
+        assert!(ErrorStats::of(&RgbaImage::new(4, 1), &r).is_none());
+    }
+}

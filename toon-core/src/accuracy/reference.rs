@@ -1,0 +1,157 @@
+//! The reference render: the program's ideal picture, supersampled on the CPU.
+//!
+//! Each pixel is the mean of `n x n` samples on a regular grid inside it (16 x 16 by
+//! default), each sample's colour clamped to [0, 1] as the display shows it. A sample
+//! grid is drawn as `n²` frames, each shifted by a fraction of a pixel
+//! ([`crate::scene::Camera::jitter`]): the rasterizer then samples every point of the
+//! grid, geometry edges included. The halftone pattern is fixed to the screen, not to
+//! the surfaces, so each frame's fragment stage is given the screen position of its own
+//! sample (the shift taken back out of the `screen` varying).
+//!
+//! What "ideal" means is [`reference_numerics`]: the dot's edge is a hard step (the
+//! supersampling filters it, as the anti-aliasing forms approximate), the display curve
+//! and the ramp are the program's. The fragment stage given computes in whatever
+//! arithmetic it likes; `toon accuracy` gives it the f64 emulation of the IR
+//! (`ir::emulate`).
+
+use glam::Vec2;
+
+use crate::dsl::lanes::F32x4;
+use crate::program::numerics::{GammaCurve, HalftoneAa, Numerics, RampFilter};
+use crate::program::toon::ToonVaryingsLanes;
+use crate::scene::Scene;
+use crate::sim::{render_linear_with, SimError, SimOptions, ToonContext, ToonFragment};
+
+/// Samples per pixel along each axis of the reference: 16 x 16 = 256 per pixel, so a
+/// dot edge crossing a pixel is resolved to 1/256 of its coverage, finer than one step
+/// of an 8-bit channel.
+pub const REFERENCE_SAMPLES: u32 = 16;
+
+/// The program's choices for the reference: the hard-edged dot (filtered by the
+/// supersampling), the chapter's display curve `pow(c, 1/2.2)`, and the ramp at its
+/// nearest texel, whose steps are meant to be hard. These are what the chapter's
+/// picture is, before any approximation for speed; whether another display curve is
+/// *better* is a different question from whether it is *accurate*.
+pub const fn reference_numerics() -> Numerics {
+    Numerics {
+        halftone_aa: HalftoneAa::Step,
+        gamma: GammaCurve::Pow22,
+        ramp_filter: RampFilter::Nearest,
+    }
+}
+
+/// A reference picture: per pixel, the mean display colour (RGB, each in [0, 1]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reference {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Samples per pixel along each axis.
+    pub samples: u32,
+    /// Row-major from the top row.
+    pub pixels: Vec<[f64; 3]>,
+}
+
+impl Reference {
+    /// The reference rounded to 8 bits, as an image to look at.
+    pub fn to_image(&self) -> image::RgbaImage {
+        let mut img = image::RgbaImage::new(self.width, self.height);
+        for (p, r) in img.pixels_mut().zip(&self.pixels) {
+            let c = r.map(|v| (v * 255.0).round().clamp(0.0, 255.0) as u8);
+            *p = image::Rgba([c[0], c[1], c[2], 255]);
+        }
+        img
+    }
+}
+
+/// Renders the reference of `scene` with `samples x samples` samples a pixel, the toon
+/// pass's fragment stage being `fragment` (built for [`reference_numerics`]; the
+/// options' numerics are replaced by them). `progress` is told after each of the
+/// `samples²` frames.
+pub fn render_reference(
+    scene: &Scene,
+    options: &SimOptions,
+    samples: u32,
+    fragment: &ToonFragment<'_>,
+    progress: &dyn Fn(u32, u32),
+) -> Result<Reference, SimError> {
+    let samples = samples.max(1);
+    let options = SimOptions {
+        numerics: reference_numerics(),
+        ..*options
+    };
+    let pixels = scene.width as usize * scene.height as usize;
+    let mut sum = vec![[0.0f64; 3]; pixels];
+    let total = samples * samples;
+    for k in 0..total {
+        let (i, j) = (k % samples, k / samples);
+        // The sample's place in the pixel, from its centre: (i + 0.5) / n - 0.5.
+        let at = |i: u32| (f64::from(i) + 0.5) / f64::from(samples) - 0.5;
+        let mut frame = scene.clone();
+        // Shifting the image by -at brings the point at the pixel centre + at under
+        // the pixel centre.
+        frame.camera.jitter = Vec2::new(-at(i) as f32, -at(j) as f32);
+        let [tx, ty] = frame.jitter_ndc();
+        let at_sample = |cx: &ToonContext<'_>, mut v: ToonVaryingsLanes| {
+            let w = v.screen.w.0;
+            let s = &mut v.screen;
+            s.x = F32x4(std::array::from_fn(|l| s.x.0[l] - tx * w[l]));
+            s.y = F32x4(std::array::from_fn(|l| s.y.0[l] - ty * w[l]));
+            fragment(cx, v)
+        };
+        let linear = render_linear_with(&frame, &options, &at_sample)?;
+        for (acc, c) in sum.iter_mut().zip(&linear) {
+            for (a, v) in acc.iter_mut().zip([c.x, c.y, c.z]) {
+                // NaN shows as 0, as the 8-bit target stores it.
+                *a += if v.is_nan() {
+                    0.0
+                } else {
+                    f64::from(v).clamp(0.0, 1.0)
+                };
+            }
+        }
+        progress(k + 1, total);
+    }
+    let n = f64::from(total);
+    Ok(Reference {
+        width: scene.width,
+        height: scene.height,
+        samples,
+        pixels: sum.into_iter().map(|s| s.map(|v| v / n)).collect(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accuracy::ErrorStats;
+    use crate::sim::{render, toon_fragment};
+
+    #[test]
+    fn one_sample_is_the_plain_render_and_more_samples_smooth_the_edges() {
+        let scene = Scene::default_scene().with_resolution(96, 54).unwrap();
+        let options = SimOptions {
+            numerics: reference_numerics(),
+            ..SimOptions::default()
+        };
+        let plain = render(&scene, &options).unwrap();
+        let one = render_reference(&scene, &options, 1, &toon_fragment, &|_, _| {}).unwrap();
+        let e = ErrorStats::of(&plain, &one).unwrap();
+        // One sample at the pixel centre is the ordinary frame: only the 8-bit rounding
+        // (at most 0.5/255) separates them.
+        assert!(e.max_abs <= 0.5 / 255.0 + 1e-6, "{e:?}");
+        let calls = std::cell::Cell::new(0);
+        let four = render_reference(&scene, &options, 4, &toon_fragment, &|done, total| {
+            assert_eq!(total, 16);
+            calls.set(done);
+        })
+        .unwrap();
+        assert_eq!(calls.get(), 16);
+        // Supersampled, edges blend: far more pixels differ from the plain frame by
+        // more than a step, and some take values between the plain frame's.
+        let e4 = ErrorStats::of(&plain, &four).unwrap();
+        assert!(e4.over_1_255 > 0.02, "{e4:?}");
+        assert!(e4.max_abs > 0.2, "{e4:?}");
+    }
+}
