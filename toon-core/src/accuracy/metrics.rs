@@ -28,8 +28,8 @@ impl ErrorStats {
         let (mut max_abs, mut squares, mut over) = (0.0f64, 0.0f64, 0usize);
         for (p, r) in image.pixels().zip(&reference.pixels) {
             let mut worst = 0.0f64;
-            for c in 0..3 {
-                let d = (f64::from(p.0[c]) / 255.0 - r[c]).abs();
+            for (&byte, &want) in p.0.iter().zip(r) {
+                let d = (f64::from(byte) / 255.0 - want).abs();
                 worst = worst.max(d);
                 squares += d * d;
             }

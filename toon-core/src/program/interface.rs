@@ -126,6 +126,14 @@ pub mod bindings {
 /// The host set-up shared by both passes' bindings (group 0): each map's encoding and
 /// each sampler's state, for `interface.json`.
 pub fn binding_setup() -> std::collections::BTreeMap<(u32, u32), crate::export::BindingSetup> {
+    binding_setup_with(bindings::RAMP_SAMPLER_STATE)
+}
+
+/// [`binding_setup`] with another state for the ramp's sampler (binding 7), as
+/// `program::numerics::RampFilter::Linear` asks.
+pub fn binding_setup_with(
+    ramp_sampler: crate::dsl::texture::Sampler,
+) -> std::collections::BTreeMap<(u32, u32), crate::export::BindingSetup> {
     use crate::export::BindingSetup;
     let mut setup: std::collections::BTreeMap<_, _> = bindings::MAP_COLOR_SPACES
         .iter()
@@ -137,7 +145,7 @@ pub fn binding_setup() -> std::collections::BTreeMap<(u32, u32), crate::export::
     );
     setup.insert(
         (0, bindings::RAMP_SAMPLER),
-        BindingSetup::Sampler(bindings::RAMP_SAMPLER_STATE),
+        BindingSetup::Sampler(ramp_sampler),
     );
     setup
 }

@@ -110,6 +110,18 @@ fn sources(entries: &[&str], module: &naga::Module) -> Vec<String> {
 /// on), then the toon pass. `variant` names the variant in file headers and the
 /// manifest.
 pub fn program_for(effects: Effects, variant: &str) -> Result<Vec<PassModule>, ProgramError> {
+    program_with(effects, Numerics::default(), variant)
+}
+
+/// [`program_for`] with other numeric choices than the technique's
+/// (`program::numerics`): the toon pass is built with them, and the manifest's ramp
+/// sampler state follows the ramp filter.
+pub fn program_with(
+    effects: Effects,
+    numerics: Numerics,
+    variant: &str,
+) -> Result<Vec<PassModule>, ProgramError> {
+    let bindings = interface::binding_setup_with(numerics.ramp_sampler_state());
     let mut passes = Vec::new();
     if effects.outline {
         let outline = outline_module().map_err(|source| ProgramError::Pass {
@@ -129,12 +141,12 @@ pub fn program_for(effects: Effects, variant: &str) -> Result<Vec<PassModule>, P
             variant: variant.to_owned(),
             highp_functions: Vec::new(),
             host: HostSetup {
-                bindings: interface::binding_setup(),
+                bindings: bindings.clone(),
                 pipeline: Some(pipeline_state(0, CullFace::Front, false)),
             },
         });
     }
-    let toon = toon_module_for(effects).map_err(|source| ProgramError::Pass {
+    let toon = toon_module_with(effects, numerics).map_err(|source| ProgramError::Pass {
         pass: "toon",
         source,
     })?;
@@ -160,7 +172,7 @@ pub fn program_for(effects: Effects, variant: &str) -> Result<Vec<PassModule>, P
         module: toon,
         variant: variant.to_owned(),
         host: HostSetup {
-            bindings: interface::binding_setup(),
+            bindings,
             pipeline: Some(pipeline_state(1, CullFace::Back, true)),
         },
     });

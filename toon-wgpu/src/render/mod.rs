@@ -28,6 +28,7 @@ use std::time::{Duration, Instant};
 use image::RgbaImage;
 use toon_core::naga;
 use toon_core::program::effects::Effects;
+use toon_core::program::numerics::Numerics;
 use toon_core::program::stages::Stage;
 use toon_core::scene::{Object, Scene};
 
@@ -81,6 +82,8 @@ pub struct GpuRenderer {
     gpu: Gpu,
     pipelines: Pipelines,
     programs: Programs,
+    /// The numeric choices the IR's variants are built with.
+    numerics: Numerics,
     cache: Mutex<Cache>,
 }
 
@@ -142,6 +145,21 @@ impl GpuRenderer {
             gpu: gpu.clone(),
             pipelines,
             programs,
+            numerics: Numerics::default(),
+            cache: Mutex::new(Cache::default()),
+        })
+    }
+
+    /// The program from its IR built with other numeric choices than the technique's
+    /// (`toon_core::program::numerics`): the anti-aliasing form and display curve in
+    /// the toon pass, and the ramp sampler's filter. Each object's material still picks
+    /// its effects.
+    pub fn with_numerics(gpu: &Gpu, numerics: Numerics) -> Result<GpuRenderer, GpuError> {
+        Ok(GpuRenderer {
+            gpu: gpu.clone(),
+            pipelines: Pipelines::bare_with(gpu, &numerics.ramp_sampler_state())?,
+            programs: Programs::Variants(Mutex::new(HashMap::new())),
+            numerics,
             cache: Mutex::new(Cache::default()),
         })
     }
@@ -158,7 +176,11 @@ impl GpuRenderer {
                 if let Some(pipeline) = built.get(&object.effects) {
                     return Ok(Some(pipeline.clone()));
                 }
-                let pipeline = Arc::new(self.pipelines.variant(&self.gpu, object.effects)?);
+                let pipeline = Arc::new(self.pipelines.variant(
+                    &self.gpu,
+                    object.effects,
+                    self.numerics,
+                )?);
                 built.insert(object.effects, pipeline.clone());
                 Ok(Some(pipeline))
             }
@@ -209,6 +231,7 @@ impl GpuRenderer {
             gpu: gpu.clone(),
             pipelines,
             programs: Programs::Fixed,
+            numerics: Numerics::default(),
             cache: Mutex::new(Cache::default()),
         })
     }

@@ -16,6 +16,7 @@ use toon_core::ir::{ShaderType, UniformBlock};
 use toon_core::naga;
 use toon_core::program::effects::Effects;
 use toon_core::program::interface::{bindings, Material, SceneUniforms};
+use toon_core::program::numerics::Numerics;
 
 use crate::gpu::error::error_chain;
 use crate::gpu::offscreen::{entry_point, ErrorScope, DEPTH_FORMAT};
@@ -215,6 +216,11 @@ impl Pipelines {
     /// The layout and the samplers, without pipelines: for a renderer that builds the
     /// pipelines of each program variant only when an object needs them.
     pub(super) fn bare(gpu: &Gpu) -> Result<Pipelines, GpuError> {
+        Pipelines::bare_with(gpu, &bindings::RAMP_SAMPLER_STATE)
+    }
+
+    /// [`Pipelines::bare`] with `ramp_state` for the ramp's sampler (binding 7).
+    pub(super) fn bare_with(gpu: &Gpu, ramp_state: &Sampler) -> Result<Pipelines, GpuError> {
         let device = gpu.device();
         let scope = ErrorScope::push(device);
         let layout = bind_group_layout(device);
@@ -228,8 +234,7 @@ impl Pipelines {
             "toon linear sampler",
             &bindings::LINEAR_SAMPLER_STATE,
         );
-        let ramp_sampler =
-            create_sampler(device, "toon ramp sampler", &bindings::RAMP_SAMPLER_STATE);
+        let ramp_sampler = create_sampler(device, "toon ramp sampler", ramp_state);
         scope.pop("pipeline layout and samplers")?;
         Ok(Pipelines {
             layout,
@@ -257,17 +262,21 @@ pub(super) struct VariantPipelines {
 }
 
 impl Pipelines {
-    /// The pipelines of the program variant for `effects` (`toon_core::program`'s
-    /// passes built for them), with the layout and vertex buffer of every other
-    /// pipeline here.
+    /// The pipelines of the program variant for `effects` with `numerics`
+    /// (`toon_core::program`'s passes built for them), with the layout and vertex
+    /// buffer of every other pipeline here.
     pub(super) fn variant(
         &self,
         gpu: &Gpu,
         effects: Effects,
+        numerics: Numerics,
     ) -> Result<VariantPipelines, GpuError> {
-        let passes = toon_core::program::program_for(effects, &effects.key()).map_err(|e| {
-            GpuError::InvalidModule(format!("the program for effects `{effects}`: {e}"))
-        })?;
+        let passes =
+            toon_core::program::program_with(effects, numerics, &effects.key()).map_err(|e| {
+                GpuError::InvalidModule(format!(
+                    "the program for effects `{effects}` ({numerics}): {e}"
+                ))
+            })?;
         let full = toon_core::program::default_program()
             .map_err(|e| GpuError::InvalidModule(format!("the full program: {e}")))?;
         let full_toon = &full
