@@ -12,7 +12,7 @@ mod pareto;
 mod reference;
 mod variant;
 
-pub use metrics::ErrorStats;
+pub use metrics::{ErrorStats, FrameError};
 pub use pareto::pareto_front;
 pub use reference::{reference_numerics, render_reference, Reference, REFERENCE_SAMPLES};
 pub use variant::{variants, Arithmetic, Axis, Variant};

@@ -8,15 +8,22 @@
 //! the surfaces, so each frame's fragment stage is given the screen position of its own
 //! sample (the shift taken back out of the `screen` varying).
 //!
+//! Every variant draws the same geometry, one sample a pixel, so along every silhouette
+//! and every edge between two objects each of them differs from the supersampled
+//! reference by the same geometric aliasing, which would drown what the variants change.
+//! The reference therefore also records which pixels are *interior*: all of their
+//! samples fell on the toon pass of one object. Errors are measured there
+//! ([`crate::accuracy::ErrorStats`]), and over all pixels as well.
+//!
 //! What "ideal" means is [`reference_numerics`]: the dot's edge is a hard step (the
 //! supersampling filters it, as the anti-aliasing forms approximate), the display curve
 //! and the ramp are the program's. The fragment stage given computes in whatever
 //! arithmetic it likes; `toon accuracy` gives it the f64 emulation of the IR
 //! (`ir::emulate`).
 
-use glam::Vec2;
+use glam::{Vec2, Vec4};
 
-use crate::dsl::lanes::F32x4;
+use crate::dsl::lanes::{F32x4, Vec4x4};
 use crate::program::numerics::{GammaCurve, HalftoneAa, Numerics, RampFilter};
 use crate::program::toon::ToonVaryingsLanes;
 use crate::scene::Scene;
@@ -51,9 +58,18 @@ pub struct Reference {
     pub samples: u32,
     /// Row-major from the top row.
     pub pixels: Vec<[f64; 3]>,
+    /// Per pixel, whether every sample fell on the toon pass of one and the same
+    /// object (no silhouette, outline, background or other object inside the pixel).
+    pub interior: Vec<bool>,
 }
 
 impl Reference {
+    /// The share of pixels that are interior.
+    pub fn interior_share(&self) -> f64 {
+        let n = self.interior.iter().filter(|&&i| i).count();
+        n as f64 / self.interior.len().max(1) as f64
+    }
+
     /// The reference rounded to 8 bits, as an image to look at.
     pub fn to_image(&self) -> image::RgbaImage {
         let mut img = image::RgbaImage::new(self.width, self.height);
@@ -83,6 +99,8 @@ pub fn render_reference(
     };
     let pixels = scene.width as usize * scene.height as usize;
     let mut sum = vec![[0.0f64; 3]; pixels];
+    let mut first_surface: Vec<Option<Vec4>> = Vec::new();
+    let mut interior = vec![true; pixels];
     let total = samples * samples;
     for k in 0..total {
         let (i, j) = (k % samples, k / samples);
@@ -101,6 +119,27 @@ pub fn render_reference(
             fragment(cx, v)
         };
         let linear = render_linear_with(&frame, &options, &at_sample)?;
+        // Which surface each sample fell on: the toon pass writes the object's index
+        // with w = -1 (no shader colour has a negative alpha); the outline pass and the
+        // background write their own colours.
+        let surface = |cx: &ToonContext<'_>, _: ToonVaryingsLanes| {
+            let index = frame
+                .objects
+                .iter()
+                .position(|o| std::ptr::eq(&o.maps, cx.maps))
+                .map_or(-1.0, |i| i as f32);
+            Vec4x4::splat(Vec4::new(index, 0.0, 0.0, -1.0))
+        };
+        let surfaces = render_linear_with(&frame, &options, &surface)?;
+        if first_surface.is_empty() {
+            first_surface = surfaces
+                .iter()
+                .map(|&s| (s.w == -1.0).then_some(s))
+                .collect();
+        }
+        for ((inside, first), s) in interior.iter_mut().zip(&first_surface).zip(&surfaces) {
+            *inside &= *first == Some(*s);
+        }
         for (acc, c) in sum.iter_mut().zip(&linear) {
             for (a, v) in acc.iter_mut().zip([c.x, c.y, c.z]) {
                 // NaN shows as 0, as the 8-bit target stores it.
@@ -119,13 +158,14 @@ pub fn render_reference(
         height: scene.height,
         samples,
         pixels: sum.into_iter().map(|s| s.map(|v| v / n)).collect(),
+        interior,
     })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::accuracy::ErrorStats;
+    use crate::accuracy::FrameError;
     use crate::sim::{render, toon_fragment};
 
     #[test]
@@ -137,10 +177,10 @@ mod tests {
         };
         let plain = render(&scene, &options).unwrap();
         let one = render_reference(&scene, &options, 1, &toon_fragment, &|_, _| {}).unwrap();
-        let e = ErrorStats::of(&plain, &one).unwrap();
+        let e = FrameError::of(&plain, &one).unwrap();
         // One sample at the pixel centre is the ordinary frame: only the 8-bit rounding
         // (at most 0.5/255) separates them.
-        assert!(e.max_abs <= 0.5 / 255.0 + 1e-6, "{e:?}");
+        assert!(e.all.max_abs <= 0.5 / 255.0 + 1e-6, "{e:?}");
         let calls = std::cell::Cell::new(0);
         let four = render_reference(&scene, &options, 4, &toon_fragment, &|done, total| {
             assert_eq!(total, 16);
@@ -150,8 +190,14 @@ mod tests {
         assert_eq!(calls.get(), 16);
         // Supersampled, edges blend: far more pixels differ from the plain frame by
         // more than a step, and some take values between the plain frame's.
-        let e4 = ErrorStats::of(&plain, &four).unwrap();
-        assert!(e4.over_1_255 > 0.02, "{e4:?}");
-        assert!(e4.max_abs > 0.2, "{e4:?}");
+        let e4 = FrameError::of(&plain, &four).unwrap();
+        assert!(e4.all.over_1_255 > 0.02, "{e4:?}");
+        assert!(e4.all.max_abs > 0.2, "{e4:?}");
+        // Interior pixels are a good part of the frame (the objects, not the
+        // background) but not all of it; the large differences are at the edges.
+        let share = four.interior_share();
+        assert!(share > 0.1 && share < 0.9, "{share}");
+        assert!(one.interior_share() > share);
+        assert!(e4.interior.max_abs < e4.all.max_abs, "{e4:?}");
     }
 }
