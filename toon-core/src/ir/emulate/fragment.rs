@@ -1,0 +1,225 @@
+//! The toon pass's fragment stage, emulated: a drop-in for the CPU simulator's
+//! `toon_fragment`, computing `toon_fs`'s naga IR at a chosen precision.
+//!
+//! ```no_run
+//! use toon_core::ir::emulate::{emulated_toon_fragment, Precision};
+//! use toon_core::scene::Scene;
+//! use toon_core::sim::{render_with, SimOptions};
+//!
+//! let reference = emulated_toon_fragment(Precision::F64).unwrap();
+//! let scene = Scene::default_scene();
+//! let image = render_with(&scene, &SimOptions::default(), &reference.as_fragment()).unwrap();
+//! ```
+
+use std::cell::RefCell;
+
+use super::value::Quad;
+use super::{Bindings, EmulateError, Emulator, Precision, Scratch};
+use crate::dsl::lanes::{F32x4, Vec4x4};
+use crate::dsl::texture::{ColorSpace, Texture2d};
+use crate::ir::ShaderType;
+use crate::program::effects::Effects;
+use crate::program::interface::{bindings, Material, SceneUniforms};
+use crate::program::toon::{toon_fs, ToonVaryingsLanes};
+use crate::sim::ToonContext;
+
+thread_local! {
+    /// Each rendering thread's working memory, reused for every quad it shades.
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::new());
+}
+
+/// The feature sets `toon_fs` can be built for: the outline does not concern it, and
+/// without soft light neither do the halftone and the ramp (`Effects::normalized`).
+const KEYS: usize = 32;
+
+fn key(effects: Effects) -> usize {
+    let e = effects.normalized();
+    [e.halftone, e.soft_light, e.emission, e.ramp, e.gamma]
+        .iter()
+        .enumerate()
+        .fold(0, |k, (i, &on)| k | (usize::from(on) << i))
+}
+
+fn effects_of(key: usize) -> Effects {
+    let on = |i: usize| key & (1 << i) != 0;
+    Effects {
+        outline: false,
+        halftone: on(0),
+        soft_light: on(1),
+        emission: on(2),
+        ramp: on(3),
+        gamma: on(4),
+    }
+    .normalized()
+}
+
+/// `toon_fs` compiled for every feature set at one precision, with the bindings of
+/// `program::interface::bindings`. Build it once ([`emulated_toon_fragment`]) and share
+/// it between threads: it is `Sync`, and each thread keeps its own working memory.
+#[derive(Clone, Debug)]
+pub struct EmulatedToon {
+    precision: Precision,
+    /// By feature-set key; a key that normalizes to another shares its emulator.
+    variants: Vec<Emulator>,
+    index: [u8; KEYS],
+}
+
+/// Builds the emulated toon fragment stage at `precision`: `toon_fs::try_module_for`
+/// for each distinct feature set (uniform blocks whole, so the bytes are those of
+/// `UniformBlock::to_bytes`), compiled, and checked by one run on a blank quad, so
+/// that shading a quad cannot fail later.
+pub fn emulated_toon_fragment(precision: Precision) -> Result<EmulatedToon, EmulateError> {
+    let mut variants: Vec<(Effects, Emulator)> = Vec::new();
+    let mut index = [0u8; KEYS];
+    for (k, slot) in index.iter_mut().enumerate() {
+        let effects = effects_of(k);
+        if let Some(i) = variants.iter().position(|(e, _)| *e == effects) {
+            *slot = i as u8;
+            continue;
+        }
+        let module = toon_fs::try_module_for(effects).map_err(|e| EmulateError::Invalid {
+            message: e.to_string(),
+        })?;
+        let emulator = Emulator::new(&module, "toon_fs", precision)?;
+        *slot = variants.len() as u8;
+        variants.push((effects, emulator));
+    }
+    let toon = EmulatedToon {
+        precision,
+        variants: variants.into_iter().map(|(_, e)| e).collect(),
+        index,
+    };
+    let blank =
+        Texture2d::from_fn(1, 1, ColorSpace::Linear, |_, _| [0, 0, 0, 255]).map_err(|e| {
+            EmulateError::Invalid {
+                message: e.to_string(),
+            }
+        })?;
+    let maps = crate::scene::Maps {
+        diffuse: blank.clone(),
+        ramp: blank.clone(),
+        emission: blank.clone(),
+        thickness: blank,
+    };
+    for k in 0..KEYS {
+        let cx = ToonContext {
+            effects: effects_of(k),
+            uniforms: SceneUniforms {
+                model: glam::Mat4::IDENTITY,
+                view_proj: glam::Mat4::IDENTITY,
+                normal_matrix: glam::Mat3::IDENTITY,
+                camera_position: glam::Vec3::ZERO,
+                light_direction: glam::Vec3::Y,
+            },
+            material: Material::default(),
+            maps: &maps,
+            linear_sampler: bindings::LINEAR_SAMPLER_STATE,
+            ramp_sampler: bindings::RAMP_SAMPLER_STATE,
+        };
+        toon.try_shade(&cx, ToonVaryingsLanes::default())?;
+    }
+    Ok(toon)
+}
+
+impl EmulatedToon {
+    /// The precision it computes in.
+    pub fn precision(&self) -> Precision {
+        self.precision
+    }
+
+    /// The emulator of `toon_fs` for `effects`.
+    pub fn emulator(&self, effects: Effects) -> &Emulator {
+        &self.variants[self.index[key(effects)] as usize]
+    }
+
+    /// One quad's colours, as `sim::toon_fragment` computes them, rounded to f32 at the
+    /// end (what an `Rgba32Float` target would hold before the 8-bit encoding).
+    pub fn shade(&self, cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
+        // Cannot fail: `emulated_toon_fragment` ran every variant with these bindings.
+        self.shade_f64(cx, v).map_or_else(
+            |_| {
+                let nan = F32x4::splat(f32::NAN);
+                Vec4x4 {
+                    x: nan,
+                    y: nan,
+                    z: nan,
+                    w: nan,
+                }
+            },
+            |c| {
+                let f = |l: Quad| F32x4([l[0] as f32, l[1] as f32, l[2] as f32, l[3] as f32]);
+                Vec4x4 {
+                    x: f(c[0]),
+                    y: f(c[1]),
+                    z: f(c[2]),
+                    w: f(c[3]),
+                }
+            },
+        )
+    }
+
+    /// One quad's colours as the emulation computed them (r, g, b, a).
+    pub fn shade_f64(
+        &self,
+        cx: &ToonContext<'_>,
+        v: ToonVaryingsLanes,
+    ) -> Result<[Quad; 4], EmulateError> {
+        self.try_shade(cx, v)
+    }
+
+    fn try_shade(
+        &self,
+        cx: &ToonContext<'_>,
+        v: ToonVaryingsLanes,
+    ) -> Result<[Quad; 4], EmulateError> {
+        let emulator = self.emulator(cx.effects);
+        let mut scene = [0u8; SceneUniforms::LAYOUT.size as usize];
+        cx.uniforms.write_uniform(&mut scene);
+        let mut material = [0u8; Material::LAYOUT.size as usize];
+        cx.material.write_uniform(&mut material);
+        let resources = Bindings::new()
+            .uniform(0, bindings::SCENE, &scene)
+            .uniform(0, bindings::MATERIAL, &material)
+            .texture(0, bindings::DIFFUSE_MAP, &cx.maps.diffuse)
+            .texture(0, bindings::LIGHT_RAMP, &cx.maps.ramp)
+            .texture(0, bindings::EMISSION_MAP, &cx.maps.emission)
+            .sampler(0, bindings::LINEAR_SAMPLER, cx.linear_sampler)
+            .sampler(0, bindings::RAMP_SAMPLER, cx.ramp_sampler);
+        let l = |x: F32x4| {
+            let [a, b, c, d] = x.0;
+            [f64::from(a), f64::from(b), f64::from(c), f64::from(d)]
+        };
+        let (c, p, n, uv, s) = (v.clip, v.world_position, v.normal, v.uv, v.screen);
+        // `ToonVaryings` in member order: clip, world_position, normal, uv, screen.
+        let inputs = [
+            l(c.x),
+            l(c.y),
+            l(c.z),
+            l(c.w),
+            l(p.x),
+            l(p.y),
+            l(p.z),
+            l(n.x),
+            l(n.y),
+            l(n.z),
+            l(uv.x),
+            l(uv.y),
+            l(s.x),
+            l(s.y),
+            l(s.z),
+            l(s.w),
+        ];
+        let mut out = [[0.0; 4]; 4];
+        SCRATCH.with(|scratch| {
+            emulator.run_flat(&mut scratch.borrow_mut(), &resources, &inputs, &mut out)
+        })?;
+        Ok(out)
+    }
+
+    /// [`EmulatedToon::shade`] as a closure, for `sim::render_with`.
+    pub fn as_fragment(
+        &self,
+    ) -> impl Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x4 + Sync + '_ {
+        move |cx, v| self.shade(cx, v)
+    }
+}
