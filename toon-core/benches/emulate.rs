@@ -36,6 +36,7 @@ fn quads(scene: &Scene) -> Vec<Quad> {
     let options = SimOptions {
         outline: false,
         threads: Some(1),
+        ..SimOptions::default()
     };
     render_with(scene, &options, &capture).expect("render");
     captured.into_inner().expect("capture")
@@ -51,6 +52,7 @@ fn shade_all(
         let o = &scene.objects[i];
         let cx = ToonContext {
             effects: o.effects,
+            numerics: Default::default(),
             uniforms,
             material: o.material,
             maps: &o.maps,

@@ -1,5 +1,6 @@
 //! The command line: one file per subcommand.
 
+mod accuracy;
 mod bench;
 mod demo;
 mod emit;
@@ -31,6 +32,7 @@ enum Command {
     Bench(bench::BenchArgs),
     Demo(demo::DemoArgs),
     Variants(variants::VariantsArgs),
+    Accuracy(accuracy::AccuracyArgs),
 }
 
 impl Cli {
@@ -43,6 +45,7 @@ impl Cli {
             Command::Bench(args) => bench::run(args),
             Command::Demo(args) => demo::run(args),
             Command::Variants(args) => variants::run(args),
+            Command::Accuracy(args) => accuracy::run(args),
         }
     }
 }

@@ -313,10 +313,21 @@ pub fn check_png_path(path: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes `image` as a PNG to `path` all at once: encoded into a temporary file in the
-/// same folder (created if missing), then renamed over `path`. On any error the
-/// temporary file is removed and an existing `path` is left as it was.
+/// Writes `image` as a PNG to `path` all at once, as [`write_atomically`] does.
 pub fn write_png(path: &Path, image: &RgbaImage) -> anyhow::Result<()> {
+    write_atomically(path, |out| {
+        image.write_to(out, image::ImageFormat::Png)?;
+        Ok(())
+    })
+}
+
+/// Writes a file all at once: `write` fills a temporary file in the same folder as
+/// `path` (created if missing), which is then renamed over `path`. On any error the
+/// temporary file is removed and an existing `path` is left as it was.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<fs::File>) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     let file_name = path
         .file_name()
         .with_context(|| format!("`{}` names no file", path.display()))?;
@@ -333,7 +344,7 @@ pub fn write_png(path: &Path, image: &RgbaImage) -> anyhow::Result<()> {
     let written = (|| -> anyhow::Result<()> {
         let file = fs::File::create(&temp)?;
         let mut out = BufWriter::new(file);
-        image.write_to(&mut out, image::ImageFormat::Png)?;
+        write(&mut out)?;
         out.flush()?;
         out.into_inner().map_err(|e| e.into_error())?.sync_all()?;
         fs::rename(&temp, path)?;

@@ -19,6 +19,7 @@ use crate::dsl::lanes::{F32x4, Vec4x4};
 use crate::dsl::texture::{ColorSpace, Texture2d};
 use crate::ir::ShaderType;
 use crate::program::effects::Effects;
+use crate::program::numerics::Numerics;
 use crate::program::interface::{bindings, Material, SceneUniforms};
 use crate::program::toon::{toon_fs, ToonVaryingsLanes};
 use crate::sim::ToonContext;
@@ -69,6 +70,16 @@ pub struct EmulatedToon {
 /// `UniformBlock::to_bytes`), compiled, and checked by one run on a blank quad, so
 /// that shading a quad cannot fail later.
 pub fn emulated_toon_fragment(precision: Precision) -> Result<EmulatedToon, EmulateError> {
+    emulated_toon_fragment_with(precision, Numerics::default())
+}
+
+/// [`emulated_toon_fragment`] with `toon_fs` built for `numerics` (the anti-aliasing
+/// form and display curve; the ramp filter is the context's sampler, as on the GPU).
+/// The stage ignores `ToonContext::numerics`: it runs the shader it was built with.
+pub fn emulated_toon_fragment_with(
+    precision: Precision,
+    numerics: Numerics,
+) -> Result<EmulatedToon, EmulateError> {
     let mut variants: Vec<(Effects, Emulator)> = Vec::new();
     let mut index = [0u8; KEYS];
     for (k, slot) in index.iter_mut().enumerate() {
@@ -77,7 +88,7 @@ pub fn emulated_toon_fragment(precision: Precision) -> Result<EmulatedToon, Emul
             *slot = i as u8;
             continue;
         }
-        let module = toon_fs::try_module_for(effects).map_err(|e| EmulateError::Invalid {
+        let module = toon_fs::try_module_for(effects, numerics).map_err(|e| EmulateError::Invalid {
             message: e.to_string(),
         })?;
         let emulator = Emulator::new(&module, "toon_fs", precision)?;
@@ -104,6 +115,7 @@ pub fn emulated_toon_fragment(precision: Precision) -> Result<EmulatedToon, Emul
     for k in 0..KEYS {
         let cx = ToonContext {
             effects: effects_of(k),
+            numerics,
             uniforms: SceneUniforms {
                 model: glam::Mat4::IDENTITY,
                 view_proj: glam::Mat4::IDENTITY,

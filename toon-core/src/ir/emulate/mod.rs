@@ -104,7 +104,7 @@ mod value;
 mod tests;
 
 pub use error::EmulateError;
-pub use fragment::{emulated_toon_fragment, EmulatedToon};
+pub use fragment::{emulated_toon_fragment, emulated_toon_fragment_with, EmulatedToon};
 pub use precision::Precision;
 pub use run::Scratch;
 pub use value::{Bindings, Quad, ResourceSlot, Value, MAX_BINDINGS};

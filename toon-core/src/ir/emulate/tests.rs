@@ -110,6 +110,7 @@ fn two_threads() -> SimOptions {
     SimOptions {
         outline: false,
         threads: Some(2),
+        ..SimOptions::default()
     }
 }
 
@@ -745,7 +746,7 @@ fn f16_overflows_past_65504_and_rounds_to_binary16() {
 
 #[test]
 fn mediump_keeps_the_halftone_phase_at_binary32_and_rounds_the_rest_to_binary16() {
-    let module = toon_fs::try_module_for(Effects::ALL).unwrap();
+    let module = toon_fs::try_module_for(Effects::ALL, Default::default()).unwrap();
     let emulator = |f: &str, p: Precision| Emulator::new(&module, f, p).unwrap();
     let mut rng = Rng::new(13);
     // The highp functions: mediump computes them exactly as F32 does (their inputs
@@ -996,6 +997,7 @@ fn the_emulated_fragment_stage_renders_on_two_threads() {
     let options = SimOptions {
         outline: true,
         threads: Some(2),
+        ..SimOptions::default()
     };
     let native = render(&scene, &options).unwrap();
     for p in [Precision::F32, Precision::F64] {
