@@ -5,6 +5,7 @@
 //! literal types, swizzle widths). Every call carries the Rust [`Loc`] it came from, and
 //! each location becomes a naga span, so validation errors name Rust lines.
 
+pub mod demote_f16;
 pub mod emulate;
 mod error;
 mod function;

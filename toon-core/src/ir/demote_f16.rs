@@ -1,0 +1,907 @@
+//! A module transform that runs one function's float arithmetic in f16: the shader a
+//! GPU with half-precision ALUs would run if every `f32` of the function were `f16`,
+//! written as real `f16` IR (WGSL `enable f16;`, SPIR-V `Float16`) rather than by
+//! precision hints a driver may ignore.
+//!
+//! The function keeps its interface: its parameters, result, uniform blocks and
+//! textures stay `f32` (stage IO and host-shareable memory in `f16` need features
+//! toon's targets do not have). Inside, `f32` literals become `f16` literals, `f32`
+//! locals, constructors and zero values `f16` ones, and values crossing the interface
+//! are converted (`As`): parameters, uniform loads and texels to `f16` where they are
+//! read, texture coordinates and levels back to `f32` for the sampler, derivatives
+//! taken in `f32` (WGSL and SPIR-V define them for 32-bit floats only), and the result
+//! to `f32` at each `return`. Each function it calls gets an `f16` copy
+//! (`<name>_f16`, with `f16` parameters and result); the originals stay for other
+//! callers.
+//!
+//! The result validates with [`CAPABILITIES`]. [`emulate`](super::emulate) runs it at
+//! [`Precision::F32`](super::emulate::Precision) (every value at its declared width),
+//! which is what [`Precision::F16`](super::emulate::Precision) computes for the
+//! original, up to the double rounding of a derivative taken in `f32`.
+
+use std::collections::HashMap;
+
+use naga::valid::{Capabilities, FunctionInfo, ModuleInfo, ValidationFlags, Validator};
+use naga::{
+    AddressSpace, Block, Expression, Function, Handle, Literal, Module, SampleLevel, Scalar,
+    ScalarKind, Span, Statement, Type, TypeInner,
+};
+
+/// The capabilities a demoted module needs beyond naga's defaults.
+pub const CAPABILITIES: Capabilities = Capabilities::SHADER_FLOAT16;
+
+/// Why a function could not be demoted.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum DemoteError {
+    /// No entry point or function of that name.
+    #[error("the module has no entry point or function named `{name}`")]
+    NotFound {
+        /// The name asked for.
+        name: String,
+    },
+    /// The module did not validate before the transform.
+    #[error("the module does not validate: {message}")]
+    Invalid {
+        /// naga's message.
+        message: String,
+    },
+    /// A construct the transform does not rewrite.
+    #[error("function `{function}`: {construct} cannot be demoted to f16")]
+    Unsupported {
+        /// The function it is in.
+        function: String,
+        /// What it is.
+        construct: String,
+    },
+    /// The rewritten module did not validate (a bug in the transform).
+    #[error("the demoted module does not validate: {message}")]
+    Rewrite {
+        /// naga's message.
+        message: String,
+    },
+}
+
+/// A module with one function demoted.
+#[derive(Clone, Debug)]
+pub struct Demoted {
+    /// The rewritten module.
+    pub module: Module,
+    /// The demoted function's name: the entry point's own, or `<name>_f16` for a
+    /// function (added beside the original, which its callers keep calling).
+    pub function: String,
+}
+
+fn validate(module: &Module, capabilities: Capabilities) -> Result<ModuleInfo, String> {
+    Validator::new(ValidationFlags::all(), capabilities)
+        .validate(module)
+        .map_err(|e| crate::export::describe_validation_error(&e))
+}
+
+/// Demotes `function` (an entry point of that name, or else a function) of `module`.
+pub fn demote_f16(module: &Module, function: &str) -> Result<Demoted, DemoteError> {
+    let info = validate(module, Capabilities::all())
+        .map_err(|message| DemoteError::Invalid { message })?;
+    let mut d = Demoter {
+        src: module,
+        info: &info,
+        out: module.clone(),
+        clones: HashMap::new(),
+    };
+    let name = if let Some(i) = module.entry_points.iter().position(|e| e.name == function) {
+        let func = d.rewrite(
+            &module.entry_points[i].function,
+            info.get_entry_point(i),
+            true,
+        )?;
+        d.out.entry_points[i].function = func;
+        function.to_owned()
+    } else {
+        let (h, f) = module
+            .functions
+            .iter()
+            .find(|(_, f)| f.name.as_deref() == Some(function))
+            .ok_or_else(|| DemoteError::NotFound {
+                name: function.to_owned(),
+            })?;
+        let mut func = d.rewrite(f, &info[h], true)?;
+        let name = d.unique_name(function);
+        func.name = Some(name.clone());
+        let span = module.functions.get_span(h);
+        d.out.functions.append(func, span);
+        name
+    };
+    let out = d.out;
+    validate(&out, CAPABILITIES).map_err(|message| DemoteError::Rewrite { message })?;
+    Ok(Demoted {
+        module: out,
+        function: name,
+    })
+}
+
+struct Demoter<'m> {
+    src: &'m Module,
+    info: &'m ModuleInfo,
+    out: Module,
+    /// Original function → its `f16` copy in `out`.
+    clones: HashMap<Handle<Function>, Handle<Function>>,
+}
+
+fn is_f32(inner: &TypeInner) -> bool {
+    matches!(
+        *inner,
+        TypeInner::Scalar(Scalar::F32)
+            | TypeInner::Vector {
+                scalar: Scalar::F32,
+                ..
+            }
+            | TypeInner::Matrix {
+                scalar: Scalar::F32,
+                ..
+            }
+    )
+}
+
+/// Whether a type holds an f32 anywhere.
+fn holds_f32(module: &Module, inner: &TypeInner) -> bool {
+    match *inner {
+        TypeInner::Struct { ref members, .. } => members
+            .iter()
+            .any(|m| holds_f32(module, &module.types[m.ty].inner)),
+        TypeInner::Array { base, .. } => holds_f32(module, &module.types[base].inner),
+        ref other => is_f32(other),
+    }
+}
+
+fn convert(expr: Handle<Expression>, width: u8) -> Expression {
+    Expression::As {
+        expr,
+        kind: ScalarKind::Float,
+        convert: Some(width),
+    }
+}
+
+impl Demoter<'_> {
+    fn unique_name(&self, base: &str) -> String {
+        let taken = |n: &str| {
+            self.out
+                .functions
+                .iter()
+                .any(|(_, f)| f.name.as_deref() == Some(n))
+                || self.out.entry_points.iter().any(|e| e.name == n)
+        };
+        let mut name = format!("{base}_f16");
+        while taken(&name) {
+            name.push('_');
+        }
+        name
+    }
+
+    /// The f16 form of a value type (f32 scalars, vectors and matrices; others as they
+    /// are). Structs and arrays of floats are refused: their f16 layout would be a new
+    /// type the interface cannot carry.
+    fn demote_type(
+        &mut self,
+        ty: Handle<Type>,
+        function: &str,
+    ) -> Result<Handle<Type>, DemoteError> {
+        let inner = self.src.types[ty].inner.clone();
+        let new = match inner {
+            TypeInner::Scalar(Scalar::F32) => TypeInner::Scalar(Scalar::F16),
+            TypeInner::Vector {
+                size,
+                scalar: Scalar::F32,
+            } => TypeInner::Vector {
+                size,
+                scalar: Scalar::F16,
+            },
+            TypeInner::Matrix {
+                columns,
+                rows,
+                scalar: Scalar::F32,
+            } => TypeInner::Matrix {
+                columns,
+                rows,
+                scalar: Scalar::F16,
+            },
+            ref other if holds_f32(self.src, other) => {
+                return Err(DemoteError::Unsupported {
+                    function: function.to_owned(),
+                    construct: "a struct or array value holding floats".to_owned(),
+                })
+            }
+            _ => return Ok(ty),
+        };
+        Ok(self.out.types.insert(
+            Type {
+                name: None,
+                inner: new,
+            },
+            Span::UNDEFINED,
+        ))
+    }
+
+    /// The f16 copy of a called function, made (with its own callees) on first call.
+    fn clone_callee(&mut self, f: Handle<Function>) -> Result<Handle<Function>, DemoteError> {
+        if let Some(&h) = self.clones.get(&f) {
+            return Ok(h);
+        }
+        let src = self.src;
+        let info = self.info;
+        let mut func = self.rewrite(&src.functions[f], &info[f], false)?;
+        let base = src.functions[f]
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("function{}", f.index()));
+        func.name = Some(self.unique_name(&base));
+        let h = self.out.functions.append(func, src.functions.get_span(f));
+        self.clones.insert(f, h);
+        Ok(h)
+    }
+
+    /// `func` rewritten; `interface` keeps its parameters and result f32 (the function
+    /// demoted itself) rather than f16 (a callee's copy).
+    fn rewrite(
+        &mut self,
+        func: &Function,
+        info: &FunctionInfo,
+        interface: bool,
+    ) -> Result<Function, DemoteError> {
+        let name = func.name.clone().unwrap_or_default();
+        let unsupported = |construct: &str| DemoteError::Unsupported {
+            function: name.clone(),
+            construct: construct.to_owned(),
+        };
+        let mut new = Function {
+            name: func.name.clone(),
+            arguments: func.arguments.clone(),
+            result: func.result.clone(),
+            local_variables: Default::default(),
+            expressions: Default::default(),
+            named_expressions: Default::default(),
+            body: Block::new(),
+            diagnostic_filter_leaf: func.diagnostic_filter_leaf,
+        };
+        if !interface {
+            for arg in &mut new.arguments {
+                arg.ty = self.demote_type(arg.ty, &name)?;
+            }
+            if let Some(r) = &mut new.result {
+                r.ty = self.demote_type(r.ty, &name)?;
+            }
+        }
+        let src = self.src;
+        let types = &src.types;
+        let ty_of = |h: Handle<Expression>| info[h].ty.inner_with(types).clone();
+        // Old handle → the new handle consumers use, and the new handles appended for it.
+        let mut map: Vec<Handle<Expression>> = Vec::with_capacity(func.expressions.len());
+        let mut ranges: Vec<(Handle<Expression>, Handle<Expression>)> =
+            Vec::with_capacity(func.expressions.len());
+        // Conversions of expressions that need no `Emit` (parameters, constants): emitted
+        // at the top of the body.
+        let mut prologue = Vec::new();
+        // Old expressions that are pointers into (or values of) the f32 interface.
+        let mut outside = vec![false; func.expressions.len()];
+        for (h, expr) in func.expressions.iter() {
+            let span = func.expressions.get_span(h);
+            let m = |x: Handle<Expression>| map[x.index()];
+            let first = new.expressions.len();
+            let push = |e: Expression, arena: &mut naga::Arena<Expression>| arena.append(e, span);
+            let result = match *expr {
+                Expression::Literal(Literal::F32(x)) => push(
+                    Expression::Literal(Literal::F16(half::f16::from_f32(x))),
+                    &mut new.expressions,
+                ),
+                Expression::Literal(l) => push(Expression::Literal(l), &mut new.expressions),
+                Expression::Constant(c) => {
+                    let v = push(Expression::Constant(c), &mut new.expressions);
+                    if is_f32(&ty_of(h)) {
+                        let c = push(convert(v, 2), &mut new.expressions);
+                        prologue.push(c);
+                        c
+                    } else if holds_f32(self.src, &ty_of(h)) {
+                        return Err(unsupported("a struct constant holding floats"));
+                    } else {
+                        v
+                    }
+                }
+                Expression::ZeroValue(ty) => {
+                    let ty = self.demote_type(ty, &name)?;
+                    push(Expression::ZeroValue(ty), &mut new.expressions)
+                }
+                Expression::Compose { ty, ref components } => {
+                    let ty = self.demote_type(ty, &name)?;
+                    push(
+                        Expression::Compose {
+                            ty,
+                            components: components.iter().map(|&c| m(c)).collect(),
+                        },
+                        &mut new.expressions,
+                    )
+                }
+                Expression::Access { base, index } => {
+                    outside[h.index()] = outside[base.index()];
+                    let a = push(
+                        Expression::Access {
+                            base: m(base),
+                            index: m(index),
+                        },
+                        &mut new.expressions,
+                    );
+                    self.enter(h, a, &ty_of, &mut outside, &mut new.expressions, span)
+                }
+                Expression::AccessIndex { base, index } => {
+                    outside[h.index()] = outside[base.index()];
+                    let a = push(
+                        Expression::AccessIndex {
+                            base: m(base),
+                            index,
+                        },
+                        &mut new.expressions,
+                    );
+                    self.enter(h, a, &ty_of, &mut outside, &mut new.expressions, span)
+                }
+                Expression::Splat { size, value } => push(
+                    Expression::Splat {
+                        size,
+                        value: m(value),
+                    },
+                    &mut new.expressions,
+                ),
+                Expression::Swizzle {
+                    size,
+                    vector,
+                    pattern,
+                } => push(
+                    Expression::Swizzle {
+                        size,
+                        vector: m(vector),
+                        pattern,
+                    },
+                    &mut new.expressions,
+                ),
+                Expression::FunctionArgument(i) => {
+                    let a = push(Expression::FunctionArgument(i), &mut new.expressions);
+                    let inner = ty_of(h);
+                    if interface && is_f32(&inner) {
+                        let c = push(convert(a, 2), &mut new.expressions);
+                        prologue.push(c);
+                        c
+                    } else {
+                        // A struct parameter stays f32; its members convert when read.
+                        outside[h.index()] = interface && holds_f32(self.src, &inner);
+                        a
+                    }
+                }
+                Expression::GlobalVariable(g) => {
+                    outside[h.index()] = self.src.global_variables[g].space != AddressSpace::Handle;
+                    push(Expression::GlobalVariable(g), &mut new.expressions)
+                }
+                Expression::LocalVariable(l) => {
+                    push(Expression::LocalVariable(l), &mut new.expressions)
+                }
+                Expression::Load { pointer } => {
+                    let l = push(
+                        Expression::Load {
+                            pointer: m(pointer),
+                        },
+                        &mut new.expressions,
+                    );
+                    if outside[pointer.index()] && is_f32(&ty_of(h)) {
+                        push(convert(l, 2), &mut new.expressions)
+                    } else if outside[pointer.index()] && holds_f32(self.src, &ty_of(h)) {
+                        return Err(unsupported("a whole uniform struct loaded as a value"));
+                    } else {
+                        l
+                    }
+                }
+                Expression::ImageSample {
+                    image,
+                    sampler,
+                    gather,
+                    coordinate,
+                    array_index,
+                    offset,
+                    level,
+                    depth_ref,
+                    clamp_to_edge,
+                } => {
+                    let to_f32 = |x: Handle<Expression>, arena: &mut naga::Arena<Expression>| {
+                        if is_f32(&ty_of(x)) {
+                            arena.append(convert(m(x), 4), span)
+                        } else {
+                            m(x)
+                        }
+                    };
+                    let coordinate = to_f32(coordinate, &mut new.expressions);
+                    let level = match level {
+                        SampleLevel::Exact(l) => {
+                            SampleLevel::Exact(to_f32(l, &mut new.expressions))
+                        }
+                        SampleLevel::Bias(l) => SampleLevel::Bias(to_f32(l, &mut new.expressions)),
+                        SampleLevel::Gradient { x, y } => SampleLevel::Gradient {
+                            x: to_f32(x, &mut new.expressions),
+                            y: to_f32(y, &mut new.expressions),
+                        },
+                        other => other,
+                    };
+                    let depth_ref = depth_ref.map(|d| to_f32(d, &mut new.expressions));
+                    let s = push(
+                        Expression::ImageSample {
+                            image: m(image),
+                            sampler: m(sampler),
+                            gather,
+                            coordinate,
+                            array_index: array_index.map(m),
+                            offset,
+                            level,
+                            depth_ref,
+                            clamp_to_edge,
+                        },
+                        &mut new.expressions,
+                    );
+                    if is_f32(&ty_of(h)) {
+                        push(convert(s, 2), &mut new.expressions)
+                    } else {
+                        s
+                    }
+                }
+                Expression::Unary { op, expr } => push(
+                    Expression::Unary { op, expr: m(expr) },
+                    &mut new.expressions,
+                ),
+                Expression::Binary { op, left, right } => push(
+                    Expression::Binary {
+                        op,
+                        left: m(left),
+                        right: m(right),
+                    },
+                    &mut new.expressions,
+                ),
+                Expression::Select {
+                    condition,
+                    accept,
+                    reject,
+                } => push(
+                    Expression::Select {
+                        condition: m(condition),
+                        accept: m(accept),
+                        reject: m(reject),
+                    },
+                    &mut new.expressions,
+                ),
+                Expression::Derivative { axis, ctrl, expr } => {
+                    let wide = push(convert(m(expr), 4), &mut new.expressions);
+                    let d = push(
+                        Expression::Derivative {
+                            axis,
+                            ctrl,
+                            expr: wide,
+                        },
+                        &mut new.expressions,
+                    );
+                    push(convert(d, 2), &mut new.expressions)
+                }
+                Expression::Relational { fun, argument } => push(
+                    Expression::Relational {
+                        fun,
+                        argument: m(argument),
+                    },
+                    &mut new.expressions,
+                ),
+                Expression::Math {
+                    fun,
+                    arg,
+                    arg1,
+                    arg2,
+                    arg3,
+                } => push(
+                    Expression::Math {
+                        fun,
+                        arg: m(arg),
+                        arg1: arg1.map(m),
+                        arg2: arg2.map(m),
+                        arg3: arg3.map(m),
+                    },
+                    &mut new.expressions,
+                ),
+                Expression::As {
+                    expr,
+                    kind: ScalarKind::Float,
+                    convert: Some(4),
+                } => push(convert(m(expr), 2), &mut new.expressions),
+                Expression::As {
+                    kind: ScalarKind::Float,
+                    convert: None,
+                    ..
+                } => {
+                    return Err(unsupported(
+                        "a bitcast to f32 (f16 has no 32-bit bit pattern)",
+                    ))
+                }
+                Expression::As {
+                    expr,
+                    kind,
+                    convert,
+                } => push(
+                    Expression::As {
+                        expr: m(expr),
+                        kind,
+                        convert,
+                    },
+                    &mut new.expressions,
+                ),
+                Expression::CallResult(f) => {
+                    let clone = self.clone_callee(f)?;
+                    push(Expression::CallResult(clone), &mut new.expressions)
+                }
+                _ => {
+                    let text = format!("{expr:?}");
+                    let kind = text.split([' ', '(', '{']).next().unwrap_or("this");
+                    return Err(unsupported(&format!("the `{kind}` expression")));
+                }
+            };
+            let (first, last) = new
+                .expressions
+                .range_from(first)
+                .first_and_last()
+                .unwrap_or((result, result));
+            map.push(result);
+            ranges.push((first, last));
+        }
+        for (&old, name) in &func.named_expressions {
+            new.named_expressions.insert(map[old.index()], name.clone());
+        }
+        for (h, local) in func.local_variables.iter() {
+            let mut local = local.clone();
+            local.ty = self.demote_type(local.ty, &name)?;
+            local.init = local.init.map(|i| map[i.index()]);
+            new.local_variables
+                .append(local, func.local_variables.get_span(h));
+        }
+        let mut body = Block::new();
+        for c in prologue {
+            body.push(
+                Statement::Emit(naga::Range::new_from_bounds(c, c)),
+                Span::UNDEFINED,
+            );
+        }
+        let mut cx = Body {
+            map: &map,
+            ranges: &ranges,
+            interface_result: interface
+                && func
+                    .result
+                    .as_ref()
+                    .is_some_and(|r| is_f32(&self.src.types[r.ty].inner)),
+            name: &name,
+        };
+        let rest = cx.block(self, &func.body, &mut new.expressions)?;
+        body.extend_block(rest);
+        new.body = body;
+        Ok(new)
+    }
+
+    /// After an access `a` (new) for old expression `h`: a value read out of an f32
+    /// struct parameter is converted to f16 here.
+    fn enter(
+        &self,
+        h: Handle<Expression>,
+        a: Handle<Expression>,
+        ty_of: &impl Fn(Handle<Expression>) -> TypeInner,
+        outside: &mut [bool],
+        arena: &mut naga::Arena<Expression>,
+        span: Span,
+    ) -> Handle<Expression> {
+        let inner = ty_of(h);
+        let pointer = matches!(
+            inner,
+            TypeInner::Pointer { .. } | TypeInner::ValuePointer { .. }
+        );
+        if outside[h.index()] && !pointer && is_f32(&inner) {
+            outside[h.index()] = false;
+            arena.append(convert(a, 2), span)
+        } else {
+            a
+        }
+    }
+}
+
+/// Rewriting a function's statements.
+struct Body<'a> {
+    map: &'a [Handle<Expression>],
+    ranges: &'a [(Handle<Expression>, Handle<Expression>)],
+    /// Returns convert the (f16) value back to the f32 result.
+    interface_result: bool,
+    name: &'a str,
+}
+
+impl Body<'_> {
+    fn m(&self, h: Handle<Expression>) -> Handle<Expression> {
+        self.map[h.index()]
+    }
+
+    fn block(
+        &mut self,
+        d: &mut Demoter<'_>,
+        block: &Block,
+        arena: &mut naga::Arena<Expression>,
+    ) -> Result<Block, DemoteError> {
+        let mut out = Block::with_capacity(block.len());
+        for (statement, &span) in block.span_iter() {
+            let s = match *statement {
+                Statement::Emit(ref range) => {
+                    let Some((first, last)) = range.first_and_last() else {
+                        continue;
+                    };
+                    let (a, b) = (self.ranges[first.index()].0, self.ranges[last.index()].1);
+                    Statement::Emit(naga::Range::new_from_bounds(a, b))
+                }
+                Statement::Block(ref b) => Statement::Block(self.block(d, b, arena)?),
+                Statement::If {
+                    condition,
+                    ref accept,
+                    ref reject,
+                } => Statement::If {
+                    condition: self.m(condition),
+                    accept: self.block(d, accept, arena)?,
+                    reject: self.block(d, reject, arena)?,
+                },
+                Statement::Loop {
+                    ref body,
+                    ref continuing,
+                    break_if,
+                } => Statement::Loop {
+                    body: self.block(d, body, arena)?,
+                    continuing: self.block(d, continuing, arena)?,
+                    break_if: break_if.map(|b| self.m(b)),
+                },
+                Statement::Break => Statement::Break,
+                Statement::Continue => Statement::Continue,
+                Statement::Kill => Statement::Kill,
+                Statement::Return { value } => {
+                    let value = value.map(|v| self.m(v));
+                    match value {
+                        Some(v) if self.interface_result => {
+                            let c = arena.append(convert(v, 4), span);
+                            out.push(Statement::Emit(naga::Range::new_from_bounds(c, c)), span);
+                            Statement::Return { value: Some(c) }
+                        }
+                        value => Statement::Return { value },
+                    }
+                }
+                Statement::Store { pointer, value } => Statement::Store {
+                    pointer: self.m(pointer),
+                    value: self.m(value),
+                },
+                Statement::Call {
+                    function,
+                    ref arguments,
+                    result,
+                } => Statement::Call {
+                    function: d.clone_callee(function)?,
+                    arguments: arguments.iter().map(|&a| self.m(a)).collect(),
+                    result: result.map(|r| self.m(r)),
+                },
+                ref other => {
+                    let text = format!("{other:?}");
+                    let kind = text.split([' ', '(', '{']).next().unwrap_or("this");
+                    return Err(DemoteError::Unsupported {
+                        function: self.name.to_owned(),
+                        construct: format!("the `{kind}` statement"),
+                    });
+                }
+            };
+            out.push(s, span);
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::emulate::{emulated_toon_fragment, Bindings, Emulator, Precision, Value};
+    use crate::ir::ShaderType;
+    use crate::program::effects::Effects;
+    use crate::program::interface::{bindings, Material, SceneUniforms};
+    use crate::program::toon::{toon_fs, ToonVaryingsLanes};
+    use crate::scene::Scene;
+    use crate::sim::{render_with, toon_fragment, SimOptions, ToonContext};
+    use std::sync::Mutex;
+
+    fn wgsl_of(module: &Module, capabilities: Capabilities) -> String {
+        let info = validate(module, capabilities).expect("valid");
+        naga::back::wgsl::write_string(module, &info, naga::back::wgsl::WriterFlags::empty())
+            .expect("wgsl")
+    }
+
+    #[test]
+    fn demoted_toon_fs_validates_with_f16_and_round_trips_through_wgsl_and_spirv() {
+        for effects in [
+            Effects::ALL,
+            Effects::ALL.without(crate::program::effects::Effect::Halftone),
+        ] {
+            let module = toon_fs::try_module_for(effects).unwrap();
+            let demoted = demote_f16(&module, "toon_fs").unwrap();
+            assert_eq!(demoted.function, "toon_fs");
+            // It really is f16: without the capability it does not validate.
+            assert!(validate(&demoted.module, Capabilities::default()).is_err());
+            let text = wgsl_of(&demoted.module, CAPABILITIES);
+            assert!(text.starts_with("enable f16;"), "{text}");
+            assert!(text.contains("vec3<f16>") && text.contains("h)"), "{text}");
+            // The interface is f32 still.
+            assert!(text.contains("-> @location(0) vec4<f32>"), "{text}");
+            let reparsed = naga::front::wgsl::parse_str(&text).unwrap();
+            validate(&reparsed, CAPABILITIES).unwrap();
+            // SPIR-V: the writer declares Float16 (and, unless told not to, 16-bit stage
+            // IO, which naga's SPIR-V reader refuses; the interface is f32 anyway).
+            let info = validate(&demoted.module, CAPABILITIES).unwrap();
+            let options = naga::back::spv::Options {
+                use_storage_input_output_16: false,
+                ..Default::default()
+            };
+            let words = naga::back::spv::write_vec(&demoted.module, &info, &options, None).unwrap();
+            const OP_CAPABILITY: u32 = 2 << 16 | 17;
+            const FLOAT16: u32 = 9;
+            assert!(
+                words.windows(2).any(|w| w == [OP_CAPABILITY, FLOAT16]),
+                "OpCapability Float16"
+            );
+            let back =
+                naga::front::spv::parse_u8_slice(&bytes_of(&words), &Default::default()).unwrap();
+            validate(&back, CAPABILITIES).unwrap();
+            assert!(back
+                .types
+                .iter()
+                .any(|(_, t)| t.inner == TypeInner::Scalar(Scalar::F16)));
+        }
+    }
+
+    fn bytes_of(words: &[u32]) -> Vec<u8> {
+        words.iter().flat_map(|w| w.to_le_bytes()).collect()
+    }
+
+    #[test]
+    fn a_demoted_function_computes_what_f16_emulation_of_the_original_does() {
+        let module = crate::shading::softlight::module();
+        let demoted = demote_f16(&module, "softlight").unwrap();
+        assert_eq!(demoted.function, "softlight_f16");
+        // The callee's f16 copy, beside the original (which `softlight` still calls).
+        let copy = demoted
+            .module
+            .functions
+            .iter()
+            .find(|(_, f)| f.name.as_deref() == Some("softlight_channel_f16"))
+            .map(|(_, f)| f)
+            .expect("an f16 copy of softlight_channel");
+        let f16 =
+            |ty: Handle<Type>| demoted.module.types[ty].inner == TypeInner::Scalar(Scalar::F16);
+        assert!(copy.arguments.iter().all(|a| f16(a.ty)) && f16(copy.result.as_ref().unwrap().ty));
+        assert!(demoted
+            .module
+            .functions
+            .iter()
+            .any(|(_, f)| f.name.as_deref() == Some("softlight_channel")));
+        let text = wgsl_of(&demoted.module, CAPABILITIES);
+        assert!(
+            text.contains("(blend_3: vec3<f32>, base_3: vec3<f32>) -> vec3<f32>"),
+            "{text}"
+        );
+        let original = Emulator::new(&module, "softlight", Precision::F16).unwrap();
+        let rewritten = Emulator::new(&demoted.module, &demoted.function, Precision::F32).unwrap();
+        let mut state = 1u32;
+        let mut next = || {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            f64::from(state >> 8) / f64::from(1u32 << 24)
+        };
+        for _ in 0..500 {
+            let v = |next: &mut dyn FnMut() -> f64| {
+                Value::Vector((0..3).map(|_| [next(), next(), next(), next()]).collect())
+            };
+            let args = [v(&mut next), v(&mut next)];
+            let a = original.run_quad(&Bindings::new(), &args).unwrap();
+            let b = rewritten.run_quad(&Bindings::new(), &args).unwrap();
+            assert_eq!(a, b);
+        }
+    }
+
+    #[test]
+    fn the_demoted_toon_fs_matches_f16_emulation_of_the_original() {
+        // Emulated at F32 (every value at its declared width), the demoted module does
+        // in f16 IR what the emulator's F16 does to the original: the same roundings
+        // at the same places, up to a derivative's difference taken in f32 and then
+        // rounded (not rounded once from the exact difference) — which no lane of this
+        // frame hits.
+        let scene = Scene::default_scene().with_resolution(256, 144).unwrap();
+        let half = emulated_toon_fragment(Precision::F16).unwrap();
+        let single = emulated_toon_fragment(Precision::F32).unwrap();
+        let module = toon_fs::try_module_for(Effects::ALL).unwrap();
+        let demoted = demote_f16(&module, "toon_fs").unwrap();
+        let rewritten = Emulator::new(&demoted.module, "toon_fs", Precision::F32).unwrap();
+        let counts = Mutex::new([0usize; 3]);
+        let fragment = |cx: &ToonContext<'_>, v: ToonVaryingsLanes| {
+            let mut scene_bytes = [0u8; SceneUniforms::LAYOUT.size as usize];
+            cx.uniforms.write_uniform(&mut scene_bytes);
+            let mut material = [0u8; Material::LAYOUT.size as usize];
+            cx.material.write_uniform(&mut material);
+            let b = Bindings::new()
+                .uniform(0, bindings::SCENE, &scene_bytes)
+                .uniform(0, bindings::MATERIAL, &material)
+                .texture(0, bindings::DIFFUSE_MAP, &cx.maps.diffuse)
+                .texture(0, bindings::LIGHT_RAMP, &cx.maps.ramp)
+                .texture(0, bindings::EMISSION_MAP, &cx.maps.emission)
+                .sampler(0, bindings::LINEAR_SAMPLER, cx.linear_sampler)
+                .sampler(0, bindings::RAMP_SAMPLER, cx.ramp_sampler);
+            let input = Value::Struct(vec![
+                v.clip.into(),
+                v.world_position.into(),
+                v.normal.into(),
+                v.uv.into(),
+                v.screen.into(),
+            ]);
+            let got = rewritten
+                .run_quad(&b, &[input])
+                .unwrap()
+                .unwrap()
+                .components();
+            let want = half.shade_f64(cx, v).unwrap();
+            let f32s = single.shade_f64(cx, v).unwrap();
+            let mut c = counts.lock().unwrap();
+            for l in 0..4 {
+                c[0] += usize::from((0..4).any(|k| want[k][l] != got[k][l]));
+                c[1] += usize::from((0..4).any(|k| f32s[k][l] != got[k][l]));
+                c[2] += 1;
+            }
+            toon_fragment(cx, v)
+        };
+        let options = SimOptions {
+            outline: false,
+            threads: Some(2),
+        };
+        render_with(&scene, &options, &fragment).unwrap();
+        let [from_f16, from_f32, lanes] = counts.into_inner().unwrap();
+        assert!(lanes > 10_000);
+        assert_eq!(
+            from_f16, 0,
+            "lanes where the demoted module and F16 emulation differ"
+        );
+        assert!(
+            from_f32 * 2 > lanes,
+            "the demoted module computes in f16: {from_f32} of {lanes} lanes differ from f32"
+        );
+    }
+
+    #[test]
+    fn what_cannot_be_demoted_is_an_error() {
+        let module = naga::front::wgsl::parse_str(
+            "struct Pair { a: f32, b: f32 }
+             fn pair(x: f32) -> Pair { return Pair(x, x); }
+             fn bits(x: u32) -> f32 { return bitcast<f32>(x); }
+             fn fine(x: f32) -> f32 { return x * 0.5; }",
+        )
+        .unwrap();
+        let err = demote_f16(&module, "pair").unwrap_err();
+        assert!(
+            matches!(&err, DemoteError::Unsupported { function, .. } if function == "pair"),
+            "{err}"
+        );
+        let err = demote_f16(&module, "bits").unwrap_err();
+        assert!(err.to_string().contains("bitcast"), "{err}");
+        assert!(matches!(
+            demote_f16(&module, "absent"),
+            Err(DemoteError::NotFound { .. })
+        ));
+        let fine = demote_f16(&module, "fine").unwrap();
+        assert_eq!(fine.function, "fine_f16");
+        let e = Emulator::new(&fine.module, "fine_f16", Precision::F32).unwrap();
+        let out = e
+            .run_quad(&Bindings::new(), &[Value::from(1.0f32 / 3.0)])
+            .unwrap()
+            .unwrap();
+        // 1/3 rounded to f16 on the way in, halved in f16, exact back in f32.
+        assert_eq!(
+            out.as_scalar().unwrap()[0],
+            half::f16::from_f64(1.0 / 3.0).to_f64() / 2.0
+        );
+    }
+}
