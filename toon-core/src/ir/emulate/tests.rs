@@ -1029,3 +1029,55 @@ fn the_emulated_fragment_stage_renders_on_two_threads() {
         Material::default().to_bytes().len()
     );
 }
+
+#[test]
+fn a_variant_with_cut_down_uniform_blocks_reads_its_repacked_bytes() {
+    // `program_for` cuts the blocks to the members the passes read; the host repacks
+    // the full bytes (`prune::Repack`), and the emulator reads the cut layout's offsets.
+    use crate::ir::prune::Repack;
+    use crate::program::effects::Effect;
+    let effects = Effects::ALL
+        .without(Effect::Outline)
+        .without(Effect::Emission);
+    let passes = crate::program::program_for(effects, "test").unwrap();
+    let cut = &passes.iter().find(|p| p.name == "toon").unwrap().module;
+    let full = crate::program::toon_module_for(effects).unwrap();
+    let plan = Repack::plan(&full, cut, 0, 1).expect("the material block is cut");
+    let cut_emulator = Emulator::new(cut, "toon_fs", Precision::F32).unwrap();
+    let whole = emulated_toon_fragment(Precision::F32).unwrap();
+    let scene = scene_for(effects, 160, 90);
+    let compared = Mutex::new(0usize);
+    let fragment = |cx: &ToonContext<'_>, v: ToonVaryingsLanes| {
+        let scene_bytes = cx.uniforms.to_bytes();
+        let scene_bytes = match Repack::plan(&full, cut, 0, 0) {
+            Some(p) => p.apply(&scene_bytes),
+            None => scene_bytes,
+        };
+        let material = plan.apply(&cx.material.to_bytes());
+        let b = Bindings::new()
+            .uniform(0, 0, &scene_bytes)
+            .uniform(0, 1, &material)
+            .texture(0, 2, &cx.maps.diffuse)
+            .texture(0, 3, &cx.maps.ramp)
+            .sampler(0, 6, cx.linear_sampler)
+            .sampler(0, 7, cx.ramp_sampler);
+        let input = Value::Struct(vec![
+            v.clip.into(),
+            v.world_position.into(),
+            v.normal.into(),
+            v.uv.into(),
+            v.screen.into(),
+        ]);
+        let got = cut_emulator
+            .run_quad(&b, &[input])
+            .unwrap()
+            .unwrap()
+            .components();
+        let want = whole.shade_f64(cx, v).unwrap();
+        assert_eq!(got, want.to_vec());
+        *compared.lock().unwrap() += 1;
+        toon_fragment(cx, v)
+    };
+    render_with(&scene, &two_threads(), &fragment).unwrap();
+    assert!(*compared.lock().unwrap() > 500);
+}
