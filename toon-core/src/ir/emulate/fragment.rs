@@ -19,8 +19,8 @@ use crate::dsl::lanes::{F32x4, Vec4x4};
 use crate::dsl::texture::{ColorSpace, Texture2d};
 use crate::ir::ShaderType;
 use crate::program::effects::Effects;
-use crate::program::numerics::Numerics;
 use crate::program::interface::{bindings, Material, SceneUniforms};
+use crate::program::numerics::Numerics;
 use crate::program::toon::{toon_fs, ToonVaryingsLanes};
 use crate::sim::ToonContext;
 
@@ -88,9 +88,10 @@ pub fn emulated_toon_fragment_with(
             *slot = i as u8;
             continue;
         }
-        let module = toon_fs::try_module_for(effects, numerics).map_err(|e| EmulateError::Invalid {
-            message: e.to_string(),
-        })?;
+        let module =
+            toon_fs::try_module_for(effects, numerics).map_err(|e| EmulateError::Invalid {
+                message: e.to_string(),
+            })?;
         let emulator = Emulator::new(&module, "toon_fs", precision)?;
         *slot = variants.len() as u8;
         variants.push((effects, emulator));

@@ -1,0 +1,240 @@
+//! Renders and times every variant, and the reference.
+
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use image::RgbaImage;
+use toon_core::accuracy::{
+    reference_numerics, render_reference, variants, Arithmetic, FrameError, Reference, Variant,
+};
+use toon_core::scene::Scene;
+use toon_core::sim::{self, SimOptions};
+use toon_wgpu::gpu::Gpu;
+use toon_wgpu::render::{GpuRenderer, RenderOptions};
+
+use super::super::progress;
+use super::cpu_stage::{cpu_stage, reference_stage, CpuStage};
+
+/// How much to measure.
+#[derive(Clone, Copy, Debug)]
+pub struct Settings {
+    /// Reference samples per pixel along each axis.
+    pub samples: u32,
+    /// Frames timed per variant, backend and round.
+    pub frames: u32,
+    /// Rounds over all variants.
+    pub rounds: u32,
+    /// Whether to measure the GPU too.
+    pub gpu: bool,
+}
+
+/// One variant's figures.
+pub struct VariantResult {
+    /// The variant.
+    pub variant: Variant,
+    /// Its CPU frame (the first one).
+    pub cpu_image: RgbaImage,
+    /// The CPU frame against the reference.
+    pub cpu_error: FrameError,
+    /// Median CPU frame time.
+    pub cpu_ms: f64,
+    /// The GPU's figures, where the variant runs there.
+    pub gpu: Option<GpuResult>,
+    /// Why there are no GPU figures, or what they mean.
+    pub gpu_note: Option<String>,
+    /// What the CPU time measures, where it is not the simulator's own arithmetic.
+    pub cpu_note: Option<String>,
+}
+
+/// A variant on the GPU.
+pub struct GpuResult {
+    /// The GPU frame against the reference.
+    pub error: FrameError,
+    /// Median GPU frame time (submit to read-back).
+    pub ms: f64,
+}
+
+/// Everything measured.
+pub struct Measured {
+    /// The reference picture.
+    pub reference: Reference,
+    /// How long the reference took to render.
+    pub reference_seconds: f64,
+    /// One per variant, the default first.
+    pub variants: Vec<VariantResult>,
+    /// The GPU adapter, when the GPU was measured.
+    pub gpu_adapter: Option<String>,
+}
+
+/// A variant's renderers.
+struct Runner {
+    variant: Variant,
+    cpu: CpuStage,
+    cpu_note: Option<String>,
+    gpu: Option<GpuRenderer>,
+    gpu_note: Option<String>,
+}
+
+pub fn run(scene: &Scene, settings: &Settings) -> anyhow::Result<Measured> {
+    // Open the GPU first, so that a missing adapter fails before the reference.
+    let gpu = if settings.gpu {
+        Some(Gpu::new().context(
+            "toon accuracy measures the GPU too, and no GPU adapter could be opened; \
+             install Mesa's lavapipe (see README) or pass --cpu-only",
+        )?)
+    } else {
+        None
+    };
+    let mut runners = Vec::new();
+    for variant in variants() {
+        let (cpu, cpu_note) = cpu_stage(&variant)?;
+        let (renderer, gpu_note) = match &gpu {
+            Some(gpu) => gpu_renderer(gpu, &variant)?,
+            None => (None, Some("not measured (--cpu-only)".to_owned())),
+        };
+        runners.push(Runner {
+            variant,
+            cpu,
+            cpu_note,
+            gpu: renderer,
+            gpu_note,
+        });
+    }
+
+    let started = Instant::now();
+    let frames = settings.samples * settings.samples;
+    let bar = progress::bar(u64::from(frames), "reference frames");
+    let reference = render_reference(
+        scene,
+        &SimOptions::default(),
+        settings.samples,
+        &*reference_stage(reference_numerics())?,
+        &|done, _| bar.set_position(u64::from(done)),
+    );
+    bar.finish_and_clear();
+    let reference = reference.context("the reference render failed")?;
+    let reference_seconds = started.elapsed().as_secs_f64();
+
+    // The pictures and their errors, then the timing rounds.
+    let mut results = Vec::new();
+    for r in &runners {
+        let cpu_image = cpu_frame(scene, r)?;
+        let cpu_error = error(&cpu_image, &reference)?;
+        let gpu = match &r.gpu {
+            Some(renderer) => Some(error(&gpu_frame(scene, renderer)?.image, &reference)?),
+            None => None,
+        };
+        results.push((cpu_image, cpu_error, gpu));
+    }
+    let mut cpu_times = vec![Vec::new(); runners.len()];
+    let mut gpu_times = vec![Vec::new(); runners.len()];
+    let steps = u64::from(settings.rounds) * runners.len() as u64;
+    let bar = progress::bar(steps, "timing rounds");
+    for round in 0..settings.rounds {
+        // Every other round runs the variants in reverse, so a drift in the machine's
+        // speed during the run does not favour the first or the last.
+        let mut order: Vec<usize> = (0..runners.len()).collect();
+        if round % 2 == 1 {
+            order.reverse();
+        }
+        for i in order {
+            let r = &runners[i];
+            for _ in 0..settings.frames {
+                let start = Instant::now();
+                cpu_frame(scene, r)?;
+                cpu_times[i].push(start.elapsed());
+                if let Some(renderer) = &r.gpu {
+                    gpu_times[i].push(gpu_frame(scene, renderer)?.gpu_time);
+                }
+            }
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+
+    let gpu_adapter = runners
+        .iter()
+        .find_map(|r| r.gpu.as_ref())
+        .map(GpuRenderer::adapter_description);
+    let variants = runners
+        .into_iter()
+        .zip(results)
+        .zip(cpu_times.iter_mut().zip(gpu_times.iter_mut()))
+        .map(
+            |((r, (cpu_image, cpu_error, gpu_error)), (cpu_t, gpu_t))| VariantResult {
+                cpu_ms: median_ms(cpu_t),
+                gpu: gpu_error.map(|error| GpuResult {
+                    error,
+                    ms: median_ms(gpu_t),
+                }),
+                variant: r.variant,
+                cpu_image,
+                cpu_error,
+                gpu_note: r.gpu_note,
+                cpu_note: r.cpu_note,
+            },
+        )
+        .collect();
+    Ok(Measured {
+        reference,
+        reference_seconds,
+        variants,
+        gpu_adapter,
+    })
+}
+
+/// The GPU renderer of `variant`, or why there is none.
+fn gpu_renderer(
+    gpu: &Gpu,
+    variant: &Variant,
+) -> anyhow::Result<(Option<GpuRenderer>, Option<String>)> {
+    let build = |what: &str| format!("could not build the GPU pipelines of the {what} variant");
+    match variant.arithmetic {
+        Arithmetic::F32 => Ok((
+            Some(
+                GpuRenderer::with_numerics(gpu, variant.numerics)
+                    .with_context(|| build(&variant.name))?,
+            ),
+            None,
+        )),
+        Arithmetic::F16 => super::cpu_stage::gpu_f16(gpu, variant),
+        Arithmetic::Mediump => Ok((
+            None,
+            Some(
+                "mediump is a GLSL ES qualifier; the GL drivers here (llvmpipe) compute it \
+                 at 32 bits, so neither its cost nor its error shows on this machine"
+                    .to_owned(),
+            ),
+        )),
+    }
+}
+
+fn cpu_frame(scene: &Scene, r: &Runner) -> anyhow::Result<RgbaImage> {
+    let options = SimOptions {
+        numerics: r.variant.numerics,
+        ..SimOptions::default()
+    };
+    match &r.cpu {
+        // The simulator's own call, so the fragment stage is inlined as in `toon render`.
+        CpuStage::Simulator => sim::render(scene, &options),
+        CpuStage::Emulated(stage) => sim::render_with(scene, &options, &**stage),
+    }
+    .with_context(|| format!("the CPU render of the {} variant failed", r.variant.name))
+}
+
+fn gpu_frame(scene: &Scene, renderer: &GpuRenderer) -> anyhow::Result<toon_wgpu::render::Frame> {
+    renderer
+        .render(scene, &RenderOptions::default())
+        .context("the GPU render failed")
+}
+
+fn error(image: &RgbaImage, reference: &Reference) -> anyhow::Result<FrameError> {
+    FrameError::of(image, reference).context("a frame and the reference differ in size")
+}
+
+fn median_ms(times: &mut [Duration]) -> f64 {
+    times.sort_unstable();
+    times
+        .get(times.len() / 2)
+        .map_or(f64::NAN, |t| t.as_secs_f64() * 1e3)
+}

@@ -1,0 +1,246 @@
+//! The measurements as `accuracy.json` and `accuracy.md`.
+
+use serde::Serialize;
+use toon_core::accuracy::{pareto_front, ErrorStats};
+use toon_core::scene::Scene;
+
+use super::measure::{Measured, Settings};
+
+/// `accuracy.json` (and `--json`): the documented `variants` list first, then what
+/// the figures were measured on.
+#[derive(Debug, Serialize)]
+pub struct Report {
+    /// One entry per variant, the default first.
+    pub variants: Vec<VariantReport>,
+    /// The scene: a file name, or "the default scene".
+    pub scene: String,
+    /// Render size.
+    pub width: u32,
+    /// Render size.
+    pub height: u32,
+    /// The reference: samples, arithmetic, its choices and how long it took.
+    pub reference: ReferenceReport,
+    /// Frames per variant, backend and round, and the rounds.
+    pub frames: u32,
+    /// Rounds over all variants.
+    pub rounds: u32,
+    /// The GPU adapter, if the GPU was measured.
+    pub gpu_adapter: Option<String>,
+    /// Which error measure and time the Pareto fronts use.
+    pub pareto: &'static str,
+}
+
+/// How the reference was made.
+#[derive(Debug, Serialize)]
+pub struct ReferenceReport {
+    /// Samples per pixel along each axis.
+    pub samples: u32,
+    /// Its arithmetic.
+    pub arithmetic: &'static str,
+    /// Its numeric choices (`halftone_aa/gamma/ramp_filter`).
+    pub numerics: String,
+    /// Seconds it took to render.
+    pub seconds: f64,
+    /// The share of pixels whose samples all fell on one object's toon pass, over
+    /// which the main error figures are taken.
+    pub interior_share: f64,
+}
+
+/// One variant's line.
+#[derive(Debug, Serialize)]
+pub struct VariantReport {
+    pub name: String,
+    pub default: bool,
+    pub axis: String,
+    pub description: String,
+    /// Median CPU simulator frame time, ms.
+    pub cpu_ms: f64,
+    /// Median GPU frame time, ms; null where the variant does not run on the GPU.
+    pub gpu_ms: Option<f64>,
+    /// Error of the CPU frame over the interior pixels: largest channel difference,
+    /// in [0, 1].
+    pub max_abs: f64,
+    /// The same: root mean square over the RGB channels.
+    pub rmse: f64,
+    /// The same: PSNR in dB (null if the frame equals the reference there).
+    pub psnr: Option<f64>,
+    /// The same: share of pixels with a channel off by more than 1/255.
+    pub over_1_255: f64,
+    /// The CPU frame's four figures over every pixel, edges included.
+    pub all_pixels: ErrorReport,
+    /// The GPU frame's figures over the interior pixels.
+    pub gpu_error: Option<ErrorReport>,
+    /// The GPU frame's figures over every pixel.
+    pub gpu_all_pixels: Option<ErrorReport>,
+    /// On the Pareto front of (CPU ms, RMSE).
+    pub pareto_cpu: bool,
+    /// On the Pareto front of (GPU ms, RMSE); false where there is no GPU time.
+    pub pareto_gpu: bool,
+    /// What the CPU time measures, where it is not the simulator's own arithmetic.
+    pub cpu_note: Option<String>,
+    /// Why there is no GPU time, or what it means.
+    pub gpu_note: Option<String>,
+}
+
+/// Error figures of one frame.
+#[derive(Debug, Serialize)]
+pub struct ErrorReport {
+    pub max_abs: f64,
+    pub rmse: f64,
+    pub psnr: Option<f64>,
+    pub over_1_255: f64,
+}
+
+impl From<ErrorStats> for ErrorReport {
+    fn from(e: ErrorStats) -> Self {
+        ErrorReport {
+            max_abs: e.max_abs,
+            rmse: e.rmse,
+            psnr: e.psnr.is_finite().then_some(e.psnr),
+            over_1_255: e.over_1_255,
+        }
+    }
+}
+
+impl Report {
+    pub fn new(scene_name: &str, scene: &Scene, settings: &Settings, m: &Measured) -> Report {
+        let cpu_points: Vec<_> = m
+            .variants
+            .iter()
+            .map(|v| Some((v.cpu_ms, v.cpu_error.interior.rmse)))
+            .collect();
+        // The GPU front uses the GPU's own frames, whose error can differ from the
+        // CPU's (f16 on the device).
+        let gpu_points: Vec<_> = m
+            .variants
+            .iter()
+            .map(|v| v.gpu.as_ref().map(|g| (g.ms, g.error.interior.rmse)))
+            .collect();
+        let cpu_front = pareto_front(&cpu_points);
+        let gpu_front = pareto_front(&gpu_points);
+        let variants = m
+            .variants
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let e = ErrorReport::from(v.cpu_error.interior);
+                VariantReport {
+                    name: v.variant.name.clone(),
+                    default: v.variant.is_default(),
+                    axis: v.variant.axis.to_string(),
+                    description: v.variant.description.clone(),
+                    cpu_ms: v.cpu_ms,
+                    gpu_ms: v.gpu.as_ref().map(|g| g.ms),
+                    max_abs: e.max_abs,
+                    rmse: e.rmse,
+                    psnr: e.psnr,
+                    over_1_255: e.over_1_255,
+                    all_pixels: v.cpu_error.all.into(),
+                    gpu_error: v.gpu.as_ref().map(|g| g.error.interior.into()),
+                    gpu_all_pixels: v.gpu.as_ref().map(|g| g.error.all.into()),
+                    pareto_cpu: cpu_front[i],
+                    pareto_gpu: gpu_front[i],
+                    cpu_note: v.cpu_note.clone(),
+                    gpu_note: v.gpu_note.clone(),
+                }
+            })
+            .collect();
+        Report {
+            variants,
+            scene: scene_name.to_owned(),
+            width: scene.width,
+            height: scene.height,
+            reference: ReferenceReport {
+                samples: m.reference.samples,
+                arithmetic: "f64",
+                numerics: toon_core::accuracy::reference_numerics().to_string(),
+                seconds: m.reference_seconds,
+                interior_share: m.reference.interior_share(),
+            },
+            frames: settings.frames,
+            rounds: settings.rounds,
+            gpu_adapter: m.gpu_adapter.clone(),
+            pareto: "time (median ms) against the interior RMSE; a variant is on the front when \
+                     no other is at least as fast and at least as accurate, and better in one",
+        }
+    }
+
+    /// The table of `accuracy.md`, with what it was measured on.
+    pub fn markdown(&self) -> String {
+        let mut s = String::new();
+        s.push_str(&format!(
+            "# toon accuracy: {} at {}x{}\n\n\
+             Reference: {}x{} samples a pixel, {} arithmetic, `{}`, {:.1} s. \
+             Times are medians of {} frames x {} rounds; GPU: {}.\n\
+             Errors are of the CPU frame against the reference, over the RGB channels of \
+             the {:.1} % of pixels whose samples all fell on one object (silhouettes, \
+             outlines and background left out: every variant aliases them alike); \
+             `max` and `rmse` in 1/255 steps, `all rmse` over every pixel. `front` marks \
+             the Pareto fronts of (time, RMSE): c = CPU, g = GPU.\n\n",
+            self.scene,
+            self.width,
+            self.height,
+            self.reference.samples,
+            self.reference.samples,
+            self.reference.arithmetic,
+            self.reference.numerics,
+            self.reference.seconds,
+            self.frames,
+            self.rounds,
+            self.gpu_adapter.as_deref().unwrap_or("not measured"),
+            self.reference.interior_share * 100.0,
+        ));
+        s.push_str(
+            "| variant | what | CPU ms | GPU ms | max | rmse | PSNR dB | > 1/255 | GPU rmse | all rmse | front |\n\
+             |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n",
+        );
+        for v in &self.variants {
+            let front = match (v.pareto_cpu, v.pareto_gpu) {
+                (true, true) => "c g",
+                (true, false) => "c",
+                (false, true) => "g",
+                (false, false) => "",
+            };
+            s.push_str(&format!(
+                "| {}{} | {} | {:.2} | {} | {:.2} | {:.3} | {} | {:.3} % | {} | {:.3} | {} |\n",
+                v.name,
+                if v.default { " (default)" } else { "" },
+                v.description,
+                v.cpu_ms,
+                v.gpu_ms.map_or("–".to_owned(), |ms| format!("{ms:.2}")),
+                v.max_abs * 255.0,
+                v.rmse * 255.0,
+                v.psnr.map_or("∞".to_owned(), |p| format!("{p:.2}")),
+                v.over_1_255 * 100.0,
+                v.gpu_error
+                    .as_ref()
+                    .map_or("–".to_owned(), |e| format!("{:.3}", e.rmse * 255.0)),
+                v.all_pixels.rmse * 255.0,
+                front,
+            ));
+        }
+        let notes: Vec<String> = self
+            .variants
+            .iter()
+            .flat_map(|v| {
+                [
+                    v.cpu_note
+                        .as_ref()
+                        .map(|n| format!("- {} (CPU): {n}", v.name)),
+                    v.gpu_note
+                        .as_ref()
+                        .map(|n| format!("- {} (GPU): {n}", v.name)),
+                ]
+            })
+            .flatten()
+            .collect();
+        if !notes.is_empty() {
+            s.push_str("\nNotes:\n");
+            for n in notes {
+                s.push_str(&n);
+                s.push('\n');
+            }
+        }
+        s
+    }
+}
