@@ -721,7 +721,7 @@ mod tests {
             Effects::ALL,
             Effects::ALL.without(crate::program::effects::Effect::Halftone),
         ] {
-            let module = toon_fs::try_module_for(effects).unwrap();
+            let module = toon_fs::try_module_for(effects, Default::default()).unwrap();
             let demoted = demote_f16(&module, "toon_fs").unwrap();
             assert_eq!(demoted.function, "toon_fs");
             // It really is f16: without the capability it does not validate.
@@ -815,7 +815,7 @@ mod tests {
         let scene = Scene::default_scene().with_resolution(256, 144).unwrap();
         let half = emulated_toon_fragment(Precision::F16).unwrap();
         let single = emulated_toon_fragment(Precision::F32).unwrap();
-        let module = toon_fs::try_module_for(Effects::ALL).unwrap();
+        let module = toon_fs::try_module_for(Effects::ALL, Default::default()).unwrap();
         let demoted = demote_f16(&module, "toon_fs").unwrap();
         let rewritten = Emulator::new(&demoted.module, "toon_fs", Precision::F32).unwrap();
         let counts = Mutex::new([0usize; 3]);
