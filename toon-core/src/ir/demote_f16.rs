@@ -857,6 +857,7 @@ mod tests {
         let options = SimOptions {
             outline: false,
             threads: Some(2),
+            ..SimOptions::default()
         };
         render_with(&scene, &options, &fragment).unwrap();
         let [from_f16, from_f32, lanes] = counts.into_inner().unwrap();
