@@ -556,14 +556,135 @@ fn every_shading_function_matches_its_cpu_forms_at_f32() {
     }
     checked.push(c.name);
 
+    // The other anti-aliasing forms and display curves (`shading::variants`).
+    use crate::shading::variants as sv;
+    let mut variants_checked: Vec<&str> = Vec::new();
+    type ScreenHalftone = fn(Vec4x4, f32, f32, f32) -> F32x4;
+    type ScreenHalftoneScalar = fn(Vec4, f32, f32, f32) -> f32;
+    let forms: [(
+        &'static str,
+        naga::Module,
+        ScreenHalftone,
+        ScreenHalftoneScalar,
+    ); 5] = [
+        (
+            "screen_halftone_step",
+            sv::screen_halftone_step::module(),
+            |s, a, r, d| sv::screen_halftone_step::quad(s, a, r, d),
+            sv::screen_halftone_step,
+        ),
+        (
+            "screen_halftone_fwidth",
+            sv::screen_halftone_fwidth::module(),
+            |s, a, r, d| sv::screen_halftone_fwidth::quad(s, a, r, d),
+            sv::screen_halftone_fwidth,
+        ),
+        (
+            "screen_halftone_gradient",
+            sv::screen_halftone_gradient::module(),
+            |s, a, r, d| sv::screen_halftone_gradient::quad(s, a, r, d),
+            sv::screen_halftone_gradient,
+        ),
+        (
+            "screen_halftone_4x",
+            sv::screen_halftone_4x::module(),
+            |s, a, r, d| sv::screen_halftone_4x::quad(s, a, r, d),
+            sv::screen_halftone_4x,
+        ),
+        (
+            "screen_halftone_16x",
+            sv::screen_halftone_16x::module(),
+            |s, a, r, d| sv::screen_halftone_16x::quad(s, a, r, d),
+            sv::screen_halftone_16x,
+        ),
+    ];
+    for (name, module, quad, scalar) in forms {
+        let c = Check::new(name, module, none);
+        for _ in 0..quads {
+            // As `screen_halftone` above: angles where `sin` and `cos` agree, so the
+            // rest is exact.
+            let angle = loop {
+                let a = rng.range(-3.1, 3.1);
+                if trig_agrees(a) {
+                    break a;
+                }
+            };
+            let (rate, size, w) = (
+                rng.range(10.0, 120.0),
+                rng.range(0.0, 1.2),
+                rng.range(1.0, 20.0),
+            );
+            let xy = pixel_quad(Vec2::new(rng.range(-w, w), rng.range(-w, w)), 1000.0 / w);
+            let screen = Vec4x4 {
+                x: xy.x,
+                y: xy.y,
+                z: F32x4::splat(0.5),
+                w: F32x4::splat(w),
+            };
+            c.compare(
+                &[screen.into(), angle.into(), rate.into(), size.into()],
+                &[f32_lanes(quad(screen, angle, rate, size))],
+                |l| vec![scalar(screen.lane(l), angle, rate, size)],
+                exact,
+            );
+        }
+        variants_checked.push(name);
+    }
+    // Their helpers are inlined into the forms above; `halftone_uv` and the cell
+    // distance, radius, edge and 2x2 mean are exercised there.
+    variants_checked.extend([
+        "halftone_uv",
+        "halftone_cell_distance",
+        "halftone_radius",
+        "halftone_edge",
+        "halftone_step_2x2",
+    ]);
+    for (name, module, curve, curve_quad, within) in [
+        (
+            "gamma_srgb",
+            sv::gamma_srgb::module(),
+            sv::gamma_srgb as fn(Vec3) -> Vec3,
+            (|v| sv::gamma_srgb::quad(v)) as fn(Vec3x4) -> Vec3x4,
+            // `pow` is 1 ULP apart (as `gamma_convert`); times 1.055 and minus 0.055,
+            // each rounded, that is at most 3 ULP of the result.
+            (|a, b| ulps(a, b) <= 3) as fn(f32, f32) -> bool,
+        ),
+        (
+            "gamma_sqrt",
+            sv::gamma_sqrt::module(),
+            sv::gamma_sqrt,
+            |v| sv::gamma_sqrt::quad(v),
+            exact,
+        ),
+    ] {
+        let c = Check::new(name, module, none);
+        for _ in 0..quads {
+            // Both sides of the sRGB curve's linear toe (0.0031308), and negatives.
+            let v = Vec3x4 {
+                x: rng.lanes(-0.1, 1.5),
+                y: rng.lanes(0.0, 0.01),
+                z: rng.lanes(0.0, 1.0),
+            };
+            let q = curve_quad(v);
+            c.compare(
+                &[v.into()],
+                &[q.x.0, q.y.0, q.z.0],
+                |l| curve(v.lane(l)).to_array().to_vec(),
+                within,
+            );
+        }
+        variants_checked.push(name);
+    }
+    variants_checked.push("srgb_encode_channel");
+
     // Every shading function linked in has a case above.
     for shader in crate::ir::registered_shaders() {
         if let Some(name) = shader.path.strip_prefix("toon_core::shading::") {
-            assert!(
-                checked.contains(&name),
-                "no emulation check for `{}`",
-                shader.path
-            );
+            let covered = match name.strip_prefix("variants::") {
+                Some(variant) => variants_checked.contains(&variant),
+                None => checked.contains(&name),
+            };
+            assert!(covered, "no emulation check for `{}`", shader.path);
         }
     }
 }
