@@ -27,14 +27,18 @@
 //! Known differences the bounds allow for, by design:
 //! - plain `ddx`/`ddy`/`fwidth` may be coarse on a GPU (the CPU computes fine), and
 //!   `_coarse` may be computed fine: both forms are accepted where the spec allows both;
-//! - `halftone` divides by `2 * width`, which is exactly 0 in every scalar call and in
-//!   flat quads: WGSL leaves `x / 0` indeterminate, and the comparison requires the
-//!   IEEE 754 result (±inf, then clamped), which the CPU and llvmpipe compute; where the
-//!   numerator may be 0 as well (0 / 0) the result is indeterminate and any GPU value in
-//!   the clamp's range (or NaN) is accepted — such inputs are counted and printed;
-//! - `camera_fade` is `smoothstep` with reversed edges, undefined in SPIR-V; its bound
-//!   is the formula's, so it checks that the driver evaluates the formula;
-//! - `log`, `log2`, `pow` (and `gamma_convert`) of a subnormal: the GPU may flush it to
+//! - `paper::halftone` (the chapter's form; the default floors the width at
+//!   `shading::MIN_WIDTH`) divides by `2 * width`, which is exactly 0 in every scalar
+//!   call and in flat quads: WGSL leaves `x / 0` indeterminate, and the comparison
+//!   requires the IEEE 754 result (±inf, then clamped), which the CPU and llvmpipe
+//!   compute; where the numerator may be 0 as well (0 / 0) the result is indeterminate
+//!   and any GPU value in the clamp's range (or NaN) is accepted — such inputs are
+//!   counted and printed;
+//! - `paper::camera_fade` is `smoothstep` with reversed edges, undefined in SPIR-V; its
+//!   bound is the formula's, so it checks that the driver evaluates the formula (the
+//!   default puts the edges in order);
+//! - `log`, `log2`, `pow` (and `paper::gamma_convert`; the default flushes subnormal
+//!   channels to 0 itself) of a subnormal: the GPU may flush it to
 //!   0, where GLSL.std.450 (which Vulkan follows) leaves the result undefined, so these
 //!   comparisons are indeterminate. llvmpipe returns neither the CPU's value nor -inf
 //!   (`log2(3e-45)` is -127 there, -148.3 on the CPU; `pow(1e-45, 1 / 2.2)` is 4.19e-18,
@@ -874,13 +878,26 @@ fn test_texture(width: u32, height: u32) -> Arc<Texture2d> {
 }
 
 /// One of `halftone`'s lanes, as the function computes it: the distance to the cell
-/// centre and the radius.
-fn halftone_parts(rate: f32, dot_size: f32, uv: Vec2) -> (Approx, Approx) {
-    halftone_parts_at(rate, dot_size, [e(uv.x), e(uv.y)])
+/// centre and the radius (in cells for the stable form, in `uv` units for the
+/// chapter's).
+fn halftone_parts(rate: f32, dot_size: f32, uv: Vec2, stable: bool) -> (Approx, Approx) {
+    halftone_parts_at(rate, dot_size, [e(uv.x), e(uv.y)], stable)
 }
 
 /// [`halftone_parts`] at a position that is itself computed (and so carries a bound).
-fn halftone_parts_at(rate: f32, dot_size: f32, uv: [Approx; 2]) -> (Approx, Approx) {
+fn halftone_parts_at(rate: f32, dot_size: f32, uv: [Approx; 2], stable: bool) -> (Approx, Approx) {
+    if stable {
+        // fract(|u| * rate) - 0.5: one rounded product, an exact x - floor(x) (which the
+        // step function models where the product's error reaches an integer), an
+        // exact subtraction of 0.5.
+        let phase = |u: Approx| {
+            let p = u.abs().mul(e(rate));
+            p.sub(p.stepwise(f64::floor)).sub(c(0.5))
+        };
+        let dist = accuracy::length(&[phase(uv[0]), phase(uv[1])]);
+        let dot = dot_size.clamp(0.0, shading::MAX_DOT_SIZE);
+        return (dist, c(0.5).mul(e(dot)));
+    }
     let size = c(1.0).div(e(rate));
     let center = size.mul(c(0.5));
     let local = |u: Approx| {
@@ -898,35 +915,55 @@ type HalftoneArgs = (f32, f32, Vec2);
 
 /// `halftone`'s bound: the lanes' distances, the width `length(ddx(dist) - ddy(dist))`
 /// from them (fine or coarse, as plain derivatives may be either; exactly 0 for equal
-/// lanes), then `smoothstep(dist - width, dist + width, radius)`.
-fn halftone_bound(quad: &[HalftoneArgs; 4], lane: usize) -> Vec<Vec<Approx>> {
-    let parts = quad.map(|(rate, dot, uv)| halftone_parts(rate, dot, uv));
-    halftone_bound_of(parts, equal_lanes(quad), lane)
+/// lanes; at least `MIN_WIDTH` in the stable form), then
+/// `smoothstep(dist - width, dist + width, radius)`; the stable form is exactly 0 for a
+/// rate or dot size that is not positive.
+fn halftone_bound(quad: &[HalftoneArgs; 4], lane: usize, stable: bool) -> Vec<Vec<Approx>> {
+    let (rate, dot, _) = quad[lane];
+    if stable && !(rate > 0.0 && dot > 0.0) {
+        return vec![exactly(0.0)];
+    }
+    let parts = quad.map(|(rate, dot, uv)| halftone_parts(rate, dot, uv, stable));
+    halftone_bound_of(parts, equal_lanes(quad), lane, stable)
 }
 
 type ScreenHalftoneArgs = (Vec4, f32, f32, f32);
 
 /// `screen_halftone`'s bound: the normalized screen position `xy / w * 0.5 + 0.5`, its
 /// rotation (as [`rotate_uv_bound`] composes it), then [`halftone_bound`]'s steps.
-fn screen_halftone_bound(quad: &[ScreenHalftoneArgs; 4], lane: usize) -> Vec<Vec<Approx>> {
+fn screen_halftone_bound(
+    quad: &[ScreenHalftoneArgs; 4],
+    lane: usize,
+    stable: bool,
+) -> Vec<Vec<Approx>> {
+    let (_, _, rate, dot) = quad[lane];
+    if stable && !(rate > 0.0 && dot > 0.0) {
+        return vec![exactly(0.0)];
+    }
     let parts = quad.map(|(screen, angle, rate, dot)| {
         let normalized = |v: f32| e(v).div(e(screen.w)).mul(c(0.5)).add(c(0.5));
         let (px, py) = (
             normalized(screen.x).sub(c(0.5)),
             normalized(screen.y).sub(c(0.5)),
         );
+        let angle = if stable { reduced_angle(angle) } else { angle };
         let (co, si) = (e(angle).cos(), e(angle).sin());
         let uv = [
             co.mul(px).sub(si.mul(py)).add(c(0.5)),
             si.mul(px).add(co.mul(py)).add(c(0.5)),
         ];
-        halftone_parts_at(rate, dot, uv)
+        halftone_parts_at(rate, dot, uv, stable)
     });
-    halftone_bound_of(parts, equal_lanes(quad), lane)
+    halftone_bound_of(parts, equal_lanes(quad), lane, stable)
 }
 
 /// The width and `smoothstep` of `halftone` from each lane's distance and radius.
-fn halftone_bound_of(parts: [(Approx, Approx); 4], flat: bool, lane: usize) -> Vec<Vec<Approx>> {
+fn halftone_bound_of(
+    parts: [(Approx, Approx); 4],
+    flat: bool,
+    lane: usize,
+    stable: bool,
+) -> Vec<Vec<Approx>> {
     let dist = parts.map(|p| p.0);
     let (own_dist, radius) = parts[lane];
     let widths: Vec<Approx> = if flat {
@@ -954,23 +991,76 @@ fn halftone_bound_of(parts: [(Approx, Approx); 4], flat: bool, lane: usize) -> V
     widths
         .into_iter()
         .map(|width| {
-            vec![accuracy::smoothstep(
-                own_dist.sub(width),
-                own_dist.add(width),
-                radius,
-            )]
+            let width = if stable {
+                width.max(c(f64::from(shading::MIN_WIDTH)))
+            } else {
+                width
+            };
+            let h = accuracy::smoothstep(own_dist.sub(width), own_dist.add(width), radius);
+            vec![if stable { h.clamp(0.0, 1.0) } else { h }]
         })
         .collect()
 }
 
-fn softlight_channel_bound(blend: f32, base: f32, paper: bool) -> Approx {
+/// The stable `rotate_uv`'s reduced angle, computed as every target computes it: the
+/// product is correctly rounded, `fract` and the subtraction are exact, and so is the
+/// result on both sides (no multiply-add can fuse: no product is added to).
+fn reduced_angle(angle: f32) -> f32 {
+    let turns = angle * (1.0 / std::f32::consts::TAU);
+    let turns = turns - turns.floor();
+    let turns = if turns > 0.5 { turns - 1.0 } else { turns };
+    turns * std::f32::consts::TAU
+}
+
+/// `saturate_stable` as the DSL writes it (exact on both sides).
+fn saturate_stable_model(x: f32) -> f32 {
+    if x >= f32::MIN_POSITIVE {
+        x.min(1.0)
+    } else {
+        0.0
+    }
+}
+
+/// `ramp_coordinate` as the DSL writes it (exact on both sides).
+fn ramp_coordinate(x: f32) -> f32 {
+    if x > 0.0 {
+        x.min(shading::ONE_BELOW)
+    } else {
+        0.0
+    }
+}
+
+/// One channel of the stable `gamma_convert`: `min(pow(saturate_stable(x), 1 / 2.2),
+/// 1)`, where `pow(0, y)` is 0 on both sides.
+fn gamma_channel_bound(x: f32) -> Approx {
+    let base = saturate_stable_model(x);
+    if base == 0.0 {
+        return exactly(0.0)[0];
+    }
+    e(base).pow(c(f64::from(1.0f32 / 2.2))).min(c(1.0))
+}
+
+/// Which soft-light formula a bound is for.
+#[derive(Clone, Copy, PartialEq)]
+enum Form3 {
+    /// The default: operands through `saturate_stable`, result saturated.
+    Stable,
+    /// The chapter's printed sign, operands as given.
+    Paper,
+}
+
+fn softlight_channel_bound(blend: f32, base: f32, form: Form3) -> Approx {
+    let (blend, base) = match form {
+        Form3::Stable => (saturate_stable_model(blend), saturate_stable_model(base)),
+        Form3::Paper => (blend, base),
+    };
     let (b, a) = (e(blend), e(base));
     let two = c(2.0);
     let one = c(1.0);
-    if blend <= 0.5 {
+    let r = if blend <= 0.5 {
         let first = two.mul(a).mul(b);
         let second = a.mul(a).mul(one.sub(two.mul(b)));
-        if paper {
+        if form == Form3::Paper {
             first.sub(second)
         } else {
             first.add(second)
@@ -979,10 +1069,16 @@ fn softlight_channel_bound(blend: f32, base: f32, paper: bool) -> Approx {
         two.mul(a)
             .mul(one.sub(b))
             .add(a.sqrt().mul(two.mul(b).sub(one)))
+    };
+    match form {
+        Form3::Stable => r.clamp(0.0, 1.0),
+        Form3::Paper => r,
     }
 }
 
-fn rotate_uv_bound(uv: Vec2, angle: f32) -> Vec<Approx> {
+/// `rotate_uv`'s bound; the stable form takes `cos` and `sin` of the reduced angle.
+fn rotate_uv_bound(uv: Vec2, angle: f32, stable: bool) -> Vec<Approx> {
+    let angle = if stable { reduced_angle(angle) } else { angle };
     let (co, si) = (e(angle).cos(), e(angle).sin());
     let (px, py) = (e(uv.x).sub(c(0.5)), e(uv.y).sub(c(0.5)));
     vec![
@@ -1258,36 +1354,25 @@ fn shading_cases() -> Vec<Box<dyn Check>> {
         .map(|i| (i as f32 / 16.0,))
         .chain([(0.0,), (-0.0,), (1.0,), (0.5f32.next_up(),)])
         .collect();
+    type RampScalar = fn(&Texture2d, &Sampler, f32) -> f32;
+    type RampQuad = fn(&Texture2d, &Sampler, F32x4) -> F32x4;
     let ramp_case = |name: &'static str,
                      function: ShaderFn,
+                     scalar: RampScalar,
+                     quad: RampQuad,
                      sampler: Sampler,
-                     level: bool|
+                     stable: bool|
      -> Box<dyn Check> {
         let (r1, r2, r3) = (ramp.clone(), ramp.clone(), ramp.clone());
         Box::new(Case::<(f32,), f32> {
             name,
             function,
-            scalar: if level {
-                Box::new(move |&(x,)| shading::ramp_sample_level(&r1, &sampler, x))
-            } else {
-                Box::new(move |&(x,)| shading::ramp_sample(&r1, &sampler, x))
-            },
-            quad: if level {
-                Box::new(move |q| {
-                    shading::ramp_sample_level::quad(
-                        &r2,
-                        &sampler,
-                        Lanes::<f32>::from(q.map(|a| a.0)),
-                    )
-                    .into()
-                })
-            } else {
-                Box::new(move |q| {
-                    shading::ramp_sample::quad(&r2, &sampler, Lanes::<f32>::from(q.map(|a| a.0)))
-                        .into()
-                })
-            },
-            bound: lanewise(move |&(x,)| vec![texture_bound(&r3, &sampler, Vec2::new(x, 0.0))[0]]),
+            scalar: Box::new(move |&(x,)| scalar(&r1, &sampler, x)),
+            quad: Box::new(move |q| quad(&r2, &sampler, Lanes::<f32>::from(q.map(|a| a.0))).into()),
+            bound: lanewise(move |&(x,)| {
+                let u = if stable { ramp_coordinate(x) } else { x };
+                vec![texture_bound(&r3, &sampler, Vec2::new(u, 0.0))[0]]
+            }),
             inputs: inputs(name, ramp_specials.clone(), n_dot_l().prop_map(|x| (x,))),
             quads: float_quads(name, n_dot_l()),
             texture: Some((ramp.clone(), sampler)),
@@ -1366,53 +1451,104 @@ fn shading_cases() -> Vec<Box<dyn Check>> {
             inputs("halftone",
                 vec![(10.0, 0.8, Vec2::new(0.05, 0.05)), (10.0, 0.8, Vec2::ZERO), (10.0, 0.8, Vec2::new(-0.15, 0.25)), (10.0, 0.8, Vec2::new(0.095, 0.05)), (10.0, 0.0, Vec2::new(0.05, 0.05)), (1.0, 1.0, Vec2::new(0.5, 1.0))],
                 (1.0f32..64.0, float(0.0, 1.0), float(-2.0, 2.0), float(-2.0, 2.0)).prop_map(|(r, d, x, y)| (r, d, Vec2::new(x, y)))),
+            halftone_quads.clone(),
+            Arc::new(|q: &[HalftoneArgs; 4], lane| halftone_bound(q, lane, true))),
+        case!("paper::halftone", shading::paper::halftone, (repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32,
+            inputs("paper::halftone",
+                vec![(10.0, 0.8, Vec2::new(0.05, 0.05)), (10.0, 0.8, Vec2::ZERO), (10.0, 0.8, Vec2::new(-0.15, 0.25)), (10.0, 0.8, Vec2::new(0.095, 0.05)), (10.0, 0.0, Vec2::new(0.05, 0.05)), (1.0, 1.0, Vec2::new(0.5, 1.0))],
+                (1.0f32..64.0, float(0.0, 1.0), float(-2.0, 2.0), float(-2.0, 2.0)).prop_map(|(r, d, x, y)| (r, d, Vec2::new(x, y)))),
             halftone_quads,
-            Arc::new(halftone_bound)),
+            Arc::new(|q: &[HalftoneArgs; 4], lane| halftone_bound(q, lane, false))),
         case!("screen_halftone", shading::screen_halftone, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
             inputs("screen_halftone",
                 vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
                 (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_halftone_quads.clone(),
+            Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, true))),
+        case!("paper::screen_halftone", shading::paper::screen_halftone, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
+            inputs("paper::screen_halftone",
+                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
+                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
             screen_halftone_quads,
-            Arc::new(screen_halftone_bound)),
+            Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, false))),
         case!("softlight_channel", shading::softlight_channel, (blend: f32, base: f32) -> f32,
             inputs("softlight_channel", blend_specials.clone(), (float(0.0, 1.0), float(0.0, 1.0))),
-            lanewise(|&(blend, base)| vec![softlight_channel_bound(blend, base, false)])),
+            lanewise(|&(blend, base)| vec![softlight_channel_bound(blend, base, Form3::Stable)])),
         case!("softlight", shading::softlight, (blend: Vec3, base: Vec3) -> Vec3,
             inputs("softlight", blend_specials.iter().map(|&(a, b)| (Vec3::splat(a), Vec3::new(b, 1.0 - b, 0.5))).collect(), (v3_unit(), v3_unit())),
-            lanewise(|&(blend, base): &(Vec3, Vec3)| (0..3).map(|i| softlight_channel_bound(blend[i], base[i], false)).collect())),
+            lanewise(|&(blend, base): &(Vec3, Vec3)| (0..3).map(|i| softlight_channel_bound(blend[i], base[i], Form3::Stable)).collect())),
         case!("paper::softlight_channel", shading::paper::softlight_channel, (blend: f32, base: f32) -> f32,
             inputs("paper::softlight_channel", blend_specials.clone(), (float(0.0, 1.0), float(0.0, 1.0))),
-            lanewise(|&(blend, base)| vec![softlight_channel_bound(blend, base, true)])),
+            lanewise(|&(blend, base)| vec![softlight_channel_bound(blend, base, Form3::Paper)])),
         case!("paper::softlight", shading::paper::softlight, (blend: Vec3, base: Vec3) -> Vec3,
             inputs("paper::softlight", blend_specials.iter().map(|&(a, b)| (Vec3::splat(a), Vec3::new(b, 1.0 - b, 0.5))).collect(), (v3_unit(), v3_unit())),
-            lanewise(|&(blend, base): &(Vec3, Vec3)| (0..3).map(|i| softlight_channel_bound(blend[i], base[i], true)).collect())),
+            lanewise(|&(blend, base): &(Vec3, Vec3)| (0..3).map(|i| softlight_channel_bound(blend[i], base[i], Form3::Paper)).collect())),
         case!("rotate_uv", shading::rotate_uv, (uv: Vec2, angle: f32) -> Vec2,
             inputs("rotate_uv", vec![(Vec2::new(1.0, 0.5), std::f32::consts::FRAC_PI_2), (Vec2::splat(0.5), 1.3), (Vec2::ZERO, PI_BELOW), (Vec2::ONE, -PI_BELOW), (Vec2::ONE, 0.0)],
                 (float(-2.0, 3.0), float(-2.0, 3.0), float(-PI_BELOW, PI_BELOW)).prop_map(|(x, y, a)| (Vec2::new(x, y), a))),
-            lanewise(|&(uv, angle)| rotate_uv_bound(uv, angle))),
+            lanewise(|&(uv, angle)| rotate_uv_bound(uv, angle, true))),
+        case!("paper::rotate_uv", shading::paper::rotate_uv, (uv: Vec2, angle: f32) -> Vec2,
+            inputs("paper::rotate_uv", vec![(Vec2::new(1.0, 0.5), std::f32::consts::FRAC_PI_2), (Vec2::splat(0.5), 1.3), (Vec2::ZERO, PI_BELOW), (Vec2::ONE, -PI_BELOW), (Vec2::ONE, 0.0)],
+                (float(-2.0, 3.0), float(-2.0, 3.0), float(-PI_BELOW, PI_BELOW)).prop_map(|(x, y, a)| (Vec2::new(x, y), a))),
+            lanewise(|&(uv, angle)| rotate_uv_bound(uv, angle, false))),
+        case!("ramp_coordinate", shading::ramp_coordinate, (n_dot_l: f32) -> f32,
+            inputs("ramp_coordinate", ramp_specials.clone(), n_dot_l().prop_map(|x| (x,))),
+            lanewise(|&(x,)| exactly(f64::from(ramp_coordinate(x))))),
         ramp_case(
             "ramp_sample",
             shading::ramp_sample::ir,
+            shading::ramp_sample,
+            shading::ramp_sample::quad,
             Sampler::nearest_clamp(),
-            false,
+            true,
         ),
         ramp_case(
             "ramp_sample_level",
             shading::ramp_sample_level::ir,
+            shading::ramp_sample_level,
+            shading::ramp_sample_level::quad,
             Sampler::linear_clamp(),
             true,
         ),
+        ramp_case(
+            "paper::ramp_sample",
+            shading::paper::ramp_sample::ir,
+            shading::paper::ramp_sample,
+            shading::paper::ramp_sample::quad,
+            Sampler::nearest_clamp(),
+            false,
+        ),
+        ramp_case(
+            "paper::ramp_sample_level",
+            shading::paper::ramp_sample_level::ir,
+            shading::paper::ramp_sample_level,
+            shading::paper::ramp_sample_level::quad,
+            Sampler::linear_clamp(),
+            false,
+        ),
         case!("outline_width", shading::outline_width, (thickness: f32, scale: f32, min_offset: f32, max_offset: f32) -> f32,
             inputs("outline_width", vec![(0.5, 0.1, 0.01, 0.2), (0.0, 0.1, 0.01, 0.2), (10.0, 0.1, 0.01, 0.2), (0.1, 0.1, 0.01, 0.01)],
+                (float(0.0, 1.0), float(0.0, 10.0), float(0.0, 0.5), float(0.0, 0.5)).prop_map(|(t, s, a, b)| if a <= b { (t, s, a, b) } else { (t, s, b, a) })),
+            lanewise(|&(t, s, lo, hi)| vec![e(t).mul(e(s)).clamp(f64::from(lo), f64::from(hi))])),
+        case!("paper::outline_width", shading::paper::outline_width, (thickness: f32, scale: f32, min_offset: f32, max_offset: f32) -> f32,
+            inputs("paper::outline_width", vec![(0.5, 0.1, 0.01, 0.2), (0.0, 0.1, 0.01, 0.2), (10.0, 0.1, 0.01, 0.2), (0.1, 0.1, 0.01, 0.01)],
                 (float(0.0, 1.0), float(0.0, 10.0), float(0.0, 0.5), float(0.0, 0.5)).prop_map(|(t, s, a, b)| if a <= b { (t, s, a, b) } else { (t, s, b, a) })),
             lanewise(|&(t, s, lo, hi)| vec![e(t).mul(e(s)).clamp(f64::from(lo), f64::from(hi))])),
         case!("camera_fade", shading::camera_fade, (dist: f32, min_fade: f32, max_fade: f32) -> f32,
             inputs("camera_fade", vec![(2.0, 5.0, 15.0), (20.0, 5.0, 15.0), (10.0, 5.0, 15.0), (5.0, 5.0, 15.0), (15.0, 5.0, 15.0)],
                 (float(0.0, 100.0), float(0.0, 100.0), float(0.0, 100.0))
                     .prop_filter_map("min_fade < max_fade", |(d, a, b)| (a < b).then_some((d, a, b)).or((b < a).then_some((d, b, a))))),
+            lanewise(|&(d, min_fade, max_fade)| vec![c(1.0).sub(accuracy::smoothstep(e(min_fade), e(max_fade), e(d))).clamp(0.0, 1.0)])),
+        case!("paper::camera_fade", shading::paper::camera_fade, (dist: f32, min_fade: f32, max_fade: f32) -> f32,
+            inputs("paper::camera_fade", vec![(2.0, 5.0, 15.0), (20.0, 5.0, 15.0), (10.0, 5.0, 15.0), (5.0, 5.0, 15.0), (15.0, 5.0, 15.0)],
+                (float(0.0, 100.0), float(0.0, 100.0), float(0.0, 100.0))
+                    .prop_filter_map("min_fade < max_fade", |(d, a, b)| (a < b).then_some((d, a, b)).or((b < a).then_some((d, b, a))))),
             lanewise(|&(d, min_fade, max_fade)| vec![accuracy::smoothstep(e(max_fade), e(min_fade), e(d))])),
         case!("gamma_convert", shading::gamma_convert, (c: Vec3) -> Vec3,
             inputs("gamma_convert", vec![(Vec3::new(0.0, 0.5, 1.0),), (Vec3::new(f32::from_bits(1), 1e-30, 16.0),)], (float_normal(f32::MIN_POSITIVE, 16.0), float_normal(f32::MIN_POSITIVE, 16.0), float_normal(f32::MIN_POSITIVE, 16.0)).prop_map(|(x, y, z)| (Vec3::new(x, y, z),))),
+            lanewise(|&(col,): &(Vec3,)| col.to_array().iter().map(|&x| gamma_channel_bound(x)).collect())),
+        case!("paper::gamma_convert", shading::paper::gamma_convert, (c: Vec3) -> Vec3,
+            inputs("paper::gamma_convert", vec![(Vec3::new(0.0, 0.5, 1.0),), (Vec3::new(f32::from_bits(1), 1e-30, 16.0),)], (float_normal(f32::MIN_POSITIVE, 16.0), float_normal(f32::MIN_POSITIVE, 16.0), float_normal(f32::MIN_POSITIVE, 16.0)).prop_map(|(x, y, z)| (Vec3::new(x, y, z),))),
             lanewise(|&(col,): &(Vec3,)| col.to_array().iter().map(|&x| e(x).pow(c(f64::from(1.0f32 / 2.2)))).collect())),
     ]
 }

@@ -24,6 +24,7 @@
 pub mod intrinsics;
 pub mod lanes;
 pub mod math;
+pub mod stable;
 pub mod texture;
 
 pub use crate::ir::UniformBlock;
@@ -31,5 +32,6 @@ pub use glam::{Mat3, Mat4, Vec2, Vec2Swizzles, Vec3, Vec3Swizzles, Vec4, Vec4Swi
 pub use intrinsics::*;
 pub use lanes::*;
 pub use math::*;
+pub use stable::*;
 pub use texture::*;
 pub use toon_macros::{shader, ShaderIo, Uniform};

@@ -81,19 +81,38 @@ fn pipeline_state(order: u32, cull: CullFace, depth_write: bool) -> PipelineStat
     }
 }
 
+/// The modules the programs' helper functions come from, in the order file headers
+/// list them: a function of the module is named there by its Rust path.
+const SOURCE_MODULES: [&str; 2] = ["toon_core::shading", "toon_core::dsl::stable"];
+
 /// The Rust paths of the shader functions a pass is built from, for file headers: its
-/// entry points, and the shading functions its module holds.
+/// entry points, and the helper functions its module holds, grouped by the module of
+/// [`SOURCE_MODULES`] that defines a `#[shader]` function of that name (the shading
+/// functions, and the stable helpers they call).
 fn sources(entries: &[&str], module: &naga::Module) -> Vec<String> {
     let mut sources: Vec<String> = entries.iter().map(|s| s.to_string()).collect();
-    let shading: Vec<&str> = module
+    let registered: Vec<&str> = crate::ir::registered_shaders()
+        .iter()
+        .map(|s| s.path)
+        .collect();
+    let mut groups: Vec<Vec<&str>> = vec![Vec::new(); SOURCE_MODULES.len()];
+    for name in module
         .functions
         .iter()
         .filter_map(|(_, f)| f.name.as_deref())
-        .collect();
-    match shading.as_slice() {
-        [] => {}
-        [one] => sources.push(format!("toon_core::shading::{one}")),
-        many => sources.push(format!("toon_core::shading::{{{}}}", many.join(", "))),
+    {
+        let home = SOURCE_MODULES
+            .iter()
+            .position(|m| registered.contains(&format!("{m}::{name}").as_str()))
+            .unwrap_or(0);
+        groups[home].push(name);
+    }
+    for (module_path, names) in SOURCE_MODULES.iter().zip(groups) {
+        match names.as_slice() {
+            [] => {}
+            [one] => sources.push(format!("{module_path}::{one}")),
+            many => sources.push(format!("{module_path}::{{{}}}", many.join(", "))),
+        }
     }
     sources
 }

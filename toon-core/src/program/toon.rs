@@ -7,9 +7,10 @@ use crate::shading::*;
 
 /// The fragment stage's functions that must run at `highp` when the GLSL ES files are
 /// written with a `mediump` default: the screen-space halftone phase, whose cell phase
-/// `fmod(uv, 1 / repeat_rate)` and derivative-based width need more than half
-/// precision's 11 significant bits (`docs/interface.md`, "Precision").
-pub const HIGHP_FUNCTIONS: [&str; 3] = ["screen_halftone", "rotate_uv", "halftone"];
+/// `fract(|uv| * repeat_rate)` and derivative-based width need more than half
+/// precision's 11 significant bits (`docs/interface.md`, "Precision"). `sanitize`
+/// is the helper that keeps the phase finite, so the phase passes through it.
+pub const HIGHP_FUNCTIONS: [&str; 4] = ["screen_halftone", "rotate_uv", "halftone", "sanitize"];
 
 /// What the toon vertex stage hands the fragment stage.
 #[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
@@ -65,14 +66,17 @@ pub fn toon_fs(
 ) -> Vec4 {
     let diffuse = sample(diffuse_map, linear_sampler, v.uv).xyz();
     let shaded = if effects.soft_light {
-        let n_dot_l = saturate(dot(normalize(v.normal), normalize(scene.light_direction)));
+        let n_dot_l = saturate(dot(
+            normalize_stable(v.normal),
+            normalize_stable(scene.light_direction),
+        ));
         let lbtn = if effects.ramp {
             ramp_sample(light_ramp, ramp_sampler, n_dot_l) * 0.5
         } else {
             n_dot_l * 0.5
         };
         let ht_color = if effects.halftone {
-            let cam_dist = length(v.world_position - scene.camera_position);
+            let cam_dist = length_stable(v.world_position - scene.camera_position);
             let ht_alpha_fade = camera_fade(cam_dist, material.min_fade, material.max_fade);
             let dot_size = (1.0 - n_dot_l) * material.ht_scale;
             let ht_cutoff = step(material.ht_cutoff, dot_size);

@@ -8,27 +8,87 @@
 //!   angle in radians, counter-clockwise;
 //! - [`gamma_convert`] is `pow(c, 1 / 2.2)`, the display gamma the chapter's Unity
 //!   shaders assume;
-//! - [`camera_fade`] is the chapter's `smoothstep(max_fade, min_fade, d)` as written, with
-//!   reversed edges (defined in WGSL; a stable lowering is a separate variant).
+//! - [`camera_fade`] is the chapter's fade with its edges put in order,
+//!   `1 - smoothstep(min_fade, max_fade, d)`: the chapter's reversed edges are undefined
+//!   outside WGSL.
+//!
+//! Every function here is *stable*: it never returns NaN or Inf and stays in the range
+//! its documentation gives for every input, NaN, ±Inf, zero and negative rates and
+//! sizes included, and each says what it returns for those. The stability is written
+//! in the DSL (with the helpers of [`crate::dsl::stable`]), so every target computes
+//! the same stable thing, not only the CPU. The chapter's literal forms, with the same
+//! signatures, are in [`paper`]; `docs/numerics.md` catalogues the hard cases, what each
+//! target does with them, and the tests that show where the literal forms break.
 
 pub mod paper;
 
 use crate::dsl::*;
 
+/// The largest cell phase kept, in cells: from 2^23 on every f32 is an integer, so the
+/// phase within a cell is 0 anyway; the cap only turns +Inf into a finite value.
+pub const MAX_CELLS: f32 = 8_388_608.0;
+
+/// The narrowest anti-aliasing width of the halftone, in cells: 2^-10.
+///
+/// The chapter's width `length(ddx(dist) - ddy(dist))` is exactly 0 in flat quads and
+/// on the 45° diagonal through every dot centre, and `smoothstep` with equal edges is
+/// undefined in GLSL, SPIR-V and MSL. 2^-10 of a cell keeps `dist - width < dist +
+/// width` with room to spare: the distance is at most 0.71 cell, where an f32's step is
+/// 2^-24 and even a half float's is 2^-11. It is below a pixel for cells up to 1024
+/// pixels wide, so the edge stays as hard as the chapter's where the width is 0.
+pub const MIN_WIDTH: f32 = 1.0 / 1024.0;
+
+/// The largest dot size kept: a dot of radius one cell covers the whole cell (its
+/// corners are 0.71 cell from the centre).
+pub const MAX_DOT_SIZE: f32 = 2.0;
+
+/// The largest |angle| in radians kept by [`rotate_uv`] (2^24; from 2^23 on an f32
+/// angle is an integer, so larger angles are not any more precise).
+pub const MAX_ANGLE: f32 = 16_777_216.0;
+
+/// The largest |uv| component [`rotate_uv`] keeps (2^24): rotated, it stays far from
+/// f32 overflow; [`halftone`] caps the phase at [`MAX_CELLS`] anyway.
+pub const MAX_UV: f32 = 16_777_216.0;
+
+/// 1 / (2 pi), for angles in turns.
+const INV_TAU: f32 = 1.0 / std::f32::consts::TAU;
+
+/// 2 pi.
+const TAU: f32 = std::f32::consts::TAU;
+
 /// Listing 3.1's dot pattern: 1 inside a dot, 0 outside, anti-aliased over the width
 /// `length(ddx(dist) - ddy(dist))` (the chapter's *difference* of derivatives, not
-/// `fwidth`). `uv` is the rotated normalized screen position; `dot_size` in [0, 1]
-/// scales the dot radius relative to half a cell.
+/// `fwidth`). `uv` is the rotated normalized screen position; `repeat_rate` is cells
+/// per unit of `uv`; `dot_size` scales the dot radius relative to half a cell.
+///
+/// Computed in cells rather than in `uv` units, which is the chapter's formula scaled
+/// by `repeat_rate` (`smoothstep` is unchanged when its edges and `x` are scaled
+/// alike): the phase is `fract(|uv| * repeat_rate)`, one rounded product and an exact
+/// `x - floor(x)`, always in [0, 1). The chapter's `fmod(|uv|, 1 / repeat_rate)` rounds
+/// a division and a product on top, and where `|uv| * repeat_rate` is within those
+/// roundings of an integer its truncated quotient is off by one and the remainder
+/// leaves [0, cell) (below 0 or up to a cell above).
+///
+/// Always finite, in [0, 1]:
+/// - a `repeat_rate` or `dot_size` that is 0, negative or NaN gives 0 (no dots);
+/// - `dot_size` above [`MAX_DOT_SIZE`] (or +Inf) counts as [`MAX_DOT_SIZE`], a full
+///   cell;
+/// - a NaN `uv` component counts as 0, an infinite one (or an infinite rate) puts the
+///   phase at [`MAX_CELLS`]; from 2^23 cells on every phase is 0 (f32 holds no
+///   fraction there), and from about 2^16 cells the phase is quantised visibly
+///   (2^-7 cell).
+/// - The width is at least [`MIN_WIDTH`], so `smoothstep` never gets equal edges.
 #[shader]
 pub fn halftone(repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32 {
-    let size = 1.0 / repeat_rate;
-    let cell = vec2(size, size);
-    let center = cell * 0.5;
-    let local = fmod(abs(uv), cell);
-    let dist = length(local - center);
-    let radius = center.x * dot_size;
-    let width = length(ddx(dist) - ddy(dist));
-    smoothstep(dist - width, dist + width, radius)
+    let cells = vec2(
+        sanitize(abs(uv.x) * repeat_rate, 0.0, MAX_CELLS, 0.0),
+        sanitize(abs(uv.y) * repeat_rate, 0.0, MAX_CELLS, 0.0),
+    );
+    let dist = length(fract(cells) - 0.5);
+    let radius = 0.5 * sanitize(dot_size, 0.0, MAX_DOT_SIZE, 0.0);
+    let width = max(length(ddx(dist) - ddy(dist)), MIN_WIDTH);
+    let h = saturate(smoothstep(dist - width, dist + width, radius));
+    select(0.0, h, repeat_rate > 0.0 && dot_size > 0.0)
 }
 
 /// The halftone at a fragment from its interpolated clip position `screen` (the
@@ -36,6 +96,9 @@ pub fn halftone(repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32 {
 /// ([`rotate_uv`]), through [`halftone`]. The whole screen-space phase sits in this one
 /// function so a target with reduced precision can keep it at full precision as a
 /// unit: at 80 cells per screen, half precision would misplace a 1080p dot by a pixel.
+///
+/// Always finite, in [0, 1]: `screen.w == 0` (or any NaN or infinite component) makes
+/// the position NaN or infinite, which [`rotate_uv`] keeps finite.
 #[shader]
 pub fn screen_halftone(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = rotate_uv(screen.xy() / screen.w * 0.5 + 0.5, angle);
@@ -43,17 +106,26 @@ pub fn screen_halftone(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32
 }
 
 /// One channel of soft light: `blend` (the shading layer) lightens or darkens `base`.
+///
+/// Both operands are kept in [0, 1] first ([`saturate_stable`]: NaN, negative and
+/// subnormal values count as 0, values above 1 and +Inf as 1), so the root of the
+/// second branch never sees a negative base, such as one just below 0 after filtering,
+/// where the chapter's `sqrt(base)` is NaN. The result is in [0, 1].
 #[shader]
 pub fn softlight_channel(blend: f32, base: f32) -> f32 {
-    if blend <= 0.5 {
-        2.0 * base * blend + base * base * (1.0 - 2.0 * blend)
+    let b = saturate_stable(blend);
+    let a = saturate_stable(base);
+    let r = if b <= 0.5 {
+        2.0 * a * b + a * a * (1.0 - 2.0 * b)
     } else {
-        2.0 * base * (1.0 - blend) + sqrt(base) * (2.0 * blend - 1.0)
-    }
+        2.0 * a * (1.0 - b) + sqrt(a) * (2.0 * b - 1.0)
+    };
+    saturate(r)
 }
 
 /// The standard ("Photoshop") soft-light blend of `blend` over `base`, per channel;
-/// argument order as the chapter's `Softlight(htColor, diffuseMap)`.
+/// argument order as the chapter's `Softlight(htColor, diffuseMap)`. Each channel is
+/// [`softlight_channel`]'s: in [0, 1] for every input.
 #[shader]
 pub fn softlight(blend: Vec3, base: Vec3) -> Vec3 {
     vec3(
@@ -65,12 +137,45 @@ pub fn softlight(blend: Vec3, base: Vec3) -> Vec3 {
 
 /// Rotates a normalized screen position by `angle` radians (counter-clockwise) about
 /// the screen centre (0.5, 0.5), so the pattern turns in place.
+///
+/// The angle is reduced to (-pi, pi] first, in turns: `t = fract(angle / 2pi)`, less
+/// one above a half turn, times 2pi. The product is correctly rounded and `fract` and
+/// the subtraction are exact on every target, so all of them take `cos` and `sin` of
+/// the same angle, inside [-pi, pi] where GPUs promise 2^-11; given a large angle
+/// directly, llvmpipe's `sin(1e20)` is -1 and the CPU's 0.657.
+///
+/// Always finite: a NaN angle counts as 0 and |angle| is capped at [`MAX_ANGLE`]; a NaN
+/// `uv` component counts as 0.5 (the centre, which stays put), and components are
+/// capped at ±[`MAX_UV`], so the result lies within 0.5 ± 1.42 [`MAX_UV`].
 #[shader]
 pub fn rotate_uv(uv: Vec2, angle: f32) -> Vec2 {
-    let c = cos(angle);
-    let s = sin(angle);
-    let p = uv - 0.5;
+    let turns = fract(sanitize(angle, -MAX_ANGLE, MAX_ANGLE, 0.0) * INV_TAU);
+    let a = select(turns, turns - 1.0, turns > 0.5) * TAU;
+    let c = cos(a);
+    let s = sin(a);
+    let p = vec2(
+        sanitize(uv.x, -MAX_UV, MAX_UV, 0.5),
+        sanitize(uv.y, -MAX_UV, MAX_UV, 0.5),
+    ) - 0.5;
     vec2(c * p.x - s * p.y, s * p.x + c * p.y) + 0.5
+}
+
+/// The largest f32 below 1: where [`ramp_sample`] reads for `n_dot_l >= 1`.
+pub const ONE_BELOW: f32 = 0.999_999_94;
+
+/// The ramp coordinate for `n_dot_l`: in [0, [`ONE_BELOW`]], NaN giving 0 (the darkest
+/// step, as an unlit fragment).
+///
+/// The top end is the largest f32 below 1 rather than 1, so that `n_dot_l = 1` reads
+/// the last texel whatever the sampler's address mode: with a repeating sampler
+/// `u = 1` wraps to the first texel (the darkest step for a fully lit face), while
+/// `floor((1 - 2^-24) * width)` is the last texel for any width below 2^24. A GPU that
+/// quantises coordinates to fewer bits than f32 may still round it up, so the program
+/// binds a clamp-to-edge sampler, and with linear filtering a repeating sampler blends
+/// the two ends at both 0 and 1 anyway.
+#[shader]
+pub fn ramp_coordinate(n_dot_l: f32) -> f32 {
+    sanitize(n_dot_l, 0.0, ONE_BELOW, 0.0)
 }
 
 /// The light-ramp lookup at `(n_dot_l, 0)`: the red channel of the ramp texture.
@@ -78,35 +183,74 @@ pub fn rotate_uv(uv: Vec2, angle: f32) -> Vec2 {
 /// parameter is not called `ramp_sampler` so that it does not take the name of the
 /// program's sampler binding: naga's writers give every name one meaning per file, and
 /// would rename the binding.)
+///
+/// `n_dot_l` goes through [`ramp_coordinate`]: NaN reads the first texel, values at or
+/// above 1 the last, with any address mode. The result is a texel value (in [0, 1] for
+/// the 8-bit ramps toon uploads).
 #[shader]
 pub fn ramp_sample(ramp: &Texture2d, nearest: &Sampler, n_dot_l: f32) -> f32 {
-    sample(ramp, nearest, vec2(n_dot_l, 0.0)).x
+    sample(ramp, nearest, vec2(ramp_coordinate(n_dot_l), 0.0)).x
 }
 
-/// The ramp lookup at an explicit level, for stages without derivatives.
+/// The ramp lookup at an explicit level, for stages without derivatives; `n_dot_l` as
+/// in [`ramp_sample`].
 #[shader]
 pub fn ramp_sample_level(ramp: &Texture2d, nearest: &Sampler, n_dot_l: f32) -> f32 {
-    sample_level(ramp, nearest, vec2(n_dot_l, 0.0), 0.0).x
+    sample_level(ramp, nearest, vec2(ramp_coordinate(n_dot_l), 0.0), 0.0).x
 }
 
 /// How far the outline hull pushes a vertex along its averaged normal: the threshold
-/// map's value scaled, then clamped to `[min_offset, max_offset]`.
+/// map's value scaled, then clamped to `[min_offset, max_offset]` (WGSL's order: with
+/// `min_offset > max_offset`, `max_offset` wins).
+///
+/// Always finite, written with `select` so that neither a NaN nor `min_offset >
+/// max_offset` reaches `clamp` (undefined for both in SPIR-V): each operand that is NaN
+/// counts as 0 (no push) and ±Inf as ±`f32::MAX` before the product, and a product that
+/// overflows to ±Inf is clamped like any other.
 #[shader]
 pub fn outline_width(thickness: f32, scale: f32, min_offset: f32, max_offset: f32) -> f32 {
-    clamp(thickness * scale, min_offset, max_offset)
+    let lo = sanitize(min_offset, -MAX_FINITE, MAX_FINITE, 0.0);
+    let hi = sanitize(max_offset, -MAX_FINITE, MAX_FINITE, 0.0);
+    let t = sanitize(thickness, -MAX_FINITE, MAX_FINITE, 0.0);
+    let s = sanitize(scale, -MAX_FINITE, MAX_FINITE, 0.0);
+    let width = t * s;
+    let above = select(lo, width, width > lo);
+    select(hi, above, above < hi)
 }
 
-/// The chapter's camera-distance fade, `smoothstep(max_fade, min_fade, dist)`: 1 near
-/// the camera, 0 beyond `max_fade` (edges reversed as the chapter writes them).
+/// The chapter's camera-distance fade: 1 near the camera, 0 beyond `max_fade`.
+///
+/// Written `1 - smoothstep(min_fade, max_fade, dist)` with [`smoothstep_stable`]: the
+/// chapter's `smoothstep(max_fade, min_fade, dist)` (kept as [`paper::camera_fade`])
+/// has reversed edges, which only WGSL defines; for `min_fade < max_fade` the two are
+/// the same curve, since `smoothstep` is symmetric. Always in [0, 1]:
+/// - `min_fade == max_fade` (or closer than 2^-126) is a hard cut: 1 below, 0 from the
+///   fade distance on;
+/// - `min_fade > max_fade` gives WGSL's mirrored curve (0 near, 1 far);
+/// - `dist = +Inf` gives 0, a NaN `dist` or NaN fade distance gives 1 (the pattern is
+///   kept rather than faded by an undefined amount).
 #[shader]
 pub fn camera_fade(dist: f32, min_fade: f32, max_fade: f32) -> f32 {
-    smoothstep(max_fade, min_fade, dist)
+    saturate(1.0 - smoothstep_stable(min_fade, max_fade, dist))
 }
 
-/// Linear to display colour: `pow(c, 1 / 2.2)` per channel.
+/// Linear to display colour: `pow(c, 1 / 2.2)` per channel, in [0, 1].
+///
+/// Each channel is kept in [0, 1] first ([`saturate_stable`]: NaN, negative and
+/// subnormal values count as 0, values above 1 and +Inf as 1), so `pow` only sees a
+/// base in {0} ∪ [2^-126, 1] with a positive exponent, where every target defines it
+/// (GLSL leaves `pow(x < 0, y)` and `pow(0, y <= 0)` undefined) and `pow(0, y) = 0`.
+/// Values above 1 would be clamped by the 8-bit target anyway; subnormals would be
+/// flushed by some GPUs and not others (llvmpipe gives `pow(2^-127, 1/2.2)` as
+/// 5.0e-18 in a compute shader, 0 in a fragment shader, where it flushes).
 #[shader]
 pub fn gamma_convert(c: Vec3) -> Vec3 {
-    pow(c, Vec3::splat(1.0 / 2.2))
+    let linear = vec3(
+        saturate_stable(c.x),
+        saturate_stable(c.y),
+        saturate_stable(c.z),
+    );
+    min(pow(linear, Vec3::splat(1.0 / 2.2)), Vec3::ONE)
 }
 
 #[cfg(test)]
@@ -182,6 +326,57 @@ mod tests {
         assert_eq!(camera_fade(2.0, 5.0, 15.0), 1.0);
         assert_eq!(camera_fade(20.0, 5.0, 15.0), 0.0);
         assert_eq!(camera_fade(10.0, 5.0, 15.0), 0.5);
+    }
+
+    #[test]
+    fn the_defaults_say_what_nan_and_infinite_inputs_give() {
+        let nan = f32::NAN;
+        let inf = f32::INFINITY;
+        // No dots for a NaN, zero or negative rate or dot size.
+        for (rate, dot) in [
+            (nan, 0.8),
+            (0.0, 0.8),
+            (-10.0, 0.8),
+            (10.0, nan),
+            (10.0, -1.0),
+        ] {
+            assert_eq!(halftone(rate, dot, Vec2::new(0.05, 0.05)), 0.0);
+        }
+        // An infinite rate or position: the phase is capped (a corner: no dot).
+        assert_eq!(halftone(inf, 0.8, Vec2::new(0.05, 0.05)), 0.0);
+        assert_eq!(halftone(10.0, 0.8, Vec2::new(inf, nan)), 0.0);
+        assert_eq!(halftone(10.0, inf, Vec2::ZERO), 1.0);
+        assert_eq!(rotate_uv(Vec2::new(nan, nan), 0.3), Vec2::splat(0.5));
+        assert_eq!(rotate_uv(Vec2::new(1.0, 0.5), nan), Vec2::new(1.0, 0.5));
+        assert!(rotate_uv(Vec2::new(inf, -inf), inf).is_finite());
+        assert_eq!(softlight_channel(1.0, -1e-8), 0.0);
+        assert!(paper::softlight_channel(1.0, -1e-8).is_nan());
+        assert_eq!(softlight_channel(nan, nan), 0.0);
+        assert_eq!(outline_width(nan, 0.1, 0.01, 0.2), 0.01);
+        assert_eq!(outline_width(inf, inf, 0.01, 0.2), 0.2);
+        assert_eq!(outline_width(0.5, 0.1, nan, nan), 0.0);
+        assert_eq!(camera_fade(10.0, 10.0, 10.0), 0.0);
+        assert_eq!(camera_fade(9.0, 10.0, 10.0), 1.0);
+        assert_eq!(camera_fade(inf, 5.0, 15.0), 0.0);
+        assert_eq!(camera_fade(nan, 5.0, 15.0), 1.0);
+        assert_eq!(camera_fade(10.0, nan, 15.0), 1.0);
+        assert_eq!(
+            gamma_convert(Vec3::new(nan, -1.0, inf)),
+            Vec3::new(0.0, 0.0, 1.0)
+        );
+        assert!(paper::gamma_convert(Vec3::splat(-1.0)).x.is_nan());
+    }
+
+    #[test]
+    fn the_reordered_fade_is_the_chapters_curve() {
+        for i in 0..=40 {
+            let d = i as f32 * 0.5;
+            let (stable, literal) = (camera_fade(d, 5.0, 15.0), paper::camera_fade(d, 5.0, 15.0));
+            assert!(
+                (stable - literal).abs() < 1e-6,
+                "{d}: {stable} vs {literal}"
+            );
+        }
     }
 
     #[test]
