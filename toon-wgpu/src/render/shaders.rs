@@ -291,11 +291,13 @@ impl ShaderSet {
             } => {
                 let (outline_names, toon_names) =
                     check_interface(interface, |entries| &entries.spirv)?;
-                let binary = |file, words: &[u32]| compile(gpu, file, spirv(file, words)?);
-                let outline_vert = binary(OUTLINE_VERT_SPV, outline_vert)?;
-                let outline_frag = binary(OUTLINE_FRAG_SPV, outline_frag)?;
-                let toon_vert = binary(TOON_VERT_SPV, toon_vert)?;
-                let toon_frag = binary(TOON_FRAG_SPV, toon_frag)?;
+                let binary = |file, words: &[u32], entry: &str| {
+                    compile(gpu, file, spirv(file, words, entry)?)
+                };
+                let outline_vert = binary(OUTLINE_VERT_SPV, outline_vert, &outline_names.vertex)?;
+                let outline_frag = binary(OUTLINE_FRAG_SPV, outline_frag, &outline_names.fragment)?;
+                let toon_vert = binary(TOON_VERT_SPV, toon_vert, &toon_names.vertex)?;
+                let toon_frag = binary(TOON_FRAG_SPV, toon_frag, &toon_names.fragment)?;
                 PassStages {
                     outline_vertex: stage(&outline_vert, &outline_names.vertex),
                     outline_fragment: stage(&outline_frag, &outline_names.fragment),
@@ -315,7 +317,16 @@ fn wgsl(text: &str) -> wgpu::ShaderSource<'_> {
 /// `file`'s binary as naga reads it for wgpu, with the Y negation of Vulkan's clip space
 /// undone (see the module's documentation). naga's SPIR-V front end is built because
 /// wgpu's `spirv` feature needs it too.
-fn spirv(file: ShaderFile, words: &[u32]) -> Result<wgpu::ShaderSource<'static>, GpuError> {
+///
+/// A binary cut short can still parse: the entry point is declared at the start of the
+/// module, and naga drops one whose function is missing. So the module must hold
+/// `entry` as well, or the file is reported here rather than by pipeline creation,
+/// which cannot name it.
+fn spirv(
+    file: ShaderFile,
+    words: &[u32],
+    entry: &str,
+) -> Result<wgpu::ShaderSource<'static>, GpuError> {
     let options = naga::front::spv::Options {
         adjust_coordinate_space: true,
         // As wgpu's `ShaderSource::SpirV` reads binaries.
@@ -331,6 +342,15 @@ fn spirv(file: ShaderFile, words: &[u32]) -> Result<wgpu::ShaderSource<'static>,
                 error_chain(&e)
             ),
         })?;
+    if !module.entry_points.iter().any(|e| e.name == entry) {
+        return Err(GpuError::Wgpu {
+            during: file.during,
+            message: format!(
+                "naga's SPIR-V front end found no entry point `{entry}` in it (is the file \
+                 complete?); emit it again with `toon emit --target spirv`"
+            ),
+        });
+    }
     Ok(wgpu::ShaderSource::Naga(Cow::Owned(module)))
 }
 
