@@ -66,10 +66,7 @@ pub fn toon_fs(
 ) -> Vec4 {
     let diffuse = sample(diffuse_map, linear_sampler, v.uv).xyz();
     let shaded = if effects.soft_light {
-        let n_dot_l = saturate(dot(
-            normalize_stable(v.normal),
-            normalize_stable(scene.light_direction),
-        ));
+        let n_dot_l = saturate_stable(dot(normalize(v.normal), normalize(scene.light_direction)));
         let lbtn = if effects.ramp {
             ramp_sample(light_ramp, ramp_sampler, n_dot_l) * 0.5
         } else {
