@@ -128,7 +128,7 @@ mod wrap {
     /// `halftone`'s cell phase `fract(|u| * rate)`, in cells.
     #[shader]
     pub fn stable_phase(rate: f32, u: f32) -> f32 {
-        fract(sanitize(abs(u) * rate, 0.0, MAX_CELLS, 0.0))
+        fract(clamp_stable(abs(u) * rate, 0.0, MAX_CELLS))
     }
 
     /// `paper::halftone` up to its `smoothstep`: distance, width and radius (`uv` units).
@@ -148,11 +148,11 @@ mod wrap {
     #[shader]
     pub fn stable_parts(repeat_rate: f32, dot_size: f32, uv: Vec2) -> Vec3 {
         let cells = vec2(
-            sanitize(abs(uv.x) * repeat_rate, 0.0, MAX_CELLS, 0.0),
-            sanitize(abs(uv.y) * repeat_rate, 0.0, MAX_CELLS, 0.0),
+            clamp_stable(abs(uv.x) * repeat_rate, 0.0, MAX_CELLS),
+            clamp_stable(abs(uv.y) * repeat_rate, 0.0, MAX_CELLS),
         );
         let dist = length(fract(cells) - 0.5);
-        let radius = 0.5 * sanitize(dot_size, 0.0, MAX_DOT_SIZE, 0.0);
+        let radius = 0.5 * clamp_stable(dot_size, 0.0, MAX_DOT_SIZE);
         let width = max(length(ddx(dist) - ddy(dist)), MIN_WIDTH);
         vec3(dist, width, radius)
     }
@@ -2038,6 +2038,15 @@ fn the_defaults_never_return_nan_or_inf_over_random_inputs() {
         assert!(
             r.is_finite() && lo <= r && r <= hi,
             "{form} sanitize -> {r} outside [{lo}, {hi}]"
+        );
+    }
+    let ordered =
+        (nasty(), -1e30f32..1e30, -1e30f32..1e30).prop_map(|(x, a, b)| (x, a.min(b), a.max(b)));
+    let clamped = forms!(clamp_stable, (x: f32, low: f32, high: f32) -> f32, draw("clamp_stable", n(), ordered));
+    for (form, (_, lo, hi), r) in clamped.each() {
+        assert!(
+            r.is_finite() && lo <= r && r <= hi,
+            "{form} clamp_stable -> {r} outside [{lo}, {hi}]"
         );
     }
     forms!(saturate_stable, (x: f32) -> f32, draw("saturate_stable", n(), nasty().prop_map(|x| (x,))))

@@ -620,7 +620,8 @@ where
     a.zip3(b, t, |a, b, t| a * (1.0 - t) + b * t)
 }
 
-/// 1 if `edge <= x`, else 0, componentwise; NaN on either side gives 0.
+/// 1 if `edge <= x`, else 0, componentwise (WGSL's definition); NaN on either side gives
+/// 0. SPIR-V's `Step` is `x < edge ? 0 : 1`, which gives 1 for NaN (llvmpipe does).
 #[inline]
 pub fn step<A: Join<B>, B>(edge: A, x: B) -> A::Out
 where
@@ -633,7 +634,10 @@ where
 /// `t * t * (3 - 2t)` with `t = clamp((x - low) / (high - low), 0, 1)`, computed
 /// literally: equal edges give 0 below/at the edge and 1 above (0/0 is NaN, which the
 /// clamp turns into 0), reversed edges give the mirrored curve. Neither is guarded, so
-/// their results stay visible (WGSL leaves `low >= high` undefined).
+/// their results stay visible: WGSL computes the formula at run time (and refuses
+/// constant edges with `low >= high`), GLSL, SPIR-V and MSL leave `low >= high`
+/// undefined. [`smoothstep_stable`](crate::dsl::stable::smoothstep_stable) is defined
+/// for both on every target.
 #[inline]
 #[allow(
     clippy::manual_clamp,

@@ -45,6 +45,15 @@ pub fn sanitize(x: f32, low: f32, high: f32, if_nan: f32) -> f32 {
     select(high, above_low, above_low < high)
 }
 
+/// `x` clamped to `[low, high]`, with NaN giving `low`: [`sanitize`] with
+/// `if_nan = low`, in two `select`s instead of three (NaN and -Inf need not be told
+/// apart when both give `low`). Expects `low <= high`.
+#[shader]
+pub fn clamp_stable(x: f32, low: f32, high: f32) -> f32 {
+    let above_low = select(low, x, x > low);
+    select(high, above_low, above_low < high)
+}
+
 /// `clamp(x, 0, 1)` that is 0 for NaN and for every value below the smallest normal
 /// (negative, ±0, subnormal), and 1 for `x >= 1` and +Inf.
 ///
@@ -87,18 +96,18 @@ pub fn smoothstep_stable(low: f32, high: f32, x: f32) -> f32 {
 /// squared sum passes 3.4e38, from |v| = 1.8e19) and exact for tiny vectors (plain
 /// `length` is 0 once the squares underflow, below |v| = 1e-19). At half precision
 /// (GLSL ES `mediump`) it is what keeps a distance over 256 finite: there the squared
-/// sum overflows at 65504. NaN components count as 0 and ±Inf as ±`f32::MAX`; the zero
-/// vector (and, on a GPU that flushes them, a subnormal one) has length 0; the result
-/// is capped at `f32::MAX`. (The test for the zero vector is `m > 0`, which holds at
-/// half precision too; see [`normalize_stable`].)
+/// sum overflows at 65504. The zero vector (and, on a GPU that flushes them, a
+/// subnormal one) has length 0. A NaN or infinite component makes the length NaN
+/// whatever `max` does with it, and the last step turns that into `f32::MAX` (an
+/// unknown distance counts as far); finite results are capped at `f32::MAX` too. (The
+/// test for the zero vector is `m > 0`, which holds at half precision too; see
+/// [`normalize_stable`]. The components are divided by `m`, not multiplied by `1 / m`,
+/// which would overflow for subnormal `m`.)
 #[shader]
 pub fn length_stable(v: Vec3) -> f32 {
-    let x = sanitize(v.x, -MAX_FINITE, MAX_FINITE, 0.0);
-    let y = sanitize(v.y, -MAX_FINITE, MAX_FINITE, 0.0);
-    let z = sanitize(v.z, -MAX_FINITE, MAX_FINITE, 0.0);
-    let m = max(max(abs(x), abs(y)), abs(z));
+    let m = max(max(abs(v.x), abs(v.y)), abs(v.z));
     let scale = select(1.0, m, m > 0.0);
-    min(m * length(vec3(x, y, z) / scale), MAX_FINITE)
+    sanitize(m * length(v / scale), 0.0, MAX_FINITE, MAX_FINITE)
 }
 
 /// `normalize(v)` that is the zero vector where the direction is undefined: for the
@@ -141,6 +150,15 @@ mod tests {
     }
 
     #[test]
+    fn clamp_stable_gives_low_for_nan() {
+        assert_eq!(clamp_stable(0.25, 0.0, 1.0), 0.25);
+        assert_eq!(clamp_stable(NAN, 0.0, 1.0), 0.0);
+        assert_eq!(clamp_stable(INF, 0.0, 1.0), 1.0);
+        assert_eq!(clamp_stable(-INF, 0.0, 1.0), 0.0);
+        assert_eq!(clamp_stable(2.0, 1.0, 0.0), 0.0, "low > high gives high");
+    }
+
+    #[test]
     fn saturate_stable_flushes_subnormals_and_nan_to_zero() {
         for x in [NAN, -INF, -1.0, -0.0, 0.0, SUB, -SUB] {
             assert_eq!(saturate_stable(x), 0.0, "{x}");
@@ -179,7 +197,8 @@ mod tests {
         assert_eq!(length(Vec3::new(3e-25, 0.0, 4e-25)), 0.0);
         assert!((length_stable(Vec3::new(3e-25, 0.0, 4e-25)) / 5e-25 - 1.0).abs() < 1e-6);
         assert_eq!(length_stable(Vec3::ZERO), 0.0);
-        assert_eq!(length_stable(Vec3::new(NAN, 3.0, 4.0)), 5.0);
+        assert_eq!(length_stable(Vec3::new(NAN, 3.0, 4.0)), f32::MAX);
+        assert_eq!(length_stable(Vec3::new(1e-40, 0.0, 0.0)), 1e-40);
         assert_eq!(length_stable(Vec3::new(INF, INF, 0.0)), f32::MAX);
     }
 

@@ -8,9 +8,15 @@ use crate::shading::*;
 /// The fragment stage's functions that must run at `highp` when the GLSL ES files are
 /// written with a `mediump` default: the screen-space halftone phase, whose cell phase
 /// `fract(|uv| * repeat_rate)` and derivative-based width need more than half
-/// precision's 11 significant bits (`docs/interface.md`, "Precision"). `sanitize`
-/// is the helper that keeps the phase finite, so the phase passes through it.
-pub const HIGHP_FUNCTIONS: [&str; 4] = ["screen_halftone", "rotate_uv", "halftone", "sanitize"];
+/// precision's 11 significant bits (`docs/interface.md`, "Precision"). `sanitize` and
+/// `clamp_stable` are the helpers that keep the phase finite, so it passes through them.
+pub const HIGHP_FUNCTIONS: [&str; 5] = [
+    "screen_halftone",
+    "rotate_uv",
+    "halftone",
+    "sanitize",
+    "clamp_stable",
+];
 
 /// What the toon vertex stage hands the fragment stage.
 #[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]

@@ -42,10 +42,6 @@ pub const MIN_WIDTH: f32 = 1.0 / 1024.0;
 /// corners are 0.71 cell from the centre).
 pub const MAX_DOT_SIZE: f32 = 2.0;
 
-/// The largest |angle| in radians kept by [`rotate_uv`] (2^24; from 2^23 on an f32
-/// angle is an integer, so larger angles are not any more precise).
-pub const MAX_ANGLE: f32 = 16_777_216.0;
-
 /// The largest |uv| component [`rotate_uv`] keeps (2^24): rotated, it stays far from
 /// f32 overflow; [`halftone`] caps the phase at [`MAX_CELLS`] anyway.
 pub const MAX_UV: f32 = 16_777_216.0;
@@ -81,11 +77,11 @@ const TAU: f32 = std::f32::consts::TAU;
 #[shader]
 pub fn halftone(repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32 {
     let cells = vec2(
-        sanitize(abs(uv.x) * repeat_rate, 0.0, MAX_CELLS, 0.0),
-        sanitize(abs(uv.y) * repeat_rate, 0.0, MAX_CELLS, 0.0),
+        clamp_stable(abs(uv.x) * repeat_rate, 0.0, MAX_CELLS),
+        clamp_stable(abs(uv.y) * repeat_rate, 0.0, MAX_CELLS),
     );
     let dist = length(fract(cells) - 0.5);
-    let radius = 0.5 * sanitize(dot_size, 0.0, MAX_DOT_SIZE, 0.0);
+    let radius = 0.5 * clamp_stable(dot_size, 0.0, MAX_DOT_SIZE);
     let width = max(length(ddx(dist) - ddy(dist)), MIN_WIDTH);
     let h = saturate(smoothstep(dist - width, dist + width, radius));
     select(0.0, h, repeat_rate > 0.0 && dot_size > 0.0)
@@ -144,12 +140,14 @@ pub fn softlight(blend: Vec3, base: Vec3) -> Vec3 {
 /// the same angle, inside [-pi, pi] where GPUs promise 2^-11; given a large angle
 /// directly, llvmpipe's `sin(1e20)` is -1 and the CPU's 0.657.
 ///
-/// Always finite: a NaN angle counts as 0 and |angle| is capped at [`MAX_ANGLE`]; a NaN
-/// `uv` component counts as 0.5 (the centre, which stays put), and components are
-/// capped at ±[`MAX_UV`], so the result lies within 0.5 ± 1.42 [`MAX_UV`].
+/// Always finite: a NaN or infinite angle counts as 0 (its turns are NaN, which
+/// [`clamp_stable`] makes 0), and from 2^23 turns on every angle is a whole number of
+/// turns; a NaN `uv` component counts as 0.5 (the centre, which stays put), and
+/// components are capped at ±[`MAX_UV`], so the result lies within 0.5 ± 1.42
+/// [`MAX_UV`].
 #[shader]
 pub fn rotate_uv(uv: Vec2, angle: f32) -> Vec2 {
-    let turns = fract(sanitize(angle, -MAX_ANGLE, MAX_ANGLE, 0.0) * INV_TAU);
+    let turns = clamp_stable(fract(angle * INV_TAU), 0.0, 1.0);
     let a = select(turns, turns - 1.0, turns > 0.5) * TAU;
     let c = cos(a);
     let s = sin(a);
@@ -175,7 +173,7 @@ pub const ONE_BELOW: f32 = 0.999_999_94;
 /// the two ends at both 0 and 1 anyway.
 #[shader]
 pub fn ramp_coordinate(n_dot_l: f32) -> f32 {
-    sanitize(n_dot_l, 0.0, ONE_BELOW, 0.0)
+    clamp_stable(n_dot_l, 0.0, ONE_BELOW)
 }
 
 /// The light-ramp lookup at `(n_dot_l, 0)`: the red channel of the ramp texture.
