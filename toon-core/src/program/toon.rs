@@ -9,14 +9,17 @@ use crate::shading::*;
 
 /// The fragment stage's functions that must run at `highp` when the GLSL ES files are
 /// written with a `mediump` default: the screen-space halftone phase, whose cell phase
-/// `fmod(uv, 1 / repeat_rate)` and derivative-based width need more than half
-/// precision's 11 significant bits (`docs/interface.md`, "Precision").
+/// `fract(|uv| * repeat_rate)` and derivative-based width need more than half
+/// precision's 11 significant bits (`docs/interface.md`, "Precision"). `sanitize` and
+/// `clamp_stable` are the helpers that keep the phase finite, so it passes through them.
 /// The other anti-aliasing forms (`shading::variants`) are listed too, so that a
 /// program built with them keeps the same precision.
-pub const HIGHP_FUNCTIONS: [&str; 13] = [
+pub const HIGHP_FUNCTIONS: [&str; 15] = [
     "screen_halftone",
     "rotate_uv",
     "halftone",
+    "sanitize",
+    "clamp_stable",
     "halftone_uv",
     "halftone_cell_distance",
     "halftone_radius",
@@ -86,14 +89,14 @@ pub fn toon_fs(
 ) -> Vec4 {
     let diffuse = sample(diffuse_map, linear_sampler, v.uv).xyz();
     let shaded = if effects.soft_light {
-        let n_dot_l = saturate(dot(normalize(v.normal), normalize(scene.light_direction)));
+        let n_dot_l = saturate_stable(dot(normalize(v.normal), normalize(scene.light_direction)));
         let lbtn = if effects.ramp {
             ramp_sample(light_ramp, ramp_sampler, n_dot_l) * 0.5
         } else {
             n_dot_l * 0.5
         };
         let ht_color = if effects.halftone {
-            let cam_dist = length(v.world_position - scene.camera_position);
+            let cam_dist = length_stable(v.world_position - scene.camera_position);
             let ht_alpha_fade = camera_fade(cam_dist, material.min_fade, material.max_fade);
             let dot_size = (1.0 - n_dot_l) * material.ht_scale;
             let ht_cutoff = step(material.ht_cutoff, dot_size);
