@@ -39,10 +39,13 @@ pub mod toon;
 
 pub use clip::{ClipVertex, Viewport, WindowVertex};
 pub use raster::{
-    execute, render_target, BandRaster, Cull, Draw, FragmentStage, QuadInput, RasterState,
+    execute, render_into, render_target, BandRaster, Cull, Draw, FragmentStage, QuadInput,
+    RasterState,
 };
 pub use target::{encode_unorm8, Band, Target};
-pub use toon::{render, render_linear_with, render_with, toon_fragment, ToonContext, ToonFragment};
+pub use toon::{
+    render, render_linear_with, render_with, toon_fragment, Renderer, ToonContext, ToonFragment,
+};
 
 /// The largest width or height a render may have: lavapipe's `maxImageDimension2D`,
 /// so that every size the simulator accepts, the GPU side can render too.

@@ -310,9 +310,24 @@ pub fn render_target(
     draws: &[&dyn BandRaster],
     threads: usize,
 ) -> Target {
-    let mut target = Target::zeroed(width, height);
-    run_bands(&mut target, Some(encode_unorm8(clear)), draws, threads);
+    let mut target = Target::empty();
+    render_into(&mut target, width, height, clear, draws, threads);
     target
+}
+
+/// [`render_target`] into `target`, whatever it held before: it becomes a `width` x
+/// `height` target, its buffers reused where they are large enough (see
+/// `Target::prepare_uncleared`), so that frame after frame costs no new memory.
+pub fn render_into(
+    target: &mut Target,
+    width: u32,
+    height: u32,
+    clear: Vec4,
+    draws: &[&dyn BandRaster],
+    threads: usize,
+) {
+    target.prepare_uncleared(width, height);
+    run_bands(target, Some(encode_unorm8(clear)), draws, threads);
 }
 
 /// [`execute`], clearing each band to `clear` first if it is given.

@@ -9,7 +9,7 @@
 //! accuracy reference).
 
 use glam::Vec4;
-use image::RgbaImage;
+use image::{ImageBuffer, Rgba, RgbaImage};
 
 use crate::dsl::lanes::{F32x4, Vec4x4};
 use crate::dsl::math::rounding::small_integer_to_i32;
@@ -51,18 +51,43 @@ impl Target {
         target
     }
 
-    /// A target of zeroed buffers, for [`super::raster::render_target`] only, which
-    /// clears each band itself before drawing into it (on the thread that draws it,
-    /// while its rows are in cache). Zeroed memory costs nothing until it is touched.
-    pub(super) fn zeroed(width: u32, height: u32) -> Self {
-        let pixels = width as usize * height as usize;
+    /// A target of no pixels, holding no memory: the start of a [`super::Renderer`]'s.
+    pub(super) fn empty() -> Self {
         Self {
-            width,
-            height,
-            color: vec![0; pixels * 4],
-            depth: vec![0.0; pixels],
+            width: 0,
+            height: 0,
+            color: Vec::new(),
+            depth: Vec::new(),
             linear: Vec::new(),
         }
+    }
+
+    /// Makes this a `width` x `height` target whose pixels hold anything, for
+    /// [`super::raster::render_into`] only, which clears each band itself before drawing
+    /// into it (on the thread that draws it, while its rows are in cache).
+    ///
+    /// The buffers are kept where they are large enough, so a renderer drawing frame
+    /// after frame writes into memory it already has: fresh pages cost a page fault each
+    /// on first touch, about as much as drawing them. Buffers too small are replaced by
+    /// zeroed ones, which cost nothing until touched (the band clear is their first
+    /// write). Never keeps a linear buffer.
+    pub(super) fn prepare_uncleared(&mut self, width: u32, height: u32) {
+        let pixels = width as usize * height as usize;
+        self.width = width;
+        self.height = height;
+        if self.color.capacity() < pixels * 4 {
+            self.color = Vec::new();
+            self.color = vec![0; pixels * 4];
+        } else {
+            self.color.resize(pixels * 4, 0);
+        }
+        if self.depth.capacity() < pixels {
+            self.depth = Vec::new();
+            self.depth = vec![0.0; pixels];
+        } else {
+            self.depth.resize(pixels, 0.0);
+        }
+        self.linear = Vec::new();
     }
 
     /// Width in pixels.
@@ -97,6 +122,17 @@ impl Target {
                 self.color[i + 3],
             ]
         })
+    }
+
+    /// The colour buffer, 4 bytes (RGBA) a pixel, row-major from the top row.
+    pub fn color(&self) -> &[u8] {
+        &self.color
+    }
+
+    /// The colour buffer as an image borrowed from the target (no copy).
+    pub fn image(&self) -> ImageBuffer<Rgba<u8>, &[u8]> {
+        ImageBuffer::from_raw(self.width, self.height, &self.color[..])
+            .expect("the colour buffer holds width * height RGBA pixels")
     }
 
     /// The colour buffer as an image (no copy).

@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
 
 use super::cpu_features;
-use super::raster::{execute, render_target, BandRaster, Cull, Draw, QuadInput, RasterState};
+use super::raster::{execute, render_into, BandRaster, Cull, Draw, QuadInput, RasterState};
 use super::target::Target;
 use super::{ClipVertex, SimError, SimOptions, MAX_SIZE};
 use crate::dsl::lanes::{Vec2x4, Vec3x4, Vec4x4};
@@ -102,9 +102,9 @@ fn lanes(q: &QuadInput<TOON_VARYINGS>) -> ToonVaryingsLanes {
 
 /// Renders `scene` with the technique's own fragment stages.
 pub fn render(scene: &Scene, options: &SimOptions) -> Result<image::RgbaImage, SimError> {
-    // A static call of `toon_fragment` (not through `dyn`), so that it is inlined into
-    // the rasterizer's loop.
-    render_generic(scene, options, &toon_fragment)
+    let mut renderer = Renderer::new();
+    renderer.render(scene, options)?;
+    Ok(renderer.into_target().into_image())
 }
 
 /// Renders `scene` with `fragment` as the toon pass's fragment stage (the outline pass,
@@ -114,7 +114,9 @@ pub fn render_with(
     options: &SimOptions,
     fragment: &ToonFragment<'_>,
 ) -> Result<image::RgbaImage, SimError> {
-    render_generic(scene, options, fragment)
+    let mut renderer = Renderer::new();
+    renderer.render_with(scene, options, fragment)?;
+    Ok(renderer.into_target().into_image())
 }
 
 /// [`render_with`] that returns every pixel's colour as the fragment stage wrote it,
@@ -132,21 +134,81 @@ pub fn render_linear_with(
     Ok(target.linear().expect("made with a linear buffer").to_vec())
 }
 
-/// [`render_with`] for any fragment stage type.
-fn render_generic<F>(
-    scene: &Scene,
-    options: &SimOptions,
-    fragment: &F,
-) -> Result<image::RgbaImage, SimError>
-where
-    F: Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x4 + Sync + ?Sized,
-{
-    let mut image = None;
-    draw_scene(scene, options, fragment, |draws, threads| {
-        let target = render_target(scene.width, scene.height, scene.background, draws, threads);
-        image = Some(target.into_image());
-    })?;
-    Ok(image.expect("the scene was drawn"))
+/// Renders frame after frame into buffers it keeps: what [`render`] and [`render_with`]
+/// do, for a caller that draws many frames (an animation, a benchmark) and can read
+/// each one before drawing the next.
+///
+/// A frame of `render` gets new colour and depth buffers (8 bytes a pixel, 16 MB at
+/// 1920x1080), whose pages the kernel maps and zeroes on first touch and unmaps when the
+/// image is dropped; that costs about as much as a tenth of the frame. A `Renderer`
+/// draws each frame into the previous one's buffers (cleared band by band as always),
+/// so from the second frame of a size on no memory is allocated for the target, and
+/// the bytes are the same as `render`'s.
+#[derive(Debug)]
+pub struct Renderer {
+    target: Target,
+}
+
+impl Default for Renderer {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Renderer {
+    /// A renderer that holds no memory yet (the first frame allocates its buffers).
+    pub fn new() -> Self {
+        Self {
+            target: Target::empty(),
+        }
+    }
+
+    /// Renders `scene` with the technique's own fragment stages, as [`render`] does; the
+    /// frame stays in the renderer until the next call.
+    pub fn render(&mut self, scene: &Scene, options: &SimOptions) -> Result<&Target, SimError> {
+        // A static call of `toon_fragment` (not through `dyn`), so that it is inlined
+        // into the rasterizer's loop.
+        self.render_generic(scene, options, &toon_fragment)
+    }
+
+    /// Renders `scene` with `fragment` as the toon pass's fragment stage, as
+    /// [`render_with`] does.
+    pub fn render_with(
+        &mut self,
+        scene: &Scene,
+        options: &SimOptions,
+        fragment: &ToonFragment<'_>,
+    ) -> Result<&Target, SimError> {
+        self.render_generic(scene, options, fragment)
+    }
+
+    /// The last frame rendered (an empty target before the first).
+    pub fn target(&self) -> &Target {
+        &self.target
+    }
+
+    /// The last frame rendered, taken out of the renderer.
+    pub fn into_target(self) -> Target {
+        self.target
+    }
+
+    /// [`Self::render_with`] for any fragment stage type.
+    fn render_generic<F>(
+        &mut self,
+        scene: &Scene,
+        options: &SimOptions,
+        fragment: &F,
+    ) -> Result<&Target, SimError>
+    where
+        F: Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x4 + Sync + ?Sized,
+    {
+        let target = &mut self.target;
+        draw_scene(scene, options, fragment, |draws, threads| {
+            let (width, height) = (scene.width, scene.height);
+            render_into(target, width, height, scene.background, draws, threads);
+        })?;
+        Ok(&self.target)
+    }
 }
 
 /// Checks `scene`, builds its draws and hands them, with the thread count, to `run`.
@@ -465,6 +527,32 @@ mod tests {
                 .count();
             assert!(rounded > 100, "{rounded} pixels off the 8-bit grid");
         }
+    }
+
+    #[test]
+    fn a_renderer_reusing_its_buffers_renders_what_a_fresh_render_does() {
+        // Larger, smaller (the old frame's pixels are still in the buffers), the same
+        // size again, and larger than ever (new buffers), on one thread and on two.
+        let mut renderer = Renderer::new();
+        assert_eq!(renderer.target().width(), 0);
+        for (i, (w, h)) in [(120, 90), (64, 48), (64, 48), (150, 97)]
+            .into_iter()
+            .enumerate()
+        {
+            let s = scene(w, h);
+            let options = options(true, 1 + i % 2);
+            let fresh = render(&s, &options).unwrap();
+            let frame = renderer.render(&s, &options).unwrap();
+            assert_eq!((frame.width(), frame.height()), (w, h));
+            assert!(frame.color() == fresh.as_raw().as_slice(), "frame {i}");
+            assert_eq!(frame.image().dimensions(), fresh.dimensions());
+        }
+        let fragment: &ToonFragment<'_> = &toon_fragment;
+        let s = scene(64, 48);
+        let with = renderer
+            .render_with(&s, &options(false, 2), fragment)
+            .unwrap();
+        assert!(with.color() == render(&s, &options(false, 2)).unwrap().as_raw().as_slice());
     }
 
     #[test]

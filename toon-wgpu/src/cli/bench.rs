@@ -6,11 +6,12 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use serde::Serialize;
 use toon_core::scene::Scene;
+use toon_core::sim::{self, SimOptions};
 use toon_wgpu::gpu::Gpu;
 use toon_wgpu::render::{GpuRenderer, RenderOptions};
 
 use super::progress;
-use super::render::{render_cpu, SceneArgs};
+use super::render::SceneArgs;
 
 /// Measure frame times: the GPU's from submit until the frame is read back, the CPU's
 /// over the whole simulator call; prints the medians and their ratio.
@@ -141,14 +142,24 @@ fn bench_gpu(renderer: &GpuRenderer, scene: &Scene, frames: u32) -> anyhow::Resu
     result
 }
 
-/// The median wall time of `frames` calls of the CPU simulator.
+/// The median wall time of `frames` calls of the CPU simulator: one `sim::Renderer`
+/// drawing every frame, as an application rendering frame after frame would, so that
+/// from the second frame on the colour and depth buffers are the previous frame's
+/// (the same bytes as `toon render --backend cpu`; see `sim::Renderer`).
 fn bench_cpu(scene: &Scene, frames: u32) -> anyhow::Result<Duration> {
     let bar = progress::bar(u64::from(frames), "cpu frames");
+    let options = SimOptions {
+        outline: true,
+        threads: None,
+    };
+    let mut renderer = sim::Renderer::new();
     let result = (|| {
         let mut times = Vec::with_capacity(frames as usize);
         for _ in 0..frames {
             let start = Instant::now();
-            render_cpu(scene, true)?;
+            renderer
+                .render(scene, &options)
+                .context("the CPU render failed")?;
             times.push(start.elapsed());
             bar.inc(1);
         }
