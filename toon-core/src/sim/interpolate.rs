@@ -43,9 +43,24 @@ pub struct Plane {
 
 impl Plane {
     /// The plane at the four lanes `(x[l], y[l])` of a quad.
+    ///
+    /// Written out lane by lane, not with `array::from_fn`: that one is not always
+    /// inlined, and out of line it is compiled for the baseline target, where each
+    /// `mul_add` is a call into libm instead of one FMA instruction.
     #[inline(always)]
     pub fn at(&self, x: &[f32; 4], y: &[f32; 4]) -> [f32; 4] {
-        std::array::from_fn(|l| self.dady.mul_add(y[l], self.dadx.mul_add(x[l], self.a0)))
+        [
+            self.at_pixel(x[0], y[0]),
+            self.at_pixel(x[1], y[1]),
+            self.at_pixel(x[2], y[2]),
+            self.at_pixel(x[3], y[3]),
+        ]
+    }
+
+    /// The plane at one pixel: `fma(dady, Y, fma(dadx, X, a0))`.
+    #[inline(always)]
+    fn at_pixel(&self, x: f32, y: f32) -> f32 {
+        self.dady.mul_add(y, self.dadx.mul_add(x, self.a0))
     }
 }
 
@@ -126,14 +141,17 @@ impl<const N: usize> Interpolants<N> {
     }
 
     /// `1/w` and the varyings at the four lanes `(x[l], y[l])`.
+    ///
+    /// Plain loops rather than `array::from_fn`, for the reason given at [`Plane::at`].
     #[inline(always)]
     pub fn quad(&self, x: &[f32; 4], y: &[f32; 4]) -> QuadValues<N> {
         let oow = self.oow.at(x, y);
-        let w = oow.map(|o| 1.0 / o);
-        let varyings = std::array::from_fn(|i| {
-            let a = self.varyings[i].at(x, y);
-            std::array::from_fn(|l| a[l] * w[l])
-        });
+        let w = [1.0 / oow[0], 1.0 / oow[1], 1.0 / oow[2], 1.0 / oow[3]];
+        let mut varyings = [[0.0; 4]; N];
+        for (v, plane) in varyings.iter_mut().zip(&self.varyings) {
+            let a = plane.at(x, y);
+            *v = [a[0] * w[0], a[1] * w[1], a[2] * w[2], a[3] * w[3]];
+        }
         QuadValues { oow, varyings }
     }
 }

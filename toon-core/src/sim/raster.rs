@@ -197,84 +197,104 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         let y_end = by1.min(band.y1() as i32 - 1);
         let x_start = bx0 & !1;
         let Edges { c, dcdx, dcdy } = tri.edges;
-        // Lane offsets within a quad, and each edge's change across them.
-        const DX: [i64; 4] = [0, 1, 0, 1];
-        const DY: [i64; 4] = [0, 0, 1, 1];
-        let lane_step: [[i64; 4]; 3] =
-            std::array::from_fn(|i| std::array::from_fn(|l| dcdy[i] * DY[l] - dcdx[i] * DX[l]));
+        // Each edge's change across the lanes of a quad (offsets (0, 0), (1, 0), (0, 1),
+        // (1, 1)), and from one quad to the next.
+        let mut lane_step = [[0i64; 4]; 3];
+        for i in 0..3 {
+            lane_step[i] = [0, -dcdx[i], dcdy[i], dcdy[i] - dcdx[i]];
+        }
+        let quad_step = [2 * dcdx[0], 2 * dcdx[1], 2 * dcdx[2]];
         // Only the right lanes of the last quad column and the lower lanes of the last
         // quad row can lie outside the target or band (odd sizes); the box is inside.
         let width = self.width as i32;
 
         for qy in (y_start..=y_end).step_by(2) {
-            let lower_ok = qy + 1 < band.y1() as i32;
-            let mut row: [i64; 3] =
-                std::array::from_fn(|i| c[i] + dcdy[i] * qy as i64 - dcdx[i] * x_start as i64);
-            for qx in (x_start..=bx1).step_by(2) {
-                // Non-short-circuit `&`, so the four lanes' tests are one vector each.
-                let inside: [bool; 4] = std::array::from_fn(|l| {
-                    (row[0] + lane_step[0][l] > 0)
-                        & (row[1] + lane_step[1][l] > 0)
-                        & (row[2] + lane_step[2][l] > 0)
-                });
-                for (r, d) in row.iter_mut().zip(dcdx) {
-                    *r -= 2 * d;
+            let Some((lo, hi)) = quad_span(&tri.edges, qy, x_start, bx1) else {
+                continue;
+            };
+            // Each edge's value at each lane of the quad at `lo`, less one: a lane is
+            // inside where all three are >= 0, that is where their bitwise or has no
+            // sign bit, so that the test of four lanes is two ors and a sign mask.
+            let mut e = [[0i64; 4]; 3];
+            for i in 0..3 {
+                let at_lo = c[i] + dcdy[i] * qy as i64 - dcdx[i] * lo as i64 - 1;
+                let d = lane_step[i];
+                e[i] = [at_lo + d[0], at_lo + d[1], at_lo + d[2], at_lo + d[3]];
+            }
+            // The lanes that can be written: the lower ones only inside the band.
+            let rows_ok = if qy + 1 < band.y1() as i32 {
+                0b1111
+            } else {
+                0b0011
+            };
+            for qx in (lo..=hi).step_by(2) {
+                let outside = lane_signs(lanes4(|l| e[0][l] | e[1][l] | e[2][l]));
+                for (e, d) in e.iter_mut().zip(quad_step) {
+                    *e = [e[0] - d, e[1] - d, e[2] - d, e[3] - d];
                 }
-                if inside == [false; 4] {
+                if outside == 0b1111 {
                     continue;
                 }
-                let right = qx + 1 < width;
-                let inside = [
-                    inside[0],
-                    inside[1] & right,
-                    inside[2] & lower_ok,
-                    inside[3] & right & lower_ok,
-                ];
+                // The right lanes only inside the target.
+                let cols_ok = if qx + 1 < width { 0b1111 } else { 0b0101 };
+                let inside = !outside & rows_ok & cols_ok;
                 self.shade_quad(tri, band, qx as u32, qy as u32, inside);
             }
         }
     }
 
+    /// Depth-tests, shades and writes the quad at `(qx, qy)` whose lanes in the mask
+    /// `inside` (lane `l` in bit `l`) are inside the triangle and the band.
     #[inline(always)]
-    fn shade_quad(
-        &self,
-        tri: &Triangle<N>,
-        band: &mut Band<'_>,
-        qx: u32,
-        qy: u32,
-        inside: [bool; 4],
-    ) {
+    fn shade_quad(&self, tri: &Triangle<N>, band: &mut Band<'_>, qx: u32, qy: u32, inside: u32) {
         let xf = qx as f32;
         let yf = qy as f32;
         let x = [xf, xf + 1.0, xf, xf + 1.0];
         let y = [yf, yf, yf + 1.0, yf + 1.0];
-        let z = tri.interp.z.at(&x, &y).map(|z| z.clamp(0.0, 1.0));
+        let z = tri.interp.z.at(&x, &y);
+        let z = lanes4(|l| z[l].clamp(0.0, 1.0));
         let base = band.index(qx, qy);
-        let stored = band.depth_quad(base);
-        let covered: [bool; 4] = std::array::from_fn(|l| inside[l] & (z[l] < stored[l]));
-        if covered == [false; 4] {
+        // A quad with every lane inside lies wholly in the band.
+        let stored = if inside == 0b1111 {
+            band.depth_quad_inside(base)
+        } else {
+            band.depth_quad(base)
+        };
+        let nearer = lane_mask(lanes4(|l| z[l] < stored[l]));
+        let covered = inside & nearer;
+        if covered == 0 {
             return;
         }
+        let covered_lanes = lanes4(|l| covered & 1 << l != 0);
 
         let values = tri.interp.quad(&x, &y);
+        let mut varyings = [F32x4::default(); N];
+        for (v, a) in varyings.iter_mut().zip(values.varyings) {
+            *v = F32x4(a);
+        }
         let quad = QuadInput {
             x: qx,
             y: qy,
-            covered: Boolx4(covered),
+            covered: Boolx4(covered_lanes),
             position: Vec4x4 {
-                x: F32x4(x.map(|x| x + 0.5)),
-                y: F32x4(y.map(|y| y + 0.5)),
+                x: F32x4([xf + 0.5, xf + 1.5, xf + 0.5, xf + 1.5]),
+                y: F32x4([yf + 0.5, yf + 0.5, yf + 1.5, yf + 1.5]),
                 z: F32x4(z),
                 w: F32x4(values.oow),
             },
-            varyings: values.varyings.map(F32x4),
+            varyings,
         };
         let shaded = self.fragment.shade(&quad);
         if band.keeps_linear() {
-            band.write_linear_quad(base, covered, &shaded);
+            band.write_linear_quad(base, covered_lanes, &shaded);
         }
         let color = encode_unorm8_quad(&shaded);
-        band.write_quad(base, covered, color, self.depth_write.then_some(z));
+        let depth = self.depth_write.then_some(z);
+        if covered == 0b1111 {
+            band.write_whole_quad(base, color, depth);
+        } else {
+            band.write_quad(base, covered_lanes, color, depth);
+        }
     }
 }
 
@@ -287,6 +307,77 @@ impl<const N: usize, F: FragmentStage<N>> BandRaster for Draw<N, F> {
         }
         self.raster_band_body(band);
     }
+}
+
+/// `[f(0), f(1), f(2), f(3)]`, written out: the band loop's per-lane steps must be
+/// inlined into it, and `array::from_fn` or `array::map` are not always, which leaves
+/// them compiled for the baseline target (where `mul_add` is a libm call).
+#[inline(always)]
+fn lanes4<T>(f: impl Fn(usize) -> T) -> [T; 4] {
+    [f(0), f(1), f(2), f(3)]
+}
+
+/// Four lanes' flags as a 4-bit mask, lane `l` in bit `l`.
+#[inline(always)]
+fn lane_mask(b: [bool; 4]) -> u32 {
+    b[0] as u32 | (b[1] as u32) << 1 | (b[2] as u32) << 2 | (b[3] as u32) << 3
+}
+
+/// The sign bits of four values as a 4-bit mask, lane `l` in bit `l`.
+#[inline(always)]
+fn lane_signs(v: [i64; 4]) -> u32 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_castsi128_pd, _mm_movemask_pd, _mm_set_epi64x};
+        // SAFETY: SSE2 is part of the x86-64 baseline.
+        unsafe {
+            let lo = _mm_movemask_pd(_mm_castsi128_pd(_mm_set_epi64x(v[1], v[0])));
+            let hi = _mm_movemask_pd(_mm_castsi128_pd(_mm_set_epi64x(v[3], v[2])));
+            (lo | hi << 2) as u32
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        (0..4).fold(0, |m, l| m | ((v[l] < 0) as u32) << l)
+    }
+}
+
+/// The quads of the quad row at `qy` (pixel rows `qy`, `qy + 1`) that can have a pixel
+/// inside the triangle: from the even column `lo` to `hi`, within `x_start ..= x_end`,
+/// or `None` if none can. The quads outside are those where every lane fails one edge,
+/// so skipping them leaves the same quads to the exact test (a superset of the quads
+/// that draw): a quad row of a thin or slanted triangle's box is mostly empty.
+///
+/// Each edge `E = c + dcdy Y - dcdx X` bounds the columns on one side: its largest value
+/// over the quad's lanes is at the lower or upper row (by the sign of `dcdy`) and at the
+/// left or right column (by the sign of `dcdx`), and `E > 0` there is a bound on `qx`.
+/// The bound is computed in `f64` (a division per edge instead of a walk over the
+/// empty quads) and widened by a quad on each side, far more than its rounding error
+/// within any box the target can have.
+#[inline(always)]
+fn quad_span(edges: &Edges, qy: i32, x_start: i32, x_end: i32) -> Option<(i32, i32)> {
+    let (mut lo, mut hi) = (x_start, x_end);
+    for i in 0..3 {
+        let (dcdx, dcdy) = (edges.dcdx[i], edges.dcdy[i]);
+        // The edge's largest value over the quad row's two pixel rows, at X = 0.
+        let y = i64::from(qy) + i64::from(dcdy > 0);
+        let b = edges.c[i] + dcdy * y;
+        if dcdx == 0 {
+            if b <= 0 {
+                return None;
+            }
+            continue;
+        }
+        let q = b as f64 / dcdx as f64;
+        if dcdx > 0 {
+            // Inside needs qx < b / dcdx (the quad's left column is its best).
+            hi = hi.min((q.floor() as i32).saturating_add(2));
+        } else {
+            // Inside needs qx + 1 > b / dcdx (the right column is its best).
+            lo = lo.max((q.floor() as i32).saturating_sub(3) & !1);
+        }
+    }
+    (lo <= hi).then_some((lo, hi))
 }
 
 /// Rows per band: small enough that two threads finish at nearly the same time, large

@@ -248,7 +248,42 @@ impl Band<'_> {
     pub(crate) fn depth_quad(&self, index: usize) -> [f32; 4] {
         let w = self.width as usize;
         let last = self.depth.len() - 1;
-        [index, index + 1, index + w, index + w + 1].map(|i| self.depth[i.min(last)])
+        let at = |i: usize| self.depth[i.min(last)];
+        [at(index), at(index + 1), at(index + w), at(index + w + 1)]
+    }
+
+    /// [`Band::depth_quad`] for a quad whose four pixels are all in the band: two
+    /// reads of two neighbouring pixels.
+    #[inline]
+    pub(crate) fn depth_quad_inside(&self, index: usize) -> [f32; 4] {
+        let w = self.width as usize;
+        let (top, bottom) = (
+            &self.depth[index..index + 2],
+            &self.depth[index + w..index + w + 2],
+        );
+        [top[0], top[1], bottom[0], bottom[1]]
+    }
+
+    /// [`Band::write_quad`] for a quad whose four lanes are all written: two rows of two
+    /// pixels, without a test per lane.
+    #[inline]
+    pub(crate) fn write_whole_quad(
+        &mut self,
+        index: usize,
+        rgba: [[u8; 4]; 4],
+        depth: Option<[f32; 4]>,
+    ) {
+        let w = self.width as usize;
+        let top = &mut self.color[index * 4..index * 4 + 8];
+        top[..4].copy_from_slice(&rgba[0]);
+        top[4..].copy_from_slice(&rgba[1]);
+        let bottom = &mut self.color[(index + w) * 4..(index + w) * 4 + 8];
+        bottom[..4].copy_from_slice(&rgba[2]);
+        bottom[4..].copy_from_slice(&rgba[3]);
+        if let Some(z) = depth {
+            self.depth[index..index + 2].copy_from_slice(&z[..2]);
+            self.depth[index + w..index + w + 2].copy_from_slice(&z[2..]);
+        }
     }
 
     /// Writes the lanes of a quad (upper-left pixel at `index`) where `covered`: the
