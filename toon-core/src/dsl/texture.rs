@@ -359,14 +359,30 @@ fn address(i: i64, size: u32, mode: AddressMode) -> u32 {
 const LANE_RANGE: f32 = 4_194_304.0;
 
 /// [`address`] for four in-range `i32` indices at once.
-#[inline]
+///
+/// Always inlined and written out per lane (not `array::map`, which is not always
+/// inlined), so that it is compiled for the caller's instruction set as part of
+/// [`Texture2d::sample_quad`]. Clamping is `max` then `min` rather than `i32::clamp`,
+/// which checks its bounds (the same values: `size` is at least 1).
+#[inline(always)]
 fn address_lanes(i: [i32; 4], size: u32, mode: AddressMode) -> [u32; 4] {
     let size = size as i32;
     match mode {
-        AddressMode::Repeat if size & (size - 1) == 0 => i.map(|i| (i & (size - 1)) as u32),
-        AddressMode::Repeat => i.map(|i| i.rem_euclid(size) as u32),
-        AddressMode::ClampToEdge => i.map(|i| i.clamp(0, size - 1) as u32),
+        AddressMode::Repeat if size & (size - 1) == 0 => each_index(i, |i| i & (size - 1)),
+        AddressMode::Repeat => each_index(i, |i| i.rem_euclid(size)),
+        AddressMode::ClampToEdge => each_index(i, |i| i.max(0).min(size - 1)),
     }
+}
+
+/// `f` of four indices, written out (see [`address_lanes`]).
+#[inline(always)]
+fn each_index(i: [i32; 4], f: impl Fn(i32) -> i32) -> [u32; 4] {
+    [
+        f(i[0]) as u32,
+        f(i[1]) as u32,
+        f(i[2]) as u32,
+        f(i[3]) as u32,
+    ]
 }
 
 /// How a sampler reads between texels.
