@@ -273,13 +273,25 @@ impl Texture2d {
     /// caller has checked that indices fit `u32`).
     #[inline(always)]
     fn row_starts(&self, y: [u32; 4]) -> [u32; 4] {
-        y.map(|y| y * self.width)
+        let w = self.width;
+        [y[0] * w, y[1] * w, y[2] * w, y[3] * w]
     }
 
     /// The texels at columns `x` of rows starting at `row` (see [`Self::row_starts`]).
+    ///
+    /// Read without bounds checks: sixteen checked reads a bilinear quad were a tenth of
+    /// its sampling cost, and the indices are in range by construction.
     #[inline(always)]
     fn texels_at(&self, row: [u32; 4], x: [u32; 4]) -> [Vec4; 4] {
-        std::array::from_fn(|l| self.texels[(row[l] + x[l]) as usize])
+        let at = |l: usize| {
+            let i = (row[l] + x[l]) as usize;
+            debug_assert!(i < self.texels.len());
+            // SAFETY: `address_lanes` gives `x < width` and `y < height`, `row = y *
+            // width` (no overflow: the caller checked that the texel count fits `u32`),
+            // and every constructor makes `texels.len() == width * height`.
+            unsafe { *self.texels.get_unchecked(i) }
+        };
+        [at(0), at(1), at(2), at(3)]
     }
 
     /// The texel at an index [`address`] produced (always in range).
@@ -360,29 +372,45 @@ const LANE_RANGE: f32 = 4_194_304.0;
 
 /// [`address`] for four in-range `i32` indices at once.
 ///
-/// Always inlined and written out per lane (not `array::map`, which is not always
-/// inlined), so that it is compiled for the caller's instruction set as part of
-/// [`Texture2d::sample_quad`]. Clamping is `max` then `min` rather than `i32::clamp`,
-/// which checks its bounds (the same values: `size` is at least 1).
+/// Always inlined and written out per lane with always-inlined helpers (not
+/// `array::map` or closures, which are not always inlined), so that it is compiled for
+/// the caller's instruction set as part of [`Texture2d::sample_quad`]. Clamping is
+/// `max` then `min` rather than `i32::clamp`, which checks its bounds (the same values:
+/// `size` is at least 1).
 #[inline(always)]
 fn address_lanes(i: [i32; 4], size: u32, mode: AddressMode) -> [u32; 4] {
     let size = size as i32;
     match mode {
-        AddressMode::Repeat if size & (size - 1) == 0 => each_index(i, |i| i & (size - 1)),
-        AddressMode::Repeat => each_index(i, |i| i.rem_euclid(size)),
-        AddressMode::ClampToEdge => each_index(i, |i| i.max(0).min(size - 1)),
+        AddressMode::Repeat if size & (size - 1) == 0 => {
+            let f = wrap_power_of_two;
+            [f(i[0], size), f(i[1], size), f(i[2], size), f(i[3], size)]
+        }
+        AddressMode::Repeat => {
+            let f = wrap;
+            [f(i[0], size), f(i[1], size), f(i[2], size), f(i[3], size)]
+        }
+        AddressMode::ClampToEdge => {
+            let f = clamp_to_edge;
+            [f(i[0], size), f(i[1], size), f(i[2], size), f(i[3], size)]
+        }
     }
 }
 
-/// `f` of four indices, written out (see [`address_lanes`]).
 #[inline(always)]
-fn each_index(i: [i32; 4], f: impl Fn(i32) -> i32) -> [u32; 4] {
-    [
-        f(i[0]) as u32,
-        f(i[1]) as u32,
-        f(i[2]) as u32,
-        f(i[3]) as u32,
-    ]
+fn wrap_power_of_two(i: i32, size: i32) -> u32 {
+    (i & (size - 1)) as u32
+}
+
+#[inline(always)]
+fn wrap(i: i32, size: i32) -> u32 {
+    // `i.rem_euclid(size)` for `size > 0`, spelled out: the library's is not inlined.
+    let r = i % size;
+    (if r < 0 { r + size } else { r }) as u32
+}
+
+#[inline(always)]
+fn clamp_to_edge(i: i32, size: i32) -> u32 {
+    i.max(0).min(size - 1) as u32
 }
 
 /// How a sampler reads between texels.
