@@ -235,14 +235,27 @@ where
     let threads = options.threads.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
-    // Vertex stages, clipping and triangle setup per object, objects spread over the
-    // threads; the draws keep the scene's order.
-    let per_object = map_in_parallel(&scene.objects, threads, |object| {
-        object_draws(scene, object, options.outline, fragment)
-    });
-    let refs: Vec<&dyn BandRaster> = per_object
+    // Vertex stages, clipping and triangle setup per pass of each object, spread over
+    // the threads (an object's two passes cost about the same, so the largest object no
+    // longer keeps one thread busy while the others wait); the draws keep the scene's
+    // order.
+    let passes: Vec<(&Object, Pass)> = scene
+        .objects
         .iter()
-        .flatten()
+        .flat_map(|object| {
+            // No outline pass at all for a material without an outline.
+            let outline = options.outline && object.effects.outline;
+            outline
+                .then_some((object, Pass::Outline))
+                .into_iter()
+                .chain([(object, Pass::Toon)])
+        })
+        .collect();
+    let draws = map_in_parallel(&passes, threads, |&(object, pass)| {
+        pass_draw(scene, object, pass, fragment)
+    });
+    let refs: Vec<&dyn BandRaster> = draws
+        .iter()
         .map(|d| d.as_ref() as &dyn BandRaster)
         .collect();
     run(&refs, threads);
@@ -252,24 +265,23 @@ where
 /// A draw that can be built on one thread and rasterized on others.
 type BoxedDraw<'a> = Box<dyn BandRaster + Send + 'a>;
 
-/// One object's draws in order: its outline pass (if `outline`), then its toon pass
-/// with `fragment`.
-fn object_draws<'a, F>(
-    scene: &Scene,
-    object: &'a Object,
-    outline: bool,
-    fragment: &'a F,
-) -> Vec<BoxedDraw<'a>>
+/// The two passes of an object.
+#[derive(Clone, Copy)]
+enum Pass {
+    Outline,
+    Toon,
+}
+
+/// One pass of an object: its outline pass, or its toon pass with `fragment`.
+fn pass_draw<'a, F>(scene: &Scene, object: &'a Object, pass: Pass, fragment: &'a F) -> BoxedDraw<'a>
 where
     F: Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x4 + Sync + ?Sized,
 {
     let (width, height) = (scene.width, scene.height);
     let uniforms = scene.uniforms(object);
     let mesh = &object.mesh;
-    let mut draws: Vec<BoxedDraw<'a>> = Vec::with_capacity(2);
-    // No outline pass at all for a material without an outline.
-    if outline && object.effects.outline {
-        draws.push(Box::new(outline_draw(width, height, object, &uniforms)));
+    if let Pass::Outline = pass {
+        return Box::new(outline_draw(width, height, object, &uniforms));
     }
     let vertices: Vec<_> = mesh
         .vertices
@@ -289,15 +301,14 @@ where
         depth_write: true,
     };
     let shade = move |q: &QuadInput<TOON_VARYINGS>| fragment(&cx, lanes(q));
-    draws.push(Box::new(Draw::new(
+    Box::new(Draw::new(
         width,
         height,
         &vertices,
         &mesh.indices,
         state,
         shade,
-    )));
-    draws
+    ))
 }
 
 /// `f` of every item, in order, computed on up to `threads` threads that take items as
