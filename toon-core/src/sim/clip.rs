@@ -72,6 +72,7 @@ impl Viewport {
 
     /// Window coordinates of a vertex straight from the vertex stage (draw's compiled
     /// viewport code: one fused multiply-add per coordinate).
+    #[inline(always)]
     pub fn window<const N: usize>(&self, v: &ClipVertex<N>) -> WindowVertex<N> {
         let p = v.position;
         let oow = 1.0 / p.w;
@@ -86,6 +87,7 @@ impl Viewport {
 
     /// Window coordinates of a vertex made by clipping (draw's C clipper: separate
     /// multiply and add).
+    #[inline(always)]
     fn window_unfused<const N: usize>(&self, v: &ClipVertex<N>) -> WindowVertex<N> {
         let p = v.position;
         let oow = 1.0 / p.w;
@@ -134,7 +136,10 @@ struct PolyVertex<const N: usize> {
 }
 
 /// Clips triangle `tri` to the view volume and hands each resulting triangle, in window
-/// coordinates and in the order the GPU draws them, to `emit`.
+/// coordinates and in the order the GPU draws them, to `emit`. Always inlined, so that
+/// it is compiled for the caller's instruction set (the rasterizer's setup has an
+/// AVX2 + FMA compilation, where `mul_add` is one instruction).
+#[inline(always)]
 pub fn clip_triangle<const N: usize>(
     tri: [&ClipVertex<N>; 3],
     viewport: &Viewport,

@@ -1,11 +1,16 @@
 //! Which instruction sets the simulator's hot code runs with.
 //!
 //! The crate is built for the baseline x86-64 target (SSE2), so the binary runs on any
-//! x86-64 CPU. The two hot paths, the rasterizer's band loop and the toon pass's fragment
-//! stage, are compiled a second time with AVX2 and FMA and run that way where the CPU
-//! has both ([`wide`]): there `f32::mul_add` (the plane equations) is one instruction
-//! instead of a libm call, four `i64` edge values or `f64` polynomial terms fit one
+//! x86-64 CPU. The hot paths, the rasterizer's band loop, the toon pass's fragment stage
+//! and each draw's clipping and triangle setup, are compiled a second time with AVX2 and
+//! FMA and run that way where the CPU has both ([`wide`]): there `f32::mul_add` (the
+//! plane equations, the viewport transform) and rounding are one instruction each
+//! instead of libm calls, four `i64` edge values or `f64` polynomial terms fit one
 //! register, and lane selects are blends.
+//!
+//! What those paths call must be inlined into them to be compiled that way, so their
+//! helpers are `#[inline(always)]` and written without `array::from_fn` / `array::map`,
+//! which are not always inlined (and, out of line, are baseline code).
 //!
 //! The results are the same bit for bit on either path: Rust never fuses a multiply and
 //! an add on its own, `mul_add` is exactly rounded everywhere, and every other operation

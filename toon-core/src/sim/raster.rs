@@ -144,19 +144,7 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         state: RasterState,
         fragment: F,
     ) -> Self {
-        let viewport = Viewport::new(width, height);
-        let mut triangles = Vec::with_capacity(indices.len() / 3);
-        for t in indices.chunks_exact(3) {
-            let vertex = |i: u32| vertices.get(i as usize);
-            let (Some(a), Some(b), Some(c)) = (vertex(t[0]), vertex(t[1]), vertex(t[2])) else {
-                continue;
-            };
-            clip_triangle([a, b, c], &viewport, |w| {
-                if let Some(tri) = setup(&w, state.cull, width, height) {
-                    triangles.push(tri);
-                }
-            });
-        }
+        let triangles = set_up_triangles(width, height, vertices, indices, state.cull);
         Self {
             rows: triangles.iter().map(|t| [t.bbox[1], t.bbox[3]]).collect(),
             triangles,
@@ -498,17 +486,75 @@ impl Drop for GpuFloatMode {
     }
 }
 
+/// Clipping and triangle setup of every triangle of a draw, in order (see [`Draw::new`]),
+/// compiled with AVX2 and FMA where the CPU has them: there the viewport transform's
+/// and the planes' fused multiply-adds and the snapping's rounding are one instruction
+/// each, where the baseline calls libm for them (same results, see `cpu_features`).
+fn set_up_triangles<const N: usize>(
+    width: u32,
+    height: u32,
+    vertices: &[ClipVertex<N>],
+    indices: &[u32],
+    cull: Cull,
+) -> Vec<Triangle<N>> {
+    #[cfg(target_arch = "x86_64")]
+    if cpu_features::wide() {
+        // SAFETY: the CPU has AVX2 and FMA, checked just above.
+        return unsafe { set_up_triangles_wide(width, height, vertices, indices, cull) };
+    }
+    set_up_triangles_body(width, height, vertices, indices, cull)
+}
+
+/// [`set_up_triangles`] compiled with AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn set_up_triangles_wide<const N: usize>(
+    width: u32,
+    height: u32,
+    vertices: &[ClipVertex<N>],
+    indices: &[u32],
+    cull: Cull,
+) -> Vec<Triangle<N>> {
+    set_up_triangles_body(width, height, vertices, indices, cull)
+}
+
+#[inline(always)]
+fn set_up_triangles_body<const N: usize>(
+    width: u32,
+    height: u32,
+    vertices: &[ClipVertex<N>],
+    indices: &[u32],
+    cull: Cull,
+) -> Vec<Triangle<N>> {
+    let viewport = Viewport::new(width, height);
+    let mut triangles = Vec::with_capacity(indices.len() / 3);
+    for t in indices.chunks_exact(3) {
+        let vertex = |i: u32| vertices.get(i as usize);
+        let (Some(a), Some(b), Some(c)) = (vertex(t[0]), vertex(t[1]), vertex(t[2])) else {
+            continue;
+        };
+        clip_triangle([a, b, c], &viewport, |w| {
+            if let Some(tri) = setup(&w, cull, width, height) {
+                triangles.push(tri);
+            }
+        });
+    }
+    triangles
+}
+
 /// A window coordinate in fixed point, pixel centres on multiples of 256; `None` where
 /// it is not finite or too large for exact edge arithmetic (clipping keeps real
 /// coordinates within the viewport, so this only rejects garbage).
-#[inline]
+#[inline(always)]
 fn snap(c: f32) -> Option<i64> {
     let s = ((c - 0.5) * FIXED_ONE).round_ties_even();
     (s.abs() < (1u32 << 30) as f32).then_some(s as i64)
 }
 
 /// Triangle setup: snapping, facing and culling, bounds, edge functions, interpolation
-/// planes. `None` for triangles that draw nothing.
+/// planes. `None` for triangles that draw nothing. Always inlined, so that it is
+/// compiled for [`set_up_triangles`]'s instruction set.
+#[inline(always)]
 fn setup<const N: usize>(
     v: &[WindowVertex<N>; 3],
     cull: Cull,
