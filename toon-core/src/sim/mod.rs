@@ -22,8 +22,10 @@
 //!   whole bands and replays every draw over them in order, so any thread count gives
 //!   the same bytes.
 //!
-//! The band loop and the toon pass's fragment stage also exist compiled for AVX2 and
-//! FMA, taken where the CPU has them, with the same results (`cpu_features`).
+//! The band loop, the toon pass's fragment stage and triangle setup also exist compiled
+//! for AVX2 and FMA, taken where the CPU has them, with the same results
+//! (`cpu_features`). A [`Renderer`] draws frame after frame into the same buffers
+//! ([`render`] and [`render_with`] are one frame of a new one).
 //!
 //! Each module's documentation names the Mesa code it follows. What remains different
 //! from the GPU is arithmetic inside shaders (transcendentals, texture filtering
