@@ -9,7 +9,7 @@
 //! accuracy reference).
 
 use glam::Vec4;
-use image::RgbaImage;
+use image::{ImageBuffer, Rgba, RgbaImage};
 
 use crate::dsl::lanes::{F32x4, Vec4x4};
 use crate::dsl::math::rounding::small_integer_to_i32;
@@ -51,18 +51,43 @@ impl Target {
         target
     }
 
-    /// A target of zeroed buffers, for [`super::raster::render_target`] only, which
-    /// clears each band itself before drawing into it (on the thread that draws it,
-    /// while its rows are in cache). Zeroed memory costs nothing until it is touched.
-    pub(super) fn zeroed(width: u32, height: u32) -> Self {
-        let pixels = width as usize * height as usize;
+    /// A target of no pixels, holding no memory: the start of a [`super::Renderer`]'s.
+    pub(super) fn empty() -> Self {
         Self {
-            width,
-            height,
-            color: vec![0; pixels * 4],
-            depth: vec![0.0; pixels],
+            width: 0,
+            height: 0,
+            color: Vec::new(),
+            depth: Vec::new(),
             linear: Vec::new(),
         }
+    }
+
+    /// Makes this a `width` x `height` target whose pixels hold anything, for
+    /// [`super::raster::render_into`] only, which clears each band itself before drawing
+    /// into it (on the thread that draws it, while its rows are in cache).
+    ///
+    /// The buffers are kept where they are large enough, so a renderer drawing frame
+    /// after frame writes into memory it already has: fresh pages cost a page fault each
+    /// on first touch, about as much as drawing them. Buffers too small are replaced by
+    /// zeroed ones, which cost nothing until touched (the band clear is their first
+    /// write). Never keeps a linear buffer.
+    pub(super) fn prepare_uncleared(&mut self, width: u32, height: u32) {
+        let pixels = width as usize * height as usize;
+        self.width = width;
+        self.height = height;
+        if self.color.capacity() < pixels * 4 {
+            self.color = Vec::new();
+            self.color = vec![0; pixels * 4];
+        } else {
+            self.color.resize(pixels * 4, 0);
+        }
+        if self.depth.capacity() < pixels {
+            self.depth = Vec::new();
+            self.depth = vec![0.0; pixels];
+        } else {
+            self.depth.resize(pixels, 0.0);
+        }
+        self.linear = Vec::new();
     }
 
     /// Width in pixels.
@@ -97,6 +122,17 @@ impl Target {
                 self.color[i + 3],
             ]
         })
+    }
+
+    /// The colour buffer, 4 bytes (RGBA) a pixel, row-major from the top row.
+    pub fn color(&self) -> &[u8] {
+        &self.color
+    }
+
+    /// The colour buffer as an image borrowed from the target (no copy).
+    pub fn image(&self) -> ImageBuffer<Rgba<u8>, &[u8]> {
+        ImageBuffer::from_raw(self.width, self.height, &self.color[..])
+            .expect("the colour buffer holds width * height RGBA pixels")
     }
 
     /// The colour buffer as an image (no copy).
@@ -212,7 +248,42 @@ impl Band<'_> {
     pub(crate) fn depth_quad(&self, index: usize) -> [f32; 4] {
         let w = self.width as usize;
         let last = self.depth.len() - 1;
-        [index, index + 1, index + w, index + w + 1].map(|i| self.depth[i.min(last)])
+        let at = |i: usize| self.depth[i.min(last)];
+        [at(index), at(index + 1), at(index + w), at(index + w + 1)]
+    }
+
+    /// [`Band::depth_quad`] for a quad whose four pixels are all in the band: two
+    /// reads of two neighbouring pixels.
+    #[inline]
+    pub(crate) fn depth_quad_inside(&self, index: usize) -> [f32; 4] {
+        let w = self.width as usize;
+        let (top, bottom) = (
+            &self.depth[index..index + 2],
+            &self.depth[index + w..index + w + 2],
+        );
+        [top[0], top[1], bottom[0], bottom[1]]
+    }
+
+    /// [`Band::write_quad`] for a quad whose four lanes are all written: two rows of two
+    /// pixels, without a test per lane.
+    #[inline]
+    pub(crate) fn write_whole_quad(
+        &mut self,
+        index: usize,
+        rgba: [[u8; 4]; 4],
+        depth: Option<[f32; 4]>,
+    ) {
+        let w = self.width as usize;
+        let top = &mut self.color[index * 4..index * 4 + 8];
+        top[..4].copy_from_slice(&rgba[0]);
+        top[4..].copy_from_slice(&rgba[1]);
+        let bottom = &mut self.color[(index + w) * 4..(index + w) * 4 + 8];
+        bottom[..4].copy_from_slice(&rgba[2]);
+        bottom[4..].copy_from_slice(&rgba[3]);
+        if let Some(z) = depth {
+            self.depth[index..index + 2].copy_from_slice(&z[..2]);
+            self.depth[index + w..index + w + 2].copy_from_slice(&z[2..]);
+        }
     }
 
     /// Writes the lanes of a quad (upper-left pixel at `index`) where `covered`: the
