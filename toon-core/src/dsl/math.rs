@@ -543,22 +543,58 @@ pub fn log2<T: Float>(e: T) -> T {
     e.map_lanes::<exp_log::Log2>()
 }
 
+/// `f` on four values, called once when the four hold the same bits.
+///
+/// A quad twin receives a uniform argument (a material's angle) as four equal lanes,
+/// and anything computed from it stays equal lane by lane; but once a few lane
+/// operations lie between the argument and a libm call, the compiler no longer sees
+/// that and calls libm four times. Comparing the bits first gives the same results for
+/// a quarter of the calls.
+#[inline(always)]
+fn once_if_equal(x: [f32; 4], f: fn(f32) -> f32) -> [f32; 4] {
+    let first = x[0].to_bits();
+    if x[1..].iter().all(|v| v.to_bits() == first) {
+        [f(x[0]); 4]
+    } else {
+        x.map(f)
+    }
+}
+
+macro_rules! libm_lane_fn {
+    ($($name:ident = $f:path;)+) => {$(
+        /// The host libm's function on four values ([`once_if_equal`]).
+        struct $name;
+        impl LaneFn for $name {
+            #[inline(always)]
+            fn apply(x: [f32; 4]) -> [f32; 4] {
+                once_if_equal(x, $f)
+            }
+        }
+    )+};
+}
+
+libm_lane_fn! {
+    Sin = f32::sin;
+    Cos = f32::cos;
+    Tan = f32::tan;
+}
+
 /// The sine of `e` radians, componentwise (GPUs guarantee accuracy only in [-pi, pi]).
 #[inline]
 pub fn sin<T: Float>(e: T) -> T {
-    e.map(f32::sin)
+    e.map_lanes::<Sin>()
 }
 
 /// The cosine of `e` radians, componentwise (GPUs guarantee accuracy only in [-pi, pi]).
 #[inline]
 pub fn cos<T: Float>(e: T) -> T {
-    e.map(f32::cos)
+    e.map_lanes::<Cos>()
 }
 
 /// The tangent of `e` radians, componentwise.
 #[inline]
 pub fn tan<T: Float>(e: T) -> T {
-    e.map(f32::tan)
+    e.map_lanes::<Tan>()
 }
 
 // ---- componentwise, several arguments -----------------------------------------------
