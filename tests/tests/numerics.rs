@@ -1168,7 +1168,7 @@ fn nan_infinite_zero_and_negative_parameters_give_documented_finite_results() {
         .assert_exact(|&(uv, angle)| {
             if uv.x.is_nan() && uv.y.is_nan() {
                 Some(Vec2::splat(0.5))
-            } else if angle.is_nan() && uv == Vec2::new(0.3, 0.9) {
+            } else if !angle.is_finite() && uv == Vec2::new(0.3, 0.9) {
                 Some(uv)
             } else {
                 None
