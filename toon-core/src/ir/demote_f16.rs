@@ -5,7 +5,8 @@
 //!
 //! The function keeps its interface: its parameters, result, uniform blocks and
 //! textures stay `f32` (stage IO and host-shareable memory in `f16` need features
-//! toon's targets do not have). Inside, `f32` literals become `f16` literals, `f32`
+//! toon's targets do not have). Inside, `f32` literals become `f16` literals (finite
+//! ones beyond f16's range saturate to its largest finite value), `f32`
 //! locals, constructors and zero values `f16` ones, and values crossing the interface
 //! are converted (`As`): parameters, uniform loads and texels to `f16` where they are
 //! read, texture coordinates and levels back to `f32` for the sampler, derivatives
@@ -69,6 +70,23 @@ pub struct Demoted {
     /// The demoted function's name: the entry point's own, or `<name>_f16` for a
     /// function (added beside the original, which its callers keep calling).
     pub function: String,
+}
+
+/// An `f32` literal as an `f16` one: rounded to nearest, except that a finite value
+/// beyond f16's range (above 65504) becomes the largest finite f16 of its sign rather
+/// than an infinity. Such literals are bounds (the stable helpers' `MAX_CELLS`,
+/// `MAX_UV`), and an infinite literal has no spelling in WGSL (naga would write `infh`,
+/// which no WGSL front end reads).
+fn f16_literal(x: f32) -> half::f16 {
+    if x.is_finite() && x.abs() > f32::from(half::f16::MAX) {
+        if x > 0.0 {
+            half::f16::MAX
+        } else {
+            half::f16::MIN
+        }
+    } else {
+        half::f16::from_f32(x)
+    }
 }
 
 fn validate(module: &Module, capabilities: Capabilities) -> Result<ModuleInfo, String> {
@@ -288,7 +306,7 @@ impl Demoter<'_> {
             let push = |e: Expression, arena: &mut naga::Arena<Expression>| arena.append(e, span);
             let result = match *expr {
                 Expression::Literal(Literal::F32(x)) => push(
-                    Expression::Literal(Literal::F16(half::f16::from_f32(x))),
+                    Expression::Literal(Literal::F16(f16_literal(x))),
                     &mut new.expressions,
                 ),
                 Expression::Literal(l) => push(Expression::Literal(l), &mut new.expressions),

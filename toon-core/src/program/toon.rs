@@ -14,7 +14,7 @@ use crate::shading::*;
 /// `clamp_stable` are the helpers that keep the phase finite, so it passes through them.
 /// The other anti-aliasing forms (`shading::variants`) are listed too, so that a
 /// program built with them keeps the same precision.
-pub const HIGHP_FUNCTIONS: [&str; 15] = [
+pub const HIGHP_FUNCTIONS: [&str; 16] = [
     "screen_halftone",
     "rotate_uv",
     "halftone",
@@ -24,6 +24,7 @@ pub const HIGHP_FUNCTIONS: [&str; 15] = [
     "halftone_cell_distance",
     "halftone_radius",
     "halftone_edge",
+    "halftone_gate",
     "screen_halftone_step",
     "screen_halftone_fwidth",
     "screen_halftone_gradient",

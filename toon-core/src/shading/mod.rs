@@ -77,15 +77,55 @@ const TAU: f32 = std::f32::consts::TAU;
 /// - The width is at least [`MIN_WIDTH`], so `smoothstep` never gets equal edges.
 #[shader]
 pub fn halftone(repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32 {
+    let dist = halftone_cell_distance(repeat_rate, uv);
+    let width = length(ddx(dist) - ddy(dist));
+    halftone_gate(
+        repeat_rate,
+        dot_size,
+        halftone_edge(dist, width, halftone_radius(dot_size)),
+    )
+}
+
+/// The distance from `uv` to the centre of its halftone cell, in cells (the part of
+/// [`halftone`] every anti-aliasing form shares): the phase `fract(|uv| * repeat_rate)`
+/// with each product kept in [0, [`MAX_CELLS`]] (NaN as 0), its distance from 0.5.
+/// Always in [0, 0.71].
+#[shader]
+pub fn halftone_cell_distance(repeat_rate: f32, uv: Vec2) -> f32 {
     let cells = vec2(
         clamp_stable(abs(uv.x) * repeat_rate, 0.0, MAX_CELLS),
         clamp_stable(abs(uv.y) * repeat_rate, 0.0, MAX_CELLS),
     );
-    let dist = length(fract(cells) - 0.5);
-    let radius = 0.5 * clamp_stable(dot_size, 0.0, MAX_DOT_SIZE);
-    let width = max(length(ddx(dist) - ddy(dist)), MIN_WIDTH);
-    let h = saturate(smoothstep(dist - width, dist + width, radius));
+    length(fract(cells) - 0.5)
+}
+
+/// The dot radius in cells: half a cell times `dot_size`, kept in [0,
+/// [`MAX_DOT_SIZE`]] (NaN as 0).
+#[shader]
+pub fn halftone_radius(dot_size: f32) -> f32 {
+    0.5 * clamp_stable(dot_size, 0.0, MAX_DOT_SIZE)
+}
+
+/// The dot's edge anti-aliased over `width` (at least [`MIN_WIDTH`]) either side of the
+/// radius: `smoothstep(dist - width, dist + width, radius)`, in [0, 1].
+#[shader]
+pub fn halftone_edge(dist: f32, width: f32, radius: f32) -> f32 {
+    let w = max(width, MIN_WIDTH);
+    saturate(smoothstep(dist - w, dist + w, radius))
+}
+
+/// `h` where the pattern has dots (a positive `repeat_rate` and `dot_size`), else 0:
+/// the last step of every anti-aliasing form.
+#[shader]
+pub fn halftone_gate(repeat_rate: f32, dot_size: f32, h: f32) -> f32 {
     select(0.0, h, repeat_rate > 0.0 && dot_size > 0.0)
+}
+
+/// The rotated normalized screen position of a fragment from its interpolated clip
+/// position: the halftone pattern's coordinates ([`rotate_uv`] keeps them finite).
+#[shader]
+pub fn halftone_uv(screen: Vec4, angle: f32) -> Vec2 {
+    rotate_uv(screen.xy() / screen.w * 0.5 + 0.5, angle)
 }
 
 /// The halftone at a fragment from its interpolated clip position `screen` (the
@@ -98,8 +138,7 @@ pub fn halftone(repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32 {
 /// the position NaN or infinite, which [`rotate_uv`] keeps finite.
 #[shader]
 pub fn screen_halftone(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
-    let uv = rotate_uv(screen.xy() / screen.w * 0.5 + 0.5, angle);
-    halftone(repeat_rate, dot_size, uv)
+    halftone(repeat_rate, dot_size, halftone_uv(screen, angle))
 }
 
 /// One channel of soft light: `blend` (the shading layer) lightens or darkens `base`.

@@ -1,56 +1,28 @@
 //! Other forms of two steps of the technique, each a drop-in replacement for the
 //! default function with the same inputs: how the halftone dot's edge is anti-aliased,
 //! and which curve encodes the display colour. They are the axes along which
-//! `toon accuracy` measures what each gain in accuracy costs (`docs/numerics.md`), and
+//! `toon accuracy` measures what each gain in accuracy costs (`docs/accuracy.md`), and
 //! `program::numerics::Numerics` picks one of each when the program is built.
 //!
 //! The default forms are [`super::screen_halftone`] (the chapter's
 //! `length(ddx(dist) - ddy(dist))` width) and [`super::gamma_convert`] (`pow(c, 1/2.2)`).
+//! Every form here is as stable as the default (`docs/numerics.md`): it shares the
+//! default's cell distance, radius, edge and gate ([`super::halftone_cell_distance`]
+//! and the rest), or clamps its operand first.
 
-use super::rotate_uv;
+use super::{halftone_cell_distance, halftone_edge, halftone_gate, halftone_radius, halftone_uv};
 use crate::dsl::*;
-
-/// The rotated normalized screen position of a fragment, from its interpolated clip
-/// position: the halftone pattern's coordinates, as in [`super::screen_halftone`].
-#[shader]
-pub fn halftone_uv(screen: Vec4, angle: f32) -> Vec2 {
-    rotate_uv(screen.xy() / screen.w * 0.5 + 0.5, angle)
-}
-
-/// Distance from `uv` to the centre of its halftone cell (cells `1 / repeat_rate` on
-/// a side, WGSL's truncated remainder of `|uv|`), as in [`super::halftone`].
-#[shader]
-pub fn halftone_cell_distance(repeat_rate: f32, uv: Vec2) -> f32 {
-    let size = 1.0 / repeat_rate;
-    let cell = vec2(size, size);
-    let center = cell * 0.5;
-    let local = fmod(abs(uv), cell);
-    length(local - center)
-}
-
-/// The dot radius: `dot_size` times half a cell, as in [`super::halftone`].
-#[shader]
-pub fn halftone_radius(repeat_rate: f32, dot_size: f32) -> f32 {
-    let size = 1.0 / repeat_rate;
-    size * 0.5 * dot_size
-}
-
-/// The dot's edge anti-aliased over `width` either side of the radius, as the chapter
-/// writes it: `smoothstep(dist - width, dist + width, radius)`.
-#[shader]
-pub fn halftone_edge(dist: f32, width: f32, radius: f32) -> f32 {
-    smoothstep(dist - width, dist + width, radius)
-}
 
 /// The halftone with a hard edge: 1 where the cell distance is within the radius, else
 /// 0. No derivatives, and the most aliasing.
 #[shader]
 pub fn screen_halftone_step(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = halftone_uv(screen, angle);
-    step(
+    let inside = step(
         halftone_cell_distance(repeat_rate, uv),
-        halftone_radius(repeat_rate, dot_size),
-    )
+        halftone_radius(dot_size),
+    );
+    halftone_gate(repeat_rate, dot_size, inside)
 }
 
 /// The halftone anti-aliased over `fwidth(dist) = |ddx| + |ddy|`, which never vanishes
@@ -59,7 +31,8 @@ pub fn screen_halftone_step(screen: Vec4, angle: f32, repeat_rate: f32, dot_size
 pub fn screen_halftone_fwidth(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = halftone_uv(screen, angle);
     let dist = halftone_cell_distance(repeat_rate, uv);
-    halftone_edge(dist, fwidth(dist), halftone_radius(repeat_rate, dot_size))
+    let h = halftone_edge(dist, fwidth(dist), halftone_radius(dot_size));
+    halftone_gate(repeat_rate, dot_size, h)
 }
 
 /// The halftone anti-aliased over the gradient length `length(vec2(ddx, ddy))`: the
@@ -69,7 +42,8 @@ pub fn screen_halftone_gradient(screen: Vec4, angle: f32, repeat_rate: f32, dot_
     let uv = halftone_uv(screen, angle);
     let dist = halftone_cell_distance(repeat_rate, uv);
     let width = length(vec2(ddx(dist), ddy(dist)));
-    halftone_edge(dist, width, halftone_radius(repeat_rate, dot_size))
+    let h = halftone_edge(dist, width, halftone_radius(dot_size));
+    halftone_gate(repeat_rate, dot_size, h)
 }
 
 /// The mean of the hard-edged halftone at four points of a 2x2 grid centred on `uv`,
@@ -109,8 +83,9 @@ pub fn halftone_step_2x2(
 #[shader]
 pub fn screen_halftone_4x(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = halftone_uv(screen, angle);
-    let radius = halftone_radius(repeat_rate, dot_size);
-    halftone_step_2x2(repeat_rate, radius, uv, ddx(uv), ddy(uv), 0.5)
+    let radius = halftone_radius(dot_size);
+    let h = halftone_step_2x2(repeat_rate, radius, uv, ddx(uv), ddy(uv), 0.5);
+    halftone_gate(repeat_rate, dot_size, h)
 }
 
 /// The halftone supersampled at a 4x4 grid inside the pixel (at ±1/8 and ±3/8 pixel):
@@ -118,7 +93,7 @@ pub fn screen_halftone_4x(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: 
 #[shader]
 pub fn screen_halftone_16x(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = halftone_uv(screen, angle);
-    let radius = halftone_radius(repeat_rate, dot_size);
+    let radius = halftone_radius(dot_size);
     let dx = ddx(uv);
     let dy = ddy(uv);
     let a = halftone_step_2x2(
@@ -153,11 +128,11 @@ pub fn screen_halftone_16x(screen: Vec4, angle: f32, repeat_rate: f32, dot_size:
         dy,
         0.25,
     );
-    (a + b + c + d) * 0.25
+    halftone_gate(repeat_rate, dot_size, (a + b + c + d) * 0.25)
 }
 
-/// One channel of the exact sRGB encoding (IEC 61966-2-1): linear below 0.0031308,
-/// `1.055 x^(1/2.4) - 0.055` above.
+/// One channel of the exact sRGB encoding (IEC 61966-2-1) of a channel already in
+/// [0, 1]: linear below 0.0031308, `1.055 x^(1/2.4) - 0.055` above.
 #[shader]
 pub fn srgb_encode_channel(x: f32) -> f32 {
     if x <= 0.0031308 {
@@ -167,19 +142,29 @@ pub fn srgb_encode_channel(x: f32) -> f32 {
     }
 }
 
-/// Linear to display colour through the exact sRGB curve, per channel.
+/// Linear to display colour through the exact sRGB curve, per channel, each channel
+/// kept in [0, 1] first as [`super::gamma_convert`] does.
 #[shader]
 pub fn gamma_srgb(c: Vec3) -> Vec3 {
+    let k = vec3(
+        saturate_stable(c.x),
+        saturate_stable(c.y),
+        saturate_stable(c.z),
+    );
     vec3(
-        srgb_encode_channel(c.x),
-        srgb_encode_channel(c.y),
-        srgb_encode_channel(c.z),
+        srgb_encode_channel(k.x),
+        srgb_encode_channel(k.y),
+        srgb_encode_channel(k.z),
     )
 }
 
 /// Linear to display colour as `sqrt(c)`: gamma 2.0 instead of 2.2, one instruction
-/// instead of `exp2(log2(c) / 2.2)`. Negative channels read as 0.
+/// instead of `exp2(log2(c) / 2.2)`. Each channel is kept in [0, 1] first.
 #[shader]
 pub fn gamma_sqrt(c: Vec3) -> Vec3 {
-    sqrt(max(c, Vec3::ZERO))
+    sqrt(vec3(
+        saturate_stable(c.x),
+        saturate_stable(c.y),
+        saturate_stable(c.z),
+    ))
 }

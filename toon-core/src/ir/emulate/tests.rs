@@ -71,7 +71,12 @@ fn ulps(a: f32, b: f32) -> u32 {
 /// Whether libm's binary32 `sin` and `cos` of `a` are the correctly rounded values, as
 /// the emulator computes them.
 fn trig_agrees(a: f32) -> bool {
-    (a as f64).sin() as f32 == a.sin() && (a as f64).cos() as f32 == a.cos()
+    let agrees = |a: f32| (a as f64).sin() as f32 == a.sin() && (a as f64).cos() as f32 == a.cos();
+    // `rotate_uv` takes sin and cos of the angle reduced to (-pi, pi] in turns, as it
+    // computes it: both the angle and its reduction must agree.
+    let turns = (a * (1.0 / std::f32::consts::TAU)).rem_euclid(1.0);
+    let reduced = if turns > 0.5 { turns - 1.0 } else { turns } * std::f32::consts::TAU;
+    agrees(a) && agrees(reduced)
 }
 
 /// Every feature set `toon_fs` can be built for.
@@ -630,14 +635,18 @@ fn every_shading_function_matches_its_cpu_forms_at_f32() {
         }
         variants_checked.push(name);
     }
-    // Their helpers are inlined into the forms above; `halftone_uv` and the cell
-    // distance, radius, edge and 2x2 mean are exercised there.
-    variants_checked.extend([
+    // The helpers they share with the default (`halftone_uv`, the cell distance,
+    // radius, edge and gate) and the 2x2 mean are inlined into the forms above and the
+    // default's, and exercised there.
+    variants_checked.push("halftone_step_2x2");
+    checked.extend([
         "halftone_uv",
         "halftone_cell_distance",
         "halftone_radius",
         "halftone_edge",
-        "halftone_step_2x2",
+        "halftone_gate",
+        // Inlined into `ramp_sample(_level)`, checked above.
+        "ramp_coordinate",
     ]);
     for (name, module, curve, curve_quad, within) in [
         (
@@ -680,6 +689,11 @@ fn every_shading_function_matches_its_cpu_forms_at_f32() {
     // Every shading function linked in has a case above.
     for shader in crate::ir::registered_shaders() {
         if let Some(name) = shader.path.strip_prefix("toon_core::shading::") {
+            // The chapter's literal forms (`paper::`) are in no program the emulator
+            // runs; `tests/tests/numerics.rs` shows where they break on each target.
+            if name.starts_with("paper::") {
+                continue;
+            }
             let covered = match name.strip_prefix("variants::") {
                 Some(variant) => variants_checked.contains(&variant),
                 None => checked.contains(&name),
