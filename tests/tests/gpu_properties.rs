@@ -1628,10 +1628,25 @@ fn the_cases_cover_every_intrinsic_and_every_shading_function() {
         .map(|c| format!("toon_core::shading::{}", c.name()))
         .collect();
     tested.sort_unstable();
+    // Not cased here, with where they are checked instead:
+    // - the parts of `halftone` and `screen_halftone` (cell distance, radius, edge, gate,
+    //   pattern coordinates), which those functions' cases run whole on the GPU;
+    // - the other anti-aliasing forms and display curves of `shading::variants`, which
+    //   `accuracy_variants.rs` compares with lavapipe picture by picture and
+    //   `toon_core::ir::emulate`'s tests lane by lane against their quad twins.
+    const PARTS: [&str; 5] = [
+        "toon_core::shading::halftone_cell_distance",
+        "toon_core::shading::halftone_edge",
+        "toon_core::shading::halftone_gate",
+        "toon_core::shading::halftone_radius",
+        "toon_core::shading::halftone_uv",
+    ];
     let registered: Vec<String> = toon_core::ir::registered_shaders()
         .iter()
         .map(|s| s.path.to_owned())
         .filter(|path| path.starts_with("toon_core::shading::"))
+        .filter(|path| !path.starts_with("toon_core::shading::variants::"))
+        .filter(|path| !PARTS.contains(&path.as_str()))
         .collect();
     assert_eq!(
         tested, registered,
