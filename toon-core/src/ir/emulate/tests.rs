@@ -354,38 +354,6 @@ fn every_shading_function_matches_its_cpu_forms_at_f32() {
     }
     checked.push(c.name);
 
-    let c = Check::new("screen_halftone", shading::screen_halftone::module(), none);
-    for _ in 0..quads {
-        // Angles where `sin` and `cos` agree: the rest is exact (the angle's own ULP
-        // is `rotate_uv`'s business, checked below).
-        let angle = loop {
-            let a = rng.range(-3.1, 3.1);
-            if trig_agrees(a) {
-                break a;
-            }
-        };
-        let (rate, size, w) = (
-            rng.range(10.0, 120.0),
-            rng.range(0.0, 1.2),
-            rng.range(1.0, 20.0),
-        );
-        let xy = pixel_quad(Vec2::new(rng.range(-w, w), rng.range(-w, w)), 1000.0 / w);
-        let screen = Vec4x4 {
-            x: xy.x,
-            y: xy.y,
-            z: F32x4::splat(0.5),
-            w: F32x4::splat(w),
-        };
-        let q = shading::screen_halftone::quad(screen, angle, rate, size);
-        c.compare(
-            &[screen.into(), angle.into(), rate.into(), size.into()],
-            &[f32_lanes(q)],
-            |l| vec![shading::screen_halftone(screen.lane(l), angle, rate, size)],
-            exact,
-        );
-    }
-    checked.push(c.name);
-
     let c = Check::new("rotate_uv", shading::rotate_uv::module(), none);
     for _ in 0..quads {
         let uv = Vec2x4 {
@@ -566,12 +534,20 @@ fn every_shading_function_matches_its_cpu_forms_at_f32() {
     let mut variants_checked: Vec<&str> = Vec::new();
     type ScreenHalftone = fn(Vec4x4, f32, f32, f32) -> F32x4;
     type ScreenHalftoneScalar = fn(Vec4, f32, f32, f32) -> f32;
+    // The default `screen_halftone` and the other anti-aliasing forms, all with its
+    // signature.
     let forms: [(
         &'static str,
         naga::Module,
         ScreenHalftone,
         ScreenHalftoneScalar,
-    ); 5] = [
+    ); 6] = [
+        (
+            "screen_halftone",
+            shading::screen_halftone::module(),
+            |s, a, r, d| shading::screen_halftone::quad(s, a, r, d),
+            shading::screen_halftone,
+        ),
         (
             "screen_halftone_step",
             sv::screen_halftone_step::module(),
@@ -606,8 +582,8 @@ fn every_shading_function_matches_its_cpu_forms_at_f32() {
     for (name, module, quad, scalar) in forms {
         let c = Check::new(name, module, none);
         for _ in 0..quads {
-            // As `screen_halftone` above: angles where `sin` and `cos` agree, so the
-            // rest is exact.
+            // Angles where `sin` and `cos` agree: the rest is exact (the angle's own
+            // ULP is `rotate_uv`'s business, checked above).
             let angle = loop {
                 let a = rng.range(-3.1, 3.1);
                 if trig_agrees(a) {
@@ -633,7 +609,11 @@ fn every_shading_function_matches_its_cpu_forms_at_f32() {
                 exact,
             );
         }
-        variants_checked.push(name);
+        if name == "screen_halftone" {
+            checked.push(name);
+        } else {
+            variants_checked.push(name);
+        }
     }
     // The helpers they share with the default (`halftone_uv`, the cell distance,
     // radius, edge and gate) and the 2x2 mean are inlined into the forms above and the
