@@ -20,7 +20,8 @@ use toon_core::accuracy::REFERENCE_SAMPLES;
 use super::render::{write_atomically, write_png, SceneArgs};
 
 /// Measure what accuracy costs: each variant's CPU and GPU frame time and its error
-/// against a supersampled f64 reference.
+/// against a supersampled f64 reference (at 640x360 unless --width or --height is
+/// given: the reference draws samples² frames).
 #[derive(Debug, clap::Args)]
 pub struct AccuracyArgs {
     #[command(flatten)]
