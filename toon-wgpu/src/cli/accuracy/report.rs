@@ -205,7 +205,7 @@ impl Report {
                 "| {}{} | {} | {:.2} | {} | {:.2} | {:.3} | {} | {:.3} % | {} | {:.3} | {} |\n",
                 v.name,
                 if v.default { " (default)" } else { "" },
-                v.description,
+                v.description.replace('|', "\\|"),
                 v.cpu_ms,
                 v.gpu_ms.map_or("–".to_owned(), |ms| format!("{ms:.2}")),
                 v.max_abs * 255.0,
