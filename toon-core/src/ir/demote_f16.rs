@@ -719,9 +719,7 @@ impl Body<'_> {
 mod tests {
     use super::*;
     use crate::ir::emulate::{emulated_toon_fragment, Bindings, Emulator, Precision, Value};
-    use crate::ir::ShaderType;
     use crate::program::effects::Effects;
-    use crate::program::interface::{bindings, Material, SceneUniforms};
     use crate::program::toon::{toon_fs, ToonVaryingsLanes};
     use crate::scene::Scene;
     use crate::sim::{render_with, toon_fragment, SimOptions, ToonContext};
@@ -838,18 +836,8 @@ mod tests {
         let rewritten = Emulator::new(&demoted.module, "toon_fs", Precision::F32).unwrap();
         let counts = Mutex::new([0usize; 3]);
         let fragment = |cx: &ToonContext<'_>, v: ToonVaryingsLanes| {
-            let mut scene_bytes = [0u8; SceneUniforms::LAYOUT.size as usize];
-            cx.uniforms.write_uniform(&mut scene_bytes);
-            let mut material = [0u8; Material::LAYOUT.size as usize];
-            cx.material.write_uniform(&mut material);
-            let b = Bindings::new()
-                .uniform(0, bindings::SCENE, &scene_bytes)
-                .uniform(0, bindings::MATERIAL, &material)
-                .texture(0, bindings::DIFFUSE_MAP, &cx.maps.diffuse)
-                .texture(0, bindings::LIGHT_RAMP, &cx.maps.ramp)
-                .texture(0, bindings::EMISSION_MAP, &cx.maps.emission)
-                .sampler(0, bindings::LINEAR_SAMPLER, cx.linear_sampler)
-                .sampler(0, bindings::RAMP_SAMPLER, cx.ramp_sampler);
+            let blocks = crate::ir::emulate::fragment::UniformBytes::of(cx);
+            let b = blocks.bindings(cx);
             let input = Value::Struct(vec![
                 v.clip.into(),
                 v.world_position.into(),

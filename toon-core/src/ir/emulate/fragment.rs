@@ -54,6 +54,37 @@ fn effects_of(key: usize) -> Effects {
     .normalized()
 }
 
+/// The toon pass's two uniform blocks of a context as the GPU gets them.
+pub(crate) struct UniformBytes {
+    scene: [u8; SceneUniforms::LAYOUT.size as usize],
+    material: [u8; Material::LAYOUT.size as usize],
+}
+
+impl UniformBytes {
+    pub(crate) fn of(cx: &ToonContext<'_>) -> Self {
+        let mut blocks = UniformBytes {
+            scene: [0; SceneUniforms::LAYOUT.size as usize],
+            material: [0; Material::LAYOUT.size as usize],
+        };
+        cx.uniforms.write_uniform(&mut blocks.scene);
+        cx.material.write_uniform(&mut blocks.material);
+        blocks
+    }
+
+    /// Every binding of `program::interface::bindings` for `cx`: these blocks, the
+    /// maps and the two samplers.
+    pub(crate) fn bindings<'a>(&'a self, cx: &ToonContext<'a>) -> Bindings<'a> {
+        Bindings::new()
+            .uniform(0, bindings::SCENE, &self.scene)
+            .uniform(0, bindings::MATERIAL, &self.material)
+            .texture(0, bindings::DIFFUSE_MAP, &cx.maps.diffuse)
+            .texture(0, bindings::LIGHT_RAMP, &cx.maps.ramp)
+            .texture(0, bindings::EMISSION_MAP, &cx.maps.emission)
+            .sampler(0, bindings::LINEAR_SAMPLER, cx.linear_sampler)
+            .sampler(0, bindings::RAMP_SAMPLER, cx.ramp_sampler)
+    }
+}
+
 /// `toon_fs` compiled for every feature set at one precision, with the bindings of
 /// `program::interface::bindings`. Build it once ([`emulated_toon_fragment`]) and share
 /// it between threads: it is `Sync`, and each thread keeps its own working memory.
@@ -186,18 +217,8 @@ impl EmulatedToon {
         v: ToonVaryingsLanes,
     ) -> Result<[Quad; 4], EmulateError> {
         let emulator = self.emulator(cx.effects);
-        let mut scene = [0u8; SceneUniforms::LAYOUT.size as usize];
-        cx.uniforms.write_uniform(&mut scene);
-        let mut material = [0u8; Material::LAYOUT.size as usize];
-        cx.material.write_uniform(&mut material);
-        let resources = Bindings::new()
-            .uniform(0, bindings::SCENE, &scene)
-            .uniform(0, bindings::MATERIAL, &material)
-            .texture(0, bindings::DIFFUSE_MAP, &cx.maps.diffuse)
-            .texture(0, bindings::LIGHT_RAMP, &cx.maps.ramp)
-            .texture(0, bindings::EMISSION_MAP, &cx.maps.emission)
-            .sampler(0, bindings::LINEAR_SAMPLER, cx.linear_sampler)
-            .sampler(0, bindings::RAMP_SAMPLER, cx.ramp_sampler);
+        let blocks = UniformBytes::of(cx);
+        let resources = blocks.bindings(cx);
         let l = |x: F32x4| {
             let [a, b, c, d] = x.0;
             [f64::from(a), f64::from(b), f64::from(c), f64::from(d)]

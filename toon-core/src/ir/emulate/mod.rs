@@ -94,7 +94,7 @@
 
 mod compile;
 mod error;
-mod fragment;
+pub(crate) mod fragment;
 mod precision;
 mod program;
 mod run;
