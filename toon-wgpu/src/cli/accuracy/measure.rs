@@ -116,9 +116,14 @@ pub fn run(scene: &Scene, settings: &Settings) -> anyhow::Result<Measured> {
     let reference_seconds = started.elapsed().as_secs_f64();
 
     // The pictures and their errors, then the timing rounds.
+    // One simulator renderer for every CPU frame, as `toon bench` draws its frames: from
+    // the second frame on, no buffer is allocated, so the times are the frames' work.
+    let mut simulator = sim::Renderer::new();
     let mut results = Vec::new();
     for r in &runners {
-        let cpu_image = cpu_frame(scene, r)?;
+        let frame = cpu_frame(scene, r, &mut simulator)?;
+        let cpu_image = RgbaImage::from_raw(frame.width(), frame.height(), frame.color().to_vec())
+            .context("a CPU frame of the wrong size")?;
         let cpu_error = error(&cpu_image, &reference)?;
         let gpu = match &r.gpu {
             Some(renderer) => Some(error(&gpu_frame(scene, renderer)?.image, &reference)?),
@@ -141,7 +146,7 @@ pub fn run(scene: &Scene, settings: &Settings) -> anyhow::Result<Measured> {
             let r = &runners[i];
             for _ in 0..settings.frames {
                 let start = Instant::now();
-                cpu_frame(scene, r)?;
+                cpu_frame(scene, r, &mut simulator)?;
                 cpu_times[i].push(start.elapsed());
                 if let Some(renderer) = &r.gpu {
                     gpu_times[i].push(gpu_frame(scene, renderer)?.gpu_time);
@@ -209,15 +214,19 @@ fn gpu_renderer(
     }
 }
 
-fn cpu_frame(scene: &Scene, r: &Runner) -> anyhow::Result<RgbaImage> {
+fn cpu_frame<'s>(
+    scene: &Scene,
+    r: &Runner,
+    simulator: &'s mut sim::Renderer,
+) -> anyhow::Result<&'s sim::Target> {
     let options = SimOptions {
         numerics: r.variant.numerics,
         ..SimOptions::default()
     };
     match &r.cpu {
         // The simulator's own call, so the fragment stage is inlined as in `toon render`.
-        CpuStage::Simulator => sim::render(scene, &options),
-        CpuStage::Emulated(stage) => sim::render_with(scene, &options, &**stage),
+        CpuStage::Simulator => simulator.render(scene, &options),
+        CpuStage::Emulated(stage) => simulator.render_with(scene, &options, &**stage),
     }
     .with_context(|| format!("the CPU render of the {} variant failed", r.variant.name))
 }
