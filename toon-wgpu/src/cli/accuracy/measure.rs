@@ -36,8 +36,8 @@ pub struct VariantResult {
     pub cpu_image: RgbaImage,
     /// The CPU frame against the reference.
     pub cpu_error: FrameError,
-    /// Median CPU frame time.
-    pub cpu_ms: f64,
+    /// CPU frame times.
+    pub cpu_ms: Times,
     /// The GPU's figures, where the variant runs there.
     pub gpu: Option<GpuResult>,
     /// Why there are no GPU figures, or what they mean.
@@ -50,8 +50,33 @@ pub struct VariantResult {
 pub struct GpuResult {
     /// The GPU frame against the reference.
     pub error: FrameError,
-    /// Median GPU frame time (submit to read-back).
-    pub ms: f64,
+    /// GPU frame times (submit to read-back).
+    pub ms: Times,
+}
+
+/// A variant's frame times on one backend, in ms: the median and the quartiles, which
+/// say how far the machine's noise moves them.
+#[derive(Clone, Copy, Debug)]
+pub struct Times {
+    /// The median.
+    pub median: f64,
+    /// The first and third quartiles.
+    pub quartiles: [f64; 2],
+}
+
+impl Times {
+    fn of(times: &mut [Duration]) -> Times {
+        times.sort_unstable();
+        let at = |q: usize| {
+            times
+                .get(times.len() * q / 4)
+                .map_or(f64::NAN, |t| t.as_secs_f64() * 1e3)
+        };
+        Times {
+            median: at(2),
+            quartiles: [at(1), at(3)],
+        }
+    }
 }
 
 /// Everything measured.
@@ -133,22 +158,28 @@ pub fn run(scene: &Scene, settings: &Settings) -> anyhow::Result<Measured> {
     }
     let mut cpu_times = vec![Vec::new(); runners.len()];
     let mut gpu_times = vec![Vec::new(); runners.len()];
-    let steps = u64::from(settings.rounds) * runners.len() as u64;
+    let steps = u64::from(settings.rounds) * u64::from(settings.frames);
     let bar = progress::bar(steps, "timing rounds");
     for round in 0..settings.rounds {
-        // Every other round runs the variants in reverse, so a drift in the machine's
-        // speed during the run does not favour the first or the last.
+        // Every other round runs the variants in reverse, so that no variant always
+        // follows the same one.
         let mut order: Vec<usize> = (0..runners.len()).collect();
         if round % 2 == 1 {
             order.reverse();
         }
-        for i in order {
-            let r = &runners[i];
-            for _ in 0..settings.frames {
+        // One frame of each variant in turn, so a drift in the machine's speed (other
+        // work, clocks) moves every variant alike rather than whichever ran then; each
+        // backend's frames apart from the other's, since the simulator's threads and
+        // llvmpipe's share the cores and each would time the other's caches and
+        // wake-ups.
+        for _ in 0..settings.frames {
+            for &i in &order {
                 let start = Instant::now();
-                cpu_frame(scene, r, &mut simulator)?;
+                cpu_frame(scene, &runners[i], &mut simulator)?;
                 cpu_times[i].push(start.elapsed());
-                if let Some(renderer) = &r.gpu {
+            }
+            for &i in &order {
+                if let Some(renderer) = &runners[i].gpu {
                     gpu_times[i].push(gpu_frame(scene, renderer)?.gpu_time);
                 }
             }
@@ -167,10 +198,10 @@ pub fn run(scene: &Scene, settings: &Settings) -> anyhow::Result<Measured> {
         .zip(cpu_times.iter_mut().zip(gpu_times.iter_mut()))
         .map(
             |((r, (cpu_image, cpu_error, gpu_error)), (cpu_t, gpu_t))| VariantResult {
-                cpu_ms: median_ms(cpu_t),
+                cpu_ms: Times::of(cpu_t),
                 gpu: gpu_error.map(|error| GpuResult {
                     error,
-                    ms: median_ms(gpu_t),
+                    ms: Times::of(gpu_t),
                 }),
                 variant: r.variant,
                 cpu_image,
@@ -239,11 +270,4 @@ fn gpu_frame(scene: &Scene, renderer: &GpuRenderer) -> anyhow::Result<toon_wgpu:
 
 fn error(image: &RgbaImage, reference: &Reference) -> anyhow::Result<FrameError> {
     FrameError::of(image, reference).context("a frame and the reference differ in size")
-}
-
-fn median_ms(times: &mut [Duration]) -> f64 {
-    times.sort_unstable();
-    times
-        .get(times.len() / 2)
-        .map_or(f64::NAN, |t| t.as_secs_f64() * 1e3)
 }

@@ -20,7 +20,7 @@ use toon_core::accuracy::REFERENCE_SAMPLES;
 use super::render::{write_atomically, write_png, SceneArgs};
 
 /// Measure what accuracy costs: each variant's CPU and GPU frame time and its error
-/// against a supersampled f64 reference (at 640x360 unless --width or --height is
+/// against a supersampled f64 reference (at 1280x720 unless --width or --height is
 /// given: the reference draws samples² frames).
 #[derive(Debug, clap::Args)]
 pub struct AccuracyArgs {
@@ -58,9 +58,11 @@ pub struct AccuracyArgs {
     pub cpu_only: bool,
 }
 
-/// The size `toon accuracy` renders at when neither `--width` nor `--height` is given:
-/// the reference draws `samples²` frames (256 by default).
-pub const DEFAULT_SIZE: (u32, u32) = (640, 360);
+/// The size `toon accuracy` renders at when neither `--width` nor `--height` is given.
+/// The reference draws `samples²` frames (256 by default, about 45 s here); below this
+/// size the GPU's frame is mostly fixed cost (submission, read-back, llvmpipe's thread
+/// wake-ups), and the anti-aliasing forms' costs vanish in its noise.
+pub const DEFAULT_SIZE: (u32, u32) = (1280, 720);
 
 pub fn run(args: AccuracyArgs) -> anyhow::Result<()> {
     let scene_args = if args.scene.width.is_none() && args.scene.height.is_none() {

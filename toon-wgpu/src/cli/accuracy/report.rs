@@ -57,6 +57,10 @@ pub struct VariantReport {
     pub cpu_ms: f64,
     /// Median GPU frame time, ms; null where the variant does not run on the GPU.
     pub gpu_ms: Option<f64>,
+    /// First and third quartiles of the CPU frame times, ms: the machine's noise.
+    pub cpu_ms_quartiles: [f64; 2],
+    /// The same for the GPU.
+    pub gpu_ms_quartiles: Option<[f64; 2]>,
     /// Error of the CPU frame over the interior pixels: largest channel difference,
     /// in [0, 1].
     pub max_abs: f64,
@@ -107,14 +111,14 @@ impl Report {
         let cpu_points: Vec<_> = m
             .variants
             .iter()
-            .map(|v| Some((v.cpu_ms, v.cpu_error.interior.rmse)))
+            .map(|v| Some((v.cpu_ms.median, v.cpu_error.interior.rmse)))
             .collect();
         // The GPU front uses the GPU's own frames, whose error can differ from the
         // CPU's (f16 on the device).
         let gpu_points: Vec<_> = m
             .variants
             .iter()
-            .map(|v| v.gpu.as_ref().map(|g| (g.ms, g.error.interior.rmse)))
+            .map(|v| v.gpu.as_ref().map(|g| (g.ms.median, g.error.interior.rmse)))
             .collect();
         let cpu_front = pareto_front(&cpu_points);
         let gpu_front = pareto_front(&gpu_points);
@@ -129,8 +133,10 @@ impl Report {
                     default: v.variant.is_default(),
                     axis: v.variant.axis.to_string(),
                     description: v.variant.description.clone(),
-                    cpu_ms: v.cpu_ms,
-                    gpu_ms: v.gpu.as_ref().map(|g| g.ms),
+                    cpu_ms: v.cpu_ms.median,
+                    gpu_ms: v.gpu.as_ref().map(|g| g.ms.median),
+                    cpu_ms_quartiles: v.cpu_ms.quartiles,
+                    gpu_ms_quartiles: v.gpu.as_ref().map(|g| g.ms.quartiles),
                     max_abs: e.max_abs,
                     rmse: e.rmse,
                     psnr: e.psnr,
@@ -171,7 +177,8 @@ impl Report {
         s.push_str(&format!(
             "# toon accuracy: {} at {}x{}\n\n\
              Reference: {}x{} samples a pixel, {} arithmetic, `{}`, {:.1} s. \
-             Times are medians of {} frames x {} rounds; GPU: {}.\n\
+             Times are medians of {} frames x {} rounds, each backend's frames timed in a \
+             run of their own, with the quartiles under them; GPU: {}.\n\
              Errors are of the CPU frame against the reference, over the RGB channels of \
              the {:.1} % of pixels whose samples all fell on one object (silhouettes, \
              outlines and background left out: every variant aliases them alike); \
@@ -202,12 +209,14 @@ impl Report {
                 (false, false) => "",
             };
             s.push_str(&format!(
-                "| {}{} | {} | {:.2} | {} | {:.2} | {:.3} | {} | {:.3} % | {} | {:.3} | {} |\n",
+                "| {}{} | {} | {} | {} | {:.2} | {:.3} | {} | {:.3} % | {} | {:.3} | {} |\n",
                 v.name,
                 if v.default { " (default)" } else { "" },
                 v.description.replace('|', "\\|"),
-                v.cpu_ms,
-                v.gpu_ms.map_or("–".to_owned(), |ms| format!("{ms:.2}")),
+                with_quartiles(v.cpu_ms, v.cpu_ms_quartiles),
+                v.gpu_ms
+                    .zip(v.gpu_ms_quartiles)
+                    .map_or("–".to_owned(), |(ms, q)| with_quartiles(ms, q)),
                 v.max_abs * 255.0,
                 v.rmse * 255.0,
                 v.psnr.map_or("∞".to_owned(), |p| format!("{p:.2}")),
@@ -243,4 +252,9 @@ impl Report {
         }
         s
     }
+}
+
+/// `7.68 <sub>7.60–7.80</sub>`: a median with its quartiles under it.
+fn with_quartiles(median: f64, [q1, q3]: [f64; 2]) -> String {
+    format!("{median:.2} <sub>{q1:.2}–{q3:.2}</sub>")
 }
