@@ -913,11 +913,13 @@ fn halftone_parts_at(rate: f32, dot_size: f32, uv: [Approx; 2], stable: bool) ->
 
 type HalftoneArgs = (f32, f32, Vec2);
 
-/// `halftone`'s bound: the lanes' distances, the width `length(ddx(dist) - ddy(dist))`
-/// from them (fine or coarse, as plain derivatives may be either; exactly 0 for equal
-/// lanes; at least `MIN_WIDTH` in the stable form), then
-/// `smoothstep(dist - width, dist + width, radius)`; the stable form is exactly 0 for a
-/// rate or dot size that is not positive.
+/// `halftone`'s bound: the lanes' distances, the width from them (the default's
+/// gradient length `length(vec2(ddx(dist), ddy(dist)))`, the chapter's `length(ddx(dist)
+/// - ddy(dist))`; fine or coarse, as plain derivatives may be either; exactly 0 for
+/// equal lanes; at least `MIN_WIDTH` in the stable form), then the default's coverage
+/// `saturate((radius - dist) / width + 0.5)` or the chapter's `smoothstep(dist - width,
+/// dist + width, radius)`; the stable form is exactly 0 for a rate or dot size that is
+/// not positive.
 fn halftone_bound(quad: &[HalftoneArgs; 4], lane: usize, stable: bool) -> Vec<Vec<Approx>> {
     let (rate, dot, _) = quad[lane];
     if stable && !(rate > 0.0 && dot > 0.0) {
@@ -957,7 +959,7 @@ fn screen_halftone_bound(
     halftone_bound_of(parts, equal_lanes(quad), lane, stable)
 }
 
-/// The width and `smoothstep` of `halftone` from each lane's distance and radius.
+/// The width and edge of `halftone` from each lane's distance and radius.
 fn halftone_bound_of(
     parts: [(Approx, Approx); 4],
     flat: bool,
@@ -977,7 +979,12 @@ fn halftone_bound_of(
         [Form::Fine, Form::Coarse]
             .iter()
             .map(|&form| {
-                let d = ddx_of(&dist, lane, form).sub(ddy_of(&dist, lane, form));
+                let (dx, dy) = (ddx_of(&dist, lane, form), ddy_of(&dist, lane, form));
+                if stable {
+                    // The default's gradient length, sqrt(dx * dx + dy * dy) on both sides.
+                    return accuracy::length(&[dx, dy]);
+                }
+                let d = dx.sub(dy);
                 // `length` of a scalar: |d| on the CPU, inherited from sqrt(d * d) on
                 // the GPU.
                 let gpu = accuracy::length(&[d]);
@@ -991,13 +998,17 @@ fn halftone_bound_of(
     widths
         .into_iter()
         .map(|width| {
-            let width = if stable {
-                width.max(c(f64::from(shading::MIN_WIDTH)))
-            } else {
-                width
-            };
-            let h = accuracy::smoothstep(own_dist.sub(width), own_dist.add(width), radius);
-            vec![if stable { h.clamp(0.0, 1.0) } else { h }]
+            if stable {
+                // The default's coverage: saturate((radius - dist) / width + 0.5).
+                let width = width.max(c(f64::from(shading::MIN_WIDTH)));
+                let h = radius.sub(own_dist).div(width).add(c(0.5));
+                return vec![h.clamp(0.0, 1.0)];
+            }
+            vec![accuracy::smoothstep(
+                own_dist.sub(width),
+                own_dist.add(width),
+                radius,
+            )]
         })
         .collect()
 }

@@ -45,9 +45,12 @@ const MIN_NORMAL: f32 = f32::MIN_POSITIVE;
 /// same rotated position). Its distance to the cell centre is at most 0.71 cell, where
 /// `length` is within 4 ULP on the GPU (a square root inherited from `inverseSqrt`'s
 /// 2 ULP and a division, after a fused or separate multiply-add), 2.4e-7 cell per lane;
-/// the width is a difference of two such distances, within 7.2e-7; `smoothstep`'s slope
-/// is at most 1.5 / (2 width) and the width at least `MIN_WIDTH` (2^-10), 768 per cell:
-/// 768 * (2.4e-7 + 7.2e-7) = 7.4e-4.
+/// the width comes from differences of two such distances, within 7.2e-7. The width
+/// is at least `MIN_WIDTH` (2^-10). The default's coverage `(radius - dist) / width +
+/// 0.5` moves by 1 / width per cell of distance and, where it is not clamped (|radius -
+/// dist| <= width / 2), by at most 0.5 / width per cell of width: 1024 * (2.4e-7 + 0.5
+/// * 7.2e-7) = 6.1e-4, plus the division's 2.5 ULP. (The chapter's `smoothstep`, slope
+/// at most 1.5 / (2 width): 768 * (2.4e-7 + 7.2e-7) = 7.4e-4.)
 const HALFTONE_TOL: f32 = 1e-3;
 
 /// |CPU - GPU| allowed for values in [0, 1] computed with a handful of roundings each
@@ -144,7 +147,7 @@ mod wrap {
         vec3(dist, width, radius)
     }
 
-    /// `halftone` up to its `smoothstep`: distance, width and radius (in cells).
+    /// `halftone` up to its coverage: distance, width and radius (in cells).
     #[shader]
     pub fn stable_parts(repeat_rate: f32, dot_size: f32, uv: Vec2) -> Vec3 {
         let cells = vec2(
@@ -153,7 +156,7 @@ mod wrap {
         );
         let dist = length(fract(cells) - 0.5);
         let radius = 0.5 * clamp_stable(dot_size, 0.0, MAX_DOT_SIZE);
-        let width = max(length(ddx(dist) - ddy(dist)), MIN_WIDTH);
+        let width = max(length(vec2(ddx(dist), ddy(dist))), MIN_WIDTH);
         vec3(dist, width, radius)
     }
 }
@@ -1857,9 +1860,10 @@ fn quads_across_a_cell_boundary_keep_a_defined_edge() {
 
 #[test]
 fn the_halftone_steps_match_the_functions() {
-    // The probes `chapter_parts` and `stable_parts` are the functions' first steps: a
-    // smoothstep of their outputs is the function's result, bit for bit, on both CPU
-    // forms, so what the tests above measure with them is what the functions compute.
+    // The probes `chapter_parts` and `stable_parts` are the functions' first steps: the
+    // chapter's smoothstep and the default's coverage of their outputs are the
+    // functions' results, bit for bit, on both CPU forms, so what the tests above
+    // measure with them is what the functions compute.
     let quads: Vec<[(f32, f32, Vec2); 4]> = draw(
         "halftone steps",
         256,
@@ -1892,7 +1896,7 @@ fn the_halftone_steps_match_the_functions() {
             );
             let [d, w, r] = stable[lane].to_array();
             let gated = if quad[lane].0 > 0.0 && quad[lane].1 > 0.0 {
-                saturate(smoothstep(d - w, d + w, r))
+                saturate((r - d) / w + 0.5)
             } else {
                 0.0
             };

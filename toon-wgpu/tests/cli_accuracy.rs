@@ -70,6 +70,7 @@ fn accuracy_writes_its_table_json_plot_and_pictures_with_sane_values() {
         "default",
         "aa-none",
         "aa-fwidth",
+        "aa-difference",
         "aa-gradient",
         "aa-4x",
         "aa-16x",

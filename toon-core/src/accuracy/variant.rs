@@ -168,6 +168,7 @@ fn aa_name(aa: HalftoneAa) -> &'static str {
         HalftoneAa::Difference => "difference",
         HalftoneAa::Fwidth => "fwidth",
         HalftoneAa::Gradient => "gradient",
+        HalftoneAa::Coverage => "coverage",
         HalftoneAa::Supersample4 => "4x",
         HalftoneAa::Supersample16 => "16x",
     }
@@ -178,7 +179,10 @@ fn aa_description(aa: HalftoneAa) -> &'static str {
         HalftoneAa::Step => "no anti-aliasing: a hard step at the dot's edge",
         HalftoneAa::Difference => "the chapter's width |ddx(d) - ddy(d)|",
         HalftoneAa::Fwidth => "width fwidth(d) = |ddx(d)| + |ddy(d)|",
-        HalftoneAa::Gradient => "width length(vec2(ddx(d), ddy(d)))",
+        HalftoneAa::Gradient => "smoothstep over the width length(vec2(ddx(d), ddy(d)))",
+        HalftoneAa::Coverage => {
+            "the pixel's coverage: (radius - d) / length(vec2(ddx(d), ddy(d))) + 0.5, clamped"
+        }
         HalftoneAa::Supersample4 => "the hard step at 4 points per pixel, averaged",
         HalftoneAa::Supersample16 => "the hard step at 16 points per pixel, averaged",
     }
@@ -198,8 +202,8 @@ mod tests {
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), all.len(), "names are unique");
-        // 5 other anti-aliasing forms, 2 precisions, 2 curves, 1 filter.
-        assert_eq!(all.len(), 11);
+        // 6 other anti-aliasing forms, 2 precisions, 2 curves, 1 filter.
+        assert_eq!(all.len(), 12);
         for v in &all[1..] {
             let changed = [
                 v.numerics.halftone_aa != d.numerics.halftone_aa,

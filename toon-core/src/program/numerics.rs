@@ -19,12 +19,17 @@ pub enum HalftoneAa {
     /// No anti-aliasing: a hard step at the radius.
     Step,
     /// The chapter's width `length(ddx(dist) - ddy(dist))`.
-    #[default]
     Difference,
     /// `fwidth(dist)`.
     Fwidth,
-    /// The gradient length `length(vec2(ddx(dist), ddy(dist)))`.
+    /// `smoothstep` over the gradient length `length(vec2(ddx(dist), ddy(dist)))`.
     Gradient,
+    /// The pixel's coverage: the distance to the edge over the gradient length, as a
+    /// one-pixel linear ramp (`shading::halftone`). The default: closer to the
+    /// supersampled reference than every form but 16x supersampling, for one pattern
+    /// evaluation (`docs/accuracy.md`).
+    #[default]
+    Coverage,
     /// The hard step at 4 points inside the pixel, averaged.
     Supersample4,
     /// The hard step at 16 points inside the pixel, averaged.
@@ -65,12 +70,13 @@ pub struct Numerics {
 }
 
 impl HalftoneAa {
-    /// Every form, the default's second.
-    pub const ALL: [HalftoneAa; 6] = [
+    /// Every form, from the cheapest to the most accurate (the default is the fifth).
+    pub const ALL: [HalftoneAa; 7] = [
         HalftoneAa::Step,
         HalftoneAa::Difference,
         HalftoneAa::Fwidth,
         HalftoneAa::Gradient,
+        HalftoneAa::Coverage,
         HalftoneAa::Supersample4,
         HalftoneAa::Supersample16,
     ];
@@ -100,7 +106,7 @@ impl Numerics {
 }
 
 impl fmt::Display for Numerics {
-    /// `halftone_aa/gamma/ramp_filter` in lower case, e.g. `difference/pow22/nearest`.
+    /// `halftone_aa/gamma/ramp_filter` in lower case, e.g. `coverage/pow22/nearest`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let lower = |d: &dyn fmt::Debug| format!("{d:?}").to_lowercase();
         write!(
@@ -119,9 +125,9 @@ mod tests {
     use crate::dsl::texture::AddressMode;
 
     #[test]
-    fn the_default_is_the_technique_and_only_the_filter_changes_the_ramp_sampler() {
+    fn the_default_is_coverage_pow22_nearest_and_only_the_filter_changes_the_ramp_sampler() {
         let n = Numerics::default();
-        assert_eq!(n.to_string(), "difference/pow22/nearest");
+        assert_eq!(n.to_string(), "coverage/pow22/nearest");
         assert!(n.default_shader());
         assert_eq!(n.ramp_sampler_state(), bindings::RAMP_SAMPLER_STATE);
         let linear = Numerics {
@@ -167,7 +173,7 @@ mod tests {
                 );
                 assert_eq!(
                     has("screen_halftone"),
-                    halftone_aa == HalftoneAa::Difference,
+                    halftone_aa == HalftoneAa::Coverage,
                     "{n}"
                 );
                 assert_eq!(has("gamma_srgb"), gamma == GammaCurve::Srgb, "{n}");

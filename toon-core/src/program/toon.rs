@@ -14,7 +14,7 @@ use crate::shading::*;
 /// `clamp_stable` are the helpers that keep the phase finite, so it passes through them.
 /// The other anti-aliasing forms (`shading::variants`) are listed too, so that a
 /// program built with them keeps the same precision.
-pub const HIGHP_FUNCTIONS: [&str; 16] = [
+pub const HIGHP_FUNCTIONS: [&str; 17] = [
     "screen_halftone",
     "rotate_uv",
     "halftone",
@@ -27,6 +27,7 @@ pub const HIGHP_FUNCTIONS: [&str; 16] = [
     "halftone_gate",
     "screen_halftone_step",
     "screen_halftone_fwidth",
+    "screen_halftone_difference",
     "screen_halftone_gradient",
     "halftone_step_2x2",
     "screen_halftone_4x",
@@ -101,7 +102,7 @@ pub fn toon_fs(
             let ht_alpha_fade = camera_fade(cam_dist, material.min_fade, material.max_fade);
             let dot_size = (1.0 - n_dot_l) * material.ht_scale;
             let ht_cutoff = step(material.ht_cutoff, dot_size);
-            let pattern = if numerics.halftone_aa == HalftoneAa::Difference {
+            let pattern = if numerics.halftone_aa == HalftoneAa::Coverage {
                 screen_halftone(
                     v.screen,
                     material.ht_pattern_angle,
@@ -117,6 +118,13 @@ pub fn toon_fs(
                 )
             } else if numerics.halftone_aa == HalftoneAa::Fwidth {
                 screen_halftone_fwidth(
+                    v.screen,
+                    material.ht_pattern_angle,
+                    material.repeat_rate,
+                    dot_size,
+                )
+            } else if numerics.halftone_aa == HalftoneAa::Difference {
+                screen_halftone_difference(
                     v.screen,
                     material.ht_pattern_angle,
                     material.repeat_rate,

@@ -31,9 +31,10 @@ pub const MAX_CELLS: f32 = 8_388_608.0;
 
 /// The narrowest anti-aliasing width of the halftone, in cells: 2^-10.
 ///
-/// The chapter's width `length(ddx(dist) - ddy(dist))` is exactly 0 in flat quads and
-/// on the 45° diagonal through every dot centre, and `smoothstep` with equal edges is
-/// undefined in GLSL, SPIR-V and MSL. 2^-10 of a cell keeps `dist - width < dist +
+/// Every width form is exactly 0 in flat quads, the chapter's `length(ddx(dist) -
+/// ddy(dist))` also on the 45° diagonal through every dot centre: the default would
+/// divide by it, and `smoothstep` with equal edges is undefined in GLSL, SPIR-V and
+/// MSL. 2^-10 of a cell keeps `dist - width < dist +
 /// width` with room to spare: the distance is at most 0.71 cell, where an f32's step is
 /// 2^-24 and even a half float's is 2^-11. It is below a pixel for cells up to 1024
 /// pixels wide, so the edge stays as hard as the chapter's where the width is 0.
@@ -53,10 +54,24 @@ const INV_TAU: f32 = 1.0 / std::f32::consts::TAU;
 /// 2 pi.
 const TAU: f32 = std::f32::consts::TAU;
 
-/// Listing 3.1's dot pattern: 1 inside a dot, 0 outside, anti-aliased over the width
-/// `length(ddx(dist) - ddy(dist))` (the chapter's *difference* of derivatives, not
-/// `fwidth`). `uv` is the rotated normalized screen position; `repeat_rate` is cells
-/// per unit of `uv`; `dot_size` scales the dot radius relative to half a cell.
+/// Listing 3.1's dot pattern: 1 inside a dot, 0 outside, and between them the share of
+/// the pixel inside the dot's edge. `uv` is the rotated normalized screen position;
+/// `repeat_rate` is cells per unit of `uv`; `dot_size` scales the dot radius relative
+/// to half a cell.
+///
+/// The edge is anti-aliased as the pixel's coverage: `(radius - dist) / width` is the
+/// signed distance from the pixel centre to the edge in pixels, with `width =
+/// length(vec2(ddx(dist), ddy(dist)))` the distance's change per pixel in its steepest
+/// direction, and `saturate(that + 0.5)` is the area of a pixel inside a straight
+/// edge that crosses it along an axis, the box filter a supersampled picture applies.
+/// The chapter instead runs `smoothstep(dist - t, dist + t, radius)` over `t =
+/// length(ddx(dist) - ddy(dist))` (kept as `variants::screen_halftone_difference`, and
+/// literally in [`paper`]): its difference vanishes on the 45° diagonal through every
+/// dot centre, where `ddx(dist) == ddy(dist)`, so the edge aliases along it, and its
+/// `smoothstep` spreads the edge over two widths. `toon accuracy` measures this form
+/// closer to a 16x16-supersampled reference than the chapter's, the gradient length
+/// under a `smoothstep`, and 4x supersampling, for about the cost of one evaluation of
+/// the pattern (`docs/accuracy.md`).
 ///
 /// Computed in cells rather than in `uv` units, which is the chapter's formula scaled
 /// by `repeat_rate` (`smoothstep` is unchanged when its edges and `x` are scaled
@@ -74,16 +89,14 @@ const TAU: f32 = std::f32::consts::TAU;
 ///   phase at [`MAX_CELLS`]; from 2^23 cells on every phase is 0 (f32 holds no
 ///   fraction there), and from about 2^16 cells the phase is quantised visibly
 ///   (2^-7 cell).
-/// - The width is at least [`MIN_WIDTH`], so `smoothstep` never gets equal edges.
+/// - The width is at least [`MIN_WIDTH`] (it is 0 where the distance is flat across
+///   the quad), so the division is by a normal number and the edge is hard there.
 #[shader]
 pub fn halftone(repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32 {
     let dist = halftone_cell_distance(repeat_rate, uv);
-    let width = length(ddx(dist) - ddy(dist));
-    halftone_gate(
-        repeat_rate,
-        dot_size,
-        halftone_edge(dist, width, halftone_radius(dot_size)),
-    )
+    let width = max(length(vec2(ddx(dist), ddy(dist))), MIN_WIDTH);
+    let coverage = saturate((halftone_radius(dot_size) - dist) / width + 0.5);
+    halftone_gate(repeat_rate, dot_size, coverage)
 }
 
 /// The distance from `uv` to the centre of its halftone cell, in cells (the part of
@@ -308,15 +321,22 @@ mod tests {
     }
 
     #[test]
-    fn halftone_on_a_quad_is_smooth_across_the_dot_edge() {
-        // Four pixels 0.001 apart straddling the edge of a dot of radius 0.04.
-        let x = Lanes::<f32>::from([0.0895, 0.0905, 0.0895, 0.0905]);
+    fn halftone_on_a_quad_is_the_pixels_coverage_of_the_dot() {
+        // Pixels 0.001 apart (0.01 cell, so the gradient length is one pixel) by the edge
+        // of a dot of radius 0.04 about (0.05, 0.05): lane 0 is 0.2 pixel inside it,
+        // lane 1 0.8 pixel outside.
+        let x = Lanes::<f32>::from([0.0898, 0.0908, 0.0898, 0.0908]);
         let y = Lanes::<f32>::from([0.05, 0.05, 0.051, 0.051]);
         let uv = Vec2x4 { x, y };
         let h: [f32; 4] = halftone::quad(10.0, 0.8, uv).into();
-        assert!(h.iter().all(|&v| v > 0.0 && v < 1.0), "{h:?}");
-        // Farther from the centre is darker (less dot).
-        assert!(h[1] < h[0], "{h:?}");
+        // 0.2 pixel inside a straight edge: 70 % of the pixel. Off by the row's curvature
+        // (1e-4 pixel of width) and the phase's f32 rounding (6e-8 cell over the 0.01
+        // cell width): well within 1e-3.
+        assert!((h[0] - 0.7).abs() < 1e-3, "{h:?}");
+        // More than half a pixel outside the edge: none of the pixel.
+        assert_eq!((h[1], h[3]), (0.0, 0.0), "{h:?}");
+        // Farther from the centre is less dot.
+        assert!(h[2] < h[0] && h[2] > 0.0, "{h:?}");
     }
 
     #[test]

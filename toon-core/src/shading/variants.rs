@@ -4,8 +4,9 @@
 //! `toon accuracy` measures what each gain in accuracy costs (`docs/accuracy.md`), and
 //! `program::numerics::Numerics` picks one of each when the program is built.
 //!
-//! The default forms are [`super::screen_halftone`] (the chapter's
-//! `length(ddx(dist) - ddy(dist))` width) and [`super::gamma_convert`] (`pow(c, 1/2.2)`).
+//! The default forms are [`super::screen_halftone`] (the pixel's coverage of the dot:
+//! the distance to the edge over the gradient length, as a one-pixel ramp) and
+//! [`super::gamma_convert`] (`pow(c, 1/2.2)`).
 //! Every form here is as stable as the default (`docs/numerics.md`): it shares the
 //! default's cell distance, radius, edge and gate ([`super::halftone_cell_distance`]
 //! and the rest), or clamps its operand first.
@@ -26,7 +27,8 @@ pub fn screen_halftone_step(screen: Vec4, angle: f32, repeat_rate: f32, dot_size
 }
 
 /// The halftone anti-aliased over `fwidth(dist) = |ddx| + |ddy|`, which never vanishes
-/// where the distance changes (unlike the chapter's difference of derivatives).
+/// where the distance changes (unlike the chapter's difference of derivatives), but
+/// is up to 1.41 times the gradient length, along the diagonals.
 #[shader]
 pub fn screen_halftone_fwidth(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = halftone_uv(screen, angle);
@@ -35,8 +37,27 @@ pub fn screen_halftone_fwidth(screen: Vec4, angle: f32, repeat_rate: f32, dot_si
     halftone_gate(repeat_rate, dot_size, h)
 }
 
-/// The halftone anti-aliased over the gradient length `length(vec2(ddx, ddy))`: the
-/// distance's change per pixel in the steepest direction, the same in every direction.
+/// The halftone anti-aliased over the chapter's width `length(ddx(dist) - ddy(dist))`
+/// (Listing 3.1, kept stable: the width is floored at [`super::MIN_WIDTH`]). The
+/// difference vanishes on the 45° diagonal through every dot centre, where `ddx(dist)
+/// == ddy(dist)`, so the edge is hard there.
+#[shader]
+pub fn screen_halftone_difference(
+    screen: Vec4,
+    angle: f32,
+    repeat_rate: f32,
+    dot_size: f32,
+) -> f32 {
+    let uv = halftone_uv(screen, angle);
+    let dist = halftone_cell_distance(repeat_rate, uv);
+    let width = length(ddx(dist) - ddy(dist));
+    let h = halftone_edge(dist, width, halftone_radius(dot_size));
+    halftone_gate(repeat_rate, dot_size, h)
+}
+
+/// The halftone anti-aliased by `smoothstep` over the gradient length
+/// `length(vec2(ddx, ddy))`: the chapter's edge with the default's width, spread over
+/// two widths, where the default ramps over one.
 #[shader]
 pub fn screen_halftone_gradient(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = halftone_uv(screen, angle);

@@ -541,7 +541,7 @@ fn every_shading_function_matches_its_cpu_forms_at_f32() {
         naga::Module,
         ScreenHalftone,
         ScreenHalftoneScalar,
-    ); 6] = [
+    ); 7] = [
         (
             "screen_halftone",
             shading::screen_halftone::module(),
@@ -559,6 +559,12 @@ fn every_shading_function_matches_its_cpu_forms_at_f32() {
             sv::screen_halftone_fwidth::module(),
             |s, a, r, d| sv::screen_halftone_fwidth::quad(s, a, r, d),
             sv::screen_halftone_fwidth,
+        ),
+        (
+            "screen_halftone_difference",
+            sv::screen_halftone_difference::module(),
+            |s, a, r, d| sv::screen_halftone_difference::quad(s, a, r, d),
+            sv::screen_halftone_difference,
         ),
         (
             "screen_halftone_gradient",
@@ -635,8 +641,11 @@ fn every_shading_function_matches_its_cpu_forms_at_f32() {
             sv::gamma_srgb as fn(Vec3) -> Vec3,
             (|v| sv::gamma_srgb::quad(v)) as fn(Vec3x4) -> Vec3x4,
             // `pow` is 1 ULP apart (as `gamma_convert`); times 1.055 and minus 0.055,
-            // each rounded, that is at most 3 ULP of the result.
-            (|a, b| ulps(a, b) <= 3) as fn(f32, f32) -> bool,
+            // each rounded: 1.055 ULP of the power, one of the product and one of the
+            // result. The power and the product are at most a binade above the result
+            // (the curve's pow branch starts at 0.0405, its product at 0.0955), so their
+            // ULP is at most twice the result's: 1.055 * 2 + 2 + 1 < 6 ULP of it.
+            (|a, b| ulps(a, b) <= 5) as fn(f32, f32) -> bool,
         ),
         (
             "gamma_sqrt",
