@@ -165,22 +165,26 @@ fn panel(
 }
 
 /// A point's label at `(x, y)`, or the nearest place a whole line up or down from it
-/// (at most four lines) where it overlaps no label placed so far.
+/// (at most ten lines), right of the point first and then left of it, where it
+/// overlaps no label placed so far: the anti-aliasing forms cost about the same and
+/// sit in one cluster.
 fn free_place(placed: &[Label], x: i32, y: i32, text: &str) -> Label {
     let w = text_width(text, TEXT_SCALE) as i32;
     let h = (GLYPH_HEIGHT * TEXT_SCALE) as i32;
-    let overlaps = |y: i32| {
+    let overlaps = |x: i32, y: i32| {
         placed.iter().any(|(x2, y2, t2)| {
             let w2 = text_width(t2, TEXT_SCALE) as i32;
             x < x2 + w2 && *x2 < x + w && y < y2 + h && *y2 < y + h
         })
     };
-    let y = [0, 1, -1, 2, -2, 3, -3, 4, -4]
-        .map(|i| y + i * h)
+    let lines = (0..=10).flat_map(|i| [i, -i]).skip(1);
+    // Left of the point: its right end 16 pixels before the point's label position.
+    let left = x - 16 - w;
+    [x, left]
         .into_iter()
-        .find(|&y| !overlaps(y))
-        .unwrap_or(y);
-    (x, y, text.to_owned())
+        .flat_map(|x| lines.clone().map(move |i| (x, y + i * h)))
+        .find(|&(x, y)| !overlaps(x, y))
+        .map_or((x, y, text.to_owned()), |(x, y)| (x, y, text.to_owned()))
 }
 
 /// A logarithmic axis range around `values` (their positive, finite ones), widened a
