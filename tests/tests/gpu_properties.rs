@@ -914,12 +914,12 @@ fn halftone_parts_at(rate: f32, dot_size: f32, uv: [Approx; 2], stable: bool) ->
 type HalftoneArgs = (f32, f32, Vec2);
 
 /// `halftone`'s bound: the lanes' distances, the width from them (the default's
-/// gradient length `length(vec2(ddx(dist), ddy(dist)))`, the chapter's `length(ddx(dist)
-/// - ddy(dist))`; fine or coarse, as plain derivatives may be either; exactly 0 for
-/// equal lanes; at least `MIN_WIDTH` in the stable form), then the default's coverage
-/// `saturate((radius - dist) / width + 0.5)` or the chapter's `smoothstep(dist - width,
-/// dist + width, radius)`; the stable form is exactly 0 for a rate or dot size that is
-/// not positive.
+/// gradient length `length(vec2(ddx(dist), ddy(dist)))`, the chapter's
+/// `length(ddx(dist) - ddy(dist))`; fine or coarse, as plain derivatives may be either;
+/// exactly 0 for equal lanes; at least `MIN_WIDTH` in the stable form), then the
+/// default's coverage `saturate((radius - dist) / width + 0.5)` or the chapter's
+/// `smoothstep(dist - width, dist + width, radius)`; the stable form is exactly 0 for a
+/// rate or dot size that is not positive.
 fn halftone_bound(quad: &[HalftoneArgs; 4], lane: usize, stable: bool) -> Vec<Vec<Approx>> {
     let (rate, dot, _) = quad[lane];
     if stable && !(rate > 0.0 && dot > 0.0) {

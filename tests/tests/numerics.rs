@@ -47,10 +47,11 @@ const MIN_NORMAL: f32 = f32::MIN_POSITIVE;
 /// 2 ULP and a division, after a fused or separate multiply-add), 2.4e-7 cell per lane;
 /// the width comes from differences of two such distances, within 7.2e-7. The width
 /// is at least `MIN_WIDTH` (2^-10). The default's coverage `(radius - dist) / width +
-/// 0.5` moves by 1 / width per cell of distance and, where it is not clamped (|radius -
-/// dist| <= width / 2), by at most 0.5 / width per cell of width: 1024 * (2.4e-7 + 0.5
-/// * 7.2e-7) = 6.1e-4, plus the division's 2.5 ULP. (The chapter's `smoothstep`, slope
-/// at most 1.5 / (2 width): 768 * (2.4e-7 + 7.2e-7) = 7.4e-4.)
+/// 0.5` moves by 1 / width per cell of distance and, where it is not clamped
+/// (|radius - dist| <= width / 2), by at most 0.5 / width per cell of width:
+/// 1024 * (2.4e-7 + 0.5 * 7.2e-7) = 6.1e-4, plus the division's 2.5 ULP. (The
+/// chapter's `smoothstep`, slope at most 1.5 / (2 width): 768 * (2.4e-7 + 7.2e-7) =
+/// 7.4e-4.)
 const HALFTONE_TOL: f32 = 1e-3;
 
 /// |CPU - GPU| allowed for values in [0, 1] computed with a handful of roundings each
