@@ -1,5 +1,5 @@
-//! Every intrinsic and every function of `toon_core::shading` on the GPU against both
-//! CPU forms — the function itself and its `quad` twin — on 10 240 random and special
+//! Every intrinsic and every function of `toon_core::shading` (the `paper` and
+//! `variants` forms and the halftone's parts included) on the GPU against both CPU forms — the function itself and its `quad` twin — on 10 240 random and special
 //! inputs each, with one GPU batch per function and form (`toon_wgpu::eval`).
 //!
 //! Inputs are drawn by proptest strategies from a `TestRunner` seeded with a hash of the
@@ -48,6 +48,10 @@
 //!   2^-11 bound on `sin`/`cos` moves the phase by up to `rate * 2^-11` cells: pixels
 //!   that close to a cell edge are indeterminate, so its random inputs keep to 20 cells
 //!   per screen, where they stay under 5%.
+//!
+//! - the hard edges (`variants::screen_halftone_step`, `halftone_step_2x2`, 4x, 16x):
+//!   where a sample's distance is within the errors of the radius, either side may give
+//!   0 or 1, so such comparisons are indeterminate (counted; one of 20 480 for 16x).
 //!
 //! Seen on llvmpipe and accepted by the bounds: `_coarse` derivatives computed fine;
 //! `%` off by |y| where `x / y` is within its error of an integer (`30999.998 %
@@ -536,6 +540,8 @@ unzip_tuple!(A 0);
 unzip_tuple!(A 0, B 1);
 unzip_tuple!(A 0, B 1, C 2);
 unzip_tuple!(A 0, B 1, C 2, D 3);
+unzip_tuple!(A 0, B 1, C 2, D 3, E 4);
+unzip_tuple!(A 0, B 1, C 2, D 3, E 4, F 5);
 
 /// A case for a function of value parameters only.
 macro_rules! case {
@@ -913,50 +919,81 @@ fn halftone_parts_at(rate: f32, dot_size: f32, uv: [Approx; 2], stable: bool) ->
 
 type HalftoneArgs = (f32, f32, Vec2);
 
-/// `halftone`'s bound: the lanes' distances, the width from them (the default's
-/// gradient length `length(vec2(ddx(dist), ddy(dist)))`, the chapter's
-/// `length(ddx(dist) - ddy(dist))`; fine or coarse, as plain derivatives may be either;
-/// exactly 0 for equal lanes; at least `MIN_WIDTH` in the stable form), then the
-/// default's coverage `saturate((radius - dist) / width + 0.5)` or the chapter's
-/// `smoothstep(dist - width, dist + width, radius)`; the stable form is exactly 0 for a
+/// Which halftone edge a bound is for.
+#[derive(Clone, Copy, PartialEq)]
+enum Edge {
+    /// The default: the coverage `saturate((radius - dist) / width + 0.5)` over the
+    /// gradient length.
+    Coverage,
+    /// `saturate(smoothstep(dist ± width, radius))` over the chapter's `length(ddx -
+    /// ddy)`, the width floored (`variants::screen_halftone_difference`).
+    Difference,
+    /// The same over the gradient length (`variants::screen_halftone_gradient`).
+    Gradient,
+    /// The same over `fwidth` (`variants::screen_halftone_fwidth`).
+    Fwidth,
+    /// The chapter's literal form: `smoothstep` over `length(ddx - ddy)`, no floor.
+    Paper,
+}
+
+impl Edge {
+    fn stable(self) -> bool {
+        self != Edge::Paper
+    }
+}
+
+/// `halftone`'s bound: the lanes' distances, the width from them (fine or coarse, as
+/// plain derivatives may be either; exactly 0 for equal lanes; at least `MIN_WIDTH` in
+/// the stable forms), then the edge ([`Edge`]); the stable forms are exactly 0 for a
 /// rate or dot size that is not positive.
-fn halftone_bound(quad: &[HalftoneArgs; 4], lane: usize, stable: bool) -> Vec<Vec<Approx>> {
+fn halftone_bound(quad: &[HalftoneArgs; 4], lane: usize, edge: Edge) -> Vec<Vec<Approx>> {
     let (rate, dot, _) = quad[lane];
-    if stable && !(rate > 0.0 && dot > 0.0) {
+    if edge.stable() && !(rate > 0.0 && dot > 0.0) {
         return vec![exactly(0.0)];
     }
-    let parts = quad.map(|(rate, dot, uv)| halftone_parts(rate, dot, uv, stable));
-    halftone_bound_of(parts, equal_lanes(quad), lane, stable)
+    let parts = quad.map(|(rate, dot, uv)| halftone_parts(rate, dot, uv, edge.stable()));
+    halftone_bound_of(parts, equal_lanes(quad), lane, edge)
 }
 
 type ScreenHalftoneArgs = (Vec4, f32, f32, f32);
 
-/// `screen_halftone`'s bound: the normalized screen position `xy / w * 0.5 + 0.5`, its
-/// rotation (as [`rotate_uv_bound`] composes it), then [`halftone_bound`]'s steps.
+/// `halftone_uv`'s bound: the normalized screen position `xy / w * 0.5 + 0.5`, then its
+/// rotation about (0.5, 0.5) (as [`rotate_uv_bound`] composes it; the stable form
+/// takes `cos` and `sin` of the reduced angle).
+fn halftone_uv_bound(screen: Vec4, angle: f32, stable: bool) -> [Approx; 2] {
+    let normalized = |v: f32| e(v).div(e(screen.w)).mul(c(0.5)).add(c(0.5));
+    let (px, py) = (
+        normalized(screen.x).sub(c(0.5)),
+        normalized(screen.y).sub(c(0.5)),
+    );
+    let angle = if stable { reduced_angle(angle) } else { angle };
+    let (co, si) = (e(angle).cos(), e(angle).sin());
+    [
+        co.mul(px).sub(si.mul(py)).add(c(0.5)),
+        si.mul(px).add(co.mul(py)).add(c(0.5)),
+    ]
+}
+
+/// `screen_halftone`'s bound (and its forms'): [`halftone_uv_bound`] per lane, then
+/// [`halftone_bound`]'s steps.
 fn screen_halftone_bound(
     quad: &[ScreenHalftoneArgs; 4],
     lane: usize,
-    stable: bool,
+    edge: Edge,
 ) -> Vec<Vec<Approx>> {
     let (_, _, rate, dot) = quad[lane];
-    if stable && !(rate > 0.0 && dot > 0.0) {
+    if edge.stable() && !(rate > 0.0 && dot > 0.0) {
         return vec![exactly(0.0)];
     }
     let parts = quad.map(|(screen, angle, rate, dot)| {
-        let normalized = |v: f32| e(v).div(e(screen.w)).mul(c(0.5)).add(c(0.5));
-        let (px, py) = (
-            normalized(screen.x).sub(c(0.5)),
-            normalized(screen.y).sub(c(0.5)),
-        );
-        let angle = if stable { reduced_angle(angle) } else { angle };
-        let (co, si) = (e(angle).cos(), e(angle).sin());
-        let uv = [
-            co.mul(px).sub(si.mul(py)).add(c(0.5)),
-            si.mul(px).add(co.mul(py)).add(c(0.5)),
-        ];
-        halftone_parts_at(rate, dot, uv, stable)
+        halftone_parts_at(
+            rate,
+            dot,
+            halftone_uv_bound(screen, angle, edge.stable()),
+            edge.stable(),
+        )
     });
-    halftone_bound_of(parts, equal_lanes(quad), lane, stable)
+    halftone_bound_of(parts, equal_lanes(quad), lane, edge)
 }
 
 /// The width and edge of `halftone` from each lane's distance and radius.
@@ -964,7 +1001,7 @@ fn halftone_bound_of(
     parts: [(Approx, Approx); 4],
     flat: bool,
     lane: usize,
-    stable: bool,
+    edge: Edge,
 ) -> Vec<Vec<Approx>> {
     let dist = parts.map(|p| p.0);
     let (own_dist, radius) = parts[lane];
@@ -980,17 +1017,20 @@ fn halftone_bound_of(
             .iter()
             .map(|&form| {
                 let (dx, dy) = (ddx_of(&dist, lane, form), ddy_of(&dist, lane, form));
-                if stable {
-                    // The default's gradient length, sqrt(dx * dx + dy * dy) on both sides.
-                    return accuracy::length(&[dx, dy]);
-                }
-                let d = dx.sub(dy);
-                // `length` of a scalar: |d| on the CPU, inherited from sqrt(d * d) on
-                // the GPU.
-                let gpu = accuracy::length(&[d]);
-                Approx {
-                    gpu: gpu.gpu,
-                    ..d.abs()
+                match edge {
+                    // sqrt(dx * dx + dy * dy) on both sides.
+                    Edge::Coverage | Edge::Gradient => accuracy::length(&[dx, dy]),
+                    Edge::Fwidth => dx.abs().add(dy.abs()),
+                    Edge::Difference | Edge::Paper => {
+                        let d = dx.sub(dy);
+                        // `length` of a scalar: |d| on the CPU, inherited from
+                        // sqrt(d * d) on the GPU.
+                        let gpu = accuracy::length(&[d]);
+                        Approx {
+                            gpu: gpu.gpu,
+                            ..d.abs()
+                        }
+                    }
                 }
             })
             .collect()
@@ -998,17 +1038,133 @@ fn halftone_bound_of(
     widths
         .into_iter()
         .map(|width| {
-            if stable {
-                // The default's coverage: saturate((radius - dist) / width + 0.5).
-                let width = width.max(c(f64::from(shading::MIN_WIDTH)));
-                let h = radius.sub(own_dist).div(width).add(c(0.5));
-                return vec![h.clamp(0.0, 1.0)];
+            if edge == Edge::Paper {
+                return vec![accuracy::smoothstep(
+                    own_dist.sub(width),
+                    own_dist.add(width),
+                    radius,
+                )];
             }
-            vec![accuracy::smoothstep(
-                own_dist.sub(width),
-                own_dist.add(width),
-                radius,
-            )]
+            let width = width.max(c(f64::from(shading::MIN_WIDTH)));
+            let h = if edge == Edge::Coverage {
+                radius.sub(own_dist).div(width).add(c(0.5))
+            } else {
+                accuracy::smoothstep(own_dist.sub(width), own_dist.add(width), radius)
+            };
+            vec![h.clamp(0.0, 1.0)]
+        })
+        .collect()
+}
+
+/// `step(edge, x)`, 1 where `x >= edge`: exact where the two are farther apart than
+/// their errors on either side; otherwise 0 or 1 on either side (0.5 ± 0.5), and
+/// indeterminate, so such comparisons are counted.
+fn step_bound(edge: Approx, x: Approx) -> Approx {
+    let gap = x.v - edge.v;
+    let reach = (x.gpu + edge.gpu).max(x.cpu + edge.cpu);
+    if x.indeterminate || edge.indeterminate || (reach > 0.0 && gap.abs() <= reach) {
+        return Approx {
+            v: 0.5,
+            gpu: 0.5,
+            cpu: 0.5,
+            indeterminate: true,
+        };
+    }
+    exactly(if gap >= 0.0 { 1.0 } else { 0.0 })[0]
+}
+
+/// `halftone_step_2x2`'s bound: the mean of the hard edge at `uv ± du_dx * h ± du_dy *
+/// h`, `h = spacing / 2`, each position's cell distance as the default computes it.
+fn step_2x2_bound(
+    rate: f32,
+    radius: Approx,
+    uv: [Approx; 2],
+    du_dx: [Approx; 2],
+    du_dy: [Approx; 2],
+    spacing: Approx,
+) -> Approx {
+    let h = spacing.mul(c(0.5));
+    let at = |sx: f64, sy: f64| {
+        let offset = |k: usize| {
+            let x = du_dx[k].mul(h);
+            let y = du_dy[k].mul(h);
+            let p = if sx < 0.0 { uv[k].sub(x) } else { uv[k].add(x) };
+            if sy < 0.0 {
+                p.sub(y)
+            } else {
+                p.add(y)
+            }
+        };
+        let (dist, _) = halftone_parts_at(rate, 0.0, [offset(0), offset(1)], true);
+        step_bound(dist, radius)
+    };
+    at(-1.0, -1.0)
+        .add(at(1.0, -1.0))
+        .add(at(-1.0, 1.0))
+        .add(at(1.0, 1.0))
+        .mul(c(0.25))
+}
+
+/// `screen_halftone_4x` (`samples` 4) and `_16x` (16): the pattern coordinates'
+/// derivatives per lane (fine or coarse), then one or four [`step_2x2_bound`]s.
+fn supersampled_bound(
+    quad: &[ScreenHalftoneArgs; 4],
+    lane: usize,
+    samples: u32,
+) -> Vec<Vec<Approx>> {
+    let (_, _, rate, dot) = quad[lane];
+    if !(rate > 0.0 && dot > 0.0) {
+        return vec![exactly(0.0)];
+    }
+    let radius = e(dot.clamp(0.0, shading::MAX_DOT_SIZE)).mul(c(0.5));
+    let uv = quad.map(|(screen, angle, _, _)| halftone_uv_bound(screen, angle, true));
+    let component = |k: usize| uv.map(|p| p[k]);
+    let forms: &[Form] = if equal_lanes(quad) {
+        &[Form::Fine]
+    } else {
+        &[Form::Fine, Form::Coarse]
+    };
+    forms
+        .iter()
+        .map(|&form| {
+            let d = |f: fn(&[Approx; 4], usize, Form) -> Approx| {
+                [0, 1].map(|k| {
+                    if equal_lanes(quad) {
+                        exactly(0.0)[0]
+                    } else {
+                        f(&component(k), lane, form)
+                    }
+                })
+            };
+            let (dx, dy) = (d(ddx_of), d(ddy_of));
+            let own = uv[lane];
+            let h = if samples == 4 {
+                step_2x2_bound(rate, radius, own, dx, dy, c(0.5))
+            } else {
+                let shifted = |sx: f64, sy: f64| {
+                    [0, 1].map(|k| {
+                        let x = dx[k].mul(c(0.25));
+                        let y = dy[k].mul(c(0.25));
+                        let p = if sx < 0.0 {
+                            own[k].sub(x)
+                        } else {
+                            own[k].add(x)
+                        };
+                        if sy < 0.0 {
+                            p.sub(y)
+                        } else {
+                            p.add(y)
+                        }
+                    })
+                };
+                [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)]
+                    .map(|(sx, sy)| step_2x2_bound(rate, radius, shifted(sx, sy), dx, dy, c(0.25)))
+                    .into_iter()
+                    .reduce(Approx::add)
+                    .expect("four grids")
+                    .mul(c(0.25))
+            };
+            vec![h]
         })
         .collect()
 }
@@ -1049,6 +1205,18 @@ fn gamma_channel_bound(x: f32) -> Approx {
         return exactly(0.0)[0];
     }
     e(base).pow(c(f64::from(1.0f32 / 2.2))).min(c(1.0))
+}
+
+/// `variants::srgb_encode_channel`: `12.92 x` up to 0.0031308 (the comparison is
+/// exact on both sides), `1.055 pow(x, 1 / 2.4) - 0.055` above, the exponent a
+/// literal both sides round to the same f32.
+fn srgb_channel_bound(x: f32) -> Approx {
+    if x <= 0.0031308 {
+        return c(12.92).mul(e(x));
+    }
+    c(1.055)
+        .mul(e(x).pow(c(f64::from(1.0f32 / 2.4))))
+        .sub(c(0.055))
 }
 
 /// Which soft-light formula a bound is for.
@@ -1463,25 +1631,97 @@ fn shading_cases() -> Vec<Box<dyn Check>> {
                 vec![(10.0, 0.8, Vec2::new(0.05, 0.05)), (10.0, 0.8, Vec2::ZERO), (10.0, 0.8, Vec2::new(-0.15, 0.25)), (10.0, 0.8, Vec2::new(0.095, 0.05)), (10.0, 0.0, Vec2::new(0.05, 0.05)), (1.0, 1.0, Vec2::new(0.5, 1.0))],
                 (1.0f32..64.0, float(0.0, 1.0), float(-2.0, 2.0), float(-2.0, 2.0)).prop_map(|(r, d, x, y)| (r, d, Vec2::new(x, y)))),
             halftone_quads.clone(),
-            Arc::new(|q: &[HalftoneArgs; 4], lane| halftone_bound(q, lane, true))),
+            Arc::new(|q: &[HalftoneArgs; 4], lane| halftone_bound(q, lane, Edge::Coverage))),
         case!("paper::halftone", shading::paper::halftone, (repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32,
             inputs("paper::halftone",
                 vec![(10.0, 0.8, Vec2::new(0.05, 0.05)), (10.0, 0.8, Vec2::ZERO), (10.0, 0.8, Vec2::new(-0.15, 0.25)), (10.0, 0.8, Vec2::new(0.095, 0.05)), (10.0, 0.0, Vec2::new(0.05, 0.05)), (1.0, 1.0, Vec2::new(0.5, 1.0))],
                 (1.0f32..64.0, float(0.0, 1.0), float(-2.0, 2.0), float(-2.0, 2.0)).prop_map(|(r, d, x, y)| (r, d, Vec2::new(x, y)))),
             halftone_quads,
-            Arc::new(|q: &[HalftoneArgs; 4], lane| halftone_bound(q, lane, false))),
+            Arc::new(|q: &[HalftoneArgs; 4], lane| halftone_bound(q, lane, Edge::Paper))),
         case!("screen_halftone", shading::screen_halftone, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
             inputs("screen_halftone",
                 vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
                 (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
             screen_halftone_quads.clone(),
-            Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, true))),
+            Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, Edge::Coverage))),
         case!("paper::screen_halftone", shading::paper::screen_halftone, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
             inputs("paper::screen_halftone",
                 vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
                 (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
-            screen_halftone_quads,
-            Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, false))),
+            screen_halftone_quads.clone(),
+            Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, Edge::Paper))),
+        case!("variants::screen_halftone_difference", shading::variants::screen_halftone_difference, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
+            inputs("variants::screen_halftone_difference",
+                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
+                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_halftone_quads.clone(),
+            Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, Edge::Difference))),
+        case!("variants::screen_halftone_gradient", shading::variants::screen_halftone_gradient, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
+            inputs("variants::screen_halftone_gradient",
+                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
+                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_halftone_quads.clone(),
+            Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, Edge::Gradient))),
+        case!("variants::screen_halftone_fwidth", shading::variants::screen_halftone_fwidth, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
+            inputs("variants::screen_halftone_fwidth",
+                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
+                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_halftone_quads.clone(),
+            Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, Edge::Fwidth))),
+        case!("variants::screen_halftone_4x", shading::variants::screen_halftone_4x, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
+            inputs("variants::screen_halftone_4x",
+                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
+                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_halftone_quads.clone(),
+            Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| supersampled_bound(q, lane, 4))),
+        case!("variants::screen_halftone_16x", shading::variants::screen_halftone_16x, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
+            inputs("variants::screen_halftone_16x",
+                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
+                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_halftone_quads.clone(),
+            Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| supersampled_bound(q, lane, 16))),
+        // No derivatives: a compute shader, the inputs four to a quad.
+        case!("variants::screen_halftone_step", shading::variants::screen_halftone_step, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
+        inputs("variants::screen_halftone_step",
+            vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
+            (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+        lanewise(|&(screen, angle, rate, dot): &ScreenHalftoneArgs| {
+            if !(rate > 0.0 && dot > 0.0) {
+                return exactly(0.0);
+            }
+            let (dist, radius) = halftone_parts_at(rate, dot, halftone_uv_bound(screen, angle, true), true);
+            vec![step_bound(dist, radius)]
+        })),
+        case!("variants::halftone_step_2x2", shading::variants::halftone_step_2x2, (repeat_rate: f32, radius: f32, uv: Vec2, du_dx: Vec2, du_dy: Vec2, spacing: f32) -> f32,
+        inputs("variants::halftone_step_2x2",
+            vec![(10.0, 0.4, Vec2::splat(0.05), Vec2::new(0.001, 0.0), Vec2::new(0.0, 0.001), 0.5), (10.0, 0.4, Vec2::new(0.09, 0.05), Vec2::new(0.01, 0.0), Vec2::new(0.0, 0.01), 0.25)],
+            (1.0f32..64.0, float(0.0, 1.0), float(-2.0, 2.0), float(-2.0, 2.0), float(-0.01, 0.01), float(-0.01, 0.01), float(-0.01, 0.01), float(-0.01, 0.01), prop::sample::select(vec![0.25f32, 0.5, 1.0]))
+                .prop_map(|(r, rad, x, y, a, b, cc, d, sp)| (r, rad, Vec2::new(x, y), Vec2::new(a, b), Vec2::new(cc, d), sp))),
+        lanewise(|&(rate, radius, uv, du_dx, du_dy, spacing): &(f32, f32, Vec2, Vec2, Vec2, f32)| {
+            vec![step_2x2_bound(rate, e(radius), [e(uv.x), e(uv.y)], [e(du_dx.x), e(du_dx.y)], [e(du_dy.x), e(du_dy.y)], e(spacing))]
+        })),
+        case!("halftone_cell_distance", shading::halftone_cell_distance, (repeat_rate: f32, uv: Vec2) -> f32,
+            inputs("halftone_cell_distance", vec![(10.0, Vec2::splat(0.05)), (10.0, Vec2::ZERO), (1.0, Vec2::new(-0.25, 1.75))],
+                (1.0f32..64.0, float(-2.0, 2.0), float(-2.0, 2.0)).prop_map(|(r, x, y)| (r, Vec2::new(x, y)))),
+            lanewise(|&(rate, uv)| vec![halftone_parts(rate, 1.0, uv, true).0])),
+        case!("halftone_radius", shading::halftone_radius, (dot_size: f32) -> f32,
+            inputs("halftone_radius", vec![(0.0,), (1.0,), (2.0,), (3.0,), (-1.0,)], float(-1.0, 3.0).prop_map(|d| (d,))),
+            lanewise(|&(dot,): &(f32,)| vec![e(dot.clamp(0.0, shading::MAX_DOT_SIZE)).mul(c(0.5))])),
+        case!("halftone_edge", shading::halftone_edge, (dist: f32, width: f32, radius: f32) -> f32,
+        inputs("halftone_edge", vec![(0.4, 0.0, 0.4), (0.4, 0.01, 0.4), (0.3, 0.05, 0.4), (0.5, -1.0, 0.4)],
+            (float(0.0, 0.71), float(-0.1, 0.1), float(0.0, 1.0))),
+        lanewise(|&(dist, width, radius)| {
+            let w = e(width).max(c(f64::from(shading::MIN_WIDTH)));
+            vec![accuracy::smoothstep(e(dist).sub(w), e(dist).add(w), e(radius)).clamp(0.0, 1.0)]
+        })),
+        case!("halftone_gate", shading::halftone_gate, (repeat_rate: f32, dot_size: f32, h: f32) -> f32,
+            inputs("halftone_gate", vec![(10.0, 0.5, 0.25), (0.0, 0.5, 0.25), (10.0, 0.0, 0.25), (-1.0, -1.0, 1.0)],
+                (float(-2.0, 64.0), float(-1.0, 2.0), float(0.0, 1.0))),
+            lanewise(|&(rate, dot, h)| exactly(if rate > 0.0 && dot > 0.0 { f64::from(h) } else { 0.0 }))),
+        case!("halftone_uv", shading::halftone_uv, (screen: Vec4, angle: f32) -> Vec2,
+            inputs("halftone_uv", vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785)],
+                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW)).prop_map(|(x, y, w, a)| (Vec4::new(x * w, y * w, 0.5, w), a))),
+            lanewise(|&(screen, angle)| halftone_uv_bound(screen, angle, true).to_vec())),
         case!("softlight_channel", shading::softlight_channel, (blend: f32, base: f32) -> f32,
             inputs("softlight_channel", blend_specials.clone(), (float(0.0, 1.0), float(0.0, 1.0))),
             lanewise(|&(blend, base)| vec![softlight_channel_bound(blend, base, Form3::Stable)])),
@@ -1555,6 +1795,15 @@ fn shading_cases() -> Vec<Box<dyn Check>> {
                 (float(0.0, 100.0), float(0.0, 100.0), float(0.0, 100.0))
                     .prop_filter_map("min_fade < max_fade", |(d, a, b)| (a < b).then_some((d, a, b)).or((b < a).then_some((d, b, a))))),
             lanewise(|&(d, min_fade, max_fade)| vec![accuracy::smoothstep(e(max_fade), e(min_fade), e(d))])),
+        case!("variants::srgb_encode_channel", shading::variants::srgb_encode_channel, (x: f32) -> f32,
+            inputs("variants::srgb_encode_channel", vec![(0.0,), (0.0031308,), (0.0031308f32.next_up(),), (0.5,), (1.0,)], float(-1.0, 2.0).prop_map(|x| (x,))),
+            lanewise(|&(x,)| vec![srgb_channel_bound(x)])),
+        case!("variants::gamma_srgb", shading::variants::gamma_srgb, (c: Vec3) -> Vec3,
+            inputs("variants::gamma_srgb", vec![(Vec3::new(0.0, 0.5, 1.0),), (Vec3::new(f32::from_bits(1), 0.0031308, 16.0),)], (float(-1.0, 2.0), float(-1.0, 2.0), float(-1.0, 2.0)).prop_map(|(x, y, z)| (Vec3::new(x, y, z),))),
+            lanewise(|&(col,): &(Vec3,)| col.to_array().iter().map(|&x| srgb_channel_bound(saturate_stable_model(x))).collect())),
+        case!("variants::gamma_sqrt", shading::variants::gamma_sqrt, (c: Vec3) -> Vec3,
+            inputs("variants::gamma_sqrt", vec![(Vec3::new(0.0, 0.5, 1.0),), (Vec3::new(f32::from_bits(1), 1e-30, 16.0),)], (float(-1.0, 2.0), float(-1.0, 2.0), float(-1.0, 2.0)).prop_map(|(x, y, z)| (Vec3::new(x, y, z),))),
+            lanewise(|&(col,): &(Vec3,)| col.to_array().iter().map(|&x| e(saturate_stable_model(x)).sqrt()).collect())),
         case!("gamma_convert", shading::gamma_convert, (c: Vec3) -> Vec3,
             inputs("gamma_convert", vec![(Vec3::new(0.0, 0.5, 1.0),), (Vec3::new(f32::from_bits(1), 1e-30, 16.0),)], (float_normal(f32::MIN_POSITIVE, 16.0), float_normal(f32::MIN_POSITIVE, 16.0), float_normal(f32::MIN_POSITIVE, 16.0)).prop_map(|(x, y, z)| (Vec3::new(x, y, z),))),
             lanewise(|&(col,): &(Vec3,)| col.to_array().iter().map(|&x| gamma_channel_bound(x)).collect())),
@@ -1639,26 +1888,14 @@ fn the_cases_cover_every_intrinsic_and_every_shading_function() {
         .map(|c| format!("toon_core::shading::{}", c.name()))
         .collect();
     tested.sort_unstable();
-    // Not cased here, with where they are checked instead:
-    // - the parts of `halftone` and `screen_halftone` (cell distance, radius, edge, gate,
-    //   pattern coordinates), which those functions' cases run whole on the GPU;
-    // - the other anti-aliasing forms and display curves of `shading::variants`, which
-    //   `accuracy_variants.rs` compares with lavapipe picture by picture and
-    //   `toon_core::ir::emulate`'s tests lane by lane against their quad twins.
-    const PARTS: [&str; 5] = [
-        "toon_core::shading::halftone_cell_distance",
-        "toon_core::shading::halftone_edge",
-        "toon_core::shading::halftone_gate",
-        "toon_core::shading::halftone_radius",
-        "toon_core::shading::halftone_uv",
-    ];
-    let registered: Vec<String> = toon_core::ir::registered_shaders()
+    // Every function of `toon_core::shading`, its `paper` and `variants` forms and the
+    // halftone's parts included.
+    let mut registered: Vec<String> = toon_core::ir::registered_shaders()
         .iter()
         .map(|s| s.path.to_owned())
         .filter(|path| path.starts_with("toon_core::shading::"))
-        .filter(|path| !path.starts_with("toon_core::shading::variants::"))
-        .filter(|path| !PARTS.contains(&path.as_str()))
         .collect();
+    registered.sort_unstable();
     assert_eq!(
         tested, registered,
         "one case per registered shading function"
