@@ -1625,6 +1625,28 @@ fn shading_cases() -> Vec<Box<dyn Check>> {
         }
         quads
     };
+    // The screen-space forms' inputs: clip positions of a 256..2048-pixel screen at
+    // depths 0.5..20, the whole angle range, up to 20 cells per screen (see
+    // `screen_halftone_quads`).
+    let screen_inputs = |name: &str| -> Vec<ScreenHalftoneArgs> {
+        inputs(
+            name,
+            vec![
+                (Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8),
+                (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0),
+                (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0),
+            ],
+            (
+                float(-1.0, 1.0),
+                float(-1.0, 1.0),
+                float(0.5, 20.0),
+                float(-PI_BELOW, PI_BELOW),
+                1.0f32..20.0,
+                float(0.0, 1.0),
+            )
+                .prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d)),
+        )
+    };
     vec![
         case!("halftone", shading::halftone, (repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32,
             inputs("halftone",
@@ -1639,52 +1661,36 @@ fn shading_cases() -> Vec<Box<dyn Check>> {
             halftone_quads,
             Arc::new(|q: &[HalftoneArgs; 4], lane| halftone_bound(q, lane, Edge::Paper))),
         case!("screen_halftone", shading::screen_halftone, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
-            inputs("screen_halftone",
-                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
-                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_inputs("screen_halftone"),
             screen_halftone_quads.clone(),
             Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, Edge::Coverage))),
         case!("paper::screen_halftone", shading::paper::screen_halftone, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
-            inputs("paper::screen_halftone",
-                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
-                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_inputs("paper::screen_halftone"),
             screen_halftone_quads.clone(),
             Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, Edge::Paper))),
         case!("variants::screen_halftone_difference", shading::variants::screen_halftone_difference, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
-            inputs("variants::screen_halftone_difference",
-                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
-                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_inputs("variants::screen_halftone_difference"),
             screen_halftone_quads.clone(),
             Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, Edge::Difference))),
         case!("variants::screen_halftone_gradient", shading::variants::screen_halftone_gradient, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
-            inputs("variants::screen_halftone_gradient",
-                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
-                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_inputs("variants::screen_halftone_gradient"),
             screen_halftone_quads.clone(),
             Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, Edge::Gradient))),
         case!("variants::screen_halftone_fwidth", shading::variants::screen_halftone_fwidth, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
-            inputs("variants::screen_halftone_fwidth",
-                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
-                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_inputs("variants::screen_halftone_fwidth"),
             screen_halftone_quads.clone(),
             Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| screen_halftone_bound(q, lane, Edge::Fwidth))),
         case!("variants::screen_halftone_4x", shading::variants::screen_halftone_4x, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
-            inputs("variants::screen_halftone_4x",
-                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
-                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_inputs("variants::screen_halftone_4x"),
             screen_halftone_quads.clone(),
             Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| supersampled_bound(q, lane, 4))),
         case!("variants::screen_halftone_16x", shading::variants::screen_halftone_16x, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
-            inputs("variants::screen_halftone_16x",
-                vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
-                (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+            screen_inputs("variants::screen_halftone_16x"),
             screen_halftone_quads.clone(),
             Arc::new(|q: &[ScreenHalftoneArgs; 4], lane| supersampled_bound(q, lane, 16))),
         // No derivatives: a compute shader, the inputs four to a quad.
         case!("variants::screen_halftone_step", shading::variants::screen_halftone_step, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,
-        inputs("variants::screen_halftone_step",
-            vec![(Vec4::new(0.0, 0.0, 0.5, 1.0), 0.0, 10.0, 0.8), (Vec4::new(-0.9, 0.3, 0.2, 2.0), 0.785, 80.0, 1.0), (Vec4::new(0.5, -0.5, 0.9, 1.0), 0.0, 10.0, 0.0)],
-            (float(-1.0, 1.0), float(-1.0, 1.0), float(0.5, 20.0), float(-PI_BELOW, PI_BELOW), 1.0f32..20.0, float(0.0, 1.0)).prop_map(|(x, y, w, a, r, d)| (Vec4::new(x * w, y * w, 0.5, w), a, r, d))),
+        screen_inputs("variants::screen_halftone_step"),
         lanewise(|&(screen, angle, rate, dot): &ScreenHalftoneArgs| {
             if !(rate > 0.0 && dot > 0.0) {
                 return exactly(0.0);
