@@ -3,4 +3,5 @@
 pub mod accuracy;
 pub mod compare;
 pub mod fixtures;
+pub mod quads;
 pub mod scenes;

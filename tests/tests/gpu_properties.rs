@@ -67,6 +67,7 @@ use toon_core::dsl::intrinsics::TABLE;
 use toon_core::dsl::*;
 use toon_core::shading;
 use toon_tests::accuracy::{self, ulp, Approx};
+use toon_tests::quads::Unzip;
 use toon_wgpu::eval::{EvalStage, Evaluator, GpuArgs, GpuValue, ShaderFn};
 
 /// Inputs per function and form (a multiple of 4, so the scalar inputs fill quads).
@@ -519,29 +520,6 @@ impl<A: GpuArgs + Debug + 'static, R: Components + 'static> Check for Case<A, R>
         report
     }
 }
-
-/// Lane arrays of each argument of a quad of argument tuples.
-trait Unzip: Sized {
-    type Lanes;
-    fn unzip(quad: &[Self; 4]) -> Self::Lanes;
-}
-
-macro_rules! unzip_tuple {
-    ($($t:ident $i:tt),*) => {
-        impl<$($t: Copy),*> Unzip for ($($t,)*) {
-            type Lanes = ($([$t; 4],)*);
-            fn unzip(quad: &[Self; 4]) -> Self::Lanes {
-                ($(quad.map(|a| a.$i),)*)
-            }
-        }
-    };
-}
-unzip_tuple!(A 0);
-unzip_tuple!(A 0, B 1);
-unzip_tuple!(A 0, B 1, C 2);
-unzip_tuple!(A 0, B 1, C 2, D 3);
-unzip_tuple!(A 0, B 1, C 2, D 3, E 4);
-unzip_tuple!(A 0, B 1, C 2, D 3, E 4, F 5);
 
 /// A case for a function of value parameters only.
 macro_rules! case {
@@ -1095,6 +1073,7 @@ fn step_2x2_bound(
                 p.add(y)
             }
         };
+        // The radius is an argument here, so only the distance part is used.
         let (dist, _) = halftone_parts_at(rate, 0.0, [offset(0), offset(1)], true);
         step_bound(dist, radius)
     };

@@ -32,6 +32,7 @@ use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use toon_core::dsl::*;
 use toon_core::shading::{self, paper};
 use toon_tests::accuracy::{ulp, Approx};
+use toon_tests::quads::Unzip;
 use toon_wgpu::eval::{Evaluator, GpuArgs, GpuValue};
 
 const NAN: f32 = f32::NAN;
@@ -185,27 +186,6 @@ impl Comps for Vec3 {
     }
 }
 
-/// Lane arrays of each argument of a quad of argument tuples.
-trait Unzip: Sized {
-    type Lanes;
-    fn unzip(quad: &[Self; 4]) -> Self::Lanes;
-}
-
-macro_rules! unzip_tuple {
-    ($($t:ident $i:tt),*) => {
-        impl<$($t: Copy),*> Unzip for ($($t,)*) {
-            type Lanes = ($([$t; 4],)*);
-            fn unzip(quad: &[Self; 4]) -> Self::Lanes {
-                ($(quad.map(|a| a.$i),)*)
-            }
-        }
-    };
-}
-unzip_tuple!(A 0);
-unzip_tuple!(A 0, B 1);
-unzip_tuple!(A 0, B 1, C 2);
-unzip_tuple!(A 0, B 1, C 2, D 3);
-
 /// The GPU evaluator, or `None` to skip the GPU side (which `TOON_REQUIRE_GPU=1` turns
 /// into a failure inside `test_gpu`).
 fn evaluator() -> Option<Evaluator> {
@@ -312,6 +292,27 @@ macro_rules! forms {
 }
 
 impl<A: GpuArgs + Debug, R: Comps> Forms<A, R> {
+    /// The results of each form as text, for printing: the CPU's, the GPU compute
+    /// shader's and the GPU fragment stage's (the inputs ran four to a quad, so the first
+    /// `inputs.len()` lanes are one per input).
+    #[allow(clippy::type_complexity)]
+    fn shown(
+        &self,
+        show: impl Fn(&R) -> String,
+    ) -> (Vec<String>, Option<Vec<String>>, Option<Vec<String>>) {
+        (
+            self.scalar.iter().map(&show).collect(),
+            self.gpu.as_ref().map(|g| g.iter().map(&show).collect()),
+            self.gpu_quad.as_ref().map(|g| {
+                g.iter()
+                    .flatten()
+                    .take(self.inputs.len())
+                    .map(&show)
+                    .collect()
+            }),
+        )
+    }
+
     /// Every result with its form and input.
     fn each(&self) -> Vec<(&'static str, A, R)> {
         let mut all: Vec<(&'static str, A, R)> = Vec::new();
@@ -782,68 +783,12 @@ fn roots_powers_and_normalize_at_zero_and_subnormals_stay_finite() {
     let times = forms!(wrap::times_f32, (x: f32, y: f32) -> f32, vec![(SUB, 1.0), (1e-20, 1e-20), (MIN_NORMAL, 0.5)]);
     let normals = forms!(wrap::normalize_vec3, (v: Vec3) -> Vec3,
         vec![(Vec3::ZERO,), (Vec3::splat(SUB),), (Vec3::new(1e-30, 0.0, 0.0),), (Vec3::new(1e-20, 0.0, 0.0),), (Vec3::new(3e38, 3e38, 0.0),)]);
-    for (name, cpu, gpu, gpu_quad) in [
-        (
-            "sqrt",
-            roots
-                .scalar
-                .iter()
-                .map(|r| format!("{r:e}"))
-                .collect::<Vec<_>>(),
-            roots
-                .gpu
-                .as_ref()
-                .map(|g| g.iter().map(|r| format!("{r:e}")).collect::<Vec<_>>()),
-            roots.gpu_quad.as_ref().map(|g| {
-                g.iter()
-                    .flatten()
-                    .take(6)
-                    .map(|r| format!("{r:e}"))
-                    .collect::<Vec<_>>()
-            }),
-        ),
-        (
-            "pow",
-            powers.scalar.iter().map(|r| format!("{r:e}")).collect(),
-            powers
-                .gpu
-                .as_ref()
-                .map(|g| g.iter().map(|r| format!("{r:e}")).collect()),
-            powers.gpu_quad.as_ref().map(|g| {
-                g.iter()
-                    .flatten()
-                    .take(9)
-                    .map(|r| format!("{r:e}"))
-                    .collect()
-            }),
-        ),
-        (
-            "x * y",
-            times.scalar.iter().map(|r| format!("{r:e}")).collect(),
-            times
-                .gpu
-                .as_ref()
-                .map(|g| g.iter().map(|r| format!("{r:e}")).collect()),
-            times.gpu_quad.as_ref().map(|g| {
-                g.iter()
-                    .flatten()
-                    .take(3)
-                    .map(|r| format!("{r:e}"))
-                    .collect()
-            }),
-        ),
-        (
-            "normalize",
-            normals.scalar.iter().map(|r| format!("{r}")).collect(),
-            normals
-                .gpu
-                .as_ref()
-                .map(|g| g.iter().map(|r| format!("{r}")).collect()),
-            normals
-                .gpu_quad
-                .as_ref()
-                .map(|g| g.iter().flatten().take(5).map(|r| format!("{r}")).collect()),
-        ),
+    let e = |r: &f32| format!("{r:e}");
+    for (name, (cpu, gpu, gpu_quad)) in [
+        ("sqrt", roots.shown(e)),
+        ("pow", powers.shown(e)),
+        ("x * y", times.shown(e)),
+        ("normalize", normals.shown(|r| format!("{r}"))),
     ] {
         println!(
             "{name}:\n  cpu          {cpu:?}\n  gpu compute  {gpu:?}\n  gpu fragment {gpu_quad:?}"

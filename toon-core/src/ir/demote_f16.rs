@@ -838,13 +838,7 @@ mod tests {
         let fragment = |cx: &ToonContext<'_>, v: ToonVaryingsLanes| {
             let blocks = crate::ir::emulate::fragment::UniformBytes::of(cx);
             let b = blocks.bindings(cx);
-            let input = Value::Struct(vec![
-                v.clip.into(),
-                v.world_position.into(),
-                v.normal.into(),
-                v.uv.into(),
-                v.screen.into(),
-            ]);
+            let input = crate::ir::emulate::fragment::varyings_value(v);
             let got = rewritten
                 .run_quad(&b, &[input])
                 .unwrap()

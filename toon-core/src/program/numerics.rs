@@ -70,7 +70,8 @@ pub struct Numerics {
 }
 
 impl HalftoneAa {
-    /// Every form, from the cheapest to the most accurate (the default is the fifth).
+    /// Every form: the hard step, the four that anti-alias one evaluation of the pattern
+    /// (the default is the last of them), then the two supersampled ones.
     pub const ALL: [HalftoneAa; 7] = [
         HalftoneAa::Step,
         HalftoneAa::Difference,

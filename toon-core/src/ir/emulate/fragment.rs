@@ -31,7 +31,7 @@ thread_local! {
 
 /// The feature sets `toon_fs` can be built for: the outline does not concern it, and
 /// without soft light neither do the halftone and the ramp (`Effects::normalized`).
-const KEYS: usize = 32;
+pub(crate) const KEYS: usize = 32;
 
 fn key(effects: Effects) -> usize {
     let e = effects.normalized();
@@ -41,7 +41,8 @@ fn key(effects: Effects) -> usize {
         .fold(0, |k, (i, &on)| k | (usize::from(on) << i))
 }
 
-fn effects_of(key: usize) -> Effects {
+/// The feature set of a key (normalized, so several keys give the same set).
+pub(crate) fn effects_of(key: usize) -> Effects {
     let on = |i: usize| key & (1 << i) != 0;
     Effects {
         outline: false,
@@ -52,6 +53,19 @@ fn effects_of(key: usize) -> Effects {
         gamma: on(4),
     }
     .normalized()
+}
+
+/// `toon_fs`'s stage input of a quad as an emulator argument: `ToonVaryings` in member
+/// order (clip, world_position, normal, uv, screen).
+#[cfg(test)]
+pub(crate) fn varyings_value(v: ToonVaryingsLanes) -> super::Value {
+    super::Value::Struct(vec![
+        v.clip.into(),
+        v.world_position.into(),
+        v.normal.into(),
+        v.uv.into(),
+        v.screen.into(),
+    ])
 }
 
 /// The toon pass's two uniform blocks of a context as the GPU gets them.

@@ -81,20 +81,7 @@ fn trig_agrees(a: f32) -> bool {
 
 /// Every feature set `toon_fs` can be built for.
 fn every_effects() -> Vec<Effects> {
-    let mut all: Vec<Effects> = (0..32u32)
-        .map(|k| {
-            let on = |i: u32| k & (1 << i) != 0;
-            Effects {
-                outline: false,
-                halftone: on(0),
-                soft_light: on(1),
-                emission: on(2),
-                ramp: on(3),
-                gamma: on(4),
-            }
-            .normalized()
-        })
-        .collect();
+    let mut all: Vec<Effects> = (0..fragment::KEYS).map(fragment::effects_of).collect();
     all.sort();
     all.dedup();
     all
@@ -1187,13 +1174,7 @@ fn a_variant_with_cut_down_uniform_blocks_reads_its_repacked_bytes() {
             .texture(0, 3, &cx.maps.ramp)
             .sampler(0, 6, cx.linear_sampler)
             .sampler(0, 7, cx.ramp_sampler);
-        let input = Value::Struct(vec![
-            v.clip.into(),
-            v.world_position.into(),
-            v.normal.into(),
-            v.uv.into(),
-            v.screen.into(),
-        ]);
+        let input = crate::ir::emulate::fragment::varyings_value(v);
         let got = cut_emulator
             .run_quad(&b, &[input])
             .unwrap()

@@ -59,7 +59,7 @@ pub struct AccuracyArgs {
 }
 
 /// The size `toon accuracy` renders at when neither `--width` nor `--height` is given.
-/// The reference draws `samples²` frames (256 by default, about 45 s here); below this
+/// The reference draws `samples²` frames (256 by default, about 40–45 s here); below this
 /// size the GPU's frame is mostly fixed cost (submission, read-back, llvmpipe's thread
 /// wake-ups), and the anti-aliasing forms' costs vanish in its noise.
 pub const DEFAULT_SIZE: (u32, u32) = (1280, 720);

@@ -180,11 +180,12 @@ fn free_place(placed: &[Label], x: i32, y: i32, text: &str) -> Label {
     let lines = (0..=10).flat_map(|i| [i, -i]).skip(1);
     // Left of the point: its right end 16 pixels before the point's label position.
     let left = x - 16 - w;
-    [x, left]
+    let (x, y) = [x, left]
         .into_iter()
         .flat_map(|x| lines.clone().map(move |i| (x, y + i * h)))
         .find(|&(x, y)| !overlaps(x, y))
-        .map_or((x, y, text.to_owned()), |(x, y)| (x, y, text.to_owned()))
+        .unwrap_or((x, y));
+    (x, y, text.to_owned())
 }
 
 /// A logarithmic axis range around `values` (their positive, finite ones), widened a

@@ -1,0 +1,39 @@
+//! Quads of argument tuples, as the GPU property and numerics tests draw them: one
+//! tuple of arguments per lane, turned into one lane array per argument for a `quad`
+//! twin.
+
+/// Lane arrays of each argument of a quad of argument tuples.
+pub trait Unzip: Sized {
+    /// One `[T; 4]` per argument.
+    type Lanes;
+    /// The quad's arguments, lane by lane.
+    fn unzip(quad: &[Self; 4]) -> Self::Lanes;
+}
+
+macro_rules! unzip_tuple {
+    ($($t:ident $i:tt),*) => {
+        impl<$($t: Copy),*> Unzip for ($($t,)*) {
+            type Lanes = ($([$t; 4],)*);
+            fn unzip(quad: &[Self; 4]) -> Self::Lanes {
+                ($(quad.map(|a| a.$i),)*)
+            }
+        }
+    };
+}
+unzip_tuple!(A 0);
+unzip_tuple!(A 0, B 1);
+unzip_tuple!(A 0, B 1, C 2);
+unzip_tuple!(A 0, B 1, C 2, D 3);
+unzip_tuple!(A 0, B 1, C 2, D 3, E 4);
+unzip_tuple!(A 0, B 1, C 2, D 3, E 4, F 5);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_quad_of_pairs_unzips_into_two_lane_arrays() {
+        let quad = [(1, 'a'), (2, 'b'), (3, 'c'), (4, 'd')];
+        assert_eq!(Unzip::unzip(&quad), ([1, 2, 3, 4], ['a', 'b', 'c', 'd']));
+    }
+}
