@@ -1,6 +1,34 @@
 //! Quads of argument tuples, as the GPU property and numerics tests draw them: one
 //! tuple of arguments per lane, turned into one lane array per argument for a `quad`
-//! twin.
+//! twin; and the results' components, which the tests compare one by one.
+
+use std::fmt::Debug;
+
+use toon_core::dsl::{Vec2, Vec3, Vec4};
+use toon_wgpu::eval::GpuValue;
+
+/// A result's f32 components.
+pub trait Components: GpuValue + Debug + Copy {
+    /// Its components in order.
+    fn components(&self) -> Vec<f32>;
+}
+
+impl Components for f32 {
+    fn components(&self) -> Vec<f32> {
+        vec![*self]
+    }
+}
+
+macro_rules! vector_components {
+    ($($V:ty),+) => {$(
+        impl Components for $V {
+            fn components(&self) -> Vec<f32> {
+                self.to_array().to_vec()
+            }
+        }
+    )+};
+}
+vector_components!(Vec2, Vec3, Vec4);
 
 /// Lane arrays of each argument of a quad of argument tuples.
 pub trait Unzip: Sized {

@@ -67,8 +67,8 @@ use toon_core::dsl::intrinsics::TABLE;
 use toon_core::dsl::*;
 use toon_core::shading;
 use toon_tests::accuracy::{self, ulp, Approx};
-use toon_tests::quads::Unzip;
-use toon_wgpu::eval::{EvalStage, Evaluator, GpuArgs, GpuValue, ShaderFn};
+use toon_tests::quads::{Components, Unzip};
+use toon_wgpu::eval::{EvalStage, Evaluator, GpuArgs, ShaderFn};
 
 /// Inputs per function and form (a multiple of 4, so the scalar inputs fill quads).
 const N: usize = 10_240;
@@ -281,32 +281,6 @@ mod wrap {
 }
 
 // ---- values and comparison --------------------------------------------------------
-
-/// A result's f32 components.
-trait Components: GpuValue + Debug {
-    fn components(&self) -> Vec<f32>;
-}
-
-impl Components for f32 {
-    fn components(&self) -> Vec<f32> {
-        vec![*self]
-    }
-}
-impl Components for Vec2 {
-    fn components(&self) -> Vec<f32> {
-        self.to_array().to_vec()
-    }
-}
-impl Components for Vec3 {
-    fn components(&self) -> Vec<f32> {
-        self.to_array().to_vec()
-    }
-}
-impl Components for Vec4 {
-    fn components(&self) -> Vec<f32> {
-        self.to_array().to_vec()
-    }
-}
 
 /// Per lane: the bound of each result component, for each result the GPU may give (one
 /// candidate usually; more where the spec allows several, e.g. fine or coarse).

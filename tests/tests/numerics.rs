@@ -32,8 +32,8 @@ use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use toon_core::dsl::*;
 use toon_core::shading::{self, paper};
 use toon_tests::accuracy::{ulp, Approx};
-use toon_tests::quads::Unzip;
-use toon_wgpu::eval::{Evaluator, GpuArgs, GpuValue};
+use toon_tests::quads::{Components, Unzip};
+use toon_wgpu::eval::{Evaluator, GpuArgs};
 
 const NAN: f32 = f32::NAN;
 const INF: f32 = f32::INFINITY;
@@ -165,27 +165,6 @@ mod wrap {
 
 // ---- running every form -------------------------------------------------------------
 
-/// A result's f32 components.
-trait Comps: GpuValue + Debug + Copy {
-    fn comps(&self) -> Vec<f32>;
-}
-
-impl Comps for f32 {
-    fn comps(&self) -> Vec<f32> {
-        vec![*self]
-    }
-}
-impl Comps for Vec2 {
-    fn comps(&self) -> Vec<f32> {
-        self.to_array().to_vec()
-    }
-}
-impl Comps for Vec3 {
-    fn comps(&self) -> Vec<f32> {
-        self.to_array().to_vec()
-    }
-}
-
 /// The GPU evaluator, or `None` to skip the GPU side (which `TOON_REQUIRE_GPU=1` turns
 /// into a failure inside `test_gpu`).
 fn evaluator() -> Option<Evaluator> {
@@ -291,7 +270,7 @@ macro_rules! forms {
     }};
 }
 
-impl<A: GpuArgs + Debug, R: Comps> Forms<A, R> {
+impl<A: GpuArgs + Debug, R: Components> Forms<A, R> {
     /// The results of each form as text, for printing: the CPU's, the GPU compute
     /// shader's and the GPU fragment stage's (the inputs ran four to a quad, so the first
     /// `inputs.len()` lanes are one per input).
@@ -344,7 +323,7 @@ impl<A: GpuArgs + Debug, R: Comps> Forms<A, R> {
         self.each()
             .into_iter()
             .filter(|(_, _, r)| {
-                r.comps()
+                r.components()
                     .iter()
                     .any(|c| !(c.is_finite() && lo <= *c && *c <= hi))
             })
@@ -422,9 +401,9 @@ impl<A: GpuArgs + Debug, R: Comps> Forms<A, R> {
     /// from everything), for the input as given and as flushed, described.
     fn disagreements(&self, plain: bool, tol: impl Fn(&A) -> f32) -> Vec<String> {
         let close = |x: &R, y: &R, t: f32| {
-            x.comps()
+            x.components()
                 .iter()
-                .zip(y.comps())
+                .zip(y.components())
                 .all(|(x, y)| (x - y).abs() <= t)
         };
         self.pairs(plain)
@@ -861,21 +840,7 @@ fn roots_powers_and_normalize_at_zero_and_subnormals_stay_finite() {
     .iter()
     .map(|&c| (c,))
     .collect();
-    // The bound: pow inherited from exp2(y * log2(x)) (tests/src/accuracy.rs, from the
-    // WGSL accuracy table) at the clamped base.
-    let gamma_tol = |&(c,): &(Vec3,)| -> f32 {
-        c.to_array()
-            .iter()
-            .map(|&x| {
-                let base = if x >= MIN_NORMAL { x.min(1.0) } else { 0.0 };
-                if base == 0.0 {
-                    0.0
-                } else {
-                    Approx::exact(base).pow(Approx::constant(1.0 / 2.2)).bound() as f32
-                }
-            })
-            .fold(0.0, f32::max)
-    };
+    // The bound: `gamma_tol`.
     forms!(shading::gamma_convert, (c: Vec3) -> Vec3, colours.clone())
         .assert_within(0.0, 1.0)
         .assert_agree(true, gamma_tol)
@@ -962,7 +927,7 @@ const NASTY: [f32; 12] = [
 ];
 
 /// How many results of `forms` are not finite or outside [lo, hi], over every form.
-fn broken<A: GpuArgs + Debug, R: Comps>(forms: &Forms<A, R>, lo: f32, hi: f32) -> usize {
+fn broken<A: GpuArgs + Debug, R: Components>(forms: &Forms<A, R>, lo: f32, hi: f32) -> usize {
     forms.outside(lo, hi).len()
 }
 
@@ -1176,19 +1141,6 @@ fn nan_infinite_zero_and_negative_parameters_give_documented_finite_results() {
         .iter()
         .map(|&x| (Vec3::new(x, -x, x * 0.5),))
         .collect();
-    let gamma_tol = |&(c,): &(Vec3,)| -> f32 {
-        c.to_array()
-            .iter()
-            .map(|&x| {
-                let base = if x >= MIN_NORMAL { x.min(1.0) } else { 0.0 };
-                if base == 0.0 {
-                    0.0
-                } else {
-                    Approx::exact(base).pow(Approx::constant(1.0 / 2.2)).bound() as f32
-                }
-            })
-            .fold(0.0, f32::max)
-    };
     forms!(shading::gamma_convert, (c: Vec3) -> Vec3, gc.clone())
         .assert_within(0.0, 1.0)
         .assert_agree(true, gamma_tol)
@@ -1853,6 +1805,23 @@ fn the_halftone_steps_match_the_functions() {
         let cells = (u.abs() * rate).clamp(0.0, shading::MAX_CELLS);
         assert_eq!(phase, cells - cells.floor());
     }
+}
+
+/// `gamma_convert`'s tolerance: `pow` inherited from `exp2(y * log2(x))`
+/// (tests/src/accuracy.rs, from the WGSL accuracy table) at the clamped base, the
+/// largest over the channels; 0 where the base clamps to 0 (both sides give 0).
+fn gamma_tol(&(c,): &(Vec3,)) -> f32 {
+    c.to_array()
+        .iter()
+        .map(|&x| {
+            let base = if x >= MIN_NORMAL { x.min(1.0) } else { 0.0 };
+            if base == 0.0 {
+                0.0
+            } else {
+                Approx::exact(base).pow(Approx::constant(1.0 / 2.2)).bound() as f32
+            }
+        })
+        .fold(0.0, f32::max)
 }
 
 // ---- never NaN or Inf, over random inputs ---------------------------------------------
