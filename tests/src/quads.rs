@@ -1,9 +1,11 @@
 //! Quads of argument tuples, as the GPU property and numerics tests draw them: one
 //! tuple of arguments per lane, turned into one lane array per argument for a `quad`
-//! twin; and the results' components, which the tests compare one by one.
+//! twin; the results' components, which the tests compare one by one; and the seeded
+//! runner they draw their inputs with.
 
 use std::fmt::Debug;
 
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use toon_core::dsl::{Vec2, Vec3, Vec4};
 use toon_wgpu::eval::GpuValue;
 
@@ -54,6 +56,21 @@ unzip_tuple!(A 0, B 1, C 2);
 unzip_tuple!(A 0, B 1, C 2, D 3);
 unzip_tuple!(A 0, B 1, C 2, D 3, E 4);
 unzip_tuple!(A 0, B 1, C 2, D 3, E 4, F 5);
+
+/// A proptest runner whose seed is a hash of `name` (FNV-1a over its bytes): the same
+/// inputs every run, different ones per function.
+pub fn runner(name: &str) -> TestRunner {
+    let mut seed = [0u8; 32];
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for (i, byte) in name.bytes().chain(0..32u8).enumerate() {
+        hash = (hash ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
+        seed[i % 32] ^= (hash >> 24) as u8;
+    }
+    TestRunner::new_with_rng(
+        Config::default(),
+        TestRng::from_seed(RngAlgorithm::ChaCha, &seed),
+    )
+}
 
 #[cfg(test)]
 mod tests {

@@ -62,12 +62,11 @@ use std::sync::Arc;
 
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use toon_core::dsl::intrinsics::TABLE;
 use toon_core::dsl::*;
 use toon_core::shading;
 use toon_tests::accuracy::{self, ulp, Approx};
-use toon_tests::quads::{Components, Unzip};
+use toon_tests::quads::{runner, Components, Unzip};
 use toon_wgpu::eval::{EvalStage, Evaluator, GpuArgs, ShaderFn};
 
 /// Inputs per function and form (a multiple of 4, so the scalar inputs fill quads).
@@ -519,21 +518,6 @@ macro_rules! case {
 }
 
 // ---- inputs -----------------------------------------------------------------------
-
-/// A runner whose seed is a hash of `name`: the same inputs every run, different ones
-/// per function.
-fn runner(name: &str) -> TestRunner {
-    let mut seed = [0u8; 32];
-    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-    for (i, byte) in name.bytes().chain(0..32u8).enumerate() {
-        hash = (hash ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
-        seed[i % 32] ^= (hash >> 24) as u8;
-    }
-    TestRunner::new_with_rng(
-        Config::default(),
-        TestRng::from_seed(RngAlgorithm::ChaCha, &seed),
-    )
-}
 
 /// `specials` (every combination the caller listed), then random values of `strategy`
 /// up to `N`.

@@ -28,11 +28,10 @@ use std::fmt::Debug;
 
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use toon_core::dsl::*;
 use toon_core::shading::{self, paper};
 use toon_tests::accuracy::{ulp, Approx};
-use toon_tests::quads::{Components, Unzip};
+use toon_tests::quads::{runner, Components, Unzip};
 use toon_wgpu::eval::{Evaluator, GpuArgs};
 
 const NAN: f32 = f32::NAN;
@@ -474,20 +473,6 @@ fn pairs_of(values: &[f32]) -> Vec<(f32, f32)> {
         .iter()
         .flat_map(|&a| values.iter().map(move |&b| (a, b)))
         .collect()
-}
-
-/// A runner with a fixed seed per name: the same inputs every run.
-fn runner(name: &str) -> TestRunner {
-    let mut seed = [0u8; 32];
-    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-    for (i, byte) in name.bytes().chain(0..32u8).enumerate() {
-        hash = (hash ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
-        seed[i % 32] ^= (hash >> 24) as u8;
-    }
-    TestRunner::new_with_rng(
-        Config::default(),
-        TestRng::from_seed(RngAlgorithm::ChaCha, &seed),
-    )
 }
 
 fn draw<T: Debug>(name: &str, n: usize, strategy: impl Strategy<Value = T>) -> Vec<T> {
