@@ -27,16 +27,25 @@ pub(crate) fn trunc(x: f32) -> f32 {
 }
 
 /// The largest integer `<= x`: `f32::floor`, bit for bit.
+///
+/// Rounds `|x|` to the nearest integer and gives it `x`'s sign, then steps down where
+/// that went up. The result's sign bit is always `x`'s (`floor(-0.5) == -1`,
+/// `floor(-0.0) == -0.0`), so the sign is one `or`, not a `copysign`.
 #[inline(always)]
 pub(crate) fn floor(x: f32) -> f32 {
-    let t = trunc(x);
-    // Only a negative value with a fraction moves; -0.5 goes to -1, and -0.0 stays.
-    if t > x {
-        t - 1.0
+    let a = x.abs();
+    let nearest = (a + NO_FRACTION) - NO_FRACTION;
+    let signed = f32::from_bits(nearest.to_bits() | (x.to_bits() & SIGN_BIT));
+    let down = if signed > x { signed - 1.0 } else { signed };
+    if a < NO_FRACTION {
+        down
     } else {
-        t
+        x
     }
 }
+
+/// The sign bit of an `f32`.
+const SIGN_BIT: u32 = 0x8000_0000;
 
 /// The smallest integer `>= x`: `f32::ceil`, bit for bit (`ceil(-0.5) == -0.0`).
 #[inline(always)]
