@@ -19,6 +19,9 @@
 mod exp_log;
 pub(crate) mod rounding;
 
+use std::cell::Cell;
+use std::thread::LocalKey;
+
 use glam::{Vec2, Vec3, Vec4};
 
 use super::lanes::{
@@ -543,22 +546,41 @@ pub fn log2<T: Float>(e: T) -> T {
     e.map_lanes::<exp_log::Log2>()
 }
 
-/// `f` on four values, called once when the four hold the same bits.
+/// `f` on four values, called once when the four hold the same bits, and not at all
+/// when they hold the bits of the last such call on this thread (`last`).
 ///
 /// A quad twin receives a uniform argument (a material's angle) as four equal lanes,
 /// and anything computed from it stays equal lane by lane; but once a few lane
 /// operations lie between the argument and a libm call, the compiler no longer sees
 /// that and calls libm four times. Comparing the bits first gives the same results for
-/// a quarter of the calls.
+/// a quarter of the calls. And a draw passes the same uniform to every quad: the last
+/// uniform argument and its result, kept per thread and per function, answer every
+/// quad of a draw but the first without a call. (The halftone's pattern angle is such
+/// an argument; its `sin` and `cos` were about 4 % of a frame of the default scene.)
+/// The key is the argument's bits, so `-0.0` and `0.0`, or two NaN payloads, are
+/// different arguments.
 #[inline(always)]
-fn once_if_equal(x: [f32; 4], f: fn(f32) -> f32) -> [f32; 4] {
+fn once_if_equal(x: [f32; 4], f: fn(f32) -> f32, last: &'static LocalKey<Cell<Memo>>) -> [f32; 4] {
     let first = x[0].to_bits();
     if x[1..].iter().all(|v| v.to_bits() == first) {
-        [f(x[0]); 4]
+        let result = match last.get() {
+            Memo(Some((arg, result))) if arg == first => f32::from_bits(result),
+            _ => {
+                let result = f(x[0]);
+                last.set(Memo(Some((first, result.to_bits()))));
+                result
+            }
+        };
+        [result; 4]
     } else {
         x.map(f)
     }
 }
+
+/// The argument and result (as bits) of a function's last uniform call on a thread,
+/// if any.
+#[derive(Clone, Copy)]
+struct Memo(Option<(u32, u32)>);
 
 macro_rules! libm_lane_fn {
     ($($name:ident = $f:path;)+) => {$(
@@ -567,7 +589,10 @@ macro_rules! libm_lane_fn {
         impl LaneFn for $name {
             #[inline(always)]
             fn apply(x: [f32; 4]) -> [f32; 4] {
-                once_if_equal(x, $f)
+                thread_local! {
+                    static LAST: Cell<Memo> = const { Cell::new(Memo(None)) };
+                }
+                once_if_equal(x, $f, &LAST)
             }
         }
     )+};
@@ -917,6 +942,32 @@ mod tests {
         for i in 0..4 {
             let (l, s) = (lanes.lane(i), scalar(i));
             assert!(l == s || (l.is_nan() && s.is_nan()), "lane {i}: {l} vs {s}");
+        }
+    }
+
+    #[test]
+    fn uniform_libm_calls_give_the_result_of_their_own_argument() {
+        // Alternating uniform arguments, equal values of other bits, NaN payloads and
+        // a non-uniform quad between them: each call gives its own argument's bits.
+        let nan_a = f32::from_bits(0x7fc0_0001);
+        let nan_b = f32::from_bits(0xffc0_0002);
+        let args = [
+            0.3, 0.3, -1.2, 0.3, 0.0, -0.0, 0.0, nan_a, nan_b, nan_a, 0.3,
+        ];
+        for (i, &x) in args.iter().enumerate() {
+            for (got, want) in [
+                (sin(F32x4::splat(x)), x.sin()),
+                (cos(F32x4::splat(x)), x.cos()),
+                (tan(F32x4::splat(x)), x.tan()),
+            ] {
+                for lane in got.0 {
+                    let same = lane.to_bits() == want.to_bits() || (lane.is_nan() && want.is_nan());
+                    assert!(same, "call {i} of {x:e}: {lane:e}, want {want:e}");
+                }
+            }
+            assert_eq!(sin(x).to_bits(), x.sin().to_bits(), "scalar call {i}");
+            let mixed = sin(F32x4([x, 0.5, x, x]));
+            assert_eq!(mixed.0[1], 0.5f32.sin());
         }
     }
 
