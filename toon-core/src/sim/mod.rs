@@ -34,6 +34,7 @@
 
 use crate::program::numerics::Numerics;
 
+mod batch;
 pub mod clip;
 mod cpu_features;
 pub mod interpolate;

@@ -31,6 +31,7 @@ use std::sync::{Mutex, PoisonError};
 
 use glam::Vec4;
 
+use super::batch::{QuadBatch, QuadWrite, BATCH};
 use super::clip::{clip_triangle, ClipVertex, Viewport, WindowVertex};
 use super::cpu_features;
 use super::interpolate::Interpolants;
@@ -83,6 +84,17 @@ pub struct QuadInput<const N: usize> {
 pub trait FragmentStage<const N: usize>: Sync {
     /// The colour of each lane, as the shader writes it (display-encoded).
     fn shade(&self, quad: &QuadInput<N>) -> Vec4x4;
+
+    /// [`Self::shade`] of each of `quads` into the same place of `out` (as long as
+    /// `quads`). The rasterizer hands over the quads of one triangle that passed the
+    /// depth test together, so that a stage can do what is the same for all of them
+    /// once (see `sim::batch`); this default shades them one by one.
+    #[inline(always)]
+    fn shade_batch(&self, quads: &[QuadInput<N>], out: &mut [Vec4x4]) {
+        for (quad, color) in quads.iter().zip(out) {
+            *color = self.shade(quad);
+        }
+    }
 }
 
 impl<const N: usize, F> FragmentStage<N> for F
@@ -164,9 +176,12 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
     #[inline(always)]
     fn raster_band_body(&self, band: &mut Band<'_>) {
         let (y0, y1) = (band.y0() as i32, band.y1() as i32);
+        let mut batch = QuadBatch::new();
         for (&[first, last], tri) in self.rows.iter().zip(&self.triangles) {
             if last >= y0 && first < y1 {
-                self.raster_triangle(tri, band);
+                self.raster_triangle(tri, band, &mut batch);
+                // Before the next triangle is tested: it may cover the same pixels.
+                self.shade_and_write(band, &mut batch);
             }
         }
     }
@@ -179,7 +194,7 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
     }
 
     #[inline(always)]
-    fn raster_triangle(&self, tri: &Triangle<N>, band: &mut Band<'_>) {
+    fn raster_triangle(&self, tri: &Triangle<N>, band: &mut Band<'_>, batch: &mut QuadBatch<N>) {
         let [bx0, by0, bx1, by1] = tri.bbox;
         let y_start = by0.max(band.y0() as i32) & !1;
         let y_end = by1.min(band.y1() as i32 - 1);
@@ -226,15 +241,29 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
                 // The right lanes only inside the target.
                 let cols_ok = if qx + 1 < width { 0b1111 } else { 0b0101 };
                 let inside = !outside & rows_ok & cols_ok;
-                self.shade_quad(tri, band, qx as u32, qy as u32, inside);
+                let Some((quad, write)) = self.test_quad(tri, band, qx as u32, qy as u32, inside)
+                else {
+                    continue;
+                };
+                if batch.push(quad, write) {
+                    self.shade_and_write(band, batch);
+                }
             }
         }
     }
 
-    /// Depth-tests, shades and writes the quad at `(qx, qy)` whose lanes in the mask
-    /// `inside` (lane `l` in bit `l`) are inside the triangle and the band.
+    /// Depth-tests the quad at `(qx, qy)` whose lanes in the mask `inside` (lane `l` in
+    /// bit `l`) are inside the triangle and the band: its fragment stage input and where
+    /// it is written, if a lane passes.
     #[inline(always)]
-    fn shade_quad(&self, tri: &Triangle<N>, band: &mut Band<'_>, qx: u32, qy: u32, inside: u32) {
+    fn test_quad(
+        &self,
+        tri: &Triangle<N>,
+        band: &Band<'_>,
+        qx: u32,
+        qy: u32,
+        inside: u32,
+    ) -> Option<(QuadInput<N>, QuadWrite)> {
         let xf = qx as f32;
         let yf = qy as f32;
         let x = [xf, xf + 1.0, xf, xf + 1.0];
@@ -251,9 +280,8 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         let nearer = lane_mask(lanes4(|l| z[l] < stored[l]));
         let covered = inside & nearer;
         if covered == 0 {
-            return;
+            return None;
         }
-        let covered_lanes = lanes4(|l| covered & 1 << l != 0);
 
         let values = tri.interp.quad(&x, &y);
         let mut varyings = [F32x4::default(); N];
@@ -263,7 +291,7 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         let quad = QuadInput {
             x: qx,
             y: qy,
-            covered: Boolx4(covered_lanes),
+            covered: Boolx4(covered_lanes(covered)),
             position: Vec4x4 {
                 x: F32x4([xf + 0.5, xf + 1.5, xf + 0.5, xf + 1.5]),
                 y: F32x4([yf + 0.5, yf + 0.5, yf + 1.5, yf + 1.5]),
@@ -272,17 +300,34 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
             },
             varyings,
         };
-        let shaded = self.fragment.shade(&quad);
-        if band.keeps_linear() {
-            band.write_linear_quad(base, covered_lanes, &shaded);
+        Some((quad, QuadWrite { base, covered, z }))
+    }
+
+    /// Shades the quads of `batch` and writes their covered lanes; empties it.
+    #[inline(always)]
+    fn shade_and_write(&self, band: &mut Band<'_>, batch: &mut QuadBatch<N>) {
+        let (quads, writes) = batch.quads();
+        if quads.is_empty() {
+            return;
         }
-        let color = encode_unorm8_quad(&shaded);
-        let depth = self.depth_write.then_some(z);
-        if covered == 0b1111 {
-            band.write_whole_quad(base, color, depth);
-        } else {
-            band.write_quad(base, covered_lanes, color, depth);
+        let mut shaded = [Vec4x4::default(); BATCH];
+        let shaded = &mut shaded[..quads.len()];
+        self.fragment.shade_batch(quads, shaded);
+        for (write, color) in writes.iter().zip(shaded.iter()) {
+            let QuadWrite { base, covered, z } = *write;
+            let lanes = covered_lanes(covered);
+            if band.keeps_linear() {
+                band.write_linear_quad(base, lanes, color);
+            }
+            let rgba = encode_unorm8_quad(color);
+            let depth = self.depth_write.then_some(z);
+            if covered == 0b1111 {
+                band.write_whole_quad(base, rgba, depth);
+            } else {
+                band.write_quad(base, lanes, rgba, depth);
+            }
         }
+        batch.clear();
     }
 }
 
@@ -303,6 +348,12 @@ impl<const N: usize, F: FragmentStage<N>> BandRaster for Draw<N, F> {
 #[inline(always)]
 fn lanes4<T>(f: impl Fn(usize) -> T) -> [T; 4] {
     [f(0), f(1), f(2), f(3)]
+}
+
+/// A 4-bit lane mask (lane `l` in bit `l`) as four flags.
+#[inline(always)]
+fn covered_lanes(mask: u32) -> [bool; 4] {
+    lanes4(|l| mask & 1 << l != 0)
 }
 
 /// Four lanes' flags as a 4-bit mask, lane `l` in bit `l`.

@@ -11,7 +11,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
 
 use super::cpu_features;
-use super::raster::{execute, render_into, BandRaster, Cull, Draw, QuadInput, RasterState};
+use super::raster::{
+    execute, render_into, BandRaster, Cull, Draw, FragmentStage, QuadInput, RasterState,
+};
 use super::target::Target;
 use super::{ClipVertex, SimError, SimOptions, MAX_SIZE};
 use crate::dsl::lanes::{Vec2x4, Vec3x4, Vec4x4};
@@ -64,6 +66,44 @@ pub fn toon_fragment(cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
 #[target_feature(enable = "avx2,fma")]
 fn toon_fragment_wide(cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
     toon_fragment_body(cx, v)
+}
+
+/// [`toon_fragment`] on each of `quads`, into the same place of `out`, in one call: the
+/// loop is inside the compiled function, so what is the same for every quad of a draw
+/// (the bindings' loads, the shading's uniform parts) is done once per batch.
+fn toon_fragment_batch(
+    cx: &ToonContext<'_>,
+    quads: &[QuadInput<TOON_VARYINGS>],
+    out: &mut [Vec4x4],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if cpu_features::wide() {
+        // SAFETY: the CPU has AVX2 and FMA, checked just above.
+        return unsafe { toon_fragment_batch_wide(cx, quads, out) };
+    }
+    toon_fragment_batch_body(cx, quads, out);
+}
+
+/// [`toon_fragment_batch`] compiled with AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn toon_fragment_batch_wide(
+    cx: &ToonContext<'_>,
+    quads: &[QuadInput<TOON_VARYINGS>],
+    out: &mut [Vec4x4],
+) {
+    toon_fragment_batch_body(cx, quads, out);
+}
+
+#[inline(always)]
+fn toon_fragment_batch_body(
+    cx: &ToonContext<'_>,
+    quads: &[QuadInput<TOON_VARYINGS>],
+    out: &mut [Vec4x4],
+) {
+    for (quad, color) in quads.iter().zip(out) {
+        *color = toon_fragment_body(cx, lanes(quad));
+    }
 }
 
 #[inline(always)]
@@ -171,9 +211,8 @@ impl Renderer {
     /// Renders `scene` with the technique's own fragment stages, as [`render`] does; the
     /// frame stays in the renderer until the next call.
     pub fn render(&mut self, scene: &Scene, options: &SimOptions) -> Result<&Target, SimError> {
-        // A static call of `toon_fragment` (not through `dyn`), so that it is inlined
-        // into the rasterizer's loop.
-        self.render_generic(scene, options, &toon_fragment)
+        // The technique's own stage, which shades the rasterizer's batches in one call.
+        self.render_generic(scene, options, &TechniqueFragment)
     }
 
     /// Renders `scene` with `fragment` as the toon pass's fragment stage, as
@@ -205,7 +244,7 @@ impl Renderer {
         fragment: &F,
     ) -> Result<&Target, SimError>
     where
-        F: Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x4 + Sync + ?Sized,
+        F: ToonShader + ?Sized,
     {
         let target = &mut self.target;
         draw_scene(scene, options, fragment, |draws, threads| {
@@ -224,7 +263,7 @@ fn draw_scene<F>(
     run: impl FnOnce(&[&dyn BandRaster], usize),
 ) -> Result<(), SimError>
 where
-    F: Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x4 + Sync + ?Sized,
+    F: ToonShader + ?Sized,
 {
     let (width, height) = (scene.width, scene.height);
     if width == 0 || height == 0 {
@@ -286,7 +325,7 @@ fn pass_draw<'a, F>(
     fragment: &'a F,
 ) -> BoxedDraw<'a>
 where
-    F: Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x4 + Sync + ?Sized,
+    F: ToonShader + ?Sized,
 {
     let (width, height) = (scene.width, scene.height);
     let uniforms = scene.uniforms(object);
@@ -312,15 +351,82 @@ where
         cull: Cull::Back,
         depth_write: true,
     };
-    let shade = move |q: &QuadInput<TOON_VARYINGS>| fragment(&cx, lanes(q));
+    let stage = ToonPassStage { cx, fragment };
     Box::new(Draw::new(
         width,
         height,
         &vertices,
         &mesh.indices,
         state,
-        shade,
+        stage,
     ))
+}
+
+/// What can be the toon pass's fragment stage: any [`ToonFragment`] (a closure), shaded
+/// quad by quad, or [`TechniqueFragment`].
+trait ToonShader: Sync {
+    /// The colours of one quad.
+    fn shade(&self, cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4;
+
+    /// The colours of each of `quads` (see [`FragmentStage::shade_batch`]).
+    #[inline(always)]
+    fn shade_batch(
+        &self,
+        cx: &ToonContext<'_>,
+        quads: &[QuadInput<TOON_VARYINGS>],
+        out: &mut [Vec4x4],
+    ) {
+        for (quad, color) in quads.iter().zip(out) {
+            *color = self.shade(cx, lanes(quad));
+        }
+    }
+}
+
+impl<F> ToonShader for F
+where
+    F: Fn(&ToonContext<'_>, ToonVaryingsLanes) -> Vec4x4 + Sync + ?Sized,
+{
+    #[inline(always)]
+    fn shade(&self, cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
+        self(cx, v)
+    }
+}
+
+/// The technique's own toon pass stage: [`toon_fragment`], with batches shaded in one
+/// call ([`toon_fragment_batch`]). The same bytes as `toon_fragment` quad by quad.
+struct TechniqueFragment;
+
+impl ToonShader for TechniqueFragment {
+    fn shade(&self, cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
+        toon_fragment(cx, v)
+    }
+
+    fn shade_batch(
+        &self,
+        cx: &ToonContext<'_>,
+        quads: &[QuadInput<TOON_VARYINGS>],
+        out: &mut [Vec4x4],
+    ) {
+        toon_fragment_batch(cx, quads, out);
+    }
+}
+
+/// A toon pass draw's fragment stage: its object's bindings and the shader.
+struct ToonPassStage<'a, F: ?Sized> {
+    cx: ToonContext<'a>,
+    fragment: &'a F,
+}
+
+impl<F: ToonShader + ?Sized> FragmentStage<TOON_VARYINGS> for ToonPassStage<'_, F> {
+    #[inline(always)]
+    fn shade(&self, quad: &QuadInput<TOON_VARYINGS>) -> Vec4x4 {
+        self.fragment.shade(&self.cx, lanes(quad))
+    }
+
+    #[inline(always)]
+    fn shade_batch(&self, quads: &[QuadInput<TOON_VARYINGS>], out: &mut [Vec4x4]) {
+        self.fragment.shade_batch(&self.cx, quads, out);
+    }
 }
 
 /// `f` of every item, in order, computed on up to `threads` threads that take items as
@@ -413,6 +519,7 @@ mod tests {
     use crate::dsl::{Mat3, Mat4, Vec2, Vec3, Vec4};
     use crate::mesh::Mesh;
     use crate::scene::Camera;
+    use crate::sim::batch;
     use crate::sim::target::encode_unorm8;
 
     fn texture(rgba: [u8; 4], color_space: ColorSpace) -> Texture2d {
@@ -617,6 +724,27 @@ mod tests {
             .render_with(&s, &options(false, 2), fragment)
             .unwrap();
         assert!(with.color() == render(&s, &options(false, 2)).unwrap().as_raw().as_slice());
+    }
+
+    #[test]
+    fn batched_shading_renders_the_bytes_of_quad_by_quad_shading() {
+        // The default scene has triangles of every size, overlapping ones (the knot)
+        // and both passes; an odd size gives partial quads. One thread, so that the
+        // one-quad switch covers every band.
+        let default = Scene::default_scene().with_resolution(333, 191).unwrap();
+        let batched = render(&default, &options(true, 1)).unwrap();
+        // Each quad shaded and written as soon as it passes the depth test.
+        let at_once = batch::one_quad_batches(|| render(&default, &options(true, 1)).unwrap());
+        assert!(batched == at_once);
+        // The technique's batch function against its quad-by-quad form through `dyn`.
+        let quads = AtomicUsize::new(0);
+        let one_by_one = |cx: &ToonContext<'_>, v: ToonVaryingsLanes| {
+            quads.fetch_add(1, Ordering::Relaxed);
+            toon_fragment(cx, v)
+        };
+        let single = render_with(&default, &options(true, 2), &one_by_one).unwrap();
+        assert!(batched == single);
+        assert!(quads.load(Ordering::Relaxed) > 1000);
     }
 
     #[test]

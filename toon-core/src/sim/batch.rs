@@ -1,0 +1,103 @@
+//! The quads of one triangle that passed the depth test, waiting to be shaded together.
+//!
+//! A fragment stage called once per quad redoes, per quad, the work that is the same for
+//! every quad of a draw: loading its bindings, the parts of the shading that depend on
+//! uniforms only (a normalized light direction, a pattern angle), the call itself. Given
+//! a batch, the stage runs them once and then loops over the quads
+//! ([`super::FragmentStage::shade_batch`]); the toon pass's stage does.
+//!
+//! Holding quads back does not change the picture: the quads of one triangle cover
+//! disjoint pixels, so none reads a depth another of them writes. The rasterizer fills a
+//! batch from one triangle only and shades and writes it before the next triangle is
+//! tested (or when it is full).
+
+#[cfg(test)]
+use std::cell::Cell;
+
+use super::raster::QuadInput;
+use crate::dsl::lanes::{Boolx4, F32x4, Vec4x4};
+
+#[cfg(test)]
+thread_local! {
+    /// Set by [`one_quad_batches`]: batches on this thread hold one quad.
+    static ONE_QUAD: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Runs `f` with batches of one quad on this thread (each quad shaded and written as
+/// soon as it passes the depth test), so that tests can compare with batching.
+#[cfg(test)]
+pub(super) fn one_quad_batches<R>(f: impl FnOnce() -> R) -> R {
+    ONE_QUAD.with(|b| b.set(true));
+    let result = f();
+    ONE_QUAD.with(|b| b.set(false));
+    result
+}
+
+/// How many quads a batch holds: enough to spread the per-call work thin, few enough
+/// that a batch of the toon pass (about 6 KB with its results) stays in the first-level
+/// cache.
+pub(super) const BATCH: usize = 16;
+
+/// Where a quad that passed the depth test is written once it is shaded.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct QuadWrite {
+    /// The index of its upper-left pixel in the band.
+    pub(super) base: usize,
+    /// The lanes written (lane `l` in bit `l`).
+    pub(super) covered: u32,
+    /// Its depth per lane.
+    pub(super) z: [f32; 4],
+}
+
+/// Up to [`BATCH`] quads of one triangle, with where each is written.
+pub(super) struct QuadBatch<const N: usize> {
+    quads: [QuadInput<N>; BATCH],
+    writes: [QuadWrite; BATCH],
+    len: usize,
+    /// When the batch counts as full: [`BATCH`], or 1 under [`one_quad_batches`].
+    capacity: usize,
+}
+
+impl<const N: usize> QuadBatch<N> {
+    /// An empty batch (made once per band and draw, then reused).
+    pub(super) fn new() -> Self {
+        let quad = QuadInput {
+            x: 0,
+            y: 0,
+            covered: Boolx4::default(),
+            position: Vec4x4::default(),
+            varyings: [F32x4::default(); N],
+        };
+        #[cfg(test)]
+        let capacity = if ONE_QUAD.with(Cell::get) { 1 } else { BATCH };
+        #[cfg(not(test))]
+        let capacity = BATCH;
+        Self {
+            quads: [quad; BATCH],
+            writes: [QuadWrite::default(); BATCH],
+            len: 0,
+            capacity,
+        }
+    }
+
+    /// Adds a quad; returns whether the batch is now full.
+    #[inline(always)]
+    pub(super) fn push(&mut self, quad: QuadInput<N>, write: QuadWrite) -> bool {
+        self.quads[self.len] = quad;
+        self.writes[self.len] = write;
+        self.len += 1;
+        self.len == self.capacity
+    }
+
+    /// The quads held, in the order they were added, with their writes.
+    #[inline(always)]
+    pub(super) fn quads(&self) -> (&[QuadInput<N>], &[QuadWrite]) {
+        (&self.quads[..self.len], &self.writes[..self.len])
+    }
+
+    /// Empties the batch.
+    #[inline(always)]
+    pub(super) fn clear(&mut self) {
+        self.len = 0;
+    }
+}
