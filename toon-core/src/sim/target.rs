@@ -345,13 +345,12 @@ fn unorm8(c: f32) -> u8 {
 
 /// The 8-bit value of `c` as an `f32` integer in [0, 255].
 #[inline(always)]
-#[allow(
-    clippy::manual_clamp,
-    reason = "f32::clamp returns NaN for NaN; max then min gives the 0 the GPU stores"
-)]
 fn unorm8_value(c: f32) -> f32 {
-    // max gives 0 for NaN; for other values this is clamp(c, 0, 1).
-    let c = c.max(0.0).min(1.0);
+    // Kept in [0, 1], NaN as 0 (the GPU stores 0): written as the comparisons that are
+    // one `maxps` and one `minps`, where `f32::max`/`min` add a NaN test each and
+    // `f32::clamp` keeps NaN.
+    let c = if c > 0.0 { c } else { 0.0 };
+    let c = if c < 1.0 { c } else { 1.0 };
     // Adding and removing 2^23 rounds a value in [0, 255] to an integer, ties to even,
     // without a call to `rintf` (the same trick llvmpipe's conversions use).
     const ROUND: f32 = 8_388_608.0;
