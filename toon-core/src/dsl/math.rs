@@ -498,14 +498,23 @@ pub fn round<T: Float>(e: T) -> T {
     e.map(rounding::round_ties_even)
 }
 
-/// `clamp(e, 0, 1)`; NaN gives 0 (`max` returns the non-NaN operand).
+/// `clamp(e, 0, 1)`; NaN gives 0 (`max` returns the non-NaN operand), and so does
+/// `-0.0`.
+///
+/// Written as the two comparisons (`x > 0 ? x : 0`, then `x < 1 ? x : 1`), one
+/// `maxps` and one `minps` each, rather than `f32::max` and `f32::min`, which add a NaN
+/// test and a blend each: the same bits for every `f32` (WGSL's clamp is
+/// `min(max(..))`, which gives 0 for NaN; `f32::clamp` would keep NaN).
 #[inline]
-#[allow(
-    clippy::manual_clamp,
-    reason = "f32::clamp returns NaN for NaN; WGSL's clamp is min(max(..)), which gives 0"
-)]
 pub fn saturate<T: Float>(e: T) -> T {
-    e.map(|x| x.max(0.0).min(1.0))
+    e.map(|x| {
+        let x = if x > 0.0 { x } else { 0.0 };
+        if x < 1.0 {
+            x
+        } else {
+            1.0
+        }
+    })
 }
 
 /// `sqrt(e)`, componentwise; negative `e` gives NaN.
@@ -1001,6 +1010,18 @@ mod tests {
         assert_eq!(saturate(1.5), 1.0);
         assert_eq!(saturate(-0.5), 0.0);
         assert_eq!(saturate(f32::NAN), 0.0);
+        assert_eq!(saturate(-0.0).to_bits(), 0.0f32.to_bits());
+        // The comparisons give `f32::max(0.0).min(1.0)`'s bits (checked once over all
+        // 2^32 inputs; here a sweep of bit patterns).
+        #[allow(
+            clippy::manual_clamp,
+            reason = "the reference is min(max(..)), which gives 0 for NaN; clamp keeps NaN"
+        )]
+        let reference = |x: f32| x.max(0.0).min(1.0);
+        for bits in (0..=u32::MAX).step_by(65_521) {
+            let x = f32::from_bits(bits);
+            assert_eq!(saturate(x).to_bits(), reference(x).to_bits(), "{x:e}");
+        }
         assert_eq!(exp2(3.0), 8.0);
         assert_eq!(log2(8.0), 3.0);
         assert_eq!(log(1.0), 0.0);
