@@ -27,10 +27,7 @@ thread_local! {
 /// soon as it passes the depth test), so that tests can compare with batching.
 #[cfg(test)]
 pub(super) fn one_quad_batches<R>(f: impl FnOnce() -> R) -> R {
-    ONE_QUAD.with(|b| b.set(true));
-    let result = f();
-    ONE_QUAD.with(|b| b.set(false));
-    result
+    super::with_thread_flag(&ONE_QUAD, f)
 }
 
 /// How many quads a batch holds: enough to spread the per-call work thin, few enough

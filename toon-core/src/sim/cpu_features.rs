@@ -47,8 +47,5 @@ pub(crate) fn wide() -> bool {
 /// Runs `f` with [`wide`] false on this thread, so that tests can compare both paths.
 #[cfg(test)]
 pub(crate) fn baseline_only<R>(f: impl FnOnce() -> R) -> R {
-    BASELINE_ONLY.with(|b| b.set(true));
-    let result = f();
-    BASELINE_ONLY.with(|b| b.set(false));
-    result
+    super::with_thread_flag(&BASELINE_ONLY, f)
 }

@@ -34,6 +34,20 @@
 
 use crate::program::numerics::Numerics;
 
+/// Runs `f` with the thread-local test switch `flag` set on this thread, then clears it:
+/// how the tests take the simulator's other paths (`cpu_features::baseline_only`,
+/// `batch::one_quad_batches`) to compare them with the usual ones.
+#[cfg(test)]
+fn with_thread_flag<R>(
+    flag: &'static std::thread::LocalKey<std::cell::Cell<bool>>,
+    f: impl FnOnce() -> R,
+) -> R {
+    flag.set(true);
+    let result = f();
+    flag.set(false);
+    result
+}
+
 mod batch;
 pub mod clip;
 mod cpu_features;
