@@ -4,7 +4,10 @@
 //! every quad of a draw: loading its bindings, the parts of the shading that depend on
 //! uniforms only (a normalized light direction, a pattern angle), the call itself. Given
 //! a batch, the stage runs them once and then loops over the quads
-//! ([`super::FragmentStage::shade_batch`]); the toon pass's stage does.
+//! ([`super::FragmentStage::shade_batch`]); the toon pass's stage does. Stages that gain
+//! nothing from it (`FragmentStage::BATCHED` false: the outline pass, a closure) have
+//! each quad shaded and written as soon as it passes the depth test, since holding
+//! quads back costs more than a loop of calls saves.
 //!
 //! Holding quads back does not change the picture: the quads of one triangle cover
 //! disjoint pixels, so none reads a depth another of them writes. The rasterizer fills a

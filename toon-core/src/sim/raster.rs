@@ -85,6 +85,12 @@ pub trait FragmentStage<const N: usize>: Sync {
     /// The colour of each lane, as the shader writes it (display-encoded).
     fn shade(&self, quad: &QuadInput<N>) -> Vec4x4;
 
+    /// Whether the stage shades batches better than quad by quad ([`Self::shade_batch`]
+    /// does more than loop). The quads of other stages are shaded and written one at a
+    /// time, as soon as they pass the depth test: holding them back costs more than the
+    /// loop saves.
+    const BATCHED: bool = false;
+
     /// [`Self::shade`] of each of `quads` into the same place of `out` (as long as
     /// `quads`). The rasterizer hands over the quads of one triangle that passed the
     /// depth test together, so that a stage can do what is the same for all of them
@@ -245,7 +251,10 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
                 else {
                     continue;
                 };
-                if batch.push(quad, write) {
+                if !F::BATCHED {
+                    let color = self.fragment.shade(&quad);
+                    self.write_shaded(band, &write, &color);
+                } else if batch.push(quad, write) {
                     self.shade_and_write(band, batch);
                 }
             }
@@ -314,20 +323,27 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         let shaded = &mut shaded[..quads.len()];
         self.fragment.shade_batch(quads, shaded);
         for (write, color) in writes.iter().zip(shaded.iter()) {
-            let QuadWrite { base, covered, z } = *write;
-            let lanes = covered_lanes(covered);
-            if band.keeps_linear() {
-                band.write_linear_quad(base, lanes, color);
-            }
-            let rgba = encode_unorm8_quad(color);
-            let depth = self.depth_write.then_some(z);
-            if covered == 0b1111 {
-                band.write_whole_quad(base, rgba, depth);
-            } else {
-                band.write_quad(base, lanes, rgba, depth);
-            }
+            self.write_shaded(band, write, color);
         }
         batch.clear();
+    }
+
+    /// Writes the covered lanes of a shaded quad: its colour encoded, and its depth if
+    /// the pass writes depth.
+    #[inline(always)]
+    fn write_shaded(&self, band: &mut Band<'_>, write: &QuadWrite, color: &Vec4x4) {
+        let QuadWrite { base, covered, z } = *write;
+        let lanes = covered_lanes(covered);
+        if band.keeps_linear() {
+            band.write_linear_quad(base, lanes, color);
+        }
+        let rgba = encode_unorm8_quad(color);
+        let depth = self.depth_write.then_some(z);
+        if covered == 0b1111 {
+            band.write_whole_quad(base, rgba, depth);
+        } else {
+            band.write_quad(base, lanes, rgba, depth);
+        }
     }
 }
 

@@ -365,6 +365,9 @@ where
 /// What can be the toon pass's fragment stage: any [`ToonFragment`] (a closure), shaded
 /// quad by quad, or [`TechniqueFragment`].
 trait ToonShader: Sync {
+    /// See [`FragmentStage::BATCHED`].
+    const BATCHED: bool = false;
+
     /// The colours of one quad.
     fn shade(&self, cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4;
 
@@ -397,6 +400,8 @@ where
 struct TechniqueFragment;
 
 impl ToonShader for TechniqueFragment {
+    const BATCHED: bool = true;
+
     fn shade(&self, cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
         toon_fragment(cx, v)
     }
@@ -418,6 +423,8 @@ struct ToonPassStage<'a, F: ?Sized> {
 }
 
 impl<F: ToonShader + ?Sized> FragmentStage<TOON_VARYINGS> for ToonPassStage<'_, F> {
+    const BATCHED: bool = F::BATCHED;
+
     #[inline(always)]
     fn shade(&self, quad: &QuadInput<TOON_VARYINGS>) -> Vec4x4 {
         self.fragment.shade(&self.cx, lanes(quad))
