@@ -1562,6 +1562,29 @@ fn shading_cases() -> Vec<Box<dyn Check>> {
         }
         quads
     };
+    // `halftone`'s inputs, the default's and the chapter's alike: a cell centre and a
+    // corner, points inside and just outside a dot's edge, no dot, one cell per unit;
+    // then random rates up to 64 cells per unit.
+    let halftone_inputs = |name: &str| -> Vec<HalftoneArgs> {
+        inputs(
+            name,
+            vec![
+                (10.0, 0.8, Vec2::new(0.05, 0.05)),
+                (10.0, 0.8, Vec2::ZERO),
+                (10.0, 0.8, Vec2::new(-0.15, 0.25)),
+                (10.0, 0.8, Vec2::new(0.095, 0.05)),
+                (10.0, 0.0, Vec2::new(0.05, 0.05)),
+                (1.0, 1.0, Vec2::new(0.5, 1.0)),
+            ],
+            (
+                1.0f32..64.0,
+                float(0.0, 1.0),
+                float(-2.0, 2.0),
+                float(-2.0, 2.0),
+            )
+                .prop_map(|(r, d, x, y)| (r, d, Vec2::new(x, y))),
+        )
+    };
     // The screen-space forms' inputs: clip positions of a 256..2048-pixel screen at
     // depths 0.5..20, the whole angle range, up to 20 cells per screen (see
     // `screen_halftone_quads`).
@@ -1586,15 +1609,11 @@ fn shading_cases() -> Vec<Box<dyn Check>> {
     };
     vec![
         case!("halftone", shading::halftone, (repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32,
-            inputs("halftone",
-                vec![(10.0, 0.8, Vec2::new(0.05, 0.05)), (10.0, 0.8, Vec2::ZERO), (10.0, 0.8, Vec2::new(-0.15, 0.25)), (10.0, 0.8, Vec2::new(0.095, 0.05)), (10.0, 0.0, Vec2::new(0.05, 0.05)), (1.0, 1.0, Vec2::new(0.5, 1.0))],
-                (1.0f32..64.0, float(0.0, 1.0), float(-2.0, 2.0), float(-2.0, 2.0)).prop_map(|(r, d, x, y)| (r, d, Vec2::new(x, y)))),
+            halftone_inputs("halftone"),
             halftone_quads.clone(),
             Arc::new(|q: &[HalftoneArgs; 4], lane| halftone_bound(q, lane, Edge::Coverage))),
         case!("paper::halftone", shading::paper::halftone, (repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32,
-            inputs("paper::halftone",
-                vec![(10.0, 0.8, Vec2::new(0.05, 0.05)), (10.0, 0.8, Vec2::ZERO), (10.0, 0.8, Vec2::new(-0.15, 0.25)), (10.0, 0.8, Vec2::new(0.095, 0.05)), (10.0, 0.0, Vec2::new(0.05, 0.05)), (1.0, 1.0, Vec2::new(0.5, 1.0))],
-                (1.0f32..64.0, float(0.0, 1.0), float(-2.0, 2.0), float(-2.0, 2.0)).prop_map(|(r, d, x, y)| (r, d, Vec2::new(x, y)))),
+            halftone_inputs("paper::halftone"),
             halftone_quads,
             Arc::new(|q: &[HalftoneArgs; 4], lane| halftone_bound(q, lane, Edge::Paper))),
         case!("screen_halftone", shading::screen_halftone, (screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32,

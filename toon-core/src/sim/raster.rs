@@ -187,7 +187,9 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
             if last >= y0 && first < y1 {
                 self.raster_triangle(tri, band, &mut batch);
                 // Before the next triangle is tested: it may cover the same pixels.
-                self.shade_and_write(band, &mut batch);
+                if F::BATCHED {
+                    self.shade_and_write(band, &mut batch);
+                }
             }
         }
     }

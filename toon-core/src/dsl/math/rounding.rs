@@ -3,9 +3,9 @@
 //!
 //! The baseline x86-64 target has no rounding instruction (that is SSE4.1), so
 //! `f32::floor` and friends compile to calls of `floorf` and co., one per component,
-//! which also keeps the lane forms from being vectorized. These are float additions and
-//! selects only (not even a conversion to `i32`, whose saturation on NaN and overflow
-//! costs more than the rounding): adding and removing 2^23 rounds a magnitude below
+//! which also keeps the lane forms from being vectorized. These are float additions,
+//! selects and sign-bit operations (not even a conversion to `i32`, whose saturation on
+//! NaN and overflow costs more than the rounding): adding and removing 2^23 rounds a magnitude below
 //! 2^23 to an integer, and from 2^23 up, and for infinities and NaN, every `f32` is its
 //! own rounding. The sign of a zero result follows the input, as IEEE 754 rounds do.
 
