@@ -121,8 +121,13 @@ fn log2_wide(x: F32s) -> F64s {
     let e = each2(e, tiny, |e, tiny| f64::from(e - if tiny { 23 } else { 0 }));
     let s = each(m, |m| (m - 1.0) / (m + 1.0));
     let p = each(s, |s| {
+        // Estrin's scheme, in pairs of terms: the same polynomial as Horner's in five
+        // dependent steps rather than eight (`pow`'s cost is the length of this chain).
         let z = s * s;
-        s * (LOG2_P[0] + z * (LOG2_P[1] + z * (LOG2_P[2] + z * (LOG2_P[3] + z * LOG2_P[4]))))
+        let z2 = z * z;
+        let low = LOG2_P[0] + z * LOG2_P[1];
+        let high = LOG2_P[2] + z * LOG2_P[3] + z2 * LOG2_P[4];
+        s * (low + z2 * high)
     });
     let r = each2(e, p, |e, p| e + p);
     each2(x, r, |x, r| {
@@ -152,10 +157,12 @@ fn exp2_wide(t: F64s) -> F32s {
     // t - n is exact, in [-0.5, 0.5].
     let f = each2(t, rounded, |t, r| t - (r - ROUND));
     let p = each(f, |f| {
-        EXP2_P[0]
-            + f * (EXP2_P[1]
-                + f * (EXP2_P[2]
-                    + f * (EXP2_P[3] + f * (EXP2_P[4] + f * (EXP2_P[5] + f * EXP2_P[6])))))
+        // Estrin's scheme, as in `log2_wide`: five dependent steps rather than twelve.
+        let f2 = f * f;
+        let f4 = f2 * f2;
+        let low = EXP2_P[0] + f * EXP2_P[1] + f2 * (EXP2_P[2] + f * EXP2_P[3]);
+        let high = EXP2_P[4] + f * EXP2_P[5] + f2 * EXP2_P[6];
+        low + f4 * high
     });
     // 2^n: the low mantissa bits of `rounded + 1023` are n + 1023 (in [872, 1152]),
     // which the shift moves into the exponent field. NaN gives some finite power,
