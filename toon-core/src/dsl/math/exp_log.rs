@@ -122,7 +122,7 @@ fn log2_wide(x: F32s) -> F64s {
     let s = each(m, |m| (m - 1.0) / (m + 1.0));
     let p = each(s, |s| {
         // Estrin's scheme, in pairs of terms: the same polynomial as Horner's in five
-        // dependent steps rather than eight (`pow`'s cost is the length of this chain).
+        // dependent steps after `z` rather than eight, so a quad's `pow` waits less.
         let z = s * s;
         let z2 = z * z;
         let low = LOG2_P[0] + z * LOG2_P[1];
