@@ -1,12 +1,15 @@
 //! Which instruction sets the simulator's hot code runs with.
 //!
-//! The crate is built for the baseline x86-64 target (SSE2), so the binary runs on any
-//! x86-64 CPU. The hot paths, the rasterizer's band loop, the toon pass's fragment stage
-//! and each draw's clipping and triangle setup, are compiled a second time with AVX2 and
-//! FMA and run that way where the CPU has both ([`wide`]): there `f32::mul_add` (the
-//! plane equations, the viewport transform) and rounding are one instruction each
-//! instead of libm calls, four `i64` edge values or `f64` polynomial terms fit one
-//! register, and lane selects are blends.
+//! The crate is built for the target it is compiled for: x86-64-v2 (SSE4.2) in this
+//! workspace (`.cargo/config.toml`), plain x86-64 (SSE2) as a dependency of another, so
+//! the binary runs on any CPU of that level. The hot paths, the rasterizer's band loop,
+//! the toon pass's fragment stage and each draw's clipping and triangle setup, are
+//! compiled a second time with AVX2 and FMA and run that way where the CPU has both
+//! ([`wide`]): there `f32::mul_add` (the plane equations, the viewport transform) is one
+//! instruction instead of a libm call, eight `f32` or four `i64` edge values or `f64`
+//! polynomial terms fit one register, and lane selects are blends. Rounding is one
+//! instruction on both paths where the build's target has SSE4.1
+//! (`dsl::math::rounding`).
 //!
 //! What those paths call must be inlined into them to be compiled that way, so their
 //! helpers are `#[inline(always)]` and written without `array::from_fn` / `array::map`,

@@ -1,67 +1,125 @@
 //! `floor`, `ceil`, `trunc` and `round` (ties to even) for `f32`, exact for every input,
 //! without a libm call.
 //!
-//! The baseline x86-64 target has no rounding instruction (that is SSE4.1), so
-//! `f32::floor` and friends compile to calls of `floorf` and co., one per component,
-//! which also keeps the lane forms from being vectorized. These are float additions,
-//! selects and sign-bit operations (not even a conversion to `i32`, whose saturation on
-//! NaN and overflow costs more than the rounding): adding and removing 2^23 rounds a magnitude below
-//! 2^23 to an integer, and from 2^23 up, and for infinities and NaN, every `f32` is its
-//! own rounding. The sign of a zero result follows the input, as IEEE 754 rounds do.
+//! Where the build's target has a rounding instruction ([`HARDWARE_ROUNDING`]: x86 with
+//! SSE4.1, which this workspace's `.cargo/config.toml` asks for with `x86-64-v2`;
+//! AArch64; WebAssembly) these are `f32::floor` and co., one instruction a component,
+//! and four lanes of them one vector instruction. The plain x86-64 target (SSE2, the
+//! default when toon is built as a dependency) has none, so there `f32::floor` and
+//! friends compile to calls of `floorf` and co., one per component, which also keeps the
+//! lane forms from being vectorized. There these are float additions, selects and
+//! sign-bit operations ([`by_addition`]; not even a conversion to `i32`, whose
+//! saturation on NaN and overflow costs more than the rounding): adding and removing
+//! 2^23 rounds a magnitude below 2^23 to an integer, and from 2^23 up, and for
+//! infinities and NaN, every `f32` is its own rounding. The sign of a zero result follows
+//! the input, as IEEE 754 rounds do. Both forms give the same bits for every input (a
+//! test compares each with the library's), so only the speed depends on the target.
+//!
+//! The choice is made when the crate is compiled, not at run time: the simulator's
+//! AVX2 + FMA compilation of its hot paths (`sim::cpu_features`) inlines these, and a
+//! run-time check in each would cost about what the instruction saves.
 
-/// 2^23: from here up every `f32` is an integer, and below it adding and removing it
-/// rounds a magnitude to the nearest integer, ties to even (the default rounding mode).
-const NO_FRACTION: f32 = 8_388_608.0;
+/// Whether the target the crate is compiled for rounds `f32` in one instruction, so that
+/// `f32::floor` and co. are not calls into libm.
+pub(crate) const HARDWARE_ROUNDING: bool = cfg!(any(
+    all(
+        any(target_arch = "x86", target_arch = "x86_64"),
+        target_feature = "sse4.1"
+    ),
+    target_arch = "aarch64",
+    target_arch = "wasm32",
+));
 
 /// `x` rounded toward zero: `f32::trunc`, bit for bit.
 #[inline(always)]
 pub(crate) fn trunc(x: f32) -> f32 {
-    let a = x.abs();
-    let nearest = (a + NO_FRACTION) - NO_FRACTION;
-    let down = if nearest > a { nearest - 1.0 } else { nearest };
-    if a < NO_FRACTION {
-        down.copysign(x)
+    if HARDWARE_ROUNDING {
+        x.trunc()
     } else {
-        x
+        by_addition::trunc(x)
     }
 }
 
 /// The largest integer `<= x`: `f32::floor`, bit for bit.
-///
-/// Rounds `|x|` to the nearest integer and gives it `x`'s sign, then steps down where
-/// that went up. The result's sign bit is always `x`'s (`floor(-0.5) == -1`,
-/// `floor(-0.0) == -0.0`), so the sign is one `or`, not a `copysign`.
 #[inline(always)]
 pub(crate) fn floor(x: f32) -> f32 {
-    let a = x.abs();
-    let nearest = (a + NO_FRACTION) - NO_FRACTION;
-    let signed = f32::from_bits(nearest.to_bits() | (x.to_bits() & SIGN_BIT));
-    let down = if signed > x { signed - 1.0 } else { signed };
-    if a < NO_FRACTION {
-        down
+    if HARDWARE_ROUNDING {
+        x.floor()
     } else {
-        x
+        by_addition::floor(x)
     }
 }
-
-/// The sign bit of an `f32`.
-const SIGN_BIT: u32 = 0x8000_0000;
 
 /// The smallest integer `>= x`: `f32::ceil`, bit for bit (`ceil(-0.5) == -0.0`).
 #[inline(always)]
 pub(crate) fn ceil(x: f32) -> f32 {
-    -floor(-x)
+    if HARDWARE_ROUNDING {
+        x.ceil()
+    } else {
+        -by_addition::floor(-x)
+    }
 }
 
 /// `x` rounded to the nearest integer, ties to even: `f32::round_ties_even`, bit for bit.
 #[inline(always)]
 pub(crate) fn round_ties_even(x: f32) -> f32 {
-    let a = x.abs();
-    let nearest = (a + NO_FRACTION) - NO_FRACTION;
-    if a < NO_FRACTION {
-        nearest.copysign(x)
+    if HARDWARE_ROUNDING {
+        x.round_ties_even()
     } else {
-        x
+        by_addition::round_ties_even(x)
+    }
+}
+
+/// The roundings without a rounding instruction: float additions, selects and sign bits.
+mod by_addition {
+    /// 2^23: from here up every `f32` is an integer, and below it adding and removing it
+    /// rounds a magnitude to the nearest integer, ties to even (the default rounding mode).
+    const NO_FRACTION: f32 = 8_388_608.0;
+
+    /// [`super::trunc`] without a rounding instruction.
+    #[inline(always)]
+    pub(super) fn trunc(x: f32) -> f32 {
+        let a = x.abs();
+        let nearest = (a + NO_FRACTION) - NO_FRACTION;
+        let down = if nearest > a { nearest - 1.0 } else { nearest };
+        if a < NO_FRACTION {
+            down.copysign(x)
+        } else {
+            x
+        }
+    }
+
+    /// [`super::floor`] without a rounding instruction.
+    ///
+    /// Rounds `|x|` to the nearest integer and gives it `x`'s sign, then steps down where
+    /// that went up. The result's sign bit is always `x`'s (`floor(-0.5) == -1`,
+    /// `floor(-0.0) == -0.0`), so the sign is one `or`, not a `copysign`.
+    #[inline(always)]
+    pub(super) fn floor(x: f32) -> f32 {
+        let a = x.abs();
+        let nearest = (a + NO_FRACTION) - NO_FRACTION;
+        let signed = f32::from_bits(nearest.to_bits() | (x.to_bits() & SIGN_BIT));
+        let down = if signed > x { signed - 1.0 } else { signed };
+        if a < NO_FRACTION {
+            down
+        } else {
+            x
+        }
+    }
+
+    /// The sign bit of an `f32`.
+    const SIGN_BIT: u32 = 0x8000_0000;
+
+    /// [`super::round_ties_even`] without a rounding instruction.
+    #[inline(always)]
+    pub(super) fn round_ties_even(x: f32) -> f32 {
+        let a = x.abs();
+        let nearest = (a + NO_FRACTION) - NO_FRACTION;
+        if a < NO_FRACTION {
+            nearest.copysign(x)
+        } else {
+            x
+        }
     }
 }
 
@@ -124,7 +182,16 @@ mod tests {
 
     #[test]
     fn each_rounding_is_the_std_one_bit_for_bit() {
+        // The form this build uses, and the one without a rounding instruction (the
+        // form of builds for plain x86-64), which this build may not use.
         for x in values() {
+            assert!(same(by_addition::trunc(x), x.trunc()), "trunc({x:e})");
+            assert!(same(by_addition::floor(x), x.floor()), "floor({x:e})");
+            assert!(same(-by_addition::floor(-x), x.ceil()), "ceil({x:e})");
+            assert!(
+                same(by_addition::round_ties_even(x), x.round_ties_even()),
+                "round({x:e})"
+            );
             assert!(same(trunc(x), x.trunc()), "trunc({x:e})");
             assert!(same(floor(x), x.floor()), "floor({x:e})");
             assert!(same(ceil(x), x.ceil()), "ceil({x:e})");
