@@ -1,5 +1,5 @@
 //! `toon bench`: median frame times of the GPU renderer and the CPU simulator on the
-//! same scene, measured in the same run.
+//! same scene, measured in the same run, a frame of each in turn.
 
 use std::time::{Duration, Instant};
 
@@ -41,7 +41,7 @@ pub enum BenchBackend {
     Cpu,
     /// The GPU renderer only.
     Gpu,
-    /// Both, one after the other.
+    /// Both, a frame of each in turn.
     Both,
 }
 
@@ -87,13 +87,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         gpu_ms: None,
         gpu_adapter: None,
     };
-    if let Some(renderer) = &renderer {
-        report.gpu_ms = Some(millis(bench_gpu(renderer, &scene, args.frames)?));
-        report.gpu_adapter = Some(renderer.adapter_description());
-    }
-    if cpu {
-        report.cpu_ms = Some(millis(bench_cpu(&scene, args.frames)?));
-    }
+    let (gpu_times, cpu_times) = measure(renderer.as_ref(), cpu, &scene, args.frames)?;
+    report.gpu_ms = gpu_times.map(|mut t| millis(median(&mut t)));
+    report.cpu_ms = cpu_times.map(|mut t| millis(median(&mut t)));
+    report.gpu_adapter = renderer.as_ref().map(GpuRenderer::adapter_description);
 
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
@@ -118,52 +115,82 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The median GPU time of `frames` renders, after one unmeasured frame that uploads
-/// the scene and lets the driver finish compiling the pipelines.
-fn bench_gpu(renderer: &GpuRenderer, scene: &Scene, frames: u32) -> anyhow::Result<Duration> {
-    let options = RenderOptions::default();
-    let bar = progress::bar(u64::from(frames) + 1, "gpu frames");
+/// One renderer's frame times, in order, or `None` where it was not measured.
+type FrameTimes = Option<Vec<Duration>>;
+
+/// `frames` frame times of the GPU renderer (if given) and of the CPU simulator (if
+/// `cpu`), measured in turn: a GPU frame, then a CPU frame, and so on. Frame by frame
+/// rather than one renderer's frames after the other's, so that both see the same
+/// state of the machine: on a shared one the speed drifts by tens of percent within a
+/// minute, and one block after the other would put that drift into their ratio.
+fn measure(
+    renderer: Option<&GpuRenderer>,
+    cpu: bool,
+    scene: &Scene,
+    frames: u32,
+) -> anyhow::Result<(FrameTimes, FrameTimes)> {
+    let bar = progress::bar(u64::from(frames), "frames");
+    let gpu_options = RenderOptions::default();
+    let cpu_options = SimOptions::default();
+    // One `sim::Renderer` draws every CPU frame, as an application rendering frame
+    // after frame would, so that from the second frame on the colour and depth buffers
+    // are the previous frame's (the same bytes as `toon render --backend cpu`; see
+    // `sim::Renderer`).
+    let mut simulator = sim::Renderer::new();
     let result = (|| {
-        renderer
-            .render(scene, &options)
-            .context("the GPU render failed")?;
-        bar.inc(1);
-        let mut times = Vec::with_capacity(frames as usize);
-        for _ in 0..frames {
-            let frame = renderer
-                .render(scene, &options)
+        if let Some(renderer) = renderer {
+            // Unmeasured: it uploads the scene and lets the driver finish compiling
+            // the pipelines.
+            renderer
+                .render(scene, &gpu_options)
                 .context("the GPU render failed")?;
-            times.push(frame.gpu_time);
-            bar.inc(1);
         }
-        Ok(median(&mut times))
+        let gpu_frame = renderer.map(|renderer| {
+            move || -> anyhow::Result<Duration> {
+                let frame = renderer
+                    .render(scene, &gpu_options)
+                    .context("the GPU render failed")?;
+                Ok(frame.gpu_time)
+            }
+        });
+        let cpu_frame = cpu.then_some(|| -> anyhow::Result<Duration> {
+            let start = Instant::now();
+            simulator
+                .render(scene, &cpu_options)
+                .context("the CPU render failed")?;
+            Ok(start.elapsed())
+        });
+        in_turn(frames, gpu_frame, cpu_frame, || bar.inc(1))
     })();
     bar.finish_and_clear();
     result
 }
 
-/// The median wall time of `frames` calls of the CPU simulator: one `sim::Renderer`
-/// drawing every frame, as an application rendering frame after frame would, so that
-/// from the second frame on the colour and depth buffers are the previous frame's
-/// (the same bytes as `toon render --backend cpu`; see `sim::Renderer`).
-fn bench_cpu(scene: &Scene, frames: u32) -> anyhow::Result<Duration> {
-    let bar = progress::bar(u64::from(frames), "cpu frames");
-    let options = SimOptions::default();
-    let mut renderer = sim::Renderer::new();
-    let result = (|| {
-        let mut times = Vec::with_capacity(frames as usize);
-        for _ in 0..frames {
-            let start = Instant::now();
-            renderer
-                .render(scene, &options)
-                .context("the CPU render failed")?;
-            times.push(start.elapsed());
-            bar.inc(1);
+/// `frames` rounds of `first` then `second` (each where given), their times in two
+/// lists; `round_done` after each round. Stops at the first error.
+fn in_turn<A, B>(
+    frames: u32,
+    mut first: Option<A>,
+    mut second: Option<B>,
+    mut round_done: impl FnMut(),
+) -> anyhow::Result<(FrameTimes, FrameTimes)>
+where
+    A: FnMut() -> anyhow::Result<Duration>,
+    B: FnMut() -> anyhow::Result<Duration>,
+{
+    let capacity = frames as usize;
+    let mut first_times = first.as_ref().map(|_| Vec::with_capacity(capacity));
+    let mut second_times = second.as_ref().map(|_| Vec::with_capacity(capacity));
+    for _ in 0..frames {
+        if let (Some(frame), Some(times)) = (&mut first, &mut first_times) {
+            times.push(frame()?);
         }
-        Ok(median(&mut times))
-    })();
-    bar.finish_and_clear();
-    result
+        if let (Some(frame), Some(times)) = (&mut second, &mut second_times) {
+            times.push(frame()?);
+        }
+        round_done();
+    }
+    Ok((first_times, second_times))
 }
 
 /// The median; the mean of the middle two for an even count.
@@ -190,6 +217,44 @@ mod tests {
         let ms = Duration::from_millis;
         assert_eq!(median(&mut [ms(5), ms(1), ms(3)]), ms(3));
         assert_eq!(median(&mut [ms(4), ms(1), ms(2), ms(100)]), ms(3));
+    }
+
+    #[test]
+    fn both_renderers_are_measured_frame_by_frame_in_turn() {
+        let order = std::cell::RefCell::new(String::new());
+        let frame = |name: char, ms: u64| {
+            let order = &order;
+            move || {
+                order.borrow_mut().push(name);
+                Ok(Duration::from_millis(ms))
+            }
+        };
+        let (g, c) = in_turn(3, Some(frame('g', 2)), Some(frame('c', 5)), || {
+            order.borrow_mut().push('|')
+        })
+        .unwrap();
+        assert_eq!(order.borrow().as_str(), "gc|gc|gc|");
+        assert_eq!(g.unwrap(), vec![Duration::from_millis(2); 3]);
+        assert_eq!(c.unwrap(), vec![Duration::from_millis(5); 3]);
+    }
+
+    #[test]
+    fn a_renderer_left_out_is_not_run_and_an_error_stops_the_rounds() {
+        let calls = std::cell::Cell::new(0);
+        let none: Option<fn() -> anyhow::Result<Duration>> = None;
+        let failing = || {
+            calls.set(calls.get() + 1);
+            if calls.get() == 2 {
+                anyhow::bail!("the CPU render failed");
+            }
+            Ok(Duration::from_millis(1))
+        };
+        let error = in_turn(4, none, Some(failing), || {}).unwrap_err();
+        assert_eq!(error.to_string(), "the CPU render failed");
+        assert_eq!(calls.get(), 2, "no frame after the failing one");
+        let (g, c) = in_turn(2, none, Some(|| Ok(Duration::ZERO)), || {}).unwrap();
+        assert!(g.is_none());
+        assert_eq!(c.unwrap().len(), 2);
     }
 
     #[test]
