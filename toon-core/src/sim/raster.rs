@@ -1010,6 +1010,70 @@ mod tests {
     }
 
     #[test]
+    fn each_quad_row_keeps_every_quad_with_a_pixel_inside_and_cuts_the_others() {
+        // Thin, slanted and steep triangles of every orientation, large and small, in a
+        // target of odd size: each quad row's span holds every quad with a lane inside
+        // (the exact test, all three edges > 0), and the spans drop most of the boxes'
+        // empty quads.
+        let (width, height) = (301, 203);
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut v = Vec::new();
+        for t in 0..400 {
+            // One in four spans the target and beyond; the others are small, anywhere.
+            let (scale, ox, oy) = if t % 4 == 0 {
+                (340.0, -20.0, -20.0)
+            } else {
+                (40.0, next() * 280.0, next() * 190.0)
+            };
+            for _ in 0..3 {
+                let (x, y) = (ox + next() * scale, oy + next() * scale * 0.7);
+                let (ndc_x, ndc_y) = (2.0 * x / width as f32 - 1.0, 1.0 - 2.0 * y / height as f32);
+                v.push(ClipVertex::<0> {
+                    position: Vec4::new(ndc_x, ndc_y, 0.5, 1.0),
+                    varyings: [],
+                });
+            }
+        }
+        let indices: Vec<u32> = (0..v.len() as u32).collect();
+        let triangles = set_up_triangles(width, height, &v, &indices, Cull::None);
+        assert!(triangles.len() > 350, "{} triangles", triangles.len());
+        let (mut in_boxes, mut in_spans) = (0u64, 0u64);
+        for tri in &triangles {
+            let [bx0, by0, bx1, by1] = tri.bbox;
+            let Edges { c, dcdx, dcdy } = tri.edges;
+            let inside = |x: i32, y: i32| {
+                (0..3).all(|i| c[i] - dcdx[i] * i64::from(x) + dcdy[i] * i64::from(y) > 0)
+            };
+            for qy in (by0 & !1..=by1).step_by(2) {
+                let span = quad_span(&tri.edges, qy, bx0 & !1, bx1);
+                for qx in (bx0 & !1..=bx1).step_by(2) {
+                    in_boxes += 1;
+                    let lit = [(0, 0), (1, 0), (0, 1), (1, 1)]
+                        .iter()
+                        .any(|&(dx, dy)| inside(qx + dx, qy + dy));
+                    let kept = span.is_some_and(|(lo, hi)| (lo..=hi).contains(&qx));
+                    in_spans += u64::from(kept);
+                    assert!(
+                        kept || !lit,
+                        "quad ({qx}, {qy}) has a pixel inside but the span is {span:?}"
+                    );
+                }
+            }
+        }
+        println!("the spans kept {in_spans} of the boxes' {in_boxes} quads");
+        assert!(
+            in_spans * 10 < in_boxes * 7,
+            "the spans kept {in_spans} of {in_boxes} quads"
+        );
+    }
+
+    #[test]
     fn band_parallel_rasterization_equals_single_threaded() {
         let v: Vec<_> = (0..40)
             .map(|i| {
