@@ -16,8 +16,8 @@
 //! test compares each with the library's), so only the speed depends on the target.
 //!
 //! The choice is made when the crate is compiled, not at run time: the simulator's
-//! AVX2 + FMA compilation of its hot paths (`sim::cpu_features`) inlines these, and a
-//! run-time check in each would cost about what the instruction saves.
+//! AVX2 + FMA compilation of its hot paths (`sim::cpu_features`) inlines these into its
+//! lane loops, and a choice at run time would be a check inside each of them.
 
 /// Whether the target the crate is compiled for rounds `f32` in one instruction, so that
 /// `f32::floor` and co. are not calls into libm.
