@@ -24,3 +24,6 @@ pub mod program;
 pub mod scene;
 pub mod shading;
 pub mod sim;
+
+#[cfg(test)]
+mod test_rng;

@@ -691,13 +691,8 @@ mod tests {
         // Power-of-two and other sizes, every filter and addressing mode, coordinates
         // from a fixed pseudo-random sequence over several tiles, plus texel edges and
         // values that take the one-coordinate path (far out, infinite, NaN).
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::test_rng::Xorshift64::new(0x2545_f491_4f6c_dd1d);
+        let mut next = move || rng.next_unit();
         let textures = [(4, 2), (64, 64), (5, 3), (1, 7)].map(|(w, h)| {
             Texture2d::from_fn(w, h, ColorSpace::Srgb, |x, y| {
                 let b = (x * 37 + y * 101) as u8;

@@ -1016,13 +1016,8 @@ mod tests {
         // (the exact test, all three edges > 0), and the spans drop most of the boxes'
         // empty quads.
         let (width, height) = (301, 203);
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::test_rng::Xorshift64::new(0x9e37_79b9_7f4a_7c15);
+        let mut next = move || rng.next_unit();
         let mut v = Vec::new();
         for t in 0..400 {
             // One in four spans the target and beyond; the others are small, anywhere.

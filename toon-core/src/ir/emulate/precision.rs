@@ -189,7 +189,7 @@ mod tests {
 
     #[test]
     fn the_rounding_functions_agree_with_std() {
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut rng = crate::test_rng::Xorshift64::new(0x2545_f491_4f6c_dd1d);
         let specials = [
             0.0,
             -0.0,
@@ -205,9 +205,7 @@ mod tests {
             4503599627370495.5,
         ];
         for i in 0..200_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
+            let state = rng.next_u64();
             let x = match i % 3 {
                 0 => specials[i % specials.len()],
                 1 => f64::from_bits(state),
@@ -235,12 +233,9 @@ mod tests {
             "the tie below the least subnormal"
         );
         // binary32 → binary16 is a single rounding in `half`, so it must agree.
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut rng = crate::test_rng::Xorshift64::new(0x9e37_79b9_7f4a_7c15);
         for _ in 0..200_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            let x = f32::from_bits((state >> 32) as u32);
+            let x = f32::from_bits((rng.next_u64() >> 32) as u32);
             let mine = round_f16(f64::from(x));
             let theirs = f16::from_f32(x).to_f64();
             assert!(
