@@ -6,8 +6,8 @@
 //! the toon pass's fragment stage and each draw's clipping and triangle setup, are
 //! compiled a second time with AVX2 and FMA and run that way where the CPU has both
 //! ([`wide`]): there `f32::mul_add` (the plane equations, the viewport transform) is one
-//! instruction instead of a libm call, eight `f32` or four `i64` edge values or `f64`
-//! polynomial terms fit one register, and lane selects are blends. Rounding is one
+//! instruction instead of a libm call, four `i64` edge values or `f64` polynomial terms
+//! fit one register, and lane selects are blends. Rounding is one
 //! instruction on both paths where the build's target has SSE4.1
 //! (`dsl::math::rounding`).
 //!

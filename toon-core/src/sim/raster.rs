@@ -1062,6 +1062,8 @@ mod tests {
             }
         }
         println!("the spans kept {in_spans} of the boxes' {in_boxes} quads");
+        // Without the cut every quad of the boxes is kept; these triangles keep 28 %
+        // with it, so 70 % fails only where the cut has stopped cutting.
         assert!(
             in_spans * 10 < in_boxes * 7,
             "the spans kept {in_spans} of {in_boxes} quads"
