@@ -50,6 +50,7 @@ fn with_thread_flag<R>(
 
 mod batch;
 pub mod clip;
+mod coverage;
 mod cpu_features;
 pub mod interpolate;
 pub mod raster;

@@ -33,6 +33,7 @@ use glam::Vec4;
 
 use super::batch::{QuadBatch, QuadWrite, BATCH};
 use super::clip::{clip_triangle, ClipVertex, Viewport, WindowVertex};
+use super::coverage::{Edges, Run, RunLanes, RUN};
 use super::cpu_features;
 use super::interpolate::Interpolants;
 use super::target::{encode_unorm8, encode_unorm8_quad, Band, Target};
@@ -91,6 +92,13 @@ pub trait FragmentStage<const N: usize>: Sync {
     /// loop saves.
     const BATCHED: bool = false;
 
+    /// The colour of every lane of every quad, for a stage whose colour depends on no
+    /// fragment input (the outline pass's one colour), else `None`. The rasterizer then
+    /// writes it into the pixels that pass the tests, without building quads to shade.
+    fn uniform_color(&self) -> Option<Vec4> {
+        None
+    }
+
     /// [`Self::shade`] of each of `quads` into the same place of `out` (as long as
     /// `quads`). The rasterizer hands over the quads of one triangle that passed the
     /// depth test together, so that a stage can do what is the same for all of them
@@ -118,15 +126,6 @@ where
 pub trait BandRaster: Sync {
     /// Rasterizes every triangle of the draw that touches `band`, in order.
     fn raster_band(&self, band: &mut Band<'_>);
-}
-
-/// Three edge functions in fixed point, `E(X, Y) = c - dcdx X + dcdy Y` over integer
-/// pixel coordinates (`dcdx`, `dcdy` already scaled by 256), top-left bias included.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Edges {
-    c: [i64; 3],
-    dcdx: [i64; 3],
-    dcdy: [i64; 3],
 }
 
 /// A triangle after setup.
@@ -207,93 +206,74 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         let y_start = by0.max(band.y0() as i32) & !1;
         let y_end = by1.min(band.y1() as i32 - 1);
         let x_start = bx0 & !1;
-        let Edges { c, dcdx, dcdy } = tri.edges;
-        // Each edge's change across the lanes of a quad (offsets (0, 0), (1, 0), (0, 1),
-        // (1, 1)), and from one quad to the next.
-        let mut lane_step = [[0i64; 4]; 3];
-        for i in 0..3 {
-            lane_step[i] = [0, -dcdx[i], dcdy[i], dcdy[i] - dcdx[i]];
-        }
-        let quad_step = [2 * dcdx[0], 2 * dcdx[1], 2 * dcdx[2]];
         // Only the right lanes of the last quad column and the lower lanes of the last
         // quad row can lie outside the target or band (odd sizes); the box is inside.
         let width = self.width as i32;
+        let mut lanes = RunLanes::new();
+        // A band that keeps unencoded colours takes the way through quads, which stores
+        // them.
+        let uniform = match self.fragment.uniform_color() {
+            Some(color) if !band.keeps_linear() => Some(encode_unorm8(color)),
+            _ => None,
+        };
 
         for qy in (y_start..=y_end).step_by(2) {
             let Some((lo, hi)) = quad_span(&tri.edges, qy, x_start, bx1) else {
                 continue;
             };
-            // Each edge's value at each lane of the quad at `lo`, less one: a lane is
-            // inside where all three are >= 0, that is where their bitwise or has no
-            // sign bit, so that the test of four lanes is two ors and a sign mask.
-            let mut e = [[0i64; 4]; 3];
-            for i in 0..3 {
-                let at_lo = c[i] + dcdy[i] * qy as i64 - dcdx[i] * lo as i64 - 1;
-                let d = lane_step[i];
-                e[i] = [at_lo + d[0], at_lo + d[1], at_lo + d[2], at_lo + d[3]];
-            }
-            // The lanes that can be written: the lower ones only inside the band.
-            let rows_ok = if qy + 1 < band.y1() as i32 {
-                0b1111
-            } else {
-                0b0011
-            };
-            for qx in (lo..=hi).step_by(2) {
-                let outside = lane_signs(lanes4(|l| e[0][l] | e[1][l] | e[2][l]));
-                for (e, d) in e.iter_mut().zip(quad_step) {
-                    *e = [e[0] - d, e[1] - d, e[2] - d, e[3] - d];
-                }
-                if outside == 0b1111 {
-                    continue;
-                }
-                // The right lanes only inside the target.
-                let cols_ok = if qx + 1 < width { 0b1111 } else { 0b0101 };
-                let inside = !outside & rows_ok & cols_ok;
-                let Some((quad, write)) = self.test_quad(tri, band, qx as u32, qy as u32, inside)
-                else {
-                    continue;
+            let lower_row = qy + 1 < band.y1() as i32;
+            let mut x0 = lo;
+            while x0 <= hi {
+                let quads = (((hi - x0) / 2 + 1) as usize).min(RUN);
+                let run = Run {
+                    x0,
+                    y0: qy,
+                    quads,
+                    columns: (2 * quads).min((width - x0) as usize),
+                    lower_row,
                 };
-                if !F::BATCHED {
-                    let color = self.fragment.shade(&quad);
-                    self.write_shaded(band, &write, &color);
-                } else if batch.push(quad, write) {
-                    self.shade_and_write(band, batch);
+                lanes.test(&run, &tri.edges, &tri.interp.z, band);
+                x0 += 2 * quads as i32;
+                if let Some(rgba) = uniform {
+                    lanes.write_uniform(&run, band, rgba, self.depth_write);
+                    continue;
+                }
+                for q in 0..quads {
+                    let mask = lanes.quad_mask(q);
+                    if mask == 0 {
+                        continue;
+                    }
+                    let qx = (run.x0 + 2 * q as i32) as u32;
+                    let z = lanes.quad_depth(q);
+                    let (quad, write) = self.quad_input(tri, band, qx, qy as u32, mask, z);
+                    if !F::BATCHED {
+                        let color = self.fragment.shade(&quad);
+                        self.write_shaded(band, &write, &color);
+                    } else if batch.push(quad, write) {
+                        self.shade_and_write(band, batch);
+                    }
                 }
             }
         }
     }
 
-    /// Depth-tests the quad at `(qx, qy)` whose lanes in the mask `inside` (lane `l` in
-    /// bit `l`) are inside the triangle and the band: its fragment stage input and where
-    /// it is written, if a lane passes.
+    /// The fragment stage input of the quad at `(qx, qy)` whose lanes in the mask
+    /// `covered` (lane `l` in bit `l`) passed the edge and depth tests at depths `z`, and
+    /// where it is written.
     #[inline(always)]
-    fn test_quad(
+    fn quad_input(
         &self,
         tri: &Triangle<N>,
         band: &Band<'_>,
         qx: u32,
         qy: u32,
-        inside: u32,
-    ) -> Option<(QuadInput<N>, QuadWrite)> {
+        covered: u32,
+        z: [f32; 4],
+    ) -> (QuadInput<N>, QuadWrite) {
         let xf = qx as f32;
         let yf = qy as f32;
         let x = [xf, xf + 1.0, xf, xf + 1.0];
         let y = [yf, yf, yf + 1.0, yf + 1.0];
-        let z = tri.interp.z.at(&x, &y);
-        let z = lanes4(|l| z[l].clamp(0.0, 1.0));
-        let base = band.index(qx, qy);
-        // A quad with every lane inside lies wholly in the band.
-        let stored = if inside == 0b1111 {
-            band.depth_quad_inside(base)
-        } else {
-            band.depth_quad(base)
-        };
-        let nearer = lane_mask(lanes4(|l| z[l] < stored[l]));
-        let covered = inside & nearer;
-        if covered == 0 {
-            return None;
-        }
-
         let values = tri.interp.quad(&x, &y);
         let mut varyings = [F32x4::default(); N];
         for (v, a) in varyings.iter_mut().zip(values.varyings) {
@@ -311,7 +291,8 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
             },
             varyings,
         };
-        Some((quad, QuadWrite { base, covered, z }))
+        let base = band.index(qx, qy);
+        (quad, QuadWrite { base, covered, z })
     }
 
     /// Shades the quads of `batch` and writes their covered lanes; empties it.
@@ -372,31 +353,6 @@ fn lanes4<T>(f: impl Fn(usize) -> T) -> [T; 4] {
 #[inline(always)]
 fn covered_lanes(mask: u32) -> [bool; 4] {
     lanes4(|l| mask & 1 << l != 0)
-}
-
-/// Four lanes' flags as a 4-bit mask, lane `l` in bit `l`.
-#[inline(always)]
-fn lane_mask(b: [bool; 4]) -> u32 {
-    b[0] as u32 | (b[1] as u32) << 1 | (b[2] as u32) << 2 | (b[3] as u32) << 3
-}
-
-/// The sign bits of four values as a 4-bit mask, lane `l` in bit `l`.
-#[inline(always)]
-fn lane_signs(v: [i64; 4]) -> u32 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_castsi128_pd, _mm_movemask_pd, _mm_set_epi64x};
-        // SAFETY: SSE2 is part of the x86-64 baseline.
-        unsafe {
-            let lo = _mm_movemask_pd(_mm_castsi128_pd(_mm_set_epi64x(v[1], v[0])));
-            let hi = _mm_movemask_pd(_mm_castsi128_pd(_mm_set_epi64x(v[3], v[2])));
-            (lo | hi << 2) as u32
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        (0..4).fold(0, |m, l| m | ((v[l] < 0) as u32) << l)
-    }
 }
 
 /// The quads of the quad row at `qy` (pixel rows `qy`, `qy + 1`) that can have a pixel
@@ -1068,6 +1024,164 @@ mod tests {
             in_spans * 10 < in_boxes * 7,
             "the spans kept {in_spans} of {in_boxes} quads"
         );
+    }
+
+    /// `count` triangles with random positions and depths in a `width` x `height`
+    /// target, each a third of the list: one in four spans the target and beyond.
+    fn random_triangles(width: u32, height: u32, count: usize, seed: u64) -> Vec<ClipVertex<0>> {
+        let mut rng = crate::test_rng::Xorshift64::new(seed);
+        let mut next = move || rng.next_unit();
+        let mut v = Vec::new();
+        for t in 0..count {
+            let (scale, ox, oy) = if t % 4 == 0 {
+                (
+                    1.2 * width as f32,
+                    -0.1 * width as f32,
+                    -0.1 * height as f32,
+                )
+            } else {
+                (40.0, next() * width as f32, next() * height as f32)
+            };
+            for _ in 0..3 {
+                let (x, y) = (ox + next() * scale, oy + next() * scale * 0.7);
+                let (ndc_x, ndc_y) = (2.0 * x / width as f32 - 1.0, 1.0 - 2.0 * y / height as f32);
+                v.push(ClipVertex::<0> {
+                    position: Vec4::new(ndc_x, ndc_y, next(), 1.0),
+                    varyings: [],
+                });
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn a_run_of_quads_passes_the_lanes_that_pass_the_exact_tests_one_by_one() {
+        // Depths left by earlier triangles, then every quad of other triangles' boxes
+        // tested in runs, against each lane's exact edge test (all three edges > 0),
+        // the target's and band's bounds and the depth test on the plane's value.
+        let (width, height) = (301, 203);
+        let earlier = random_triangles(width, height, 60, 7);
+        let indices: Vec<u32> = (0..earlier.len() as u32).collect();
+        let state = RasterState {
+            cull: Cull::None,
+            depth_write: true,
+        };
+        let draw = Draw::new(
+            width,
+            height,
+            &earlier,
+            &indices,
+            state,
+            |_: &QuadInput<0>| Vec4x4::splat(Vec4::ONE),
+        );
+        let mut target = Target::new(width, height, Vec4::ZERO);
+        execute(&mut target, &[&draw], 1);
+        let depth = target.depth().to_vec();
+        assert!(depth.iter().filter(|&&d| d < 1.0).count() > 10_000);
+
+        let later = random_triangles(width, height, 200, 11);
+        let indices: Vec<u32> = (0..later.len() as u32).collect();
+        let triangles = set_up_triangles(width, height, &later, &indices, Cull::None);
+        let mut lanes = RunLanes::new();
+        let (mut lanes_passed, mut lanes_failed) = (0u64, 0u64);
+        for band in target.bands(BAND_ROWS) {
+            for tri in &triangles {
+                let [bx0, by0, bx1, by1] = tri.bbox;
+                let Edges { c, dcdx, dcdy } = tri.edges;
+                let (y0, y1) = (band.y0() as i32, band.y1() as i32);
+                for qy in (by0.max(y0) & !1..=by1.min(y1 - 1)).step_by(2) {
+                    let mut x0 = bx0 & !1;
+                    while x0 <= bx1 {
+                        let quads = (((bx1 - x0) / 2 + 1) as usize).min(RUN);
+                        let run = Run {
+                            x0,
+                            y0: qy,
+                            quads,
+                            columns: (2 * quads).min((width as i32 - x0) as usize),
+                            lower_row: qy + 1 < y1,
+                        };
+                        lanes.test(&run, &tri.edges, &tri.interp.z, &band);
+                        for q in 0..quads {
+                            let mask = lanes.quad_mask(q);
+                            let z = lanes.quad_depth(q);
+                            for l in 0..4 {
+                                let (x, y) = (x0 + 2 * q as i32 + l % 2, qy + l / 2);
+                                let want_z =
+                                    tri.interp.z.at_pixel(x as f32, y as f32).clamp(0.0, 1.0);
+                                assert_eq!(
+                                    z[l as usize].to_bits(),
+                                    want_z.to_bits(),
+                                    "depth at ({x}, {y})"
+                                );
+                                let exists = x < width as i32 && y < y1;
+                                let inside = (0..3).all(|i| {
+                                    c[i] - dcdx[i] * i64::from(x) + dcdy[i] * i64::from(y) > 0
+                                });
+                                let want = exists
+                                    && inside
+                                    && want_z < depth[(y as u32 * width + x as u32) as usize];
+                                assert_eq!(mask & 1 << l != 0, want, "lane at ({x}, {y})");
+                                if want {
+                                    lanes_passed += 1;
+                                } else if exists && inside {
+                                    lanes_failed += 1;
+                                }
+                            }
+                        }
+                        x0 += 2 * quads as i32;
+                    }
+                }
+            }
+        }
+        // Both outcomes of the depth test occur often, so a mask that ignored it fails.
+        println!("{lanes_passed} lanes inside passed the depth test, {lanes_failed} failed it");
+        assert!(lanes_passed > 10_000 && lanes_failed > 10_000);
+    }
+
+    #[test]
+    fn a_uniform_stage_writes_what_shading_each_quad_writes() {
+        // The same draws with a stage that says its colour is uniform (written straight
+        // into the pixels) and with one that shades every quad to that colour.
+        struct Uniform(Vec4);
+        impl FragmentStage<0> for Uniform {
+            fn shade(&self, _: &QuadInput<0>) -> Vec4x4 {
+                Vec4x4::splat(self.0)
+            }
+            fn uniform_color(&self) -> Option<Vec4> {
+                Some(self.0)
+            }
+        }
+        let (width, height) = (301, 203);
+        let v = random_triangles(width, height, 120, 5);
+        let indices: Vec<u32> = (0..v.len() as u32).collect();
+        let colors = [Vec4::new(0.9, 0.2, 0.1, 1.0), Vec4::new(0.1, 0.5, 0.8, 0.5)];
+        for depth_write in [false, true] {
+            let state = RasterState {
+                cull: Cull::None,
+                depth_write,
+            };
+            let render = |uniform: bool| {
+                // Two draws, the second tested against what the first left.
+                let (first, second) = indices.split_at(indices.len() / 2);
+                let mut target = Target::new(width, height, Vec4::ZERO);
+                if uniform {
+                    let a = Draw::new(width, height, &v, first, state, Uniform(colors[0]));
+                    let b = Draw::new(width, height, &v, second, state, Uniform(colors[1]));
+                    execute(&mut target, &[&a, &b], 2);
+                } else {
+                    let shade = |c: Vec4| move |_: &QuadInput<0>| Vec4x4::splat(c);
+                    let a = Draw::new(width, height, &v, first, state, shade(colors[0]));
+                    let b = Draw::new(width, height, &v, second, state, shade(colors[1]));
+                    execute(&mut target, &[&a, &b], 2);
+                }
+                target
+            };
+            let (uniform, shaded) = (render(true), render(false));
+            let second = encode_unorm8(colors[1]);
+            let drawn = shaded.color().chunks(4).filter(|&p| p == second).count();
+            assert!(drawn > 5_000, "{drawn} pixels of the second colour");
+            assert!(uniform == shaded, "depth writes {depth_write}");
+        }
     }
 
     #[test]

@@ -235,38 +235,33 @@ impl Band<'_> {
 
     /// Index of pixel `(x, y)` in this band's depth buffer (four times it in colour).
     /// The caller keeps `x < width` and `y0 <= y < y1`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn index(&self, x: u32, y: u32) -> usize {
         (y - self.y0) as usize * self.width as usize + x as usize
     }
 
-    /// The stored depths of the 2x2 quad whose upper-left pixel is at `index`, in lane
-    /// order. Where a quad sticks out of an odd-sized target, a lane outside the band
-    /// reads the band's last pixel and a lane past the row's end reads the next row:
-    /// the caller masks those lanes.
-    #[inline]
-    pub(crate) fn depth_quad(&self, index: usize) -> [f32; 4] {
-        let w = self.width as usize;
-        let last = self.depth.len() - 1;
-        let at = |i: usize| self.depth[i.min(last)];
-        [at(index), at(index + 1), at(index + w), at(index + w + 1)]
+    /// The stored depths of `len` pixels from `(x, y)` along row `y`. The caller keeps
+    /// them inside the row and the band.
+    #[inline(always)]
+    pub(crate) fn depth_row(&self, x: u32, y: u32, len: usize) -> &[f32] {
+        let at = self.index(x, y);
+        &self.depth[at..at + len]
     }
 
-    /// [`Band::depth_quad`] for a quad whose four pixels are all in the band: two
-    /// reads of two neighbouring pixels.
-    #[inline]
-    pub(crate) fn depth_quad_inside(&self, index: usize) -> [f32; 4] {
-        let w = self.width as usize;
-        let (top, bottom) = (
-            &self.depth[index..index + 2],
-            &self.depth[index + w..index + w + 2],
-        );
-        [top[0], top[1], bottom[0], bottom[1]]
+    /// The encoded colours (4 bytes each) and the depths of `len` pixels from `(x, y)`
+    /// along row `y`, to write. The caller keeps them inside the row and the band.
+    #[inline(always)]
+    pub(crate) fn row_mut(&mut self, x: u32, y: u32, len: usize) -> (&mut [u8], &mut [f32]) {
+        let at = self.index(x, y);
+        (
+            &mut self.color[at * 4..(at + len) * 4],
+            &mut self.depth[at..at + len],
+        )
     }
 
     /// [`Band::write_quad`] for a quad whose four lanes are all written: two rows of two
     /// pixels, without a test per lane.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn write_whole_quad(
         &mut self,
         index: usize,
@@ -288,7 +283,7 @@ impl Band<'_> {
 
     /// Writes the lanes of a quad (upper-left pixel at `index`) where `covered`: the
     /// encoded colour, and the depth if given. Covered lanes are inside the band.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn write_quad(
         &mut self,
         index: usize,

@@ -24,6 +24,7 @@ use crate::program::numerics::Numerics;
 use crate::program::outline::{outline_fs, outline_vs};
 use crate::program::toon::{toon_fs, toon_vs, ToonVaryings, ToonVaryingsLanes};
 use crate::scene::{Maps, Object, Scene};
+use glam::Vec4;
 
 /// The bindings the toon pass's fragment stage reads: the object's uniform blocks and
 /// maps, with the two samplers of `program::interface::bindings`.
@@ -491,19 +492,27 @@ fn outline_draw<'a>(
             varyings: [],
         })
         .collect();
-    let material = object.material;
     let state = RasterState {
         cull: Cull::Front,
         depth_write: false,
     };
-    Draw::new(
-        width,
-        height,
-        &vertices,
-        &object.mesh.indices,
-        state,
-        move |_: &QuadInput<0>| outline_fs::quad(material),
-    )
+    let stage = UniformStage(outline_fs(object.material));
+    Draw::new(width, height, &vertices, &object.mesh.indices, state, stage)
+}
+
+/// A fragment stage whose inputs are all uniform (`outline_fs` reads the material block
+/// only): its colour, computed once per draw by the shader's scalar form, is every
+/// lane's, and the rasterizer writes it without shading quads.
+struct UniformStage(Vec4);
+
+impl FragmentStage<0> for UniformStage {
+    fn shade(&self, _: &QuadInput<0>) -> Vec4x4 {
+        Vec4x4::splat(self.0)
+    }
+
+    fn uniform_color(&self) -> Option<Vec4> {
+        Some(self.0)
+    }
 }
 
 fn check_indices(object: &Object) -> Result<(), SimError> {
