@@ -46,6 +46,35 @@ pub(super) struct Run {
     pub(super) lower_row: bool,
 }
 
+impl Run {
+    /// The runs that cover the quads from the even column `lo` to `hi` of the quad row
+    /// at `y0`, in a target `width` pixels wide, in order; `lower_row` as in [`Run`].
+    pub(super) fn along(
+        lo: i32,
+        hi: i32,
+        y0: i32,
+        width: i32,
+        lower_row: bool,
+    ) -> impl Iterator<Item = Run> {
+        let mut x0 = lo;
+        std::iter::from_fn(move || {
+            if x0 > hi {
+                return None;
+            }
+            let quads = (((hi - x0) / 2 + 1) as usize).min(RUN);
+            let run = Run {
+                x0,
+                y0,
+                quads,
+                columns: (2 * quads).min((width - x0) as usize),
+                lower_row,
+            };
+            x0 += 2 * quads as i32;
+            Some(run)
+        })
+    }
+}
+
 /// What the tests leave of a run.
 pub(super) struct RunLanes {
     /// Per pixel, 1 where it is inside the triangle, the target and the band and passes

@@ -60,7 +60,7 @@ pub mod toon;
 pub use clip::{ClipVertex, Viewport, WindowVertex};
 pub use raster::{
     execute, render_into, render_target, BandRaster, Cull, Draw, FragmentStage, QuadInput,
-    RasterState,
+    RasterState, UniformStage,
 };
 pub use target::{encode_unorm8, Band, Target};
 pub use toon::{

@@ -33,7 +33,9 @@ use glam::Vec4;
 
 use super::batch::{QuadBatch, QuadWrite, BATCH};
 use super::clip::{clip_triangle, ClipVertex, Viewport, WindowVertex};
-use super::coverage::{Edges, Run, RunLanes, RUN};
+#[cfg(test)]
+use super::coverage::RUN;
+use super::coverage::{Edges, Run, RunLanes};
 use super::cpu_features;
 use super::interpolate::Interpolants;
 use super::target::{encode_unorm8, encode_unorm8_quad, Band, Target};
@@ -118,6 +120,21 @@ where
     #[inline]
     fn shade(&self, quad: &QuadInput<N>) -> Vec4x4 {
         self(quad)
+    }
+}
+
+/// A fragment stage whose colour depends on no fragment input (the outline pass's: its
+/// shader reads the material block only), given as that colour: every lane's, written
+/// by the rasterizer without shading quads ([`FragmentStage::uniform_color`]).
+pub struct UniformStage(pub Vec4);
+
+impl FragmentStage<0> for UniformStage {
+    fn shade(&self, _: &QuadInput<0>) -> Vec4x4 {
+        Vec4x4::splat(self.0)
+    }
+
+    fn uniform_color(&self) -> Option<Vec4> {
+        Some(self.0)
     }
 }
 
@@ -222,23 +239,13 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
                 continue;
             };
             let lower_row = qy + 1 < band.y1() as i32;
-            let mut x0 = lo;
-            while x0 <= hi {
-                let quads = (((hi - x0) / 2 + 1) as usize).min(RUN);
-                let run = Run {
-                    x0,
-                    y0: qy,
-                    quads,
-                    columns: (2 * quads).min((width - x0) as usize),
-                    lower_row,
-                };
+            for run in Run::along(lo, hi, qy, width, lower_row) {
                 lanes.test(&run, &tri.edges, &tri.interp.z, band);
-                x0 += 2 * quads as i32;
                 if let Some(rgba) = uniform {
                     lanes.write_uniform(&run, band, rgba, self.depth_write);
                     continue;
                 }
-                for q in 0..quads {
+                for q in 0..run.quads {
                     let mask = lanes.quad_mask(q);
                     if mask == 0 {
                         continue;
@@ -1090,18 +1097,10 @@ mod tests {
                 let Edges { c, dcdx, dcdy } = tri.edges;
                 let (y0, y1) = (band.y0() as i32, band.y1() as i32);
                 for qy in (by0.max(y0) & !1..=by1.min(y1 - 1)).step_by(2) {
-                    let mut x0 = bx0 & !1;
-                    while x0 <= bx1 {
-                        let quads = (((bx1 - x0) / 2 + 1) as usize).min(RUN);
-                        let run = Run {
-                            x0,
-                            y0: qy,
-                            quads,
-                            columns: (2 * quads).min((width as i32 - x0) as usize),
-                            lower_row: qy + 1 < y1,
-                        };
+                    for run in Run::along(bx0 & !1, bx1, qy, width as i32, qy + 1 < y1) {
+                        let x0 = run.x0;
                         lanes.test(&run, &tri.edges, &tri.interp.z, &band);
-                        for q in 0..quads {
+                        for q in 0..run.quads {
                             let mask = lanes.quad_mask(q);
                             let z = lanes.quad_depth(q);
                             for l in 0..4 {
@@ -1128,7 +1127,6 @@ mod tests {
                                 }
                             }
                         }
-                        x0 += 2 * quads as i32;
                     }
                 }
             }
@@ -1142,15 +1140,6 @@ mod tests {
     fn a_uniform_stage_writes_what_shading_each_quad_writes() {
         // The same draws with a stage that says its colour is uniform (written straight
         // into the pixels) and with one that shades every quad to that colour.
-        struct Uniform(Vec4);
-        impl FragmentStage<0> for Uniform {
-            fn shade(&self, _: &QuadInput<0>) -> Vec4x4 {
-                Vec4x4::splat(self.0)
-            }
-            fn uniform_color(&self) -> Option<Vec4> {
-                Some(self.0)
-            }
-        }
         let (width, height) = (301, 203);
         let v = random_triangles(width, height, 120, 5);
         let indices: Vec<u32> = (0..v.len() as u32).collect();
@@ -1165,8 +1154,8 @@ mod tests {
                 let (first, second) = indices.split_at(indices.len() / 2);
                 let mut target = Target::new(width, height, Vec4::ZERO);
                 if uniform {
-                    let a = Draw::new(width, height, &v, first, state, Uniform(colors[0]));
-                    let b = Draw::new(width, height, &v, second, state, Uniform(colors[1]));
+                    let a = Draw::new(width, height, &v, first, state, UniformStage(colors[0]));
+                    let b = Draw::new(width, height, &v, second, state, UniformStage(colors[1]));
                     execute(&mut target, &[&a, &b], 2);
                 } else {
                     let shade = |c: Vec4| move |_: &QuadInput<0>| Vec4x4::splat(c);

@@ -13,6 +13,7 @@ use std::sync::{Mutex, PoisonError};
 use super::cpu_features;
 use super::raster::{
     execute, render_into, BandRaster, Cull, Draw, FragmentStage, QuadInput, RasterState,
+    UniformStage,
 };
 use super::target::Target;
 use super::{ClipVertex, SimError, SimOptions, MAX_SIZE};
@@ -24,7 +25,6 @@ use crate::program::numerics::Numerics;
 use crate::program::outline::{outline_fs, outline_vs};
 use crate::program::toon::{toon_fs, toon_vs, ToonVaryings, ToonVaryingsLanes};
 use crate::scene::{Maps, Object, Scene};
-use glam::Vec4;
 
 /// The bindings the toon pass's fragment stage reads: the object's uniform blocks and
 /// maps, with the two samplers of `program::interface::bindings`.
@@ -496,23 +496,10 @@ fn outline_draw<'a>(
         cull: Cull::Front,
         depth_write: false,
     };
+    // `outline_fs` reads the material block only: its scalar form, run once, gives
+    // every lane's colour.
     let stage = UniformStage(outline_fs(object.material));
     Draw::new(width, height, &vertices, &object.mesh.indices, state, stage)
-}
-
-/// A fragment stage whose inputs are all uniform (`outline_fs` reads the material block
-/// only): its colour, computed once per draw by the shader's scalar form, is every
-/// lane's, and the rasterizer writes it without shading quads.
-struct UniformStage(Vec4);
-
-impl FragmentStage<0> for UniformStage {
-    fn shade(&self, _: &QuadInput<0>) -> Vec4x4 {
-        Vec4x4::splat(self.0)
-    }
-
-    fn uniform_color(&self) -> Option<Vec4> {
-        Some(self.0)
-    }
 }
 
 fn check_indices(object: &Object) -> Result<(), SimError> {
