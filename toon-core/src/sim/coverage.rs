@@ -15,7 +15,7 @@ use super::target::Band;
 
 /// Quads in a run: long enough that the loops run at vector speed, short enough that a
 /// run's values (about 1.5 KB) stay in the first-level cache.
-pub(super) const RUN: usize = 32;
+const RUN: usize = 32;
 
 /// Pixels in a row of a run.
 const RUN_PIXELS: usize = 2 * RUN;
