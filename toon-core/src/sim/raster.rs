@@ -33,8 +33,6 @@ use glam::Vec4;
 
 use super::batch::{QuadBatch, QuadWrite, BATCH};
 use super::clip::{clip_triangle, ClipVertex, Viewport, WindowVertex};
-#[cfg(test)]
-use super::coverage::RUN;
 use super::coverage::{Edges, Run, RunLanes};
 use super::cpu_features;
 use super::interpolate::Interpolants;
