@@ -5,7 +5,7 @@
 //! uniforms only (a normalized light direction, a pattern angle), the call itself. Given
 //! a batch, the stage runs them once and then loops over the quads
 //! ([`super::FragmentStage::shade_batch`]); the toon pass's stage does. Stages that gain
-//! nothing from it (`FragmentStage::BATCHED` false: the outline pass, a closure) have
+//! nothing from it (`FragmentStage::BATCHED` false: a closure) have
 //! each quad shaded and written as soon as it passes the depth test, since holding
 //! quads back costs more than a loop of calls saves.
 //!

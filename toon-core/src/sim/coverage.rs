@@ -13,8 +13,8 @@
 use super::interpolate::Plane;
 use super::target::Band;
 
-/// Quads in a run: long enough that the loops run at vector speed, short enough that a
-/// run's values (about 1.5 KB) stay in the first-level cache.
+/// Quads in a run: 64 pixels a row, eight vectors of eight depths, and a run's values
+/// (under 1 KB) stay in the first-level cache. Other lengths were not measured.
 const RUN: usize = 32;
 
 /// Pixels in a row of a run.
@@ -41,8 +41,8 @@ pub(super) struct Run {
     /// Pixels of each row inside the target (an odd width cuts the last quad's right
     /// column).
     pub(super) columns: usize,
-    /// Whether the lower pixel row is inside the band (an odd height, or a band's last
-    /// row, cuts it).
+    /// Whether the lower pixel row is inside the band (bands have an even number of
+    /// rows, so only the last band of a target of odd height cuts it).
     pub(super) lower_row: bool,
 }
 

@@ -2,10 +2,11 @@
 //! the GPU pipelines' state, through the rasterizer.
 //!
 //! The vertex stages are the untouched scalar functions (`toon_vs`, `outline_vs`), run
-//! once per vertex; the fragment stages are quad twins (`toon_fs::quad`,
-//! `outline_fs::quad`). The toon pass's fragment stage is a parameter so that other
-//! programs with the same inputs and bindings (the technique's intermediate stages) can
-//! be rendered the same way.
+//! once per vertex. The toon pass's fragment stage is a quad twin (`toon_fs::quad`);
+//! `outline_fs` reads uniforms only, so its scalar form runs once per draw and the
+//! rasterizer writes its colour (`sim::UniformStage`). The toon pass's stage is a
+//! parameter so that other programs with the same inputs and bindings (the technique's
+//! intermediate stages) can be rendered the same way.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
