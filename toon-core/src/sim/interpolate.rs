@@ -59,7 +59,7 @@ impl Plane {
 
     /// The plane at one pixel: `fma(dady, Y, fma(dadx, X, a0))`.
     #[inline(always)]
-    pub fn at_pixel(&self, x: f32, y: f32) -> f32 {
+    pub(crate) fn at_pixel(&self, x: f32, y: f32) -> f32 {
         self.dady.mul_add(y, self.dadx.mul_add(x, self.a0))
     }
 }

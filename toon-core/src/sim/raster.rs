@@ -197,9 +197,16 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
     fn raster_band_body(&self, band: &mut Band<'_>) {
         let (y0, y1) = (band.y0() as i32, band.y1() as i32);
         let mut batch = QuadBatch::new();
+        let mut lanes = RunLanes::new();
+        // A band that keeps unencoded colours takes the way through quads, which stores
+        // them.
+        let uniform = match self.fragment.uniform_color() {
+            Some(color) if !band.keeps_linear() => Some(encode_unorm8(color)),
+            _ => None,
+        };
         for (&[first, last], tri) in self.rows.iter().zip(&self.triangles) {
             if last >= y0 && first < y1 {
-                self.raster_triangle(tri, band, &mut batch);
+                self.raster_triangle(tri, band, &mut lanes, uniform, &mut batch);
                 // Before the next triangle is tested: it may cover the same pixels.
                 if F::BATCHED {
                     self.shade_and_write(band, &mut batch);
@@ -215,8 +222,18 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         self.raster_band_body(band);
     }
 
+    /// Rasterizes `tri` over `band`, its runs tested in `lanes`; with `uniform` (the
+    /// stage's encoded colour, see [`FragmentStage::uniform_color`]) written straight
+    /// into the pixels that pass, otherwise shaded quad by quad or through `batch`.
     #[inline(always)]
-    fn raster_triangle(&self, tri: &Triangle<N>, band: &mut Band<'_>, batch: &mut QuadBatch<N>) {
+    fn raster_triangle(
+        &self,
+        tri: &Triangle<N>,
+        band: &mut Band<'_>,
+        lanes: &mut RunLanes,
+        uniform: Option<[u8; 4]>,
+        batch: &mut QuadBatch<N>,
+    ) {
         let [bx0, by0, bx1, by1] = tri.bbox;
         let y_start = by0.max(band.y0() as i32) & !1;
         let y_end = by1.min(band.y1() as i32 - 1);
@@ -224,13 +241,6 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         // Only the right lanes of the last quad column and the lower lanes of the last
         // quad row can lie outside the target or band (odd sizes); the box is inside.
         let width = self.width as i32;
-        let mut lanes = RunLanes::new();
-        // A band that keeps unencoded colours takes the way through quads, which stores
-        // them.
-        let uniform = match self.fragment.uniform_color() {
-            Some(color) if !band.keeps_linear() => Some(encode_unorm8(color)),
-            _ => None,
-        };
 
         for qy in (y_start..=y_end).step_by(2) {
             let Some((lo, hi)) = quad_span(&tri.edges, qy, x_start, bx1) else {
@@ -977,25 +987,7 @@ mod tests {
         // (the exact test, all three edges > 0), and the spans drop most of the boxes'
         // empty quads.
         let (width, height) = (301, 203);
-        let mut rng = crate::test_rng::Xorshift64::new(0x9e37_79b9_7f4a_7c15);
-        let mut next = move || rng.next_unit();
-        let mut v = Vec::new();
-        for t in 0..400 {
-            // One in four spans the target and beyond; the others are small, anywhere.
-            let (scale, ox, oy) = if t % 4 == 0 {
-                (340.0, -20.0, -20.0)
-            } else {
-                (40.0, next() * 280.0, next() * 190.0)
-            };
-            for _ in 0..3 {
-                let (x, y) = (ox + next() * scale, oy + next() * scale * 0.7);
-                let (ndc_x, ndc_y) = (2.0 * x / width as f32 - 1.0, 1.0 - 2.0 * y / height as f32);
-                v.push(ClipVertex::<0> {
-                    position: Vec4::new(ndc_x, ndc_y, 0.5, 1.0),
-                    varyings: [],
-                });
-            }
-        }
+        let v = random_triangles(width, height, 400, 0x9e37_79b9_7f4a_7c15);
         let indices: Vec<u32> = (0..v.len() as u32).collect();
         let triangles = set_up_triangles(width, height, &v, &indices, Cull::None);
         assert!(triangles.len() > 350, "{} triangles", triangles.len());
@@ -1023,7 +1015,7 @@ mod tests {
             }
         }
         println!("the spans kept {in_spans} of the boxes' {in_boxes} quads");
-        // Without the cut every quad of the boxes is kept; these triangles keep 28 %
+        // Without the cut every quad of the boxes is kept; these triangles keep 26 %
         // with it, so 70 % fails only where the cut has stopped cutting.
         assert!(
             in_spans * 10 < in_boxes * 7,
