@@ -1,16 +1,16 @@
-//! Generates the swizzle methods of the lane vectors (`Vec2x4`, `Vec3x4`, `Vec4x4`) into
+//! Generates the swizzle methods of the lane vectors (`Vec2xN`, `Vec3xN`, `Vec4xN`) into
 //! `$OUT_DIR/swizzles.rs`: every 2-, 3- and 4-letter combination of the components with
 //! glam's names and results, plus glam's `with_*` setters, so that a shader body that
-//! swizzles a `Vec3` still compiles when the value is a `Vec3x4`.
+//! swizzles a `Vec3` still compiles when the value is lanes of any width.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 /// (lane type, glam type, components) of each lane vector.
 const VECTORS: [(&str, &str, &[char]); 3] = [
-    ("Vec2x4", "Vec2", &['x', 'y']),
-    ("Vec3x4", "Vec3", &['x', 'y', 'z']),
-    ("Vec4x4", "Vec4", &['x', 'y', 'z', 'w']),
+    ("Vec2xN", "Vec2", &['x', 'y']),
+    ("Vec3xN", "Vec3", &['x', 'y', 'z']),
+    ("Vec4xN", "Vec4", &['x', 'y', 'z', 'w']),
 ];
 
 /// The lane vector type with `n` components.
@@ -40,7 +40,7 @@ fn combinations(comps: &[char], len: usize) -> Vec<Vec<char>> {
 fn generate() -> String {
     let mut out = String::new();
     for (lanes, glam, comps) in VECTORS {
-        writeln!(out, "impl {lanes} {{").unwrap();
+        writeln!(out, "impl<const W: usize> {lanes}<W> {{").unwrap();
         for len in 2..=4 {
             for combo in combinations(comps, len) {
                 let name: String = combo.iter().collect();
@@ -52,7 +52,7 @@ fn generate() -> String {
                     .collect();
                 writeln!(
                     out,
-                    "    /// Lane by lane, glam's `{glam}::{name}`.\n    #[inline]\n    pub fn {name}(self) -> {result} {{\n        {result} {{ {} }}\n    }}\n",
+                    "    /// Lane by lane, glam's `{glam}::{name}`.\n    #[inline]\n    pub fn {name}(self) -> {result}<W> {{\n        {result} {{ {} }}\n    }}\n",
                     fields.join(", ")
                 )
                 .unwrap();
@@ -70,7 +70,7 @@ fn generate() -> String {
                         .collect();
                     writeln!(
                         out,
-                        "    /// Lane by lane, glam's `{glam}::with_{name}`: `self` with its `{name}` components replaced by `rhs`.\n    #[inline]\n    pub fn with_{name}(self, rhs: impl Into<{result}>) -> Self {{\n        let rhs: {result} = rhs.into();\n        Self {{ {}, ..self }}\n    }}\n",
+                        "    /// Lane by lane, glam's `{glam}::with_{name}`: `self` with its `{name}` components replaced by `rhs`.\n    #[inline]\n    pub fn with_{name}(self, rhs: impl Into<{result}<W>>) -> Self {{\n        let rhs: {result}<W> = rhs.into();\n        Self {{ {}, ..self }}\n    }}\n",
                         assigns.join(", ")
                     )
                     .unwrap();

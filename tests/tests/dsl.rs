@@ -344,7 +344,7 @@ fn specialize_parameters_build_only_the_taken_branches() {
     );
 
     // The CPU twins take the same choices as plain Rust values.
-    let x = F32x4([0.0, 0.1, 0.2, 0.9]);
+    let x = F32xN([0.0, 0.1, 0.2, 0.9]);
     let plain_quad = knobbed_fs::quad(Knobs::default(), x);
     assert_eq!(plain_quad.y.0, [0.25; 4]);
     assert_eq!(plain_quad.x.0[0], 0.25);

@@ -1568,7 +1568,7 @@ fn ramp_lookups_at_zero_and_one_read_the_end_texels_with_any_address_mode() {
                 let cpu: Vec<f32> = ends.iter().map(|&x| scalar(&ramp, &sampler, x)).collect();
                 let cpu_quad: Vec<f32> = fours(&ends)
                     .iter()
-                    .flat_map(|q| <[f32; 4]>::from(quad(&ramp, &sampler, F32x4(*q))))
+                    .flat_map(|q| <[f32; 4]>::from(quad(&ramp, &sampler, F32xN(*q))))
                     .take(ends.len())
                     .collect();
                 let gpu: Option<(Vec<f32>, Vec<f32>)> = eval.as_ref().map(|e| {

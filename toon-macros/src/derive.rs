@@ -139,48 +139,48 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
     let layouts = quote! { &[#(<#tys as #st>::LAYOUT),*] };
     let lane_twin = match kind {
         Kind::Io => quote! {
-            #[doc = ::core::concat!("[`", #name_str, "`] on a 2x2 quad of lanes.")]
+            #[doc = ::core::concat!("[`", #name_str, "`] on `W` lanes: a 2x2 quad (`W` = 4, the default) or two (`W` = 8).")]
             #[derive(Clone, Copy, Debug, Default, PartialEq)]
-            #vis struct #lanes {
+            #vis struct #lanes<const W: usize = 4> {
                 #(
-                    #[doc = ::core::concat!("`", #name_strs, "` in four lanes.")]
-                    pub #names: ::toon_core::dsl::Lanes<#tys>,
+                    #[doc = ::core::concat!("`", #name_strs, "` in each lane.")]
+                    pub #names: ::toon_core::dsl::Lanes<#tys, W>,
                 )*
             }
-            impl ::toon_core::dsl::HasLanes for #name { type Lanes = #lanes; }
-            impl ::toon_core::dsl::HasLanes for #lanes { type Lanes = #lanes; }
-            impl ::toon_core::dsl::lanes::Lift for #lanes {
-                type Out = #lanes;
+            impl<const W: usize> ::toon_core::dsl::HasLanes<W> for #name { type Lanes = #lanes<W>; }
+            impl<const W: usize> ::toon_core::dsl::HasLanes<W> for #lanes<W> { type Lanes = #lanes<W>; }
+            impl<const W: usize> ::toon_core::dsl::lanes::Lift<W> for #lanes<W> {
+                type Out = #lanes<W>;
                 #[inline]
-                fn lift(self) -> #lanes { self }
+                fn lift(self) -> #lanes<W> { self }
             }
-            impl ::toon_core::dsl::lanes::Lift for #name {
-                type Out = #lanes;
+            impl<const W: usize> ::toon_core::dsl::lanes::Lift<W> for #name {
+                type Out = #lanes<W>;
                 #[inline]
-                fn lift(self) -> #lanes { ::core::convert::From::from(self) }
+                fn lift(self) -> #lanes<W> { ::core::convert::From::from(self) }
             }
-            impl ::core::convert::From<#name> for #lanes {
+            impl<const W: usize> ::core::convert::From<#name> for #lanes<W> {
                 #[inline]
                 fn from(__v: #name) -> Self { #lanes { #(#names: ::core::convert::From::from(__v.#names)),* } }
             }
-            impl ::core::convert::From<[#name; 4]> for #lanes {
+            impl<const W: usize> ::core::convert::From<[#name; W]> for #lanes<W> {
                 #[inline]
-                fn from(__v: [#name; 4]) -> Self {
-                    #lanes { #(#names: ::core::convert::From::from([__v[0].#names, __v[1].#names, __v[2].#names, __v[3].#names])),* }
+                fn from(__v: [#name; W]) -> Self {
+                    #lanes { #(#names: ::core::convert::From::from(__v.map(|__e| __e.#names))),* }
                 }
             }
             ::toon_core::lane_struct_impls!(#name, #lanes { #(#names),* });
-            impl ::core::convert::From<#lanes> for [#name; 4] {
+            impl<const W: usize> ::core::convert::From<#lanes<W>> for [#name; W] {
                 #[inline]
-                fn from(__lanes: #lanes) -> Self {
-                    #(let #locals: [#tys; 4] = ::core::convert::From::from(__lanes.#names);)*
+                fn from(__lanes: #lanes<W>) -> Self {
+                    #(let #locals: [#tys; W] = ::core::convert::From::from(__lanes.#names);)*
                     ::core::array::from_fn(|__i| #name { #(#names: #locals[__i]),* })
                 }
             }
         },
         Kind::Uniform => quote! {
-            impl ::toon_core::dsl::HasLanes for #name { type Lanes = #name; }
-            impl ::toon_core::dsl::lanes::Lift for #name {
+            impl<const W: usize> ::toon_core::dsl::HasLanes<W> for #name { type Lanes = #name; }
+            impl<const W: usize> ::toon_core::dsl::lanes::Lift<W> for #name {
                 type Out = #name;
                 #[inline]
                 fn lift(self) -> #name { self }

@@ -23,7 +23,7 @@
 
 use glam::{Vec2, Vec4};
 
-use crate::dsl::lanes::{F32x4, Vec4x4};
+use crate::dsl::lanes::{F32xN, Vec4x4};
 use crate::program::numerics::{GammaCurve, HalftoneAa, Numerics, RampFilter};
 use crate::program::toon::ToonVaryingsLanes;
 use crate::scene::Scene;
@@ -114,8 +114,8 @@ pub fn render_reference(
         let at_sample = |cx: &ToonContext<'_>, mut v: ToonVaryingsLanes| {
             let w = v.screen.w.0;
             let s = &mut v.screen;
-            s.x = F32x4(std::array::from_fn(|l| s.x.0[l] - tx * w[l]));
-            s.y = F32x4(std::array::from_fn(|l| s.y.0[l] - ty * w[l]));
+            s.x = F32xN(std::array::from_fn(|l| s.x.0[l] - tx * w[l]));
+            s.y = F32xN(std::array::from_fn(|l| s.y.0[l] - ty * w[l]));
             fragment(cx, v)
         };
         let linear = render_linear_with(&frame, &options, &at_sample)?;

@@ -3,7 +3,8 @@
 //!
 //! Each row generates a module of the intrinsic's name (beside the function of that
 //! name, which lives in [`crate::dsl::math`] or [`crate::dsl::texture`]) holding `quad`
-//! (the CPU form the quad twins call) and `ir_call` (the lowering the IR twins call), so
+//! and `pair` (the CPU form the lane twins call, one generic function for every width)
+//! and `ir_call` (the lowering the IR twins call), so
 //! a call in a `#[shader]` body resolves the same way whether it names an intrinsic or
 //! another shader function. `docs/dsl.md` is generated from [`TABLE`] and checked
 //! against it by a test.
@@ -64,6 +65,9 @@ macro_rules! intrinsics {
 
                 /// The CPU form, for uniform and lane arguments alike.
                 pub use $cpu as quad;
+
+                /// The same CPU form, called by the `pair` twins (eight lanes).
+                pub use $cpu as pair;
 
                 /// Lowers a call to naga IR.
                 pub fn ir_call(

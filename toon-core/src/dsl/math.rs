@@ -1,7 +1,7 @@
 //! The shading intrinsics on the CPU, with WGSL's definitions.
 //!
 //! Each intrinsic is one generic function that takes any mix of uniform and lane values
-//! of one family (`f32`/[`F32x4`], `Vec3`/[`Vec3x4`], ...), broadcasting a scalar operand
+//! of one family (`f32`/[`F32x4`](super::lanes::F32x4), `Vec3`/[`Vec3x4`](super::lanes::Vec3x4), ...), broadcasting a scalar operand
 //! where the other is a vector (`clamp(v, 0.0, 1.0)`, `mix(a, b, t)`); the result is
 //! lanes if any argument is. So the scalar function and its `quad` twin call the same
 //! code, and `min(x, 0.5)` infers its literal as `f32` whether `x` is `f32` or lanes.
@@ -25,7 +25,7 @@ use std::thread::LocalKey;
 use glam::{Vec2, Vec3, Vec4};
 
 use super::lanes::{
-    F32x4, I32x4, Join, Join3, Join4, SelectCond, U32x4, Vec2x4, Vec3x4, Vec4x4, Widen,
+    F32x4, F32xN, I32xN, Join, Join3, Join4, SelectCond, U32xN, Vec2xN, Vec3xN, Vec4xN, Widen,
 };
 
 /// A value made of components of one element type, evaluated component by component
@@ -52,7 +52,7 @@ pub trait Components: Copy {
 
 /// The float types of the DSL: `f32`, `Vec2`..`Vec4` and their lanes.
 pub trait Float: Components<Elem = f32> {
-    /// The scalar of the same uniformity: `f32` for uniform values, [`F32x4`] for lanes
+    /// The scalar of the same uniformity: `f32` for uniform values, [`F32x4`](super::lanes::F32x4) for lanes
     /// (what `dot` and `length` return).
     type Scalar: Float<Scalar = Self::Scalar>;
     /// `s` in every component.
@@ -62,10 +62,10 @@ pub trait Float: Components<Elem = f32> {
     fn dot(self, b: Self) -> Self::Scalar;
     /// `sqrt(dot(v, v))`; `abs(x)` for a scalar (WGSL's `length` of a scalar).
     fn length(self) -> Self::Scalar;
-    /// `f` applied to each component seen as a quad. A uniform value is a quad of four
+    /// `K` applied to each component seen as quads. A uniform value is a quad of four
     /// identical pixels, so lane differences of it are `x - x` (0 for finite `x`).
-    fn map_quad(self, f: impl Fn(F32x4) -> F32x4) -> Self;
-    /// `K` applied to every component: to the four lanes of a lane component at once,
+    fn map_quad<K: QuadFn>(self) -> Self;
+    /// `K` applied to every component: to all lanes of a lane component at once,
     /// and to four copies of a uniform component (keeping one). `K` computes each value
     /// on its own, so both forms give each value the same bits.
     fn map_lanes<K: LaneFn>(self) -> Self;
@@ -73,20 +73,26 @@ pub trait Float: Components<Elem = f32> {
     fn zip_lanes<K: LaneFn2>(self, b: Self) -> Self;
 }
 
-/// A function computed on four values at once, each on its own: an algorithm written
+/// A function computed on `W` values at once, each on its own: an algorithm written
 /// on arrays, one step at a time, so that each step is a vector instruction (see
 /// `exp_log`). A type rather than a closure, so that it is always inlined where it is
 /// applied (a closure's inlining cannot be forced).
 pub trait LaneFn {
-    /// The function of each of the four values.
-    fn apply(x: [f32; 4]) -> [f32; 4];
+    /// The function of each of the `W` values.
+    fn apply<const W: usize>(x: [f32; W]) -> [f32; W];
 }
 
-/// A function of two arguments computed on four pairs at once, each on its own (see
+/// A function of two arguments computed on `W` pairs at once, each on its own (see
 /// [`LaneFn`]).
 pub trait LaneFn2 {
-    /// The function of each of the four pairs.
-    fn apply(x: [f32; 4], y: [f32; 4]) -> [f32; 4];
+    /// The function of each of the `W` pairs.
+    fn apply<const W: usize>(x: [f32; W], y: [f32; W]) -> [f32; W];
+}
+
+/// A function of each quad's four values (a derivative), on lanes of any width.
+pub trait QuadFn {
+    /// The function on every quad of `p`.
+    fn apply<const W: usize>(p: F32xN<W>) -> F32xN<W>;
 }
 
 /// Element types with WGSL's `min`, `max` and `abs`.
@@ -194,40 +200,40 @@ components_scalar!(f32, i32, u32);
 
 macro_rules! components_lanes {
     ($($L:ident: $T:ty),+) => {$(
-        impl Components for $L {
+        impl<const W: usize> Components for $L<W> {
             type Elem = $T;
             #[inline(always)]
-            fn map(self, f: impl Fn($T) -> $T) -> $L {
+            fn map(self, f: impl Fn($T) -> $T) -> $L<W> {
                 $L::map(self, f)
             }
             #[inline(always)]
-            fn zip(self, b: $L, f: impl Fn($T, $T) -> $T) -> $L {
+            fn zip(self, b: $L<W>, f: impl Fn($T, $T) -> $T) -> $L<W> {
                 $L::zip(self, b, f)
             }
             #[inline(always)]
-            fn zip3(self, b: $L, c: $L, f: impl Fn($T, $T, $T) -> $T) -> $L {
+            fn zip3(self, b: $L<W>, c: $L<W>, f: impl Fn($T, $T, $T) -> $T) -> $L<W> {
                 $L::zip3(self, b, c, f)
             }
         }
     )+};
 }
 
-components_lanes!(F32x4: f32, I32x4: i32, U32x4: u32);
+components_lanes!(F32xN: f32, I32xN: i32, U32xN: u32);
 
 macro_rules! components_vector {
     ($($V:ident { $($c:ident),+ });+ $(;)?) => {$(
-        impl Components for $V {
+        impl<const W: usize> Components for $V<W> {
             type Elem = f32;
             #[inline(always)]
-            fn map(self, f: impl Fn(f32) -> f32) -> $V {
+            fn map(self, f: impl Fn(f32) -> f32) -> $V<W> {
                 $V { $($c: Components::map(self.$c, &f)),+ }
             }
             #[inline(always)]
-            fn zip(self, b: $V, f: impl Fn(f32, f32) -> f32) -> $V {
+            fn zip(self, b: $V<W>, f: impl Fn(f32, f32) -> f32) -> $V<W> {
                 $V { $($c: Components::zip(self.$c, b.$c, &f)),+ }
             }
             #[inline(always)]
-            fn zip3(self, b: $V, c: $V, f: impl Fn(f32, f32, f32) -> f32) -> $V {
+            fn zip3(self, b: $V<W>, c: $V<W>, f: impl Fn(f32, f32, f32) -> f32) -> $V<W> {
                 $V { $($c: Components::zip3(self.$c, b.$c, c.$c, &f)),+ }
             }
         }
@@ -235,9 +241,9 @@ macro_rules! components_vector {
 }
 
 components_vector! {
-    Vec2x4 { x, y };
-    Vec3x4 { x, y, z };
-    Vec4x4 { x, y, z, w };
+    Vec2xN { x, y };
+    Vec3xN { x, y, z };
+    Vec4xN { x, y, z, w };
 }
 
 macro_rules! components_glam {
@@ -281,8 +287,8 @@ impl Float for f32 {
         self.abs()
     }
     #[inline]
-    fn map_quad(self, f: impl Fn(F32x4) -> F32x4) -> f32 {
-        f(F32x4::splat(self)).0[0]
+    fn map_quad<K: QuadFn>(self) -> f32 {
+        K::apply(F32x4::splat(self)).0[0]
     }
     #[inline(always)]
     fn map_lanes<K: LaneFn>(self) -> f32 {
@@ -294,37 +300,37 @@ impl Float for f32 {
     }
 }
 
-impl Float for F32x4 {
-    type Scalar = F32x4;
+impl<const W: usize> Float for F32xN<W> {
+    type Scalar = F32xN<W>;
     #[inline]
-    fn from_scalar(s: F32x4) -> F32x4 {
+    fn from_scalar(s: F32xN<W>) -> F32xN<W> {
         s
     }
     #[inline]
-    fn dot(self, b: F32x4) -> F32x4 {
+    fn dot(self, b: F32xN<W>) -> F32xN<W> {
         self * b
     }
     #[inline]
-    fn length(self) -> F32x4 {
+    fn length(self) -> F32xN<W> {
         self.map(f32::abs)
     }
     #[inline]
-    fn map_quad(self, f: impl Fn(F32x4) -> F32x4) -> F32x4 {
-        f(self)
+    fn map_quad<K: QuadFn>(self) -> F32xN<W> {
+        K::apply(self)
     }
     #[inline(always)]
-    fn map_lanes<K: LaneFn>(self) -> F32x4 {
-        F32x4(K::apply(self.0))
+    fn map_lanes<K: LaneFn>(self) -> F32xN<W> {
+        F32xN(K::apply(self.0))
     }
     #[inline(always)]
-    fn zip_lanes<K: LaneFn2>(self, b: F32x4) -> F32x4 {
-        F32x4(K::apply(self.0, b.0))
+    fn zip_lanes<K: LaneFn2>(self, b: F32xN<W>) -> F32xN<W> {
+        F32xN(K::apply(self.0, b.0))
     }
 }
 
 macro_rules! float_vector {
-    ($($V:ident: $S:ty { $first:ident $(, $c:ident)+ });+ $(;)?) => {$(
-        impl Float for $V {
+    ($([$($g:tt)*] $V:ty: $S:ty { $first:ident $(, $c:ident)+ });+ $(;)?) => {$(
+        impl<$($g)*> Float for $V {
             type Scalar = $S;
             #[inline]
             fn from_scalar(s: $S) -> $V {
@@ -339,16 +345,16 @@ macro_rules! float_vector {
                 Float::dot(self, self).map(f32::sqrt)
             }
             #[inline]
-            fn map_quad(self, f: impl Fn(F32x4) -> F32x4) -> $V {
-                $V::new(self.$first.map_quad(&f) $(, self.$c.map_quad(&f))+)
+            fn map_quad<K: QuadFn>(self) -> $V {
+                <$V>::new(self.$first.map_quad::<K>() $(, self.$c.map_quad::<K>())+)
             }
             #[inline(always)]
             fn map_lanes<K: LaneFn>(self) -> $V {
-                $V::new(self.$first.map_lanes::<K>() $(, self.$c.map_lanes::<K>())+)
+                <$V>::new(self.$first.map_lanes::<K>() $(, self.$c.map_lanes::<K>())+)
             }
             #[inline(always)]
             fn zip_lanes<K: LaneFn2>(self, b: $V) -> $V {
-                $V::new(
+                <$V>::new(
                     self.$first.zip_lanes::<K>(b.$first)
                     $(, self.$c.zip_lanes::<K>(b.$c))+
                 )
@@ -358,12 +364,12 @@ macro_rules! float_vector {
 }
 
 float_vector! {
-    Vec2: f32 { x, y };
-    Vec3: f32 { x, y, z };
-    Vec4: f32 { x, y, z, w };
-    Vec2x4: F32x4 { x, y };
-    Vec3x4: F32x4 { x, y, z };
-    Vec4x4: F32x4 { x, y, z, w };
+    [] Vec2: f32 { x, y };
+    [] Vec3: f32 { x, y, z };
+    [] Vec4: f32 { x, y, z, w };
+    [const W: usize] Vec2xN<W>: F32xN<W> { x, y };
+    [const W: usize] Vec3xN<W>: F32xN<W> { x, y, z };
+    [const W: usize] Vec4xN<W>: F32xN<W> { x, y, z, w };
 }
 
 /// The 3-component float types, for `cross`.
@@ -383,10 +389,10 @@ impl Cross for Vec3 {
     }
 }
 
-impl Cross for Vec3x4 {
+impl<const W: usize> Cross for Vec3xN<W> {
     #[inline]
-    fn cross(self, b: Vec3x4) -> Vec3x4 {
-        Vec3x4 {
+    fn cross(self, b: Vec3xN<W>) -> Vec3xN<W> {
+        Vec3xN {
             x: self.y * b.z - self.z * b.y,
             y: self.z * b.x - self.x * b.z,
             z: self.x * b.y - self.y * b.x,
@@ -394,13 +400,13 @@ impl Cross for Vec3x4 {
     }
 }
 
-/// The float scalars (`f32`, [`F32x4`]) and the vectors built from them.
+/// The float scalars (`f32`, [`F32xN`]) and the vectors built from them.
 pub trait FloatScalar: Float<Scalar = Self> {
-    /// `Vec2` for `f32`, [`Vec2x4`] for [`F32x4`].
+    /// `Vec2` for `f32`, [`Vec2xN`] for [`F32xN`].
     type V2: Float<Scalar = Self>;
-    /// `Vec3` for `f32`, [`Vec3x4`] for [`F32x4`].
+    /// `Vec3` for `f32`, [`Vec3xN`] for [`F32xN`].
     type V3: Float<Scalar = Self>;
-    /// `Vec4` for `f32`, [`Vec4x4`] for [`F32x4`].
+    /// `Vec4` for `f32`, [`Vec4xN`] for [`F32xN`].
     type V4: Float<Scalar = Self>;
     /// A 2-vector from its components.
     fn vec2(x: Self, y: Self) -> Self::V2;
@@ -428,21 +434,21 @@ impl FloatScalar for f32 {
     }
 }
 
-impl FloatScalar for F32x4 {
-    type V2 = Vec2x4;
-    type V3 = Vec3x4;
-    type V4 = Vec4x4;
+impl<const W: usize> FloatScalar for F32xN<W> {
+    type V2 = Vec2xN<W>;
+    type V3 = Vec3xN<W>;
+    type V4 = Vec4xN<W>;
     #[inline]
-    fn vec2(x: F32x4, y: F32x4) -> Vec2x4 {
-        Vec2x4 { x, y }
+    fn vec2(x: F32xN<W>, y: F32xN<W>) -> Vec2xN<W> {
+        Vec2xN { x, y }
     }
     #[inline]
-    fn vec3(x: F32x4, y: F32x4, z: F32x4) -> Vec3x4 {
-        Vec3x4 { x, y, z }
+    fn vec3(x: F32xN<W>, y: F32xN<W>, z: F32xN<W>) -> Vec3xN<W> {
+        Vec3xN { x, y, z }
     }
     #[inline]
-    fn vec4(x: F32x4, y: F32x4, z: F32x4, w: F32x4) -> Vec4x4 {
-        Vec4x4 { x, y, z, w }
+    fn vec4(x: F32xN<W>, y: F32xN<W>, z: F32xN<W>, w: F32xN<W>) -> Vec4xN<W> {
+        Vec4xN { x, y, z, w }
     }
 }
 
@@ -555,7 +561,7 @@ pub fn log2<T: Float>(e: T) -> T {
     e.map_lanes::<exp_log::Log2>()
 }
 
-/// `f` on four values, called once when the four hold the same bits, and not at all
+/// `f` on `W` values, called once when they all hold the same bits, and not at all
 /// when they hold the bits of the last such call on this thread (`last`).
 ///
 /// A quad twin receives a uniform argument (a material's angle) as four equal lanes,
@@ -569,21 +575,37 @@ pub fn log2<T: Float>(e: T) -> T {
 /// The key is the argument's bits, so `-0.0` and `0.0`, or two NaN payloads, are
 /// different arguments.
 #[inline(always)]
-fn once_if_equal(x: [f32; 4], f: fn(f32) -> f32, last: &'static LocalKey<Cell<Memo>>) -> [f32; 4] {
+fn once_if_equal<const W: usize>(
+    x: [f32; W],
+    f: fn(f32) -> f32,
+    last: &'static LocalKey<Cell<Memo>>,
+) -> [f32; W] {
     let first = x[0].to_bits();
     if x[1..].iter().all(|v| v.to_bits() == first) {
         let result = match last.get() {
             Memo(Some((arg, result))) if arg == first => f32::from_bits(result),
             _ => {
-                let result = f(x[0]);
+                let result = each_call([x[0]], f)[0];
                 last.set(Memo(Some((first, result.to_bits()))));
                 result
             }
         };
-        [result; 4]
+        [result; W]
     } else {
-        x.map(f)
+        each_call(x, f)
     }
+}
+
+/// `f` on each of `x`, in a function of its own that is never inlined: `f32::sin` and
+/// co. are compiler intrinsics that the optimizer may compute ahead of a branch, and
+/// inlined, the per-lane path of [`once_if_equal`] was computed for every call, uniform
+/// or not (which made sharing the call pointless). Its uniform path calls it too, so
+/// that both take libm's result at run time: the optimizer folds an inlined call on a
+/// constant with its own arithmetic, which can differ from libm's in the last bit.
+#[cold]
+#[inline(never)]
+fn each_call<const W: usize>(x: [f32; W], f: fn(f32) -> f32) -> [f32; W] {
+    x.map(f)
 }
 
 /// The argument and result (as bits) of a function's last uniform call on a thread,
@@ -593,11 +615,11 @@ struct Memo(Option<(u32, u32)>);
 
 macro_rules! libm_lane_fn {
     ($($name:ident = $f:path;)+) => {$(
-        /// The host libm's function on four values ([`once_if_equal`]).
+        /// The host libm's function on `W` values ([`once_if_equal`]).
         struct $name;
         impl LaneFn for $name {
             #[inline(always)]
-            fn apply(x: [f32; 4]) -> [f32; 4] {
+            fn apply<const W: usize>(x: [f32; W]) -> [f32; W] {
                 thread_local! {
                     static LAST: Cell<Memo> = const { Cell::new(Memo(None)) };
                 }
@@ -749,7 +771,7 @@ where
 
 // ---- geometry -----------------------------------------------------------------------
 
-/// `sqrt(dot(e, e))`; for a scalar `abs(e)`; lanes give [`F32x4`].
+/// `sqrt(dot(e, e))`; for a scalar `abs(e)`; lanes give [`F32x4`](super::lanes::F32x4).
 #[inline]
 pub fn length<T: Float>(e: T) -> T::Scalar {
     e.length()
@@ -765,7 +787,7 @@ where
     a.zip(b, |a, b| a - b).length()
 }
 
-/// `a.x * b.x + a.y * b.y + ...`, summed in component order; lanes give [`F32x4`].
+/// `a.x * b.x + a.y * b.y + ...`, summed in component order; lanes give [`F32x4`](super::lanes::F32x4).
 #[inline]
 pub fn dot<A: Join<B>, B>(a: A, b: B) -> <A::Out as Float>::Scalar
 where
@@ -775,7 +797,7 @@ where
     a.dot(b)
 }
 
-/// The cross product of two 3-vectors (`Vec3` or [`Vec3x4`]).
+/// The cross product of two 3-vectors (`Vec3` or [`Vec3x4`](super::lanes::Vec3x4)).
 #[inline]
 pub fn cross<A: Join<B>, B>(a: A, b: B) -> A::Out
 where
@@ -836,49 +858,72 @@ pub fn fwidth<T: Float>(e: T) -> T {
     fwidth_fine(e)
 }
 
-/// Difference along x within each row of the quad: `P1 - P0` in lanes 0, 1 and `P3 - P2`
+/// The six derivative forms as [`QuadFn`]s.
+macro_rules! quad_fns {
+    ($($name:ident = |$p:ident| $body:expr;)+) => {$(
+        #[doc = concat!("`", stringify!($body), "` on every quad.")]
+        pub struct $name;
+        impl QuadFn for $name {
+            #[inline]
+            fn apply<const W: usize>($p: F32xN<W>) -> F32xN<W> {
+                $body
+            }
+        }
+    )+};
+}
+
+quad_fns! {
+    DdxFine = |p| p.ddx_fine();
+    DdyFine = |p| p.ddy_fine();
+    FwidthFine = |p| p.ddx_fine().map(f32::abs) + p.ddy_fine().map(f32::abs);
+    DdxCoarse = |p| p.ddx_coarse();
+    DdyCoarse = |p| p.ddy_coarse();
+    FwidthCoarse = |p| p.ddx_coarse().map(f32::abs) + p.ddy_coarse().map(f32::abs);
+}
+
+/// Difference along x within each row of a quad: `P1 - P0` in lanes 0, 1 and `P3 - P2`
 /// in lanes 2, 3; `x - x` (0 for finite `x`) for uniform values.
 #[inline]
 pub fn ddx_fine<T: Float>(e: T) -> T {
-    e.map_quad(F32x4::ddx_fine)
+    e.map_quad::<DdxFine>()
 }
 
-/// Difference along y within each column of the quad: `P2 - P0` in lanes 0, 2 and
+/// Difference along y within each column of a quad: `P2 - P0` in lanes 0, 2 and
 /// `P3 - P1` in lanes 1, 3; `x - x` (0 for finite `x`) for uniform values.
 #[inline]
 pub fn ddy_fine<T: Float>(e: T) -> T {
-    e.map_quad(F32x4::ddy_fine)
+    e.map_quad::<DdyFine>()
 }
 
 /// `abs(ddx_fine(e)) + abs(ddy_fine(e))`.
 #[inline]
 pub fn fwidth_fine<T: Float>(e: T) -> T {
-    e.map_quad(|p| p.ddx_fine().map(f32::abs) + p.ddy_fine().map(f32::abs))
+    e.map_quad::<FwidthFine>()
 }
 
-/// One x difference per quad, from P0's row: `P1 - P0` in all lanes; `x - x` for
+/// One x difference per quad, from P0's row: `P1 - P0` in all its lanes; `x - x` for
 /// uniform values.
 #[inline]
 pub fn ddx_coarse<T: Float>(e: T) -> T {
-    e.map_quad(F32x4::ddx_coarse)
+    e.map_quad::<DdxCoarse>()
 }
 
-/// One y difference per quad, from P0's column: `P2 - P0` in all lanes; `x - x` for
-/// uniform values.
+/// One y difference per quad, from P0's column: `P2 - P0` in all its lanes; `x - x`
+/// for uniform values.
 #[inline]
 pub fn ddy_coarse<T: Float>(e: T) -> T {
-    e.map_quad(F32x4::ddy_coarse)
+    e.map_quad::<DdyCoarse>()
 }
 
 /// `abs(ddx_coarse(e)) + abs(ddy_coarse(e))`.
 #[inline]
 pub fn fwidth_coarse<T: Float>(e: T) -> T {
-    e.map_quad(|p| p.ddx_coarse().map(f32::abs) + p.ddy_coarse().map(f32::abs))
+    e.map_quad::<FwidthCoarse>()
 }
 
 // ---- constructors -------------------------------------------------------------------
 
-/// A 2-vector from components that are each `f32` or [`F32x4`]: `Vec2`, or [`Vec2x4`]
+/// A 2-vector from components that are each `f32` or [`F32x4`](super::lanes::F32x4): `Vec2`, or [`Vec2x4`](super::lanes::Vec2x4)
 /// if any component is lanes.
 #[inline]
 pub fn vec2<A: Join<B>, B>(x: A, y: B) -> <A::Out as FloatScalar>::V2
@@ -889,7 +934,7 @@ where
     FloatScalar::vec2(x, y)
 }
 
-/// A 3-vector from components that are each `f32` or [`F32x4`]: `Vec3`, or [`Vec3x4`]
+/// A 3-vector from components that are each `f32` or [`F32x4`](super::lanes::F32x4): `Vec3`, or [`Vec3x4`](super::lanes::Vec3x4)
 /// if any component is lanes.
 #[inline]
 pub fn vec3<A: Join3<B, C>, B, C>(x: A, y: B, z: C) -> <A::Out as FloatScalar>::V3
@@ -900,7 +945,7 @@ where
     FloatScalar::vec3(x, y, z)
 }
 
-/// A 4-vector from components that are each `f32` or [`F32x4`]: `Vec4`, or [`Vec4x4`]
+/// A 4-vector from components that are each `f32` or [`F32x4`](super::lanes::F32x4): `Vec4`, or [`Vec4x4`](super::lanes::Vec4x4)
 /// if any component is lanes.
 #[inline]
 pub fn vec4<A: Join4<B, C, D>, B, C, D>(x: A, y: B, z: C, w: D) -> <A::Out as FloatScalar>::V4
@@ -911,19 +956,19 @@ where
     FloatScalar::vec4(x, y, z, w)
 }
 
-/// `s` in both components: `Vec2` for `f32`, [`Vec2x4`] for [`F32x4`].
+/// `s` in both components: `Vec2` for `f32`, [`Vec2x4`](super::lanes::Vec2x4) for [`F32x4`](super::lanes::F32x4).
 #[inline]
 pub fn vec2_splat<S: FloatScalar>(s: S) -> S::V2 {
     S::V2::from_scalar(s)
 }
 
-/// `s` in all three components: `Vec3` for `f32`, [`Vec3x4`] for [`F32x4`].
+/// `s` in all three components: `Vec3` for `f32`, [`Vec3x4`](super::lanes::Vec3x4) for [`F32x4`](super::lanes::F32x4).
 #[inline]
 pub fn vec3_splat<S: FloatScalar>(s: S) -> S::V3 {
     S::V3::from_scalar(s)
 }
 
-/// `s` in all four components: `Vec4` for `f32`, [`Vec4x4`] for [`F32x4`].
+/// `s` in all four components: `Vec4` for `f32`, [`Vec4x4`](super::lanes::Vec4x4) for [`F32x4`](super::lanes::F32x4).
 #[inline]
 pub fn vec4_splat<S: FloatScalar>(s: S) -> S::V4 {
     S::V4::from_scalar(s)
@@ -936,14 +981,14 @@ pub fn vec4_splat<S: FloatScalar>(s: S) -> S::V4 {
 )]
 mod tests {
     use super::*;
-    use crate::dsl::lanes::{lift, Boolx4};
+    use crate::dsl::lanes::{lift, BoolxN, Vec2x4, Vec3x4};
 
     /// Lane values covering signs, zero, fractions and halves.
     const X: [f32; 4] = [-2.5, -0.25, 0.0, 1.75];
     const Y: [f32; 4] = [0.5, -3.0, 2.0, 1.75];
 
     fn xs() -> F32x4 {
-        F32x4(X)
+        F32xN(X)
     }
 
     /// `f` on lanes equals `f` on each lane (NaN-aware).
@@ -975,7 +1020,7 @@ mod tests {
                 }
             }
             assert_eq!(sin(x).to_bits(), x.sin().to_bits(), "scalar call {i}");
-            let mixed = sin(F32x4([x, 0.5, x, x]));
+            let mixed = sin(F32xN([x, 0.5, x, x]));
             assert_eq!(mixed.0[1], 0.5f32.sin());
         }
     }
@@ -1100,17 +1145,17 @@ mod tests {
     fn select_takes_wgsl_argument_order() {
         assert_eq!(select(1.0, 2.0, true), 2.0);
         assert_eq!(select(1.0, 2.0, false), 1.0);
-        let m = Boolx4([true, false, true, false]);
+        let m = BoolxN([true, false, true, false]);
         assert_eq!(
             select(Vec2::ZERO, Vec2::ONE, m).x,
-            F32x4([1.0, 0.0, 1.0, 0.0])
+            F32xN([1.0, 0.0, 1.0, 0.0])
         );
-        assert_eq!(select(0.0, xs(), m), F32x4([X[0], 0.0, X[2], 0.0]));
+        assert_eq!(select(0.0, xs(), m), F32xN([X[0], 0.0, X[2], 0.0]));
     }
 
     #[test]
     fn scalar_and_lane_forms_agree_lane_by_lane() {
-        let (x, y) = (xs(), F32x4(Y));
+        let (x, y) = (xs(), F32xN(Y));
         agrees(abs(x), |i| abs(X[i]));
         agrees(sign(x), |i| sign(X[i]));
         agrees(floor(x), |i| floor(X[i]));
@@ -1161,11 +1206,11 @@ mod tests {
             assert_eq!(vec2(y, x).lane(i), Vec2::new(Y[i], X[i]));
             assert_eq!(vec3_splat(x).lane(i), Vec3::splat(X[i]));
         }
-        let ints = I32x4([-5, 0, 3, i32::MIN]);
-        assert_eq!(abs(ints), I32x4([5, 0, 3, i32::MIN]));
-        assert_eq!(clamp(ints, -1, 2), I32x4([-1, 0, 2, -1]));
-        assert_eq!(sign(ints), I32x4([-1, 0, 1, -1]));
-        assert_eq!(max(U32x4([1, 9, 3, 4]), 4u32), U32x4([4, 9, 4, 4]));
+        let ints = I32xN([-5, 0, 3, i32::MIN]);
+        assert_eq!(abs(ints), I32xN([5, 0, 3, i32::MIN]));
+        assert_eq!(clamp(ints, -1, 2), I32xN([-1, 0, 2, -1]));
+        assert_eq!(sign(ints), I32xN([-1, 0, 1, -1]));
+        assert_eq!(max(U32xN([1, 9, 3, 4]), 4u32), U32xN([4, 9, 4, 4]));
     }
 
     #[test]
@@ -1192,7 +1237,7 @@ mod tests {
     #[test]
     fn mixed_uniform_and_lane_expressions_compile() {
         let x = xs();
-        let uv = Vec2x4::new(F32x4(Y), F32x4::splat(0.5));
+        let uv = Vec2x4::new(F32xN(Y), F32x4::splat(0.5));
         let a = x * 2.0 + uv.x;
         let v = vec3(a, 1.0, a) * 0.5 - Vec3::ONE;
         let w = lift(normalize(v + Vec3::Z) * length(uv) + 2.0 * uv.xyx());
@@ -1232,11 +1277,11 @@ mod tests {
     #[test]
     fn nonlinear_input_shows_fine_differs_from_coarse_in_the_lower_row() {
         // x*y over the quad: [0, 0, 0, 1].
-        let p = F32x4([0.0, 0.0, 0.0, 1.0]);
-        assert_eq!(ddx_fine(p), F32x4([0.0, 0.0, 1.0, 1.0]));
-        assert_eq!(ddx_coarse(p), F32x4([0.0; 4]));
-        assert_eq!(ddy_fine(p), F32x4([0.0, 1.0, 0.0, 1.0]));
-        assert_eq!(ddy_coarse(p), F32x4([0.0; 4]));
+        let p = F32xN([0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(ddx_fine(p), F32xN([0.0, 0.0, 1.0, 1.0]));
+        assert_eq!(ddx_coarse(p), F32xN([0.0; 4]));
+        assert_eq!(ddy_fine(p), F32xN([0.0, 1.0, 0.0, 1.0]));
+        assert_eq!(ddy_coarse(p), F32xN([0.0; 4]));
         assert_ne!(ddx_fine(p).lane(2), ddx_coarse(p).lane(2));
         assert_ne!(ddx_fine(p).lane(3), ddx_coarse(p).lane(3));
     }

@@ -14,7 +14,7 @@
 use glam::{Vec2, Vec4};
 use image::RgbaImage;
 
-use super::lanes::{F32x4, Vec2x4, Vec4x4};
+use super::lanes::{F32xN, Vec2xN, Vec4xN};
 use super::math::rounding::{floor, small_integer_to_i32};
 
 /// How the 8-bit texels of a texture encode color: which GPU format it is uploaded as.
@@ -212,19 +212,19 @@ impl Texture2d {
         }
     }
 
-    /// [`Texture2d::sample`] at the four coordinates of a quad, with the same results
-    /// bit for bit.
+    /// [`Texture2d::sample`] at the `W` coordinates of lanes (one quad or two), with
+    /// the same results bit for bit.
     ///
-    /// Coordinates, texel indices, addressing and weights are computed for the four
+    /// Coordinates, texel indices, addressing and weights are computed for all
     /// lanes together (arrays the compiler turns into SIMD, with `i32` indices); only
     /// the texel reads and their blend are per lane, with the very operations of the
-    /// one-coordinate path. A quad with a coordinate that is not finite or lies more
+    /// one-coordinate path. Lanes with a coordinate that is not finite or lies more
     /// than 2^22 texels out takes the one-coordinate path lane by lane: there the `i64`
     /// indices and the saturation of huge values matter.
     // Always inlined, like the quad twins that call it, so that it is compiled for the
     // caller's instruction set.
     #[inline(always)]
-    pub fn sample_quad(&self, sampler: &Sampler, uv: Vec2x4) -> Vec4x4 {
+    pub fn sample_lanes<const W: usize>(&self, sampler: &Sampler, uv: Vec2xN<W>) -> Vec4xN<W> {
         let (width, height) = (self.width as f32, self.height as f32);
         let u = uv.x.0.map(|c| c * width);
         let v = uv.y.0.map(|c| c * height);
@@ -234,9 +234,9 @@ impl Texture2d {
             .chain(&v)
             .fold(true, |ok, t| ok & (t.abs() < LANE_RANGE));
         if !near || self.texels.len() > u32::MAX as usize {
-            return Vec4x4::from_fn(|l| self.sample(sampler, uv.lane(l)));
+            return Vec4xN::from_fn(|l| self.sample(sampler, uv.lane(l)));
         }
-        let texels: [Vec4; 4] = match sampler.filter {
+        let texels: [Vec4; W] = match sampler.filter {
             Filter::Nearest => {
                 let index = |t: f32| small_integer_to_i32(floor(t));
                 let x = address_lanes(u.map(index), self.width, sampler.address_u);
@@ -247,8 +247,8 @@ impl Texture2d {
                 let u = u.map(|t| t - 0.5);
                 let v = v.map(|t| t - 0.5);
                 let (fu0, fv0) = (u.map(floor), v.map(floor));
-                let fu: [f32; 4] = std::array::from_fn(|l| u[l] - fu0[l]);
-                let fv: [f32; 4] = std::array::from_fn(|l| v[l] - fv0[l]);
+                let fu: [f32; W] = std::array::from_fn(|l| u[l] - fu0[l]);
+                let fv: [f32; W] = std::array::from_fn(|l| v[l] - fv0[l]);
                 let (i, j) = (fu0.map(small_integer_to_i32), fv0.map(small_integer_to_i32));
                 let (mode_u, mode_v) = (sampler.address_u, sampler.address_v);
                 let x0 = address_lanes(i, self.width, mode_u);
@@ -266,15 +266,19 @@ impl Texture2d {
                 })
             }
         };
-        Vec4x4::from(texels)
+        Vec4xN::from(texels)
     }
 
-    /// The index of the first texel of each of four rows (addressed, so in range; the
+    /// The index of the first texel of each of `W` rows (addressed, so in range; the
     /// caller has checked that indices fit `u32`).
     #[inline(always)]
-    fn row_starts(&self, y: [u32; 4]) -> [u32; 4] {
+    fn row_starts<const W: usize>(&self, y: [u32; W]) -> [u32; W] {
         let w = self.width;
-        [y[0] * w, y[1] * w, y[2] * w, y[3] * w]
+        let mut out = y;
+        for r in &mut out {
+            *r *= w;
+        }
+        out
     }
 
     /// The texels at columns `x` of rows starting at `row` (see [`Self::row_starts`]).
@@ -282,7 +286,7 @@ impl Texture2d {
     /// Read without bounds checks: sixteen checked reads a bilinear quad were a tenth of
     /// its sampling cost, and the indices are in range by construction.
     #[inline(always)]
-    fn texels_at(&self, row: [u32; 4], x: [u32; 4]) -> [Vec4; 4] {
+    fn texels_at<const W: usize>(&self, row: [u32; W], x: [u32; W]) -> [Vec4; W] {
         let at = |l: usize| {
             let i = (row[l] + x[l]) as usize;
             debug_assert!(i < self.texels.len());
@@ -291,7 +295,11 @@ impl Texture2d {
             // and every constructor makes `texels.len() == width * height`.
             unsafe { *self.texels.get_unchecked(i) }
         };
-        [at(0), at(1), at(2), at(3)]
+        let mut out = [Vec4::ZERO; W];
+        for (l, texel) in out.iter_mut().enumerate() {
+            *texel = at(l);
+        }
+        out
     }
 
     /// The texel at an index [`address`] produced (always in range).
@@ -365,7 +373,7 @@ fn address(i: i64, size: u32, mode: AddressMode) -> u32 {
     i as u32
 }
 
-/// How far out (in texels) [`Texture2d::sample_quad`] computes indices in `i32`: far
+/// How far out (in texels) [`Texture2d::sample_lanes`] computes indices in `i32`: far
 /// enough that `t - 0.5` and `floor(t) + 1` stay exact, and `i32` addressing equals the
 /// `i64` addressing of the one-coordinate path.
 const LANE_RANGE: f32 = 4_194_304.0;
@@ -374,26 +382,28 @@ const LANE_RANGE: f32 = 4_194_304.0;
 ///
 /// Always inlined and written out per lane with always-inlined helpers (not
 /// `array::map` or closures, which are not always inlined), so that it is compiled for
-/// the caller's instruction set as part of [`Texture2d::sample_quad`]. Clamping is
+/// the caller's instruction set as part of [`Texture2d::sample_lanes`]. Clamping is
 /// `max` then `min` rather than `i32::clamp`, which checks its bounds (the same values:
 /// `size` is at least 1).
 #[inline(always)]
-fn address_lanes(i: [i32; 4], size: u32, mode: AddressMode) -> [u32; 4] {
+fn address_lanes<const W: usize>(i: [i32; W], size: u32, mode: AddressMode) -> [u32; W] {
     let size = size as i32;
     match mode {
-        AddressMode::Repeat if size & (size - 1) == 0 => {
-            let f = wrap_power_of_two;
-            [f(i[0], size), f(i[1], size), f(i[2], size), f(i[3], size)]
-        }
-        AddressMode::Repeat => {
-            let f = wrap;
-            [f(i[0], size), f(i[1], size), f(i[2], size), f(i[3], size)]
-        }
-        AddressMode::ClampToEdge => {
-            let f = clamp_to_edge;
-            [f(i[0], size), f(i[1], size), f(i[2], size), f(i[3], size)]
-        }
+        AddressMode::Repeat if size & (size - 1) == 0 => each_lane(i, size, wrap_power_of_two),
+        AddressMode::Repeat => each_lane(i, size, wrap),
+        AddressMode::ClampToEdge => each_lane(i, size, clamp_to_edge),
     }
+}
+
+/// `f(i, size)` on each lane: a loop of known length over a function item (a type of
+/// its own, so the call is static and inlined).
+#[inline(always)]
+fn each_lane<const W: usize>(i: [i32; W], size: i32, f: impl Fn(i32, i32) -> u32) -> [u32; W] {
+    let mut out = [0; W];
+    for l in 0..W {
+        out[l] = f(i[l], size);
+    }
+    out
 }
 
 #[inline(always)]
@@ -477,9 +487,9 @@ impl Sampler {
     }
 }
 
-/// A texture coordinate, uniform (`Vec2`) or lanes ([`Vec2x4`]).
+/// A texture coordinate, uniform (`Vec2`) or lanes ([`Vec2xN`]).
 pub trait SampleCoord: Copy {
-    /// `Vec4` for a uniform coordinate, [`Vec4x4`] for lanes.
+    /// `Vec4` for a uniform coordinate, [`Vec4xN`] for lanes.
     type Out;
     /// The filtered value at this coordinate, lane by lane.
     fn sample_from(self, texture: &Texture2d, sampler: &Sampler) -> Self::Out;
@@ -493,11 +503,11 @@ impl SampleCoord for Vec2 {
     }
 }
 
-impl SampleCoord for Vec2x4 {
-    type Out = Vec4x4;
+impl<const W: usize> SampleCoord for Vec2xN<W> {
+    type Out = Vec4xN<W>;
     #[inline(always)]
-    fn sample_from(self, texture: &Texture2d, sampler: &Sampler) -> Vec4x4 {
-        texture.sample_quad(sampler, self)
+    fn sample_from(self, texture: &Texture2d, sampler: &Sampler) -> Vec4xN<W> {
+        texture.sample_lanes(sampler, self)
     }
 }
 
@@ -506,7 +516,7 @@ impl SampleCoord for Vec2x4 {
 pub trait MipLevel: Copy {}
 
 impl MipLevel for f32 {}
-impl MipLevel for F32x4 {}
+impl<const W: usize> MipLevel for F32xN<W> {}
 
 /// `textureSample(tex, s, uv)`: the filtered texel at `uv` (see [`Texture2d::sample`]);
 /// lane coordinates give lane results.
@@ -535,6 +545,7 @@ pub fn sample_level<U: SampleCoord, L: MipLevel>(
 )]
 mod tests {
     use super::*;
+    use crate::dsl::lanes::{F32x4, Vec2x4};
 
     /// 4x2 linear texture whose texel (x, y) is (x, y, x + 4y, 1) / 8.
     fn grid() -> Texture2d {
@@ -735,7 +746,7 @@ mod tests {
                         }
                     };
                     let uv: [Vec2; 4] = std::array::from_fn(|_| Vec2::new(coord(), coord()));
-                    let quad = t.sample_quad(s, Vec2x4::from(uv));
+                    let quad = t.sample_lanes(s, Vec2x4::from(uv));
                     for l in 0..4 {
                         let (a, b) = (quad.lane(l), t.sample(s, uv[l]));
                         assert_eq!(

@@ -180,3 +180,115 @@ pub fn toon_fs(
     };
     vec4(color.x, color.y, color.z, 1.0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::program::effects::Effect;
+    use crate::program::numerics::RampFilter;
+    use crate::test_rng::Xorshift64;
+
+    /// Bit patterns of four colours, so that NaN and -0.0 compare as what they are.
+    fn bits(c: Vec4x4) -> [[u32; 4]; 4] {
+        std::array::from_fn(|l| c.lane(l).to_array().map(f32::to_bits))
+    }
+
+    #[test]
+    fn the_pair_twin_gives_each_lane_the_bits_of_the_quad_twin() {
+        let mut rng = Xorshift64::new(0x9e37_79b9_7f4a_7c15);
+        let texture = |rng: &mut Xorshift64| {
+            let texels: Vec<[u8; 4]> = (0..13 * 7)
+                .map(|_| std::array::from_fn(|_| (rng.next_u64() >> 56) as u8))
+                .collect();
+            Texture2d::from_fn(13, 7, ColorSpace::Srgb, |x, y| {
+                texels[(y * 13 + x) as usize]
+            })
+            .unwrap()
+        };
+        let (diffuse, ramp, emission) = (texture(&mut rng), texture(&mut rng), texture(&mut rng));
+        let (linear, clamped) = (Sampler::linear_repeat(), Sampler::linear_clamp());
+        let scene = SceneUniforms {
+            model: Mat4::IDENTITY,
+            view_proj: Mat4::IDENTITY,
+            normal_matrix: Mat3::IDENTITY,
+            camera_position: Vec3::new(0.3, 1.5, 4.0),
+            light_direction: Vec3::new(0.4, 0.8, 0.2),
+        };
+        let material = Material {
+            ht_pattern_angle: 0.7,
+            ..Material::default()
+        };
+        // Lane values spread over the screen and the texture, with quads whose lanes
+        // differ by a pixel's step, as a rasterizer's do, and some far apart.
+        let quad = |rng: &mut Xorshift64| {
+            let mut unit = |scale: f32| (rng.next_unit() * 2.0 - 1.0) * scale;
+            let (p, n, uv) = (
+                Vec3::new(unit(3.0), unit(3.0), unit(3.0)),
+                Vec3::new(unit(1.0), unit(1.0), unit(1.0)),
+                Vec2::new(unit(2.0), unit(2.0)),
+            );
+            let (s, step) = (
+                Vec4::new(unit(1.0), unit(1.0), 0.5, 1.0 + unit(0.5)),
+                unit(0.02),
+            );
+            let at = |l: usize| (l % 2) as f32 * step + (l / 2) as f32 * step * 0.5;
+            ToonVaryingsLanes {
+                clip: Vec4x4::from_fn(|l| s + at(l)),
+                world_position: Vec3x4::from_fn(|l| p + at(l)),
+                normal: Vec3x4::from_fn(|l| n - at(l)),
+                uv: Vec2x4::from_fn(|l| uv + at(l)),
+                screen: Vec4x4::from_fn(|l| s + at(l)),
+            }
+        };
+        let mut checked = 0;
+        for effects in (0..1 << Effect::ALL.len()).map(|mask: u32| {
+            let on: Vec<Effect> = (Effect::ALL.iter().enumerate())
+                .filter(|(i, _)| mask & 1 << i != 0)
+                .map(|(_, &e)| e)
+                .collect();
+            Effects::from_list(&on)
+        }) {
+            for (halftone_aa, gamma) in HalftoneAa::ALL.iter().zip(GammaCurve::ALL.iter().cycle()) {
+                let numerics = Numerics {
+                    halftone_aa: *halftone_aa,
+                    gamma: *gamma,
+                    ramp_filter: RampFilter::default(),
+                };
+                let (a, b) = (quad(&mut rng), quad(&mut rng));
+                let shade = |v| {
+                    toon_fs::quad(
+                        effects, numerics, v, scene, material, &diffuse, &ramp, &emission, &linear,
+                        &clamped,
+                    )
+                };
+                let pair = ToonVaryingsLanes {
+                    clip: Vec4x8::from_quads(a.clip, b.clip),
+                    world_position: Vec3x8::from_quads(a.world_position, b.world_position),
+                    normal: Vec3x8::from_quads(a.normal, b.normal),
+                    uv: Vec2x8::from_quads(a.uv, b.uv),
+                    screen: Vec4x8::from_quads(a.screen, b.screen),
+                };
+                let (pa, pb) = toon_fs::pair(
+                    effects, numerics, pair, scene, material, &diffuse, &ramp, &emission, &linear,
+                    &clamped,
+                )
+                .quads();
+                assert_eq!(
+                    bits(pa),
+                    bits(shade(a)),
+                    "{effects:?} {numerics:?}, first quad"
+                );
+                assert_eq!(
+                    bits(pb),
+                    bits(shade(b)),
+                    "{effects:?} {numerics:?}, second quad"
+                );
+                // A pair of two different quads: the halftone's derivatives differ
+                // between them, so a pair that mixed its quads' lanes would fail.
+                assert_ne!(bits(pa), bits(pb));
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 64 * 7);
+    }
+}

@@ -1,18 +1,23 @@
-//! The quads of one triangle that passed the depth test, waiting to be shaded together.
+//! The quads of one draw that passed the depth test, waiting to be shaded together.
 //!
 //! A fragment stage called once per quad redoes, per quad, the work that is the same for
 //! every quad of a draw: loading its bindings, the parts of the shading that depend on
 //! uniforms only (a normalized light direction, a pattern angle), the call itself. Given
 //! a batch, the stage runs them once and then loops over the quads
-//! ([`super::FragmentStage::shade_batch`]); the toon pass's stage does. Stages that gain
-//! nothing from it (`FragmentStage::BATCHED` false: a closure) have
-//! each quad shaded and written as soon as it passes the depth test, since holding
+//! ([`super::FragmentStage::shade_batch`]); the toon pass's stage does, two quads at a
+//! time. Stages that gain nothing from it (`FragmentStage::BATCHED` false: a closure)
+//! have each quad shaded and written as soon as it passes the depth test, since holding
 //! quads back costs more than a loop of calls saves.
 //!
-//! Holding quads back does not change the picture: the quads of one triangle cover
-//! disjoint pixels, so none reads a depth another of them writes. The rasterizer fills a
-//! batch from one triangle only and shades and writes it before the next triangle is
-//! tested (or when it is full).
+//! A batch holds quads of as many triangles as come before it is full: most triangles
+//! of a frame give a quad or two, too few to fill one. Holding them back does not change
+//! the picture:
+//! - a quad's depth is known when it passes the test (no stage writes depth), so it is
+//!   written then, and the next triangles are tested against it as if it had been shaded;
+//! - colours are written in the order the quads passed, so where quads of two triangles
+//!   cover one pixel, the later one's colour stays, as it does quad by quad.
+//!
+//! The last quads of a draw are shaded at the end of its pass over a band.
 
 #[cfg(test)]
 use std::cell::Cell;
@@ -49,7 +54,7 @@ pub(super) struct QuadWrite {
     pub(super) z: [f32; 4],
 }
 
-/// Up to [`BATCH`] quads of one triangle, with where each is written.
+/// Up to [`BATCH`] quads of one draw, with where each is written.
 pub(super) struct QuadBatch<const N: usize> {
     quads: [QuadInput<N>; BATCH],
     writes: [QuadWrite; BATCH],

@@ -37,7 +37,7 @@ use super::coverage::{Edges, Run, RunLanes};
 use super::cpu_features;
 use super::interpolate::Interpolants;
 use super::target::{encode_unorm8, encode_unorm8_quad, Band, Target};
-use crate::dsl::lanes::{Boolx4, F32x4, Vec4x4};
+use crate::dsl::lanes::{Boolx4, BoolxN, F32x4, F32xN, Vec4x4};
 
 /// Fractional bits of snapped window coordinates.
 pub const FIXED_ORDER: u32 = 8;
@@ -100,9 +100,10 @@ pub trait FragmentStage<const N: usize>: Sync {
     }
 
     /// [`Self::shade`] of each of `quads` into the same place of `out` (as long as
-    /// `quads`). The rasterizer hands over the quads of one triangle that passed the
-    /// depth test together, so that a stage can do what is the same for all of them
-    /// once (see `sim::batch`); this default shades them one by one.
+    /// `quads`). The rasterizer hands over quads of one draw that passed the depth
+    /// test together (of one triangle or several, in the order they passed), so that a
+    /// stage can do what is the same for all of them once (see `sim::batch`); this
+    /// default shades them one by one.
     #[inline(always)]
     fn shade_batch(&self, quads: &[QuadInput<N>], out: &mut [Vec4x4]) {
         for (quad, color) in quads.iter().zip(out) {
@@ -207,12 +208,10 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         for (&[first, last], tri) in self.rows.iter().zip(&self.triangles) {
             if last >= y0 && first < y1 {
                 self.raster_triangle(tri, band, &mut lanes, uniform, &mut batch);
-                // Before the next triangle is tested: it may cover the same pixels.
-                if F::BATCHED {
-                    self.shade_and_write(band, &mut batch);
-                }
             }
         }
+        // A batch holds quads of several triangles; the last ones are shaded here.
+        self.shade_and_write(band, &mut batch);
     }
 
     /// [`Self::raster_band_body`] compiled with AVX2 and FMA.
@@ -263,8 +262,15 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
                     let (quad, write) = self.quad_input(tri, band, qx, qy as u32, mask, z);
                     if !F::BATCHED {
                         let color = self.fragment.shade(&quad);
-                        self.write_shaded(band, &write, &color);
-                    } else if batch.push(quad, write) {
+                        self.write_shaded(band, &write, &color, self.depth_write);
+                        continue;
+                    }
+                    // The depth now, so that the next triangles are tested against
+                    // it; the colour when the batch is shaded (see `sim::batch`).
+                    if self.depth_write {
+                        band.write_quad_depth(write.base, covered_lanes(mask), z);
+                    }
+                    if batch.push(quad, write) {
                         self.shade_and_write(band, batch);
                     }
                 }
@@ -292,17 +298,17 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         let values = tri.interp.quad(&x, &y);
         let mut varyings = [F32x4::default(); N];
         for (v, a) in varyings.iter_mut().zip(values.varyings) {
-            *v = F32x4(a);
+            *v = F32xN(a);
         }
         let quad = QuadInput {
             x: qx,
             y: qy,
-            covered: Boolx4(covered_lanes(covered)),
+            covered: BoolxN(covered_lanes(covered)),
             position: Vec4x4 {
-                x: F32x4([xf + 0.5, xf + 1.5, xf + 0.5, xf + 1.5]),
-                y: F32x4([yf + 0.5, yf + 0.5, yf + 1.5, yf + 1.5]),
-                z: F32x4(z),
-                w: F32x4(values.oow),
+                x: F32xN([xf + 0.5, xf + 1.5, xf + 0.5, xf + 1.5]),
+                y: F32xN([yf + 0.5, yf + 0.5, yf + 1.5, yf + 1.5]),
+                z: F32xN(z),
+                w: F32xN(values.oow),
             },
             varyings,
         };
@@ -320,23 +326,31 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         let mut shaded = [Vec4x4::default(); BATCH];
         let shaded = &mut shaded[..quads.len()];
         self.fragment.shade_batch(quads, shaded);
+        // In the order the quads passed their tests, so that where two triangles'
+        // quads cover a pixel, the later one's colour stays.
         for (write, color) in writes.iter().zip(shaded.iter()) {
-            self.write_shaded(band, write, color);
+            self.write_shaded(band, write, color, false);
         }
         batch.clear();
     }
 
     /// Writes the covered lanes of a shaded quad: its colour encoded, and its depth if
-    /// the pass writes depth.
+    /// `with_depth` (a batched quad's depth is written when it passes its test).
     #[inline(always)]
-    fn write_shaded(&self, band: &mut Band<'_>, write: &QuadWrite, color: &Vec4x4) {
+    fn write_shaded(
+        &self,
+        band: &mut Band<'_>,
+        write: &QuadWrite,
+        color: &Vec4x4,
+        with_depth: bool,
+    ) {
         let QuadWrite { base, covered, z } = *write;
         let lanes = covered_lanes(covered);
         if band.keeps_linear() {
             band.write_linear_quad(base, lanes, color);
         }
         let rgba = encode_unorm8_quad(color);
-        let depth = self.depth_write.then_some(z);
+        let depth = with_depth.then_some(z);
         if covered == 0b1111 {
             band.write_whole_quad(base, rgba, depth);
         } else {
@@ -840,7 +854,7 @@ mod tests {
         assert_eq!(calls.len(), 1);
         let q = calls[0];
         assert_eq!((q.x, q.y), (4, 4));
-        assert_eq!(q.covered, Boolx4([false, false, false, true]));
+        assert_eq!(q.covered, BoolxN([false, false, false, true]));
         for (l, expected) in [4.5f32, 5.5, 4.5, 5.5].into_iter().enumerate() {
             assert!((q.varyings[0].0[l] - expected).abs() < 1e-4, "{q:?}");
             assert_eq!(q.position.x.0[l], expected);

@@ -281,6 +281,19 @@ impl Band<'_> {
         }
     }
 
+    /// Writes the depths `z` of the `covered` lanes of the quad whose upper-left pixel
+    /// is at `index`, ahead of its colour (see `sim::batch`).
+    #[inline(always)]
+    pub(crate) fn write_quad_depth(&mut self, index: usize, covered: [bool; 4], z: [f32; 4]) {
+        let w = self.width as usize;
+        let at = [index, index + 1, index + w, index + w + 1];
+        for l in 0..4 {
+            if covered[l] {
+                self.depth[at[l]] = z[l];
+            }
+        }
+    }
+
     /// Writes the lanes of a quad (upper-left pixel at `index`) where `covered`: the
     /// encoded colour, and the depth if given. Covered lanes are inside the band.
     #[inline(always)]

@@ -18,7 +18,7 @@ use super::raster::{
 };
 use super::target::Target;
 use super::{ClipVertex, SimError, SimOptions, MAX_SIZE};
-use crate::dsl::lanes::{Vec2x4, Vec3x4, Vec4x4};
+use crate::dsl::lanes::{Vec2x4, Vec2x8, Vec3x4, Vec3x8, Vec4x4, Vec4x8};
 use crate::dsl::texture::Sampler;
 use crate::program::effects::Effects;
 use crate::program::interface::{bindings, Material, SceneUniforms, ToonVertex};
@@ -97,15 +97,45 @@ fn toon_fragment_batch_wide(
     toon_fragment_batch_body(cx, quads, out);
 }
 
+///
+/// The quads are shaded two at a time, through `toon_fs::pair`: eight lanes fill the
+/// 256-bit registers of AVX2, where one quad fills half. Each lane gets the bits the
+/// quad twin gives it (every lane operation is lane by lane, and derivatives stay
+/// within each quad), so pairing changes no pixel. An odd last quad goes through the
+/// quad twin.
 #[inline(always)]
 fn toon_fragment_batch_body(
     cx: &ToonContext<'_>,
     quads: &[QuadInput<TOON_VARYINGS>],
     out: &mut [Vec4x4],
 ) {
-    for (quad, color) in quads.iter().zip(out) {
+    let mut pairs = quads.chunks_exact(2);
+    let mut colors = out.chunks_exact_mut(2);
+    for (pair, color) in (&mut pairs).zip(&mut colors) {
+        let (a, b) = toon_fragment_pair_body(cx, pair_lanes(&pair[0], &pair[1])).quads();
+        color[0] = a;
+        color[1] = b;
+    }
+    if let ([quad], [color]) = (pairs.remainder(), colors.into_remainder()) {
         *color = toon_fragment_body(cx, lanes(quad));
     }
+}
+
+/// `toon_fs`'s pair twin on two quads' varyings (see [`toon_fragment_batch_body`]).
+#[inline(always)]
+fn toon_fragment_pair_body(cx: &ToonContext<'_>, v: ToonVaryingsLanes<8>) -> Vec4x8 {
+    toon_fs::pair(
+        cx.effects,
+        cx.numerics,
+        v,
+        cx.uniforms,
+        cx.material,
+        &cx.maps.diffuse,
+        &cx.maps.ramp,
+        &cx.maps.emission,
+        &cx.linear_sampler,
+        &cx.ramp_sampler,
+    )
 }
 
 #[inline(always)]
@@ -133,6 +163,18 @@ fn flatten(v: &ToonVaryings) -> ClipVertex<TOON_VARYINGS> {
     ClipVertex {
         position: v.clip,
         varyings: [p.x, p.y, p.z, n.x, n.y, n.z, uv.x, uv.y, s.x, s.y, s.z, s.w],
+    }
+}
+
+/// The varyings of two quads as eight lanes: `a`'s in lanes 0 to 3, `b`'s in 4 to 7.
+fn pair_lanes(a: &QuadInput<TOON_VARYINGS>, b: &QuadInput<TOON_VARYINGS>) -> ToonVaryingsLanes<8> {
+    let (a, b) = (lanes(a), lanes(b));
+    ToonVaryingsLanes {
+        clip: Vec4x8::from_quads(a.clip, b.clip),
+        world_position: Vec3x8::from_quads(a.world_position, b.world_position),
+        normal: Vec3x8::from_quads(a.normal, b.normal),
+        uv: Vec2x8::from_quads(a.uv, b.uv),
+        screen: Vec4x8::from_quads(a.screen, b.screen),
     }
 }
 

@@ -53,7 +53,8 @@ fn strip_param_attrs(item: &mut syn::ItemFn) {
     }
 }
 
-fn quad_param(p: &Param) -> (TokenStream, TokenStream) {
+fn twin_param(p: &Param, twin: quad::Twin) -> (TokenStream, TokenStream) {
+    let w = twin.width_lit();
     let name = &p.name;
     if p.specialize {
         let ParamType::Value(t) = &p.ty else {
@@ -66,8 +67,8 @@ fn quad_param(p: &Param) -> (TokenStream, TokenStream) {
         ParamType::Value(t) => {
             let m = p.mutable.then(|| quote!(mut));
             (
-                quote! { #name: impl ::core::convert::Into<::toon_core::dsl::Lanes<#t>> },
-                quote! { let #m #name: ::toon_core::dsl::Lanes<#t> = #name.into(); },
+                quote! { #name: impl ::core::convert::Into<::toon_core::dsl::Lanes<#t, #w>> },
+                quote! { let #m #name: ::toon_core::dsl::Lanes<#t, #w> = #name.into(); },
             )
         }
     }
@@ -117,13 +118,26 @@ pub fn expand(f: Function) -> TokenStream {
     let name_str = name.to_string();
     let mut errors = Vec::new();
 
-    // The quad twin.
-    let (quad_params, quad_converts): (Vec<_>, Vec<_>) = f.params.iter().map(quad_param).unzip();
-    let quad_result = f
-        .result
-        .as_ref()
-        .map(|t| quote! { -> ::toon_core::dsl::Lanes<#t> });
-    let quad_body = quad::body(&f.body, f.result.is_some());
+    // The lane twins.
+    let twin = |twin: quad::Twin| {
+        let (params, converts): (Vec<_>, Vec<_>) =
+            f.params.iter().map(|p| twin_param(p, twin)).unzip();
+        let w = twin.width_lit();
+        let result = f
+            .result
+            .as_ref()
+            .map(|t| quote! { -> ::toon_core::dsl::Lanes<#t, #w> });
+        let body = quad::body(&f.body, f.result.is_some(), twin);
+        let name = twin.ident();
+        quote! {
+            pub fn #name(#(#params),*) #result {
+                #(#converts)*
+                #body
+            }
+        }
+    };
+    let quad_twin = twin(quad::QUAD);
+    let pair_twin = twin(quad::PAIR);
 
     // The IR builder. `#[specialize]` parameters are arguments of `ir` itself.
     let ir_params: Vec<_> = f
@@ -245,10 +259,14 @@ pub fn expand(f: Function) -> TokenStream {
             // CPU simulator's fragment stage, see `toon_core::sim`) compiles the whole
             // twin, callees included, that way.
             #[inline(always)]
-            pub fn quad(#(#quad_params),*) #quad_result {
-                #(#quad_converts)*
-                #quad_body
-            }
+            #quad_twin
+
+            /// The same function on two 2x2 quads at once, eight lanes: lanes 0 to 3 are
+            /// the first quad and 4 to 7 the second, each in quad order. Each lane gets
+            /// the bits `quad` gives it; derivatives stay within each quad.
+            // Always inlined, as `quad` is.
+            #[inline(always)]
+            #pair_twin
 
             #ir_fn
             #ir_call

@@ -1,7 +1,8 @@
-//! The 2x2-quad twin: the same body over lane types.
+//! The lane twins: the same body over lane types, on one 2x2 quad (`quad`, four lanes)
+//! or two (`pair`, eight lanes).
 //!
 //! Every local becomes a lane value (`lift`), comparisons and logic go through the lane
-//! functions, calls go to the callees' `quad` twins, and control flow that may diverge
+//! functions, calls go to the callees' twins of the same width, and control flow that may diverge
 //! between lanes runs under an execution mask `__m`: both branches run, assignments
 //! merge into the active lanes only, and a `return` retires its lanes into `__ret`.
 
@@ -64,27 +65,68 @@ fn if_has_return(i: &If) -> bool {
         }
 }
 
+/// One lane twin of a function: its name and how many lanes it runs on.
+#[derive(Clone, Copy)]
+pub struct Twin {
+    /// The associated function's name (`quad`, `pair`), also the callees' twin it calls.
+    pub name: &'static str,
+    /// Lanes per value: 4 (one quad) or 8 (two quads).
+    pub width: usize,
+}
+
+/// One 2x2 quad.
+pub const QUAD: Twin = Twin {
+    name: "quad",
+    width: 4,
+};
+
+/// Two 2x2 quads side by side, so that one 8-lane register holds a value of both.
+pub const PAIR: Twin = Twin {
+    name: "pair",
+    width: 8,
+};
+
+impl Twin {
+    /// The width as a literal (`4`, `8`), for `Lanes<T, W>` and the lane functions.
+    pub fn width_lit(self) -> TokenStream {
+        let w = proc_macro2::Literal::usize_unsuffixed(self.width);
+        quote! { #w }
+    }
+
+    /// The twin's name as an identifier.
+    pub fn ident(self) -> syn::Ident {
+        format_ident!("{}", self.name)
+    }
+}
+
 pub struct QuadCx {
     /// Whether `__m` (the execution mask) is in scope.
     masked: bool,
     /// Whether the function returns early (so `__ret`/`__done` exist).
     returns: bool,
+    /// The twin being written.
+    twin: Twin,
 }
 
-/// The body of the quad twin; `result` is the lane type of the result, if any.
-pub fn body(block: &Block, has_result: bool) -> TokenStream {
+/// The body of a lane twin; `result` is the lane type of the result, if any.
+pub fn body(block: &Block, has_result: bool, twin: Twin) -> TokenStream {
     let l = lanes();
+    let w = twin.width_lit();
     let masked = needs_mask(block);
     let returns = has_return(block);
-    let cx = QuadCx { masked, returns };
+    let cx = QuadCx {
+        masked,
+        returns,
+        twin,
+    };
     let mut out = TokenStream::new();
     if masked {
-        out.extend(quote! { let __m = #l::mask_all(); });
+        out.extend(quote! { let __m = #l::mask_all::<#w>(); });
     }
     if returns {
         out.extend(quote! {
             let mut __ret = ::core::default::Default::default();
-            let mut __done = #l::Boolx4::splat(false);
+            let mut __done = #l::BoolxN::<#w>::splat(false);
         });
     }
     out.extend(stmts(&block.stmts, &cx));
@@ -95,7 +137,7 @@ pub fn body(block: &Block, has_result: bool) -> TokenStream {
         }
         (Some(tail), false, true) => {
             let t = expr(tail, &cx);
-            out.extend(quote! { #l::lift(#t) });
+            out.extend(quote! { #l::lift::<#w, _>(#t) });
         }
         (Some(tail), false, false) => {
             let t = expr(tail, &cx);
@@ -137,10 +179,11 @@ fn stmt(s: &Stmt, cx: &QuadCx) -> TokenStream {
         } => {
             let init = expr(init, cx);
             let m = mutable.then(|| quote!(mut));
+            let w = cx.twin.width_lit();
             let ty = ty
                 .as_ref()
-                .map(|t| quote! { : ::toon_core::dsl::Lanes<#t> });
-            quote! { let #m #name #ty = #l::lift(#init); }
+                .map(|t| quote! { : ::toon_core::dsl::Lanes<#t, #w> });
+            quote! { let #m #name #ty = #l::lift::<#w, _>(#init); }
         }
         Stmt::Assign {
             place,
@@ -231,6 +274,7 @@ fn if_stmt(i: &If, cx: &QuadCx) -> TokenStream {
     let inner = QuadCx {
         masked: true,
         returns: cx.returns,
+        twin: cx.twin,
     };
     let then = block(&i.then, &inner);
     let otherwise = match &i.otherwise {
@@ -321,7 +365,8 @@ fn expr(e: &Expr, cx: &QuadCx) -> TokenStream {
         }
         Expr::Call(path, args, span) => {
             let args = args.iter().map(|a| expr(a, cx));
-            quote_spanned! {*span=> #path::quad(#(#args),*) }
+            let twin = cx.twin.ident();
+            quote_spanned! {*span=> #path::#twin(#(#args),*) }
         }
         Expr::Ctor(width, splat, args, span) => {
             let f = if *splat {
@@ -334,9 +379,10 @@ fn expr(e: &Expr, cx: &QuadCx) -> TokenStream {
         }
         Expr::Struct(path, fields, span) => {
             let lp = lanes_path(path);
+            let w = cx.twin.width_lit();
             let fields = fields.iter().map(|(n, v)| {
                 let v = expr(v, cx);
-                quote! { #n: #l::lift(#v) }
+                quote! { #n: #l::lift::<#w, _>(#v) }
             });
             quote_spanned! {*span=> #lp { #(#fields),* } }
         }

@@ -8,11 +8,11 @@
 //! bringing the traits into scope with `use toon_core::dsl::*` never changes what
 //! `a.lt(&b)` or `a.eq(&b)` means in ordinary code.
 
-use super::{Boolx4, F32x4, I32x4, U32x4};
+use super::{BoolxN, F32xN, I32xN, U32xN};
 
 /// `==` and `!=` with a lane mask as result when either side is lanes.
 pub trait CompareEq<B> {
-    /// `bool` for two uniform operands, [`Boolx4`] otherwise.
+    /// `bool` for two uniform operands, [`Boolx4`](super::Boolx4) otherwise.
     type Mask;
     /// `self == b`, lane by lane.
     fn cmp_eq(self, b: B) -> Self::Mask;
@@ -90,90 +90,90 @@ macro_rules! compare_impls {
         compare_impls!(@ord_lanes $L, $L, $T);
     };
     (@eq_lanes $L:ty, $A:ty, $B:ty) => {
-        impl CompareEq<$B> for $A {
-            type Mask = Boolx4;
+        impl<const W: usize> CompareEq<$B> for $A {
+            type Mask = BoolxN<W>;
             #[inline]
-            fn cmp_eq(self, b: $B) -> Boolx4 {
+            fn cmp_eq(self, b: $B) -> BoolxN<W> {
                 let (a, b): ($L, $L) = (self.into(), b.into());
-                Boolx4(core::array::from_fn(|i| a.0[i] == b.0[i]))
+                BoolxN(core::array::from_fn(|i| a.0[i] == b.0[i]))
             }
             #[inline]
-            fn cmp_ne(self, b: $B) -> Boolx4 {
+            fn cmp_ne(self, b: $B) -> BoolxN<W> {
                 let (a, b): ($L, $L) = (self.into(), b.into());
-                Boolx4(core::array::from_fn(|i| a.0[i] != b.0[i]))
+                BoolxN(core::array::from_fn(|i| a.0[i] != b.0[i]))
             }
         }
     };
     (@ord_lanes $L:ty, $A:ty, $B:ty) => {
-        impl Compare<$B> for $A {
+        impl<const W: usize> Compare<$B> for $A {
             #[inline]
-            fn cmp_lt(self, b: $B) -> Boolx4 {
+            fn cmp_lt(self, b: $B) -> BoolxN<W> {
                 let (a, b): ($L, $L) = (self.into(), b.into());
-                Boolx4(core::array::from_fn(|i| a.0[i] < b.0[i]))
+                BoolxN(core::array::from_fn(|i| a.0[i] < b.0[i]))
             }
             #[inline]
-            fn cmp_le(self, b: $B) -> Boolx4 {
+            fn cmp_le(self, b: $B) -> BoolxN<W> {
                 let (a, b): ($L, $L) = (self.into(), b.into());
-                Boolx4(core::array::from_fn(|i| a.0[i] <= b.0[i]))
+                BoolxN(core::array::from_fn(|i| a.0[i] <= b.0[i]))
             }
             #[inline]
-            fn cmp_gt(self, b: $B) -> Boolx4 {
+            fn cmp_gt(self, b: $B) -> BoolxN<W> {
                 let (a, b): ($L, $L) = (self.into(), b.into());
-                Boolx4(core::array::from_fn(|i| a.0[i] > b.0[i]))
+                BoolxN(core::array::from_fn(|i| a.0[i] > b.0[i]))
             }
             #[inline]
-            fn cmp_ge(self, b: $B) -> Boolx4 {
+            fn cmp_ge(self, b: $B) -> BoolxN<W> {
                 let (a, b): ($L, $L) = (self.into(), b.into());
-                Boolx4(core::array::from_fn(|i| a.0[i] >= b.0[i]))
+                BoolxN(core::array::from_fn(|i| a.0[i] >= b.0[i]))
             }
         }
     };
 }
 
-compare_impls!(ord f32, F32x4);
-compare_impls!(ord i32, I32x4);
-compare_impls!(ord u32, U32x4);
-compare_impls!(eq bool, Boolx4);
+compare_impls!(ord f32, F32xN<W>);
+compare_impls!(ord i32, I32xN<W>);
+compare_impls!(ord u32, U32xN<W>);
+compare_impls!(eq bool, BoolxN<W>);
 
-/// `a < b`: `bool` for uniform operands, [`Boolx4`] when either is lanes.
+/// `a < b`: `bool` for uniform operands, [`Boolx4`](super::Boolx4) when either is lanes.
 #[inline]
 pub fn lt<A: Compare<B>, B>(a: A, b: B) -> A::Mask {
     a.cmp_lt(b)
 }
 
-/// `a <= b`: `bool` for uniform operands, [`Boolx4`] when either is lanes.
+/// `a <= b`: `bool` for uniform operands, [`Boolx4`](super::Boolx4) when either is lanes.
 #[inline]
 pub fn le<A: Compare<B>, B>(a: A, b: B) -> A::Mask {
     a.cmp_le(b)
 }
 
-/// `a > b`: `bool` for uniform operands, [`Boolx4`] when either is lanes.
+/// `a > b`: `bool` for uniform operands, [`Boolx4`](super::Boolx4) when either is lanes.
 #[inline]
 pub fn gt<A: Compare<B>, B>(a: A, b: B) -> A::Mask {
     a.cmp_gt(b)
 }
 
-/// `a >= b`: `bool` for uniform operands, [`Boolx4`] when either is lanes.
+/// `a >= b`: `bool` for uniform operands, [`Boolx4`](super::Boolx4) when either is lanes.
 #[inline]
 pub fn ge<A: Compare<B>, B>(a: A, b: B) -> A::Mask {
     a.cmp_ge(b)
 }
 
-/// `a == b`: `bool` for uniform operands, [`Boolx4`] when either is lanes.
+/// `a == b`: `bool` for uniform operands, [`Boolx4`](super::Boolx4) when either is lanes.
 #[inline]
 pub fn eq<A: CompareEq<B>, B>(a: A, b: B) -> A::Mask {
     a.cmp_eq(b)
 }
 
-/// `a != b`: `bool` for uniform operands, [`Boolx4`] when either is lanes.
+/// `a != b`: `bool` for uniform operands, [`Boolx4`](super::Boolx4) when either is lanes.
 #[inline]
 pub fn ne<A: CompareEq<B>, B>(a: A, b: B) -> A::Mask {
     a.cmp_ne(b)
 }
 
-/// `&&` and `||` for any mix of `bool` and [`Boolx4`].
+/// `&&` and `||` for any mix of `bool` and [`Boolx4`](super::Boolx4).
 pub trait Logic<B> {
-    /// `bool` for two `bool`s, [`Boolx4`] otherwise.
+    /// `bool` for two `bool`s, [`Boolx4`](super::Boolx4) otherwise.
     type Out;
     /// Lane-wise and; both sides are already evaluated.
     fn logic_and(self, b: B) -> Self::Out;
@@ -195,21 +195,21 @@ impl Logic<bool> for bool {
 
 macro_rules! logic_lanes {
     ($(($A:ty, $B:ty)),+) => {$(
-        impl Logic<$B> for $A {
-            type Out = Boolx4;
+        impl<const W: usize> Logic<$B> for $A {
+            type Out = BoolxN<W>;
             #[inline]
-            fn logic_and(self, b: $B) -> Boolx4 {
+            fn logic_and(self, b: $B) -> BoolxN<W> {
                 self & b
             }
             #[inline]
-            fn logic_or(self, b: $B) -> Boolx4 {
+            fn logic_or(self, b: $B) -> BoolxN<W> {
                 self | b
             }
         }
     )+};
 }
 
-logic_lanes!((Boolx4, Boolx4), (Boolx4, bool), (bool, Boolx4));
+logic_lanes!((BoolxN<W>, BoolxN<W>), (BoolxN<W>, bool), (bool, BoolxN<W>));
 
 /// `a && b` without short-circuit: a quad evaluates both sides (the pixels that need
 /// `b` may be a subset), so `b` must not have side effects the scalar form would skip.
@@ -260,10 +260,10 @@ macro_rules! cast_impls {
             }
         }
 
-        impl CastTo<$T> for $SL {
-            type Out = $TL;
+        impl<const W: usize> CastTo<$T> for $SL<W> {
+            type Out = $TL<W>;
             #[inline]
-            fn cast_to(self) -> $TL {
+            fn cast_to(self) -> $TL<W> {
                 $TL(self.0.map(|x| x as $T))
             }
         }
@@ -271,21 +271,21 @@ macro_rules! cast_impls {
 }
 
 cast_impls! {
-    f32, F32x4 => f32, F32x4;
-    f32, F32x4 => i32, I32x4;
-    f32, F32x4 => u32, U32x4;
-    i32, I32x4 => f32, F32x4;
-    i32, I32x4 => i32, I32x4;
-    i32, I32x4 => u32, U32x4;
-    u32, U32x4 => f32, F32x4;
-    u32, U32x4 => i32, I32x4;
-    u32, U32x4 => u32, U32x4;
-    bool, Boolx4 => i32, I32x4;
-    bool, Boolx4 => u32, U32x4;
+    f32, F32xN => f32, F32xN;
+    f32, F32xN => i32, I32xN;
+    f32, F32xN => u32, U32xN;
+    i32, I32xN => f32, F32xN;
+    i32, I32xN => i32, I32xN;
+    i32, I32xN => u32, U32xN;
+    u32, U32xN => f32, F32xN;
+    u32, U32xN => i32, I32xN;
+    u32, U32xN => u32, U32xN;
+    bool, BoolxN => i32, I32xN;
+    bool, BoolxN => u32, U32xN;
 }
 
 /// `e as T` for `T` in {`f32`, `i32`, `u32`}: Rust's `as` on uniform values, lane by
-/// lane on lanes (`cast::<i32, _>(F32x4)` is an [`I32x4`]).
+/// lane on lanes (`cast::<i32, _>(F32x4)` is an [`I32x4`](super::I32x4)).
 #[inline]
 pub fn cast<T, E: CastTo<T>>(e: E) -> E::Out {
     e.cast_to()
@@ -298,7 +298,7 @@ pub fn cast<T, E: CastTo<T>>(e: E) -> E::Out {
 )]
 mod tests {
     use super::*;
-    use crate::dsl::lanes::select_if;
+    use crate::dsl::lanes::{select_if, F32x4};
 
     #[test]
     fn uniform_comparisons_stay_bool() {
@@ -313,21 +313,21 @@ mod tests {
 
     #[test]
     fn lane_comparisons_mix_with_uniform_and_literals() {
-        let x = F32x4([0.0, 1.0, 2.0, f32::NAN]);
-        assert_eq!(lt(x, 1.5), Boolx4([true, true, false, false]));
-        assert_eq!(ge(1.0, x), Boolx4([true, true, false, false]));
-        assert_eq!(ne(x, x), Boolx4([false, false, false, true]));
+        let x = F32xN([0.0, 1.0, 2.0, f32::NAN]);
+        assert_eq!(lt(x, 1.5), BoolxN([true, true, false, false]));
+        assert_eq!(ge(1.0, x), BoolxN([true, true, false, false]));
+        assert_eq!(ne(x, x), BoolxN([false, false, false, true]));
         assert_eq!(
             eq(x, F32x4::splat(2.0)),
-            Boolx4([false, false, true, false])
+            BoolxN([false, false, true, false])
         );
-        let i = I32x4([-1, 0, 1, 2]);
-        assert_eq!(gt(i, 0), Boolx4([false, false, true, true]));
+        let i = I32xN([-1, 0, 1, 2]);
+        assert_eq!(gt(i, 0), BoolxN([false, false, true, true]));
         assert_eq!(
-            le(U32x4([0, 5, 9, 3]), 5u32),
-            Boolx4([true, true, false, true])
+            le(U32xN([0, 5, 9, 3]), 5u32),
+            BoolxN([true, true, false, true])
         );
-        let b = Boolx4([true, false, true, false]);
+        let b = BoolxN([true, false, true, false]);
         assert_eq!(eq(b, true), b);
         for k in 0..4 {
             assert_eq!(lt(x, 1.5).0[k], lt(x.lane(k), 1.5));
@@ -336,10 +336,10 @@ mod tests {
 
     #[test]
     fn logic_mixes_bool_and_lanes() {
-        let a = Boolx4([true, true, false, false]);
-        let b = Boolx4([true, false, true, false]);
-        assert_eq!(and(a, b), Boolx4([true, false, false, false]));
-        assert_eq!(or(a, b), Boolx4([true, true, true, false]));
+        let a = BoolxN([true, true, false, false]);
+        let b = BoolxN([true, false, true, false]);
+        assert_eq!(and(a, b), BoolxN([true, false, false, false]));
+        assert_eq!(or(a, b), BoolxN([true, true, true, false]));
         assert_eq!(and(true, b), b);
         assert_eq!(or(a, false), a);
         assert!(!and(true, false));
@@ -348,14 +348,14 @@ mod tests {
 
     #[test]
     fn untyped_integers_leave_float_literals_f32() {
-        let x = F32x4([1.0, 2.0, 3.0, 4.0]);
+        let x = F32xN([1.0, 2.0, 3.0, 4.0]);
         let mut acc = F32x4::splat(0.0);
         for i in 0..4 {
             let t = cast::<f32, _>(crate::dsl::math::min(i, 5)) * 0.25;
             let y = select_if(lt(i, 2), x, 0.5);
             acc += y * t;
         }
-        assert_eq!(acc, F32x4([0.875, 1.125, 1.375, 1.625]));
+        assert_eq!(acc, F32xN([0.875, 1.125, 1.375, 1.625]));
         assert!(lt(1, 2));
         let b: bool = eq(3, 3);
         assert!(b);
@@ -369,15 +369,15 @@ mod tests {
         assert_eq!(cast::<f32, _>(3), 3.0);
         assert_eq!(cast::<u32, _>(-1), u32::MAX);
         assert_eq!(cast::<i32, _>(true), 1);
-        let x = F32x4([1.5, -1.5, 3e10, f32::NAN]);
-        assert_eq!(cast::<i32, _>(x), I32x4([1, -1, i32::MAX, 0]));
+        let x = F32xN([1.5, -1.5, 3e10, f32::NAN]);
+        assert_eq!(cast::<i32, _>(x), I32xN([1, -1, i32::MAX, 0]));
         assert_eq!(
-            cast::<f32, _>(I32x4([1, 2, 3, 4])),
-            F32x4([1.0, 2.0, 3.0, 4.0])
+            cast::<f32, _>(I32xN([1, 2, 3, 4])),
+            F32xN([1.0, 2.0, 3.0, 4.0])
         );
         assert_eq!(
-            cast::<u32, _>(Boolx4([true, false, true, false])),
-            U32x4([1, 0, 1, 0])
+            cast::<u32, _>(BoolxN([true, false, true, false])),
+            U32xN([1, 0, 1, 0])
         );
     }
 }

@@ -7,14 +7,16 @@
 //!
 //! Every impl is written out per type instead of blanket impls so that an untyped float
 //! literal meets exactly one float candidate (`f32`) and infers, as in `merge(m, 0.0, v)`.
+//! The impls on lanes are generic over the width `W` only, which never changes what a
+//! literal infers as.
 
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 
-use super::{Boolx4, F32x4, I32x4, Mat3x4, Mat4x4, ScalarEq, U32x4, Vec2x4, Vec3x4, Vec4x4};
+use super::{BoolxN, F32xN, I32xN, Mat3xN, Mat4xN, ScalarEq, U32xN, Vec2xN, Vec3xN, Vec4xN};
 
 /// Converts a value into a wider type of the same family: a uniform value into its lanes
-/// (`f32` → [`F32x4`]), a scalar into a vector by broadcasting (`f32` → `Vec3`,
-/// [`F32x4`] → [`Vec3x4`]), or a type into itself.
+/// (`f32` → [`F32x4`](super::F32x4)), a scalar into a vector by broadcasting (`f32` → `Vec3`,
+/// [`F32x4`](super::F32x4) → [`Vec3x4`](super::Vec3x4)), or a type into itself.
 pub trait Widen<T> {
     /// The value as a `T`.
     fn widen(self) -> T;
@@ -22,7 +24,7 @@ pub trait Widen<T> {
 
 macro_rules! widen_impls {
     ($($S:ty => $($T:ty),+);+ $(;)?) => {$($(
-        impl Widen<$T> for $S {
+        impl<const W: usize> Widen<$T> for $S {
             #[inline]
             fn widen(self) -> $T {
                 <$T>::from(self)
@@ -42,22 +44,30 @@ macro_rules! widen_identity {
             }
         }
     )+};
+    (lanes $($L:ident),+) => {$(
+        impl<const W: usize> Widen<$L<W>> for $L<W> {
+            #[inline]
+            fn widen(self) -> $L<W> {
+                self
+            }
+        }
+    )+};
 }
 
 widen_identity!(f32, i32, u32, bool, Vec2, Vec3, Vec4, Mat3, Mat4, ());
-widen_identity!(F32x4, I32x4, U32x4, Boolx4, Vec2x4, Vec3x4, Vec4x4, Mat3x4, Mat4x4);
+widen_identity!(lanes F32xN, I32xN, U32xN, BoolxN, Vec2xN, Vec3xN, Vec4xN, Mat3xN, Mat4xN);
 
 widen_impls! {
-    f32 => F32x4, Vec2x4, Vec3x4, Vec4x4;
-    F32x4 => Vec2x4, Vec3x4, Vec4x4;
-    i32 => I32x4;
-    u32 => U32x4;
-    bool => Boolx4;
-    Vec2 => Vec2x4;
-    Vec3 => Vec3x4;
-    Vec4 => Vec4x4;
-    Mat3 => Mat3x4;
-    Mat4 => Mat4x4;
+    f32 => F32xN<W>, Vec2xN<W>, Vec3xN<W>, Vec4xN<W>;
+    F32xN<W> => Vec2xN<W>, Vec3xN<W>, Vec4xN<W>;
+    i32 => I32xN<W>;
+    u32 => U32xN<W>;
+    bool => BoolxN<W>;
+    Vec2 => Vec2xN<W>;
+    Vec3 => Vec3xN<W>;
+    Vec4 => Vec4xN<W>;
+    Mat3 => Mat3xN<W>;
+    Mat4 => Mat4xN<W>;
 }
 
 impl Widen<Vec2> for f32 {
@@ -83,7 +93,7 @@ impl Widen<Vec4> for f32 {
 
 /// The common type of two operands, as WGSL forms it for a binary operation: lanes if
 /// either side is lanes, the vector if one side is a vector and the other a scalar of
-/// the same uniformity or less (`Vec3` with [`F32x4`] gives [`Vec3x4`]).
+/// the same uniformity or less (`Vec3` with [`F32x4`](super::F32x4) gives [`Vec3x4`](super::Vec3x4)).
 pub trait Join<B> {
     /// The common type.
     type Out;
@@ -94,6 +104,15 @@ pub trait Join<B> {
 macro_rules! join_impls {
     ($($A:ty, $B:ty => $Out:ty);+ $(;)?) => {$(
         impl Join<$B> for $A {
+            type Out = $Out;
+            #[inline]
+            fn join(self, b: $B) -> ($Out, $Out) {
+                (Widen::<$Out>::widen(self), Widen::<$Out>::widen(b))
+            }
+        }
+    )+};
+    (lanes $($A:ty, $B:ty => $Out:ty);+ $(;)?) => {$(
+        impl<const W: usize> Join<$B> for $A {
             type Out = $Out;
             #[inline]
             fn join(self, b: $B) -> ($Out, $Out) {
@@ -118,6 +137,7 @@ impl<T: ScalarEq> Join<T> for T {
 macro_rules! join_lanes {
     ($($U:ty, $L:ty);+ $(;)?) => {$(
         join_impls! {
+            lanes
             $U, $L => $L;
             $L, $U => $L;
             $L, $L => $L;
@@ -126,15 +146,15 @@ macro_rules! join_lanes {
 }
 
 join_lanes! {
-    f32, F32x4;
-    i32, I32x4;
-    u32, U32x4;
-    bool, Boolx4;
-    Vec2, Vec2x4;
-    Vec3, Vec3x4;
-    Vec4, Vec4x4;
-    Mat3, Mat3x4;
-    Mat4, Mat4x4;
+    f32, F32xN<W>;
+    i32, I32xN<W>;
+    u32, U32xN<W>;
+    bool, BoolxN<W>;
+    Vec2, Vec2xN<W>;
+    Vec3, Vec3xN<W>;
+    Vec4, Vec4xN<W>;
+    Mat3, Mat3xN<W>;
+    Mat4, Mat4xN<W>;
 }
 
 join_impls! {
@@ -153,20 +173,23 @@ macro_rules! join_broadcast {
         join_impls! {
             $V, f32 => $V;
             f32, $V => $V;
-            $V, F32x4 => $VL;
-            F32x4, $V => $VL;
+        }
+        join_impls! {
+            lanes
+            $V, F32xN<W> => $VL;
+            F32xN<W>, $V => $VL;
             $VL, f32 => $VL;
             f32, $VL => $VL;
-            $VL, F32x4 => $VL;
-            F32x4, $VL => $VL;
+            $VL, F32xN<W> => $VL;
+            F32xN<W>, $VL => $VL;
         }
     )+};
 }
 
 join_broadcast! {
-    Vec2, Vec2x4;
-    Vec3, Vec3x4;
-    Vec4, Vec4x4;
+    Vec2, Vec2xN<W>;
+    Vec3, Vec3xN<W>;
+    Vec4, Vec4xN<W>;
 }
 
 /// The common type of three operands (`clamp(v, 0.0, 1.0)`, `mix(a, b, t)`).
@@ -218,17 +241,17 @@ where
     }
 }
 
-/// A value as lanes: uniform values are splatted, lanes stay as they are.
-pub trait Lift {
-    /// The lane type ([`F32x4`] for `f32` and for [`F32x4`]).
+/// A value as `W` lanes: uniform values are splatted, lanes stay as they are.
+pub trait Lift<const W: usize> {
+    /// The lane type ([`F32x4`](super::F32x4) for `f32` and for `F32x4` at `W` = 4).
     type Out;
-    /// `self` in all four lanes (or `self` if already lanes).
+    /// `self` in every lane (or `self` if already lanes).
     fn lift(self) -> Self::Out;
 }
 
 macro_rules! lift_impls {
     ($($T:ty => $L:ty),+ $(,)?) => {$(
-        impl Lift for $T {
+        impl<const W: usize> Lift<W> for $T {
             type Out = $L;
             #[inline]
             fn lift(self) -> $L {
@@ -239,65 +262,62 @@ macro_rules! lift_impls {
 }
 
 lift_impls! {
-    f32 => F32x4, i32 => I32x4, u32 => U32x4, bool => Boolx4,
-    Vec2 => Vec2x4, Vec3 => Vec3x4, Vec4 => Vec4x4, Mat3 => Mat3x4, Mat4 => Mat4x4,
+    f32 => F32xN<W>, i32 => I32xN<W>, u32 => U32xN<W>, bool => BoolxN<W>,
+    Vec2 => Vec2xN<W>, Vec3 => Vec3xN<W>, Vec4 => Vec4xN<W>, Mat3 => Mat3xN<W>,
+    Mat4 => Mat4xN<W>,
 }
 
 macro_rules! lift_identity {
-    ($($L:ty),+) => {$(
-        impl Lift for $L {
-            type Out = $L;
+    ($($L:ident),+) => {$(
+        impl<const W: usize> Lift<W> for $L<W> {
+            type Out = $L<W>;
             #[inline]
-            fn lift(self) -> $L {
+            fn lift(self) -> $L<W> {
                 self
             }
         }
     )+};
 }
 
-lift_identity!(
-    F32x4,
-    I32x4,
-    U32x4,
-    Boolx4,
-    Vec2x4,
-    Vec3x4,
-    Vec4x4,
-    Mat3x4,
-    Mat4x4,
-    ()
-);
+lift_identity!(F32xN, I32xN, U32xN, BoolxN, Vec2xN, Vec3xN, Vec4xN, Mat3xN, Mat4xN);
 
-/// `x` as lanes, so that every local of a `quad` twin can take per-lane values later.
+impl<const W: usize> Lift<W> for () {
+    type Out = ();
+    #[inline]
+    fn lift(self) {}
+}
+
+/// `x` as `W` lanes, so that every local of a twin can take per-lane values later
+/// (`lift::<4, _>` in a `quad` twin, `lift::<8, _>` in a `pair` twin).
 #[inline]
-pub fn lift<T: Lift>(x: T) -> T::Out {
+pub fn lift<const W: usize, T: Lift<W>>(x: T) -> T::Out {
     x.lift()
 }
 
-/// Lane-wise choice between two lane values.
-pub trait Blend: Copy {
+/// Lane-wise choice between two values of `W` lanes.
+pub trait Blend<const W: usize>: Copy {
     /// Lane `i` of `if_true` where `mask` lane `i` is true, else lane `i` of `if_false`.
-    fn blend(mask: Boolx4, if_true: Self, if_false: Self) -> Self;
+    fn blend(mask: BoolxN<W>, if_true: Self, if_false: Self) -> Self;
 }
 
 macro_rules! blend_scalar {
     ($($L:ident),+) => {$(
-        impl Blend for $L {
+        impl<const W: usize> Blend<W> for $L<W> {
             #[inline]
-            fn blend(mask: Boolx4, t: Self, f: Self) -> Self {
+            fn blend(mask: BoolxN<W>, t: Self, f: Self) -> Self {
                 $L(core::array::from_fn(|i| if mask.0[i] { t.0[i] } else { f.0[i] }))
             }
         }
     )+};
 }
 
-blend_scalar!(F32x4, I32x4, U32x4, Boolx4);
+blend_scalar!(F32xN, I32xN, U32xN, BoolxN);
 
 macro_rules! blend_fields {
     ($($L:ident { $($c:ident),+ });+ $(;)?) => {$(
-        impl Blend for $L {
+        impl<const W: usize> Blend<W> for $L<W> {
             #[inline]
-            fn blend(mask: Boolx4, t: Self, f: Self) -> Self {
+            fn blend(mask: BoolxN<W>, t: Self, f: Self) -> Self {
                 $L { $($c: Blend::blend(mask, t.$c, f.$c)),+ }
             }
         }
@@ -305,34 +325,34 @@ macro_rules! blend_fields {
 }
 
 blend_fields! {
-    Vec2x4 { x, y };
-    Vec3x4 { x, y, z };
-    Vec4x4 { x, y, z, w };
-    Mat3x4 { x_axis, y_axis, z_axis };
-    Mat4x4 { x_axis, y_axis, z_axis, w_axis };
+    Vec2xN { x, y };
+    Vec3xN { x, y, z };
+    Vec4xN { x, y, z, w };
+    Mat3xN { x_axis, y_axis, z_axis };
+    Mat4xN { x_axis, y_axis, z_axis, w_axis };
 }
 
-impl Blend for () {
+impl<const W: usize> Blend<W> for () {
     #[inline]
-    fn blend(_: Boolx4, _: (), _: ()) {}
+    fn blend(_: BoolxN<W>, _: (), _: ()) {}
 }
 
-/// A branch condition as a lane mask: a `bool` is the same for all four lanes.
-pub trait IntoMask: Copy {
+/// A branch condition as a mask of `W` lanes: a `bool` is the same for every lane.
+pub trait IntoMask<const W: usize>: Copy {
     /// The condition in each lane.
-    fn into_mask(self) -> Boolx4;
+    fn into_mask(self) -> BoolxN<W>;
 }
 
-impl IntoMask for bool {
+impl<const W: usize> IntoMask<W> for bool {
     #[inline]
-    fn into_mask(self) -> Boolx4 {
-        Boolx4::splat(self)
+    fn into_mask(self) -> BoolxN<W> {
+        BoolxN::splat(self)
     }
 }
 
-impl IntoMask for Boolx4 {
+impl<const W: usize> IntoMask<W> for BoolxN<W> {
     #[inline]
-    fn into_mask(self) -> Boolx4 {
+    fn into_mask(self) -> BoolxN<W> {
         self
     }
 }
@@ -341,14 +361,18 @@ impl IntoMask for Boolx4 {
 /// the others keep `old`. `new` may be uniform or a scalar broadcast into `old`'s vector
 /// type (`merge(m, 0.0, v)` for `v: Vec3x4`).
 #[inline]
-pub fn merge<M: IntoMask, N: Widen<O>, O: Blend>(mask: M, new: N, old: O) -> O {
+pub fn merge<const W: usize, M: IntoMask<W>, N: Widen<O>, O: Blend<W>>(
+    mask: M,
+    new: N,
+    old: O,
+) -> O {
     O::blend(mask.into_mask(), new.widen(), old)
 }
 
 /// The condition of an if-expression whose two branches are both evaluated, choosing
 /// between two values of the branches' joined type `T`.
 pub trait SelectCond<T> {
-    /// `T` for a `bool` condition; `T`'s lanes for a [`Boolx4`].
+    /// `T` for a `bool` condition; `T`'s lanes for a [`BoolxN`].
     type Out;
     /// `then_value` where the condition holds, `else_value` elsewhere, lane by lane.
     fn select_if(self, then_value: T, else_value: T) -> Self::Out;
@@ -366,9 +390,9 @@ impl<T> SelectCond<T> for bool {
     }
 }
 
-impl<T: Lift> SelectCond<T> for Boolx4
+impl<const W: usize, T: Lift<W>> SelectCond<T> for BoolxN<W>
 where
-    T::Out: Blend,
+    T::Out: Blend<W>,
 {
     type Out = T::Out;
     #[inline]
@@ -413,18 +437,18 @@ where
 
 /// The mask of a nested branch: the lanes active in `mask` where `cond` also holds.
 #[inline]
-pub fn mask_and<C: IntoMask>(mask: Boolx4, cond: C) -> Boolx4 {
+pub fn mask_and<const W: usize, C: IntoMask<W>>(mask: BoolxN<W>, cond: C) -> BoolxN<W> {
     mask & cond.into_mask()
 }
 
-/// The mask of a quad's entry: every lane active (helper lanes included, as on a GPU).
+/// The mask of a twin's entry: every lane active (helper lanes included, as on a GPU).
 #[inline]
-pub fn mask_all() -> Boolx4 {
-    Boolx4::splat(true)
+pub fn mask_all<const W: usize>() -> BoolxN<W> {
+    BoolxN::splat(true)
 }
 
 /// Implements [`Widen`], [`Join`] and [`Blend`] for a struct and its lane twin, so that
-/// `merge` and `select_if` accept whole structs as they accept `Vec3`/[`Vec3x4`].
+/// `merge` and `select_if` accept whole structs as they accept `Vec3`/[`Vec3x4`](super::Vec3x4).
 ///
 /// `lane_struct_impls!(Uniform, UniformLanes { field_a, field_b })` needs
 /// `From<Uniform> for UniformLanes` (the splat) and every field of `UniformLanes` to be
@@ -432,23 +456,23 @@ pub fn mask_all() -> Boolx4 {
 #[macro_export]
 macro_rules! lane_struct_impls {
     ($uniform:ty, $lanes:ident { $($field:ident),* $(,)? }) => {
-        impl $crate::dsl::lanes::Blend for $lanes {
+        impl<const W: usize> $crate::dsl::lanes::Blend<W> for $lanes<W> {
             #[inline]
-            fn blend(mask: $crate::dsl::lanes::Boolx4, if_true: Self, if_false: Self) -> Self {
+            fn blend(mask: $crate::dsl::lanes::BoolxN<W>, if_true: Self, if_false: Self) -> Self {
                 $lanes {
                     $($field: $crate::dsl::lanes::Blend::blend(mask, if_true.$field, if_false.$field),)*
                 }
             }
         }
-        impl $crate::dsl::lanes::Widen<$lanes> for $lanes {
+        impl<const W: usize> $crate::dsl::lanes::Widen<$lanes<W>> for $lanes<W> {
             #[inline]
-            fn widen(self) -> $lanes {
+            fn widen(self) -> $lanes<W> {
                 self
             }
         }
-        impl $crate::dsl::lanes::Widen<$lanes> for $uniform {
+        impl<const W: usize> $crate::dsl::lanes::Widen<$lanes<W>> for $uniform {
             #[inline]
-            fn widen(self) -> $lanes {
+            fn widen(self) -> $lanes<W> {
                 ::core::convert::From::from(self)
             }
         }
@@ -458,13 +482,19 @@ macro_rules! lane_struct_impls {
                 self
             }
         }
-        $crate::lane_struct_impls!(@join $uniform, $uniform => $uniform);
-        $crate::lane_struct_impls!(@join $uniform, $lanes => $lanes);
-        $crate::lane_struct_impls!(@join $lanes, $uniform => $lanes);
-        $crate::lane_struct_impls!(@join $lanes, $lanes => $lanes);
+        impl $crate::dsl::lanes::Join<$uniform> for $uniform {
+            type Out = $uniform;
+            #[inline]
+            fn join(self, b: $uniform) -> ($uniform, $uniform) {
+                (self, b)
+            }
+        }
+        $crate::lane_struct_impls!(@join $uniform, $lanes<W> => $lanes<W>);
+        $crate::lane_struct_impls!(@join $lanes<W>, $uniform => $lanes<W>);
+        $crate::lane_struct_impls!(@join $lanes<W>, $lanes<W> => $lanes<W>);
     };
     (@join $a:ty, $b:ty => $out:ty) => {
-        impl $crate::dsl::lanes::Join<$b> for $a {
+        impl<const W: usize> $crate::dsl::lanes::Join<$b> for $a {
             type Out = $out;
             #[inline]
             fn join(self, b: $b) -> ($out, $out) {
@@ -484,26 +514,27 @@ macro_rules! lane_struct_impls {
 )]
 mod tests {
     use super::*;
+    use crate::dsl::lanes::{Boolx4, F32x4, I32x4, Vec2x4, Vec3x4};
 
-    const M: Boolx4 = Boolx4([true, false, false, true]);
+    const M: Boolx4 = BoolxN([true, false, false, true]);
 
     #[test]
     fn lift_splats_uniform_and_keeps_lanes() {
-        assert_eq!(lift(0.5), F32x4::splat(0.5));
-        assert_eq!(lift(3), I32x4::splat(3));
-        assert_eq!(lift(Vec3::X), Vec3x4::splat(Vec3::X));
-        let x = F32x4([1.0, 2.0, 3.0, 4.0]);
-        assert_eq!(lift(x), x);
-        assert_eq!(lift(Mat3::IDENTITY).lane(2), Mat3::IDENTITY);
+        assert_eq!(lift::<4, _>(0.5), F32x4::splat(0.5));
+        assert_eq!(lift::<4, _>(3), I32x4::splat(3));
+        assert_eq!(lift::<4, _>(Vec3::X), Vec3x4::splat(Vec3::X));
+        let x = F32xN([1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(lift::<4, _>(x), x);
+        assert_eq!(lift::<4, _>(Mat3::IDENTITY).lane(2), Mat3::IDENTITY);
     }
 
     #[test]
     fn merge_takes_new_where_mask_is_true() {
-        let old = F32x4([1.0, 2.0, 3.0, 4.0]);
-        assert_eq!(merge(M, 0.0, old), F32x4([0.0, 2.0, 3.0, 0.0]));
+        let old = F32xN([1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(merge(M, 0.0, old), F32xN([0.0, 2.0, 3.0, 0.0]));
         assert_eq!(
             merge(M, F32x4::splat(9.0), old),
-            F32x4([9.0, 2.0, 3.0, 9.0])
+            F32xN([9.0, 2.0, 3.0, 9.0])
         );
         assert_eq!(merge(true, 7.0, old), F32x4::splat(7.0));
         assert_eq!(merge(false, 7.0, old), old);
@@ -513,7 +544,7 @@ mod tests {
         assert_eq!(r.lane(1), Vec3::ONE);
         let r = merge(M, old, v);
         assert_eq!(r.lane(3), Vec3::splat(4.0));
-        assert_eq!(merge(M, 5, I32x4::splat(1)), I32x4([5, 1, 1, 5]));
+        assert_eq!(merge(M, 5, I32x4::splat(1)), I32xN([5, 1, 1, 5]));
     }
 
     #[test]
@@ -522,10 +553,10 @@ mod tests {
         assert_eq!(u, 1.0);
         let v: Vec3 = select_if(false, Vec3::X, 0.5);
         assert_eq!(v, Vec3::splat(0.5));
-        let x = F32x4([1.0, 2.0, 3.0, 4.0]);
+        let x = F32xN([1.0, 2.0, 3.0, 4.0]);
         let l: F32x4 = select_if(true, 0.0, x);
         assert_eq!(l, F32x4::splat(0.0));
-        assert_eq!(select_if(M, 0.0, x), F32x4([0.0, 2.0, 3.0, 0.0]));
+        assert_eq!(select_if(M, 0.0, x), F32xN([0.0, 2.0, 3.0, 0.0]));
         let w: Vec2x4 = select_if(M, Vec2::X, Vec2::Y);
         assert_eq!(w.lane(0), Vec2::X);
         assert_eq!(w.lane(1), Vec2::Y);
@@ -534,11 +565,11 @@ mod tests {
 
     #[test]
     fn masks_combine() {
-        assert_eq!(mask_all(), Boolx4::splat(true));
+        assert_eq!(mask_all::<4>(), Boolx4::splat(true));
         assert_eq!(mask_and(M, true), M);
         assert_eq!(
-            mask_and(M, Boolx4([true, true, false, false])),
-            Boolx4([true, false, false, false])
+            mask_and(M, BoolxN([true, true, false, false])),
+            BoolxN([true, false, false, false])
         );
     }
 
@@ -549,10 +580,10 @@ mod tests {
     fn twin(x: impl Into<F32x4>) -> F32x4 {
         use crate::dsl::lanes::{cast, gt, lt, or};
         let x: F32x4 = x.into();
-        let __m = mask_all();
+        let __m = mask_all::<4>();
         let mut __ret = Default::default();
         let mut __done = Boolx4::splat(false);
-        let mut acc = lift(0.0);
+        let mut acc = lift::<4, _>(0.0);
         for i in 0..3 {
             let __m = mask_and(__m, !__done);
             acc = merge(__m, acc + cast::<f32, _>(i), acc);
@@ -566,14 +597,14 @@ mod tests {
             }
         }
         let __m = mask_and(__m, !__done);
-        let y = lift(select_if(gt(x, 1.0), x * 2.0, 0.5));
+        let y = lift::<4, _>(select_if(gt(x, 1.0), x * 2.0, 0.5));
         merge(__m, acc + y, __ret)
     }
 
     #[test]
     fn twin_shaped_code_infers_and_runs_lane_by_lane() {
-        let r = twin(F32x4([-2.0, 0.5, 3.0, 1.0]));
-        assert_eq!(r, F32x4([2.0, 3.5, 9.0, 3.5]));
+        let r = twin(F32xN([-2.0, 0.5, 3.0, 1.0]));
+        assert_eq!(r, F32xN([2.0, 3.5, 9.0, 3.5]));
         assert_eq!(twin(4.0), F32x4::splat(11.0));
     }
 
@@ -584,12 +615,12 @@ mod tests {
     }
 
     #[derive(Clone, Copy, Debug, PartialEq)]
-    struct LightLanes {
-        color: Vec3x4,
-        power: F32x4,
+    struct LightLanes<const W: usize = 4> {
+        color: Vec3xN<W>,
+        power: F32xN<W>,
     }
 
-    impl From<Light> for LightLanes {
+    impl<const W: usize> From<Light> for LightLanes<W> {
         fn from(l: Light) -> Self {
             LightLanes {
                 color: l.color.into(),
@@ -598,9 +629,9 @@ mod tests {
         }
     }
 
-    impl Lift for LightLanes {
-        type Out = LightLanes;
-        fn lift(self) -> LightLanes {
+    impl<const W: usize> Lift<W> for LightLanes<W> {
+        type Out = LightLanes<W>;
+        fn lift(self) -> LightLanes<W> {
             self
         }
     }
@@ -618,12 +649,12 @@ mod tests {
             power: 0.0,
         });
         let m = merge(M, on, off);
-        assert_eq!(m.power, F32x4([2.0, 0.0, 0.0, 2.0]));
+        assert_eq!(m.power, F32xN([2.0, 0.0, 0.0, 2.0]));
         assert_eq!(m.color.lane(3), Vec3::ONE);
         let u: Light = select_if(false, on, on);
         assert_eq!(u, on);
         let s = select_if(M, off, on);
-        assert_eq!(s.power, F32x4([0.0, 2.0, 2.0, 0.0]));
+        assert_eq!(s.power, F32xN([0.0, 2.0, 2.0, 0.0]));
     }
 
     #[test]

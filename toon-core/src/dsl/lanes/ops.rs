@@ -15,13 +15,13 @@ use core::ops::{
 
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 
-use super::{Boolx4, F32x4, I32x4, Mat3x4, Mat4x4, U32x4, Vec2x4, Vec3x4, Vec4x4};
+use super::{BoolxN, F32xN, I32xN, Mat3xN, Mat4xN, U32xN, Vec2xN, Vec3xN, Vec4xN};
 
 /// `impl Op<$R> for $L` with `$body` computing lanes from `a: $A` and `b: $B`
-/// (the operands converted with `From`).
+/// (the operands converted with `From`), for every width `W` (one side is lanes).
 macro_rules! binop {
     ($Op:ident, $op:ident, $L:ty, $R:ty => $Out:ty, |$a:ident: $A:ty, $b:ident: $B:ty| $body:expr) => {
-        impl $Op<$R> for $L {
+        impl<const W: usize> $Op<$R> for $L {
             type Output = $Out;
             #[inline]
             fn $op(self, rhs: $R) -> $Out {
@@ -37,7 +37,7 @@ macro_rules! binop {
 /// operator accepts with `Self` as its result.
 macro_rules! assign_from_binop {
     ($L:ty: $($OpAssign:ident $op_assign:ident $Op:ident $op:ident),+) => {$(
-        impl<R> $OpAssign<R> for $L
+        impl<R, const W: usize> $OpAssign<R> for $L
         where
             $L: $Op<R, Output = $L>,
         {
@@ -53,9 +53,9 @@ macro_rules! assign_from_binop {
 
 macro_rules! f32_binop {
     ($Op:ident, $op:ident, $sym:tt) => {
-        binop!($Op, $op, F32x4, F32x4 => F32x4, |a: F32x4, b: F32x4| a.zip(b, |x, y| x $sym y));
-        binop!($Op, $op, F32x4, f32 => F32x4, |a: F32x4, b: F32x4| a.zip(b, |x, y| x $sym y));
-        binop!($Op, $op, f32, F32x4 => F32x4, |a: F32x4, b: F32x4| a.zip(b, |x, y| x $sym y));
+        binop!($Op, $op, F32xN<W>, F32xN<W> => F32xN<W>, |a: F32xN<W>, b: F32xN<W>| a.zip(b, |x, y| x $sym y));
+        binop!($Op, $op, F32xN<W>, f32 => F32xN<W>, |a: F32xN<W>, b: F32xN<W>| a.zip(b, |x, y| x $sym y));
+        binop!($Op, $op, f32, F32xN<W> => F32xN<W>, |a: F32xN<W>, b: F32xN<W>| a.zip(b, |x, y| x $sym y));
     };
 }
 
@@ -65,15 +65,15 @@ f32_binop!(Mul, mul, *);
 f32_binop!(Div, div, /);
 f32_binop!(Rem, rem, %);
 
-impl Neg for F32x4 {
-    type Output = F32x4;
+impl<const W: usize> Neg for F32xN<W> {
+    type Output = F32xN<W>;
     #[inline]
-    fn neg(self) -> F32x4 {
+    fn neg(self) -> F32xN<W> {
         self.map(|x| -x)
     }
 }
 
-assign_from_binop!(F32x4: AddAssign add_assign Add add, SubAssign sub_assign Sub sub,
+assign_from_binop!(F32xN<W>: AddAssign add_assign Add add, SubAssign sub_assign Sub sub,
     MulAssign mul_assign Mul mul, DivAssign div_assign Div div, RemAssign rem_assign Rem rem);
 
 // ---- integer lanes ------------------------------------------------------------------
@@ -89,22 +89,22 @@ macro_rules! int_lanes {
         int_binop!($L, $T, BitOr, bitor, |x: $T, y: $T| x | y);
         int_binop!($L, $T, BitXor, bitxor, |x: $T, y: $T| x ^ y);
 
-        binop!(Shl, shl, $L, U32x4 => $L, |a: $L, b: U32x4| $L(core::array::from_fn(|i| a.0[i].wrapping_shl(b.0[i]))));
-        binop!(Shl, shl, $L, u32 => $L, |a: $L, b: U32x4| $L(core::array::from_fn(|i| a.0[i].wrapping_shl(b.0[i]))));
-        binop!(Shl, shl, $T, U32x4 => $L, |a: $L, b: U32x4| $L(core::array::from_fn(|i| a.0[i].wrapping_shl(b.0[i]))));
-        binop!(Shr, shr, $L, U32x4 => $L, |a: $L, b: U32x4| $L(core::array::from_fn(|i| a.0[i].wrapping_shr(b.0[i]))));
-        binop!(Shr, shr, $L, u32 => $L, |a: $L, b: U32x4| $L(core::array::from_fn(|i| a.0[i].wrapping_shr(b.0[i]))));
-        binop!(Shr, shr, $T, U32x4 => $L, |a: $L, b: U32x4| $L(core::array::from_fn(|i| a.0[i].wrapping_shr(b.0[i]))));
+        binop!(Shl, shl, $L<W>, U32xN<W> => $L<W>, |a: $L<W>, b: U32xN<W>| $L(core::array::from_fn(|i| a.0[i].wrapping_shl(b.0[i]))));
+        binop!(Shl, shl, $L<W>, u32 => $L<W>, |a: $L<W>, b: U32xN<W>| $L(core::array::from_fn(|i| a.0[i].wrapping_shl(b.0[i]))));
+        binop!(Shl, shl, $T, U32xN<W> => $L<W>, |a: $L<W>, b: U32xN<W>| $L(core::array::from_fn(|i| a.0[i].wrapping_shl(b.0[i]))));
+        binop!(Shr, shr, $L<W>, U32xN<W> => $L<W>, |a: $L<W>, b: U32xN<W>| $L(core::array::from_fn(|i| a.0[i].wrapping_shr(b.0[i]))));
+        binop!(Shr, shr, $L<W>, u32 => $L<W>, |a: $L<W>, b: U32xN<W>| $L(core::array::from_fn(|i| a.0[i].wrapping_shr(b.0[i]))));
+        binop!(Shr, shr, $T, U32xN<W> => $L<W>, |a: $L<W>, b: U32xN<W>| $L(core::array::from_fn(|i| a.0[i].wrapping_shr(b.0[i]))));
 
-        impl Not for $L {
-            type Output = $L;
+        impl<const W: usize> Not for $L<W> {
+            type Output = $L<W>;
             #[inline]
-            fn not(self) -> $L {
+            fn not(self) -> $L<W> {
                 self.map(|x| !x)
             }
         }
 
-        assign_from_binop!($L: AddAssign add_assign Add add, SubAssign sub_assign Sub sub,
+        assign_from_binop!($L<W>: AddAssign add_assign Add add, SubAssign sub_assign Sub sub,
             MulAssign mul_assign Mul mul, DivAssign div_assign Div div,
             RemAssign rem_assign Rem rem, BitAndAssign bitand_assign BitAnd bitand,
             BitOrAssign bitor_assign BitOr bitor, BitXorAssign bitxor_assign BitXor bitxor,
@@ -114,19 +114,19 @@ macro_rules! int_lanes {
 
 macro_rules! int_binop {
     ($L:ident, $T:ident, $Op:ident, $op:ident, $f:expr) => {
-        binop!($Op, $op, $L, $L => $L, |a: $L, b: $L| a.zip(b, $f));
-        binop!($Op, $op, $L, $T => $L, |a: $L, b: $L| a.zip(b, $f));
-        binop!($Op, $op, $T, $L => $L, |a: $L, b: $L| a.zip(b, $f));
+        binop!($Op, $op, $L<W>, $L<W> => $L<W>, |a: $L<W>, b: $L<W>| a.zip(b, $f));
+        binop!($Op, $op, $L<W>, $T => $L<W>, |a: $L<W>, b: $L<W>| a.zip(b, $f));
+        binop!($Op, $op, $T, $L<W> => $L<W>, |a: $L<W>, b: $L<W>| a.zip(b, $f));
     };
 }
 
-int_lanes!(I32x4, i32);
-int_lanes!(U32x4, u32);
+int_lanes!(I32xN, i32);
+int_lanes!(U32xN, u32);
 
-impl Neg for I32x4 {
-    type Output = I32x4;
+impl<const W: usize> Neg for I32xN<W> {
+    type Output = I32xN<W>;
     #[inline]
-    fn neg(self) -> I32x4 {
+    fn neg(self) -> I32xN<W> {
         self.map(i32::wrapping_neg)
     }
 }
@@ -135,9 +135,9 @@ impl Neg for I32x4 {
 
 macro_rules! bool_binop {
     ($Op:ident, $op:ident, $sym:tt) => {
-        binop!($Op, $op, Boolx4, Boolx4 => Boolx4, |a: Boolx4, b: Boolx4| a.zip(b, |x, y| x $sym y));
-        binop!($Op, $op, Boolx4, bool => Boolx4, |a: Boolx4, b: Boolx4| a.zip(b, |x, y| x $sym y));
-        binop!($Op, $op, bool, Boolx4 => Boolx4, |a: Boolx4, b: Boolx4| a.zip(b, |x, y| x $sym y));
+        binop!($Op, $op, BoolxN<W>, BoolxN<W> => BoolxN<W>, |a: BoolxN<W>, b: BoolxN<W>| a.zip(b, |x, y| x $sym y));
+        binop!($Op, $op, BoolxN<W>, bool => BoolxN<W>, |a: BoolxN<W>, b: BoolxN<W>| a.zip(b, |x, y| x $sym y));
+        binop!($Op, $op, bool, BoolxN<W> => BoolxN<W>, |a: BoolxN<W>, b: BoolxN<W>| a.zip(b, |x, y| x $sym y));
     };
 }
 
@@ -145,20 +145,20 @@ bool_binop!(BitAnd, bitand, &);
 bool_binop!(BitOr, bitor, |);
 bool_binop!(BitXor, bitxor, ^);
 
-impl Not for Boolx4 {
-    type Output = Boolx4;
+impl<const W: usize> Not for BoolxN<W> {
+    type Output = BoolxN<W>;
     #[inline]
-    fn not(self) -> Boolx4 {
+    fn not(self) -> BoolxN<W> {
         self.map(|x| !x)
     }
 }
 
-assign_from_binop!(Boolx4: BitAndAssign bitand_assign BitAnd bitand,
+assign_from_binop!(BoolxN<W>: BitAndAssign bitand_assign BitAnd bitand,
     BitOrAssign bitor_assign BitOr bitor, BitXorAssign bitxor_assign BitXor bitxor);
 
 // ---- vector lanes -------------------------------------------------------------------
 
-/// Lane vectors and matrices as their parts (the `F32x4` components of a vector, the
+/// Lane vectors and matrices as their parts (the `F32xN` components of a vector, the
 /// columns of a matrix), so each operator is written once per kind of type.
 trait Parts: Sized {
     type Part: Copy;
@@ -168,14 +168,14 @@ trait Parts: Sized {
 
 macro_rules! parts {
     ($($L:ident: $P:ident { $($c:ident),+ });+ $(;)?) => {$(
-        impl Parts for $L {
-            type Part = $P;
+        impl<const W: usize> Parts for $L<W> {
+            type Part = $P<W>;
             #[inline]
-            fn map_parts(self, f: impl Fn($P) -> $P) -> Self {
+            fn map_parts(self, f: impl Fn($P<W>) -> $P<W>) -> Self {
                 $L { $($c: f(self.$c)),+ }
             }
             #[inline]
-            fn zip_parts(self, b: Self, f: impl Fn($P, $P) -> $P) -> Self {
+            fn zip_parts(self, b: Self, f: impl Fn($P<W>, $P<W>) -> $P<W>) -> Self {
                 $L { $($c: f(self.$c, b.$c)),+ }
             }
         }
@@ -183,58 +183,58 @@ macro_rules! parts {
 }
 
 parts! {
-    Vec2x4: F32x4 { x, y };
-    Vec3x4: F32x4 { x, y, z };
-    Vec4x4: F32x4 { x, y, z, w };
-    Mat3x4: Vec3x4 { x_axis, y_axis, z_axis };
-    Mat4x4: Vec4x4 { x_axis, y_axis, z_axis, w_axis };
+    Vec2xN: F32xN { x, y };
+    Vec3xN: F32xN { x, y, z };
+    Vec4xN: F32xN { x, y, z, w };
+    Mat3xN: Vec3xN { x_axis, y_axis, z_axis };
+    Mat4xN: Vec4xN { x_axis, y_axis, z_axis, w_axis };
 }
 
 /// Broadcasts a scalar into every component of a lane vector, for the vector-scalar
 /// operators (glam's `Vec3 * f32`, which WGSL writes as a splat).
 macro_rules! vector_from_scalar {
     ($L:ident, $($c:ident),+) => {
-        impl From<F32x4> for $L {
+        impl<const W: usize> From<F32xN<W>> for $L<W> {
             #[inline]
-            fn from(s: F32x4) -> Self {
+            fn from(s: F32xN<W>) -> Self {
                 Self { $($c: s),+ }
             }
         }
 
-        impl From<f32> for $L {
+        impl<const W: usize> From<f32> for $L<W> {
             #[inline]
             fn from(s: f32) -> Self {
-                let s = F32x4::splat(s);
+                let s = F32xN::splat(s);
                 Self { $($c: s),+ }
             }
         }
     };
 }
 
-vector_from_scalar!(Vec2x4, x, y);
-vector_from_scalar!(Vec3x4, x, y, z);
-vector_from_scalar!(Vec4x4, x, y, z, w);
+vector_from_scalar!(Vec2xN, x, y);
+vector_from_scalar!(Vec3xN, x, y, z);
+vector_from_scalar!(Vec4xN, x, y, z, w);
 
 macro_rules! vector_binop {
-    ($L:ident, $T:ident, $Op:ident, $op:ident) => {
+    ($L:ty, $T:ident, $Op:ident, $op:ident) => {
         vector_binop!(@pairs $L, $Op, $op,
-            ($L, $L), ($L, $T), ($T, $L), ($L, F32x4), (F32x4, $L), ($L, f32), (f32, $L),
-            ($T, F32x4), (F32x4, $T));
+            ($L, $L), ($L, $T), ($T, $L), ($L, F32xN<W>), (F32xN<W>, $L), ($L, f32), (f32, $L),
+            ($T, F32xN<W>), (F32xN<W>, $T));
     };
-    (@pairs $L:ident, $Op:ident, $op:ident, $(($A:ty, $B:ty)),+) => {$(
+    (@pairs $L:ty, $Op:ident, $op:ident, $(($A:ty, $B:ty)),+) => {$(
         binop!($Op, $op, $A, $B => $L, |a: $L, b: $L| a.zip_parts(b, $Op::$op));
     )+};
 }
 
 macro_rules! vector_ops {
-    ($L:ident, $T:ident) => {
+    ($L:ty, $T:ident) => {
         vector_binop!($L, $T, Add, add);
         vector_binop!($L, $T, Sub, sub);
         vector_binop!($L, $T, Mul, mul);
         vector_binop!($L, $T, Div, div);
         vector_binop!($L, $T, Rem, rem);
 
-        impl Neg for $L {
+        impl<const W: usize> Neg for $L {
             type Output = $L;
             #[inline]
             fn neg(self) -> $L {
@@ -248,35 +248,35 @@ macro_rules! vector_ops {
     };
 }
 
-vector_ops!(Vec2x4, Vec2);
-vector_ops!(Vec3x4, Vec3);
-vector_ops!(Vec4x4, Vec4);
+vector_ops!(Vec2xN<W>, Vec2);
+vector_ops!(Vec3xN<W>, Vec3);
+vector_ops!(Vec4xN<W>, Vec4);
 
 // ---- matrix lanes -------------------------------------------------------------------
 
 /// `m * v` in glam's order of operations (`((c0 * x + c1 * y) + c2 * z) + c3 * w`), so
 /// each lane equals glam's `Mat * Vec` exactly.
 #[inline]
-fn mat3_mul_vec3(m: Mat3x4, v: Vec3x4) -> Vec3x4 {
+fn mat3_mul_vec3<const W: usize>(m: Mat3xN<W>, v: Vec3xN<W>) -> Vec3xN<W> {
     m.x_axis * v.x + m.y_axis * v.y + m.z_axis * v.z
 }
 
 /// See [`mat3_mul_vec3`].
 #[inline]
-fn mat4_mul_vec4(m: Mat4x4, v: Vec4x4) -> Vec4x4 {
+fn mat4_mul_vec4<const W: usize>(m: Mat4xN<W>, v: Vec4xN<W>) -> Vec4xN<W> {
     m.x_axis * v.x + m.y_axis * v.y + m.z_axis * v.z + m.w_axis * v.w
 }
 
 macro_rules! matrix_ops {
-    ($L:ident, $T:ident, $VL:ident, $V:ident, $mul_vec:ident) => {
+    ($L:ty, $T:ident, $VL:ty, $V:ident, $mul_vec:ident) => {
         matrix_ops!(@mat_vec $L, $VL, $mul_vec, ($L, $VL), ($T, $VL), ($L, $V));
         matrix_ops!(@mat_mat $L, $mul_vec, ($L, $L), ($T, $L), ($L, $T));
         matrix_ops!(@componentwise Add add $L, ($L, $L), ($T, $L), ($L, $T));
         matrix_ops!(@componentwise Sub sub $L, ($L, $L), ($T, $L), ($L, $T));
-        matrix_ops!(@scale $L, ($L, f32), ($L, F32x4), ($T, F32x4));
-        matrix_ops!(@scale_left $L, (f32, $L), (F32x4, $L), (F32x4, $T));
+        matrix_ops!(@scale $L, ($L, f32), ($L, F32xN<W>), ($T, F32xN<W>));
+        matrix_ops!(@scale_left $L, (f32, $L), (F32xN<W>, $L), (F32xN<W>, $T));
 
-        impl Neg for $L {
+        impl<const W: usize> Neg for $L {
             type Output = $L;
             #[inline]
             fn neg(self) -> $L {
@@ -287,25 +287,25 @@ macro_rules! matrix_ops {
         assign_from_binop!($L: AddAssign add_assign Add add, SubAssign sub_assign Sub sub,
             MulAssign mul_assign Mul mul);
     };
-    (@mat_vec $L:ident, $VL:ident, $mul_vec:ident, $(($A:ty, $B:ty)),+) => {$(
+    (@mat_vec $L:ty, $VL:ty, $mul_vec:ident, $(($A:ty, $B:ty)),+) => {$(
         binop!(Mul, mul, $A, $B => $VL, |m: $L, v: $VL| $mul_vec(m, v));
     )+};
-    (@mat_mat $L:ident, $mul_vec:ident, $(($A:ty, $B:ty)),+) => {$(
+    (@mat_mat $L:ty, $mul_vec:ident, $(($A:ty, $B:ty)),+) => {$(
         binop!(Mul, mul, $A, $B => $L, |a: $L, b: $L| b.map_parts(|col| $mul_vec(a, col)));
     )+};
-    (@componentwise $Op:ident $op:ident $L:ident, $(($A:ty, $B:ty)),+) => {$(
+    (@componentwise $Op:ident $op:ident $L:ty, $(($A:ty, $B:ty)),+) => {$(
         binop!($Op, $op, $A, $B => $L, |a: $L, b: $L| a.zip_parts(b, $Op::$op));
     )+};
-    (@scale $L:ident, $(($A:ty, $B:ty)),+) => {$(
-        binop!(Mul, mul, $A, $B => $L, |a: $L, s: F32x4| a.map_parts(|col| col * s));
+    (@scale $L:ty, $(($A:ty, $B:ty)),+) => {$(
+        binop!(Mul, mul, $A, $B => $L, |a: $L, s: F32xN<W>| a.map_parts(|col| col * s));
     )+};
-    (@scale_left $L:ident, $(($A:ty, $B:ty)),+) => {$(
-        binop!(Mul, mul, $A, $B => $L, |s: F32x4, a: $L| a.map_parts(|col| s * col));
+    (@scale_left $L:ty, $(($A:ty, $B:ty)),+) => {$(
+        binop!(Mul, mul, $A, $B => $L, |s: F32xN<W>, a: $L| a.map_parts(|col| s * col));
     )+};
 }
 
-matrix_ops!(Mat3x4, Mat3, Vec3x4, Vec3, mat3_mul_vec3);
-matrix_ops!(Mat4x4, Mat4, Vec4x4, Vec4, mat4_mul_vec4);
+matrix_ops!(Mat3xN<W>, Mat3, Vec3xN<W>, Vec3, mat3_mul_vec3);
+matrix_ops!(Mat4xN<W>, Mat4, Vec4xN<W>, Vec4, mat4_mul_vec4);
 
 #[cfg(test)]
 #[allow(
@@ -314,6 +314,7 @@ matrix_ops!(Mat4x4, Mat4, Vec4x4, Vec4, mat4_mul_vec4);
 )]
 mod tests {
     use super::*;
+    use crate::dsl::lanes::{F32x4, I32x4, Mat3x4, Mat4x4, U32x4, Vec3x4, Vec4x4};
 
     const A: [f32; 4] = [1.5, -2.25, 7.0, -0.0];
     const B: [f32; 4] = [0.5, 3.0, -2.5, 4.0];
@@ -327,7 +328,7 @@ mod tests {
 
     #[test]
     fn float_operators_match_scalar_lane_by_lane() {
-        let (a, b) = (F32x4(A), F32x4(B));
+        let (a, b) = (F32xN(A), F32xN(B));
         for i in 0..4 {
             assert_eq!((a + b).lane(i), A[i] + B[i]);
             assert_eq!((a - 2.0).lane(i), A[i] - 2.0);
@@ -349,14 +350,14 @@ mod tests {
 
     #[test]
     fn float_remainder_is_truncated() {
-        let r = F32x4([-7.5, 7.5, -7.5, 7.5]) % F32x4([2.0, 2.0, -2.0, -2.0]);
-        assert_eq!(r, F32x4([-1.5, 1.5, -1.5, 1.5]));
+        let r = F32xN([-7.5, 7.5, -7.5, 7.5]) % F32xN([2.0, 2.0, -2.0, -2.0]);
+        assert_eq!(r, F32xN([-1.5, 1.5, -1.5, 1.5]));
     }
 
     #[test]
     fn vector_operators_broadcast_both_ways() {
         let v = Vec3x4::from_fn(v3);
-        let s = F32x4(B);
+        let s = F32xN(B);
         let u = Vec3::new(2.0, -1.0, 0.5);
         let results: [(Vec3x4, LaneOf); 9] = [
             (v + v, |i| v3(i) + v3(i)),
@@ -386,38 +387,38 @@ mod tests {
 
     #[test]
     fn integer_division_follows_wgsl() {
-        let a = I32x4([7, -7, i32::MIN, 5]);
-        let b = I32x4([2, 2, -1, 0]);
-        assert_eq!(a / b, I32x4([3, -3, i32::MIN, 5]));
-        assert_eq!(a % b, I32x4([1, -1, 0, 0]));
+        let a = I32xN([7, -7, i32::MIN, 5]);
+        let b = I32xN([2, 2, -1, 0]);
+        assert_eq!(a / b, I32xN([3, -3, i32::MIN, 5]));
+        assert_eq!(a % b, I32xN([1, -1, 0, 0]));
         assert_eq!(
-            U32x4([9, 9, 0, 1]) / U32x4([2, 0, 3, 1]),
-            U32x4([4, 9, 0, 1])
+            U32xN([9, 9, 0, 1]) / U32xN([2, 0, 3, 1]),
+            U32xN([4, 9, 0, 1])
         );
         assert_eq!(
-            U32x4([9, 9, 0, 1]) % U32x4([2, 0, 3, 1]),
-            U32x4([1, 0, 0, 0])
+            U32xN([9, 9, 0, 1]) % U32xN([2, 0, 3, 1]),
+            U32xN([1, 0, 0, 0])
         );
     }
 
     #[test]
     fn integer_arithmetic_wraps() {
-        let a = I32x4([i32::MAX, i32::MIN, 3, -4]);
-        assert_eq!(a + 1, I32x4([i32::MIN, i32::MIN + 1, 4, -3]));
-        assert_eq!(-a, I32x4([-i32::MAX, i32::MIN, -3, 4]));
+        let a = I32xN([i32::MAX, i32::MIN, 3, -4]);
+        assert_eq!(a + 1, I32xN([i32::MIN, i32::MIN + 1, 4, -3]));
+        assert_eq!(-a, I32xN([-i32::MAX, i32::MIN, -3, 4]));
         assert_eq!(U32x4::splat(0) - 1u32, U32x4::splat(u32::MAX));
         assert_eq!(I32x4::splat(1) << 33u32, I32x4::splat(2));
-        assert_eq!(2 * a, I32x4([-2, 0, 6, -8]));
+        assert_eq!(2 * a, I32xN([-2, 0, 6, -8]));
     }
 
     #[test]
     fn bool_operators_are_lane_wise() {
-        let a = Boolx4([true, true, false, false]);
-        let b = Boolx4([true, false, true, false]);
-        assert_eq!(a & b, Boolx4([true, false, false, false]));
-        assert_eq!(a | b, Boolx4([true, true, true, false]));
-        assert_eq!(a ^ true, Boolx4([false, false, true, true]));
-        assert_eq!(!a, Boolx4([false, false, true, true]));
+        let a = BoolxN([true, true, false, false]);
+        let b = BoolxN([true, false, true, false]);
+        assert_eq!(a & b, BoolxN([true, false, false, false]));
+        assert_eq!(a | b, BoolxN([true, true, true, false]));
+        assert_eq!(a ^ true, BoolxN([false, false, true, true]));
+        assert_eq!(!a, BoolxN([false, false, true, true]));
     }
 
     #[test]
@@ -440,7 +441,7 @@ mod tests {
             assert_eq!((m4 * m4l).lane(i), m4 * m4l.lane(i));
             assert_eq!((m3l * m3l).lane(i), m3l.lane(i) * m3l.lane(i));
             assert_eq!((m3l * 2.0).lane(i), m3l.lane(i) * 2.0);
-            assert_eq!((F32x4(B) * m4).lane(i), B[i] * m4);
+            assert_eq!((F32xN(B) * m4).lane(i), B[i] * m4);
             assert_eq!((m3l + m3).lane(i), m3l.lane(i) + m3);
             assert_eq!((-m4l).lane(i), -m4l.lane(i));
         }

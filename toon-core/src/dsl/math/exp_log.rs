@@ -24,7 +24,7 @@ use super::{LaneFn, LaneFn2};
 pub(crate) struct Log2;
 impl LaneFn for Log2 {
     #[inline(always)]
-    fn apply(x: [f32; 4]) -> [f32; 4] {
+    fn apply<const W: usize>(x: [f32; W]) -> [f32; W] {
         log2(x)
     }
 }
@@ -33,7 +33,7 @@ impl LaneFn for Log2 {
 pub(crate) struct Exp2;
 impl LaneFn for Exp2 {
     #[inline(always)]
-    fn apply(x: [f32; 4]) -> [f32; 4] {
+    fn apply<const W: usize>(x: [f32; W]) -> [f32; W] {
         exp2(x)
     }
 }
@@ -42,15 +42,15 @@ impl LaneFn for Exp2 {
 pub(crate) struct Pow;
 impl LaneFn2 for Pow {
     #[inline(always)]
-    fn apply(x: [f32; 4], y: [f32; 4]) -> [f32; 4] {
+    fn apply<const W: usize>(x: [f32; W], y: [f32; W]) -> [f32; W] {
         pow(x, y)
     }
 }
 
-/// Four `f32` values, computed on independently.
-type F32s = [f32; 4];
-/// Four `f64` values.
-type F64s = [f64; 4];
+/// `W` `f32` values, computed on independently.
+type F32s<const W: usize> = [f32; W];
+/// `W` `f64` values.
+type F64s<const W: usize> = [f64; W];
 
 /// 2^23, to scale a subnormal into the normal range.
 const TWO_POW_23: f32 = 8_388_608.0;
@@ -85,29 +85,42 @@ const EXP2_P: [f64; 7] = [
 /// the sum also holds that integer in its low mantissa bits.
 const ROUND: f64 = 6_755_399_441_055_744.0;
 
-/// `f` on each of four values, written out so that it is one vector operation.
+/// `f` on each of `W` values, a loop of known length so that it is one vector
+/// operation (or two, where `W` values fill two registers).
 #[inline(always)]
-fn each<T: Copy, U>(a: [T; 4], f: impl Fn(T) -> U) -> [U; 4] {
-    [f(a[0]), f(a[1]), f(a[2]), f(a[3])]
+fn each<T: Copy, U: Copy + Default, const W: usize>(a: [T; W], f: impl Fn(T) -> U) -> [U; W] {
+    let mut out = [U::default(); W];
+    for i in 0..W {
+        out[i] = f(a[i]);
+    }
+    out
 }
 
 /// `f` on matching values of `a` and `b`.
 #[inline(always)]
-fn each2<T: Copy, U: Copy, V>(a: [T; 4], b: [U; 4], f: impl Fn(T, U) -> V) -> [V; 4] {
-    [f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])]
+fn each2<T: Copy, U: Copy, V: Copy + Default, const W: usize>(
+    a: [T; W],
+    b: [U; W],
+    f: impl Fn(T, U) -> V,
+) -> [V; W] {
+    let mut out = [V::default(); W];
+    for i in 0..W {
+        out[i] = f(a[i], b[i]);
+    }
+    out
 }
 
 /// The base-2 logarithm: 0 (either sign) gives -inf, +inf gives +inf, a negative `x`
 /// or NaN gives NaN; subnormals are taken at their value (where the simulator flushes
 /// them to zero, as llvmpipe does, they give -inf).
 #[inline(always)]
-pub(crate) fn log2(x: F32s) -> F32s {
+pub(crate) fn log2<const W: usize>(x: F32s<W>) -> F32s<W> {
     each(log2_wide(x), |r| r as f32)
 }
 
 /// [`log2`] before its rounding to `f32`.
 #[inline(always)]
-fn log2_wide(x: F32s) -> F64s {
+fn log2_wide<const W: usize>(x: F32s<W>) -> F64s<W> {
     let tiny = each(x, |x| x < f32::MIN_POSITIVE);
     let bits = each2(x, tiny, |x, tiny| {
         (if tiny { x * TWO_POW_23 } else { x }).to_bits() as i32
@@ -144,13 +157,13 @@ fn log2_wide(x: F32s) -> F64s {
 /// `2^x`: +inf from 128 up, 0 far below -126 (subnormal results are rounded once), NaN
 /// for NaN; exact for integer `x` in range.
 #[inline(always)]
-pub(crate) fn exp2(x: F32s) -> F32s {
+pub(crate) fn exp2<const W: usize>(x: F32s<W>) -> F32s<W> {
     exp2_wide(each(x, f64::from))
 }
 
 /// [`exp2`] of `f64` exponents, rounded once to `f32`.
 #[inline(always)]
-fn exp2_wide(t: F64s) -> F32s {
+fn exp2_wide<const W: usize>(t: F64s<W>) -> F32s<W> {
     // Beyond these every result is +inf or 0 anyway; NaN stays NaN.
     let t = each(t, |t| t.clamp(-151.0, 129.0));
     let rounded = each(t, |t| t + ROUND);
@@ -175,7 +188,7 @@ fn exp2_wide(t: F64s) -> F32s {
 /// every `x` (IEEE 754 and Rust's `powf` agree). So `pow(0, y > 0) == 0`,
 /// `pow(0, y < 0) == +inf`, and a negative `x` gives NaN (GPUs leave it undefined).
 #[inline(always)]
-pub(crate) fn pow(x: F32s, y: F32s) -> F32s {
+pub(crate) fn pow<const W: usize>(x: F32s<W>, y: F32s<W>) -> F32s<W> {
     let t = each2(y, log2_wide(x), |y, l| f64::from(y) * l);
     each2(y, exp2_wide(t), |y, r| if y == 0.0 { 1.0 } else { r })
 }
@@ -297,8 +310,8 @@ mod tests {
         let xs = [0.3, 0.0, f32::NAN, 7e-39, -2.0, 1e30, 1.0, f32::INFINITY];
         let ys = [0.5, 0.0, -3.0, 2.2, 1.0, 0.1, f32::NAN, -1.0];
         for k in 0..xs.len() {
-            let x: F32s = std::array::from_fn(|l| xs[(k + l) % xs.len()]);
-            let y: F32s = std::array::from_fn(|l| ys[(k * 3 + l) % ys.len()]);
+            let x: F32s<4> = std::array::from_fn(|l| xs[(k + l) % xs.len()]);
+            let y: F32s<4> = std::array::from_fn(|l| ys[(k * 3 + l) % ys.len()]);
             for l in 0..4 {
                 let same = |a: f32, b: f32| a.to_bits() == b.to_bits();
                 assert!(same(super::log2(x)[l], log2(x[l])));

@@ -15,7 +15,7 @@ use std::cell::RefCell;
 
 use super::value::Quad;
 use super::{Bindings, EmulateError, Emulator, Precision, Scratch};
-use crate::dsl::lanes::{F32x4, Vec4x4};
+use crate::dsl::lanes::{F32x4, F32xN, Vec4x4};
 use crate::dsl::texture::{ColorSpace, Texture2d};
 use crate::ir::ShaderType;
 use crate::program::effects::Effects;
@@ -205,7 +205,7 @@ impl EmulatedToon {
                 }
             },
             |c| {
-                let f = |l: Quad| F32x4([l[0] as f32, l[1] as f32, l[2] as f32, l[3] as f32]);
+                let f = |l: Quad| F32xN([l[0] as f32, l[1] as f32, l[2] as f32, l[3] as f32]);
                 Vec4x4 {
                     x: f(c[0]),
                     y: f(c[1]),

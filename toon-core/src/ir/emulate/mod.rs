@@ -9,7 +9,7 @@
 //! let module = softlight_channel::module();
 //! let f16 = Emulator::new(&module, "softlight_channel", Precision::F16).unwrap();
 //! let out = f16
-//!     .run_quad(&Bindings::new(), &[Value::splat(0.3), Value::from(toon_core::dsl::F32x4([0.1, 0.2, 0.4, 0.8]))])
+//!     .run_quad(&Bindings::new(), &[Value::splat(0.3), Value::from(toon_core::dsl::F32xN([0.1, 0.2, 0.4, 0.8]))])
 //!     .unwrap()
 //!     .unwrap();
 //! let exact = softlight_channel(0.3, 0.4);

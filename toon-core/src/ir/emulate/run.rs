@@ -6,7 +6,7 @@ use super::program::{
     Cmp, Conv, Deriv, Op, Program, ResourceKind, UniformScalar, F1, F2, I1, I2, NONE,
 };
 use super::value::{Bindings, Quad, Resource, MAX_BINDINGS};
-use crate::dsl::lanes::{F32x4, Vec2x4};
+use crate::dsl::lanes::{F32xN, Vec2x4};
 use crate::dsl::texture::{Sampler, Texture2d};
 
 /// The most loop iterations one run may take, all loops together: far above any loop
@@ -433,12 +433,12 @@ pub(crate) fn run(
                 else {
                     continue;
                 };
-                let f32s = |x: Quad| F32x4([x[0] as f32, x[1] as f32, x[2] as f32, x[3] as f32]);
+                let f32s = |x: Quad| F32xN([x[0] as f32, x[1] as f32, x[2] as f32, x[3] as f32]);
                 let uv = Vec2x4 {
                     x: f32s(regs[u as usize]),
                     y: f32s(regs[v as usize]),
                 };
-                let texel = t.sample_quad(&s, uv);
+                let texel = t.sample_lanes(&s, uv);
                 for (&d, c) in dst.iter().zip([texel.x, texel.y, texel.z, texel.w]) {
                     let [a, b, c, d2] = c.0;
                     regs[d as usize] =

@@ -19,7 +19,7 @@
 use std::sync::Mutex;
 
 use super::*;
-use crate::dsl::lanes::{F32x4, I32x4, Vec2x4, Vec3x4, Vec4x4};
+use crate::dsl::lanes::{F32x4, Vec2x4, Vec3x4, Vec4x4};
 use crate::dsl::texture::{ColorSpace, Sampler, Texture2d};
 use crate::dsl::*;
 use crate::ir::ShaderType;
@@ -48,7 +48,7 @@ impl Rng {
         lo + (hi - lo) * self.next()
     }
     fn lanes(&mut self, lo: f32, hi: f32) -> F32x4 {
-        F32x4([(); 4].map(|_| self.range(lo, hi)))
+        F32xN([(); 4].map(|_| self.range(lo, hi)))
     }
 }
 
@@ -1082,7 +1082,7 @@ fn divergent_branches_loops_and_early_returns_run_masked() {
     let double = Emulator::new(&module, "branchy", Precision::F64).unwrap();
     for _ in 0..200 {
         let x = rng.lanes(0.0, 1.0);
-        let n = I32x4([(); 4].map(|_| (rng.next() * 9.0) as i32));
+        let n = I32xN([(); 4].map(|_| (rng.next() * 9.0) as i32));
         let args = [x.into(), n.into()];
         let got = single.run_quad(&Bindings::new(), &args).unwrap().unwrap();
         let got64 = double.run_quad(&Bindings::new(), &args).unwrap().unwrap();
