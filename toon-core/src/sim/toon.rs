@@ -121,37 +121,31 @@ fn toon_fragment_batch_body(
     }
 }
 
+/// A call of `toon_fs`'s lane twin `$twin` (`quad` or `pair`) with the bindings of `$cx`.
+macro_rules! toon_fs_twin {
+    ($twin:ident, $cx:expr, $v:expr) => {{
+        let cx: &ToonContext<'_> = $cx;
+        let maps = &cx.maps;
+        let (diffuse, ramp, emission) = (&maps.diffuse, &maps.ramp, &maps.emission);
+        let samplers = (&cx.linear_sampler, &cx.ramp_sampler);
+        let (effects, numerics, uniforms, material) =
+            (cx.effects, cx.numerics, cx.uniforms, cx.material);
+        toon_fs::$twin(
+            effects, numerics, $v, uniforms, material, diffuse, ramp, emission, samplers.0,
+            samplers.1,
+        )
+    }};
+}
+
 /// `toon_fs`'s pair twin on two quads' varyings (see [`toon_fragment_batch_body`]).
 #[inline(always)]
 fn toon_fragment_pair_body(cx: &ToonContext<'_>, v: ToonVaryingsLanes<8>) -> Vec4x8 {
-    toon_fs::pair(
-        cx.effects,
-        cx.numerics,
-        v,
-        cx.uniforms,
-        cx.material,
-        &cx.maps.diffuse,
-        &cx.maps.ramp,
-        &cx.maps.emission,
-        &cx.linear_sampler,
-        &cx.ramp_sampler,
-    )
+    toon_fs_twin!(pair, cx, v)
 }
 
 #[inline(always)]
 fn toon_fragment_body(cx: &ToonContext<'_>, v: ToonVaryingsLanes) -> Vec4x4 {
-    toon_fs::quad(
-        cx.effects,
-        cx.numerics,
-        v,
-        cx.uniforms,
-        cx.material,
-        &cx.maps.diffuse,
-        &cx.maps.ramp,
-        &cx.maps.emission,
-        &cx.linear_sampler,
-        &cx.ramp_sampler,
-    )
+    toon_fs_twin!(quad, cx, v)
 }
 
 /// Varyings of the toon pass, flattened: world position (3), normal (3), uv (2),
