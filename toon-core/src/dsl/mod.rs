@@ -14,6 +14,10 @@
 //! // Its twin on a 2x2 quad of lanes:
 //! let quad: [f32; 4] = posterize::quad(Lanes::<f32>::from([0.1, 0.3, 0.6, 0.9]), 4.0).into();
 //! assert_eq!(quad, [0.0, 0.25, 0.5, 0.75]);
+//! // And on two quads at once, eight lanes (what the CPU simulator runs):
+//! let lanes = Lanes::<f32, 8>::from([0.1, 0.3, 0.6, 0.9, 0.0, 0.5, 0.99, 1.0]);
+//! let pair: [f32; 8] = posterize::pair(lanes, 4.0).into();
+//! assert_eq!(pair, [0.0, 0.25, 0.5, 0.75, 0.0, 0.5, 0.75, 1.0]);
 //! // Its naga IR, validated, ready for toon_core::export:
 //! let module = posterize::module();
 //! assert_eq!(module.functions.len(), 1);
