@@ -862,7 +862,7 @@ pub fn fwidth<T: Float>(e: T) -> T {
 macro_rules! quad_fns {
     ($($name:ident = |$p:ident| $body:expr;)+) => {$(
         #[doc = concat!("`", stringify!($body), "` on every quad.")]
-        pub struct $name;
+        struct $name;
         impl QuadFn for $name {
             #[inline]
             fn apply<const W: usize>($p: F32xN<W>) -> F32xN<W> {

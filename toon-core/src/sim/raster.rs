@@ -268,7 +268,7 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
                     // The depth now, so that the next triangles are tested against
                     // it; the colour when the batch is shaded (see `sim::batch`).
                     if self.depth_write {
-                        band.write_quad_depth(write.base, covered_lanes(mask), z);
+                        band.write_quad_depth(write.base, quad.covered.0, z);
                     }
                     if batch.push(quad, write) {
                         self.shade_and_write(band, batch);

@@ -313,11 +313,7 @@ impl Band<'_> {
             }
         }
         if let Some(z) = depth {
-            for l in 0..4 {
-                if covered[l] {
-                    self.depth[at[l]] = z[l];
-                }
-            }
+            self.write_quad_depth(index, covered, z);
         }
     }
 }

@@ -125,14 +125,17 @@ fn toon_fragment_batch_body(
 macro_rules! toon_fs_twin {
     ($twin:ident, $cx:expr, $v:expr) => {{
         let cx: &ToonContext<'_> = $cx;
-        let maps = &cx.maps;
-        let (diffuse, ramp, emission) = (&maps.diffuse, &maps.ramp, &maps.emission);
-        let samplers = (&cx.linear_sampler, &cx.ramp_sampler);
-        let (effects, numerics, uniforms, material) =
-            (cx.effects, cx.numerics, cx.uniforms, cx.material);
         toon_fs::$twin(
-            effects, numerics, $v, uniforms, material, diffuse, ramp, emission, samplers.0,
-            samplers.1,
+            cx.effects,
+            cx.numerics,
+            $v,
+            cx.uniforms,
+            cx.material,
+            &cx.maps.diffuse,
+            &cx.maps.ramp,
+            &cx.maps.emission,
+            &cx.linear_sampler,
+            &cx.ramp_sampler,
         )
     }};
 }
