@@ -18,6 +18,36 @@ struct Field {
     ty: syn::Type,
     binding: Option<IoBinding>,
     flat: bool,
+    range: Option<RangeAttr>,
+}
+
+/// `#[range(LO, HI)]` or `#[range(LO, HI, nan = V)]` on a uniform member.
+struct RangeAttr {
+    lo: syn::Expr,
+    hi: syn::Expr,
+    if_nan: Option<syn::Expr>,
+}
+
+impl syn::parse::Parse for RangeAttr {
+    fn parse(input: syn::parse::ParseStream) -> syn::Result<Self> {
+        let lo: syn::Expr = input.parse()?;
+        input.parse::<syn::Token![,]>()?;
+        let hi: syn::Expr = input.parse()?;
+        let mut if_nan = None;
+        if input.parse::<Option<syn::Token![,]>>()?.is_some() && !input.is_empty() {
+            let key: syn::Ident = input.parse()?;
+            if key != "nan" {
+                return Err(syn::Error::new(key.span(), "expected `nan = VALUE`"));
+            }
+            input.parse::<syn::Token![=]>()?;
+            if_nan = Some(input.parse()?);
+            input.parse::<Option<syn::Token![,]>>()?;
+        }
+        if !input.is_empty() {
+            return Err(input.error("expected `#[range(LO, HI)]` or `#[range(LO, HI, nan = V)]`"));
+        }
+        Ok(RangeAttr { lo, hi, if_nan })
+    }
 }
 
 fn fields(cx: &Ctxt, input: &syn::DeriveInput, kind: Kind) -> Vec<Field> {
@@ -46,7 +76,22 @@ fn fields(cx: &Ctxt, input: &syn::DeriveInput, kind: Kind) -> Vec<Field> {
         let name = f.ident.clone().expect("named field");
         let mut binding = None;
         let mut flat = false;
+        let mut range = None;
         for attr in &f.attrs {
+            if attr.path().is_ident("range") {
+                match attr.parse_args::<RangeAttr>() {
+                    Ok(r) if kind == Kind::Uniform => range = Some(r),
+                    Ok(_) => cx.error_spanned_by(
+                        attr,
+                        "`#[range]` declares what a host uploads: it goes on uniform block fields only",
+                    ),
+                    Err(e) => cx.error_at(
+                        e.span(),
+                        format!("{e}: write `#[range(LO, HI)]` or `#[range(LO, HI, nan = V)]` with f32 constants"),
+                    ),
+                }
+                continue;
+            }
             if attr.path().is_ident("location") {
                 match attr
                     .parse_args::<syn::LitInt>()
@@ -83,6 +128,7 @@ fn fields(cx: &Ctxt, input: &syn::DeriveInput, kind: Kind) -> Vec<Field> {
             ty: f.ty.clone(),
             binding,
             flat,
+            range,
         });
     }
     out
@@ -136,6 +182,37 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
     let tys: Vec<_> = fields.iter().map(|f| &f.ty).collect();
     let indices: Vec<usize> = (0..fields.len()).collect();
     let st = quote!(::toon_core::ir::ShaderType);
+    let range_tokens: Vec<TokenStream> = fields
+        .iter()
+        .map(|f| match &f.range {
+            None => quote! { ::core::option::Option::None },
+            Some(RangeAttr { lo, hi, if_nan }) => {
+                let if_nan = match if_nan {
+                    Some(v) => quote! { #v },
+                    None => quote! { if (#lo) <= 0.0 && 0.0 <= (#hi) { 0.0 } else { #lo } },
+                };
+                quote! {
+                    ::core::option::Option::Some(::toon_core::ir::MemberRange { lo: #lo, hi: #hi, if_nan: #if_nan })
+                }
+            }
+        })
+        .collect();
+    let kept: Vec<TokenStream> = fields
+        .iter()
+        .zip(&range_tokens)
+        .map(|(f, range)| {
+            let name = &f.name;
+            match &f.range {
+                None => quote! { self.#name },
+                Some(_) => quote! {
+                    match #range {
+                        ::core::option::Option::Some(__range) => ::toon_core::ir::KeepInRange::kept(self.#name, &__range),
+                        ::core::option::Option::None => self.#name,
+                    }
+                },
+            }
+        })
+        .collect();
     let layouts = quote! { &[#(<#tys as #st>::LAYOUT),*] };
     let lane_twin = match kind {
         Kind::Io => quote! {
@@ -185,7 +262,13 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
                 #[inline]
                 fn lift(self) -> #name { self }
             }
-            impl ::toon_core::ir::UniformBlock for #name {}
+            impl ::toon_core::ir::UniformBlock for #name {
+                fn kept_in_range(&self) -> Self {
+                    #name {
+                        #(#names: #kept,)*
+                    }
+                }
+            }
         },
     };
     let io = kind == Kind::Io;
@@ -210,6 +293,7 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
                     layout: <#tys as #st>::LAYOUT,
                     wgsl: <#tys as ::toon_core::ir::UniformMember>::WGSL,
                     binding: #binding_tokens,
+                    range: #range_tokens,
                 }),*
             ];
             const NAME: &'static str = #name_str;

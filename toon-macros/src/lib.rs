@@ -58,8 +58,11 @@ pub fn derive_shader_io(input: TokenStream) -> TokenStream {
 }
 
 /// Declares a uniform block: laid out by WGSL's uniform rules (std140 for these types),
-/// with `to_bytes()` writing exactly what a host uploads.
-#[proc_macro_derive(Uniform)]
+/// with `to_bytes()` writing exactly what a host uploads. A field may declare the range
+/// its host keeps it in, `#[range(LO, HI)]` or `#[range(LO, HI, nan = V)]` (NaN becomes
+/// `V`, by default 0 when the range holds it, else `LO`): `to_bytes()` keeps every
+/// component in it, and programs leave out the guards such values already satisfy.
+#[proc_macro_derive(Uniform, attributes(range))]
 pub fn derive_uniform(input: TokenStream) -> TokenStream {
     match syn::parse::<syn::DeriveInput>(input) {
         Ok(input) => derive::derive(input, derive::Kind::Uniform).into(),

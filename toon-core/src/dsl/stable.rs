@@ -35,23 +35,24 @@ pub const MAX_FINITE: f32 = f32::MAX;
 /// side. Expects `low <= if_nan <= high`.
 ///
 /// Written with `select` on ordered comparisons, which are false for NaN on every
-/// target, so that a NaN never reaches `clamp` (implementation-defined for NaN in WGSL,
+/// target, so that a NaN never reaches `min` (implementation-defined for NaN in WGSL,
 /// undefined in SPIR-V). The first `select` keeps `x` only where `x > low`; below that a
 /// second comparison tells `-Inf` and values at or under `low` (true) from NaN (false).
+/// What is left is never NaN, so the upper bound is a plain `min`, defined everywhere.
 #[shader]
 pub fn sanitize(x: f32, low: f32, high: f32, if_nan: f32) -> f32 {
     let below = select(if_nan, low, x <= low);
     let above_low = select(below, x, x > low);
-    select(high, above_low, above_low < high)
+    min(above_low, high)
 }
 
 /// `x` clamped to `[low, high]`, with NaN giving `low`: [`sanitize`] with
-/// `if_nan = low`, in two `select`s instead of three (NaN and -Inf need not be told
-/// apart when both give `low`). Expects `low <= high`.
+/// `if_nan = low`, in one `select` and a `min` (NaN and -Inf need not be told apart
+/// when both give `low`). Expects `low <= high`.
 #[shader]
 pub fn clamp_stable(x: f32, low: f32, high: f32) -> f32 {
     let above_low = select(low, x, x > low);
-    select(high, above_low, above_low < high)
+    min(above_low, high)
 }
 
 /// `clamp(x, 0, 1)` that is 0 for NaN and for every value below the smallest normal
@@ -60,11 +61,12 @@ pub fn clamp_stable(x: f32, low: f32, high: f32) -> f32 {
 /// Subnormals go to 0 on purpose: a GPU may flush them (llvmpipe does in fragment
 /// shaders), so keeping them would make the result depend on the stage and the target.
 /// The comparison against [`MIN_NORMAL`] is false for a flushed subnormal as well as
-/// for the value itself, so every target agrees.
+/// for the value itself, so every target agrees; what passes it is never NaN, so the
+/// upper bound is a plain `min`.
 #[shader]
 pub fn saturate_stable(x: f32) -> f32 {
     let normal = select(0.0, x, x >= MIN_NORMAL);
-    select(1.0, normal, normal < 1.0)
+    min(normal, 1.0)
 }
 
 /// WGSL's `smoothstep(low, high, x)` written out, with defined results everywhere:

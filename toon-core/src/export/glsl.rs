@@ -309,6 +309,15 @@ fn defined_function(line: &str) -> Option<&str> {
 /// Inside a function, GLSL ES evaluates an operation at the highest precision of its
 /// operands, so a `highp` function fed `highp` varyings computes in `highp` throughout.
 fn mediump_fragment(text: &str, highp: &[String]) -> Result<String, String> {
+    // A function built again for its arguments' facts (`ir::facts`) keeps its Rust
+    // name in the IR, and naga's namer writes each further copy as `name_N`.
+    fn names_function(written: &str, name: &str) -> bool {
+        written == name
+            || written
+                .strip_prefix(name)
+                .and_then(|rest| rest.strip_prefix('_'))
+                .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+    }
     let mut out = String::with_capacity(text.len() + 256);
     let mut seen_function = false;
     let mut in_highp = false;
@@ -319,10 +328,10 @@ fn mediump_fragment(text: &str, highp: &[String]) -> Result<String, String> {
                 out.push_str("precision mediump float;\n\n");
                 seen_function = true;
             }
-            if highp.iter().any(|h| h == name) {
+            if let Some(h) = highp.iter().find(|h| names_function(name, h)) {
                 out.push_str("precision highp float;\n");
                 in_highp = true;
-                found.push(name.to_owned());
+                found.push(h.clone());
             }
         }
         out.push_str(line);

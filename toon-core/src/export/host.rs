@@ -19,6 +19,9 @@ pub struct HostSetup {
     pub bindings: BTreeMap<(u32, u32), BindingSetup>,
     /// How the pass is drawn.
     pub pipeline: Option<PipelineState>,
+    /// The declared range of uniform members, by (struct type name, member name): what
+    /// `UniformBlock::to_bytes` keeps each in, and a host writing its own bytes must.
+    pub member_ranges: BTreeMap<(String, String), crate::ir::MemberRange>,
 }
 
 impl HostSetup {

@@ -217,6 +217,32 @@ pub struct UniformMember {
     /// The WGSL type.
     #[serde(rename = "type")]
     pub ty: String,
+    /// The range the shaders expect every component in, if the member declares one: a
+    /// host that writes its own bytes keeps each component in it as `to_bytes` does.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<MemberContract>,
+}
+
+/// What a host must do to a uniform member's components before uploading them
+/// (`#[range]` on the member, `ir::MemberRange`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MemberContract {
+    /// The least value; smaller values and `-inf` are uploaded as this.
+    pub min: f32,
+    /// The greatest value; larger values and `+inf` are uploaded as this.
+    pub max: f32,
+    /// What NaN is uploaded as.
+    pub nan: f32,
+}
+
+/// The bounds come from `MemberRange`s, which are compile-time constants and never NaN.
+impl Eq for MemberContract {}
+
+impl MemberContract {
+    /// `x` as the host uploads it.
+    pub fn keep(&self, x: f32) -> f32 {
+        crate::dsl::stable::sanitize(x, self.min, self.max, self.nan)
+    }
 }
 
 /// One sampled texture.
@@ -630,11 +656,22 @@ pub(crate) fn reflect(
             TypeInner::Struct { ref members, .. } => members
                 .iter()
                 .enumerate()
-                .map(|(i, m)| UniformMember {
-                    name: m.name.clone().unwrap_or_else(|| format!("member{i}")),
-                    offset: m.offset,
-                    size: module.types[m.ty].inner.size(module.to_ctx()),
-                    ty: type_name(module, m.ty),
+                .map(|(i, m)| {
+                    let name = m.name.clone().unwrap_or_else(|| format!("member{i}"));
+                    let range = ty.name.as_ref().and_then(|block| {
+                        pass.pass.host.member_ranges.get(&(block.clone(), name.clone()))
+                    });
+                    UniformMember {
+                        range: range.map(|r| MemberContract {
+                            min: r.lo,
+                            max: r.hi,
+                            nan: r.if_nan,
+                        }),
+                        name,
+                        offset: m.offset,
+                        size: module.types[m.ty].inner.size(module.to_ctx()),
+                        ty: type_name(module, m.ty),
+                    }
                 })
                 .collect(),
             _ => vec![UniformMember {
@@ -642,6 +679,7 @@ pub(crate) fn reflect(
                 offset: 0,
                 size: ty.inner.size(module.to_ctx()),
                 ty: type_name(module, var.ty),
+                range: None,
             }],
         };
         uniform_blocks.push(UniformBlock {

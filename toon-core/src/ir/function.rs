@@ -1,5 +1,6 @@
 //! Lowering one function body: expressions, emission, scopes and control flow.
 
+use crate::ir::facts::{self, Fact};
 use crate::ir::{IrError, Loc, ModuleBuilder, ShaderStruct, TypeFn, Val};
 use naga::proc::{ResolveContext, TypeResolution};
 use naga::{
@@ -14,6 +15,14 @@ pub struct FnBuilder<'m> {
     pub(crate) types: Vec<TypeResolution>,
     frames: Vec<Frame>,
     pub(crate) stage: Option<ShaderStage>,
+    /// What is known of each expression, by index (`ir::facts`).
+    pub(crate) facts: Vec<Fact>,
+    /// What the caller's arguments are known to be, by parameter index.
+    pub(crate) arg_facts: Vec<Fact>,
+    /// Whether a fact left out a guard here or picked a callee built for its facts.
+    pub(crate) folded: bool,
+    /// What every `return` of the function is known to give.
+    pub(crate) result_fact: Option<Fact>,
 }
 
 struct Frame {
@@ -67,6 +76,10 @@ impl<'m> FnBuilder<'m> {
                 kind: FrameKind::Body,
             }],
             stage,
+            facts: Vec::new(),
+            arg_facts: Vec::new(),
+            folded: false,
+            result_fact: None,
         }
     }
 
@@ -134,6 +147,8 @@ impl<'m> FnBuilder<'m> {
                 self.error(loc, format!("cannot type this expression: {message}"));
             }
         }
+        let fact = self.fact_of_new(handle);
+        self.facts.push(fact);
         if needs_emit {
             let statements = self.current();
             if let Some((Statement::Emit(range), _)) = statements.last_mut() {
@@ -150,6 +165,85 @@ impl<'m> FnBuilder<'m> {
             ));
         }
         handle
+    }
+
+    /// The fact of the expression just appended at `handle`.
+    fn fact_of_new(&self, handle: Handle<Expression>) -> Fact {
+        match self.func.expressions[handle] {
+            Expression::FunctionArgument(i) => self
+                .arg_facts
+                .get(i as usize)
+                .copied()
+                .unwrap_or(Fact::Unknown),
+            Expression::Load { pointer } => self.uniform_fact(pointer),
+            Expression::CallResult(_) => Fact::Unknown,
+            Expression::Select {
+                condition,
+                accept,
+                reject,
+            } => {
+                // Where the select takes `accept`, its condition held: a comparison of
+                // `accept` with a bound narrows what `accept` can be there.
+                let taken = match self.func.expressions[condition] {
+                    Expression::Binary { op, left, right } if left == accept => {
+                        facts::narrowed(op, self.fact(accept).range(), self.fact(right).range())
+                    }
+                    _ => self.fact(accept).range(),
+                };
+                match self.fact(reject) {
+                    Fact::Float(r) => Fact::float(facts::join(taken, r)),
+                    _ => Fact::Unknown,
+                }
+            }
+            ref expr => facts::transfer(expr, |h| self.fact(h)),
+        }
+    }
+
+    /// What is known of an expression.
+    pub(crate) fn fact(&self, handle: Handle<Expression>) -> Fact {
+        self.facts.get(handle.index()).copied().unwrap_or(Fact::Unknown)
+    }
+
+    /// What is known of a value: a literal is itself, a place is what loading it gives.
+    pub fn fact_of_val(&self, value: Val) -> Fact {
+        match value {
+            Val::Expr(h) => self.fact(h),
+            Val::Place(h) => self.uniform_fact(h),
+            Val::AbstractFloat(x) => Fact::Float(facts::Range::exact(x as f32)),
+            _ => Fact::Unknown,
+        }
+    }
+
+    /// The facts of a call's arguments, for building the callee for them.
+    pub fn facts_of(&self, args: &[Val]) -> Vec<Fact> {
+        args.iter().map(|&a| self.fact_of_val(a)).collect()
+    }
+
+    /// The declared range of the uniform member a pointer reaches, if it has one.
+    fn uniform_fact(&self, pointer: Handle<Expression>) -> Fact {
+        let mut at = pointer;
+        loop {
+            match self.func.expressions[at] {
+                Expression::AccessIndex { base, index } => {
+                    if let Expression::GlobalVariable(global) = self.func.expressions[base] {
+                        let ty = self.mb.module.global_variables[global].ty;
+                        return self
+                            .mb
+                            .contracts
+                            .get(&(ty, index))
+                            .map_or(Fact::Unknown, |&r| Fact::Float(r));
+                    }
+                    at = base;
+                }
+                Expression::Access { base, .. } => at = base,
+                _ => return Fact::Unknown,
+            }
+        }
+    }
+
+    /// Records that a fact made this function differ from its build without facts.
+    pub(crate) fn note_fold(&mut self) {
+        self.folded = true;
     }
 
     pub(crate) fn push_statement(&mut self, statement: Statement, loc: Loc) {
@@ -556,11 +650,37 @@ impl<'m> FnBuilder<'m> {
                 Some(self.concrete(v, want, loc))
             }
         };
+        let fact = value.map_or(Fact::Unknown, |v| self.fact(v));
+        self.result_fact = Some(match (self.result_fact, fact) {
+            (None, f) => f,
+            (Some(Fact::Float(a)), Fact::Float(b)) => Fact::float(facts::join(a, b)),
+            (Some(a), b) if a == b => a,
+            _ => Fact::Unknown,
+        });
         self.push_statement(Statement::Return { value }, loc);
     }
 
     /// A call to a DSL function already in the module.
     pub fn call(&mut self, function: Handle<naga::Function>, args: &[Val], loc: Loc) -> Val {
+        self.call_known(function, args, loc, Fact::Unknown)
+    }
+
+    /// A call to a shader function built for the facts of `args`
+    /// ([`ModuleBuilder::function_for`]), whose result is known to be `result`.
+    pub fn call_for(&mut self, callee: crate::ir::Callee, args: &[Val], loc: Loc) -> Val {
+        if callee.specialized {
+            self.note_fold();
+        }
+        self.call_known(callee.handle, args, loc, callee.result)
+    }
+
+    fn call_known(
+        &mut self,
+        function: Handle<naga::Function>,
+        args: &[Val],
+        loc: Loc,
+        result_fact: Fact,
+    ) -> Val {
         let params: Vec<_> = self.mb.module.functions[function]
             .arguments
             .iter()
@@ -573,6 +693,9 @@ impl<'m> FnBuilder<'m> {
             .collect();
         let has_result = self.mb.module.functions[function].result.is_some();
         let result = has_result.then(|| self.append(Expression::CallResult(function), loc));
+        if let Some(handle) = result {
+            self.facts[handle.index()] = result_fact;
+        }
         self.push_statement(
             Statement::Call {
                 function,

@@ -1,6 +1,7 @@
 //! Lowering operators, casts, field access, swizzles and intrinsics, with the implicit
 //! conversions Rust and glam allow (scalar–vector broadcasting, literal typing).
 
+use crate::ir::facts::{self, Fact};
 use crate::ir::{FnBuilder, Loc, TypeFn, Val};
 use naga::{
     BinaryOperator, DerivativeAxis, DerivativeControl, Expression, Handle, MathFunction,
@@ -165,14 +166,19 @@ impl FnBuilder<'_> {
             );
         }
         let vector = vector_size(&self.inner(left)).is_some();
-        let result = self.append(
-            Expression::Binary {
-                op: naga_op,
-                left,
-                right,
-            },
-            loc,
-        );
+        let expr = Expression::Binary {
+            op: naga_op,
+            left,
+            right,
+        };
+        // A comparison or logic the facts decide is its answer (`ir::facts`).
+        if !vector {
+            if let Fact::Bool(b) = facts::transfer(&expr, |h| self.fact(h)) {
+                self.note_fold();
+                return Val::Expr(self.literal(naga::Literal::Bool(b), loc));
+            }
+        }
+        let result = self.append(expr, loc);
         match op {
             BinOp::Eq if vector => Val::Expr(self.append(
                 Expression::Relational {
@@ -346,6 +352,10 @@ impl FnBuilder<'_> {
             Lowering::Math(fun) | Lowering::Geometric(fun) => {
                 let broadcast = matches!(lowering, Lowering::Math(_));
                 let handles = self.unify(args, broadcast, loc);
+                if let Some(kept) = self.bound_already_met(fun, &handles) {
+                    self.note_fold();
+                    return Val::Expr(kept);
+                }
                 Val::Expr(self.append(
                     Expression::Math {
                         fun,
@@ -365,6 +375,10 @@ impl FnBuilder<'_> {
             Lowering::Select => {
                 let handles = self.unify(&args[..2], true, loc);
                 let condition = self.concrete(args[2], Some(Scalar::BOOL), loc);
+                if let Some(kept) = self.select_decided(condition, handles[1], handles[0]) {
+                    self.note_fold();
+                    return Val::Expr(kept);
+                }
                 Val::Expr(self.append(
                     Expression::Select {
                         condition,
@@ -417,6 +431,67 @@ impl FnBuilder<'_> {
                 ))
             }
         }
+    }
+}
+
+impl FnBuilder<'_> {
+    /// `min`, `max`, `clamp` or `saturate` of a value the facts already put inside the
+    /// bounds: the value itself. Equal zeros of either sign are not taken as inside, so
+    /// the sign of a zero result stays what the intrinsic gives.
+    fn bound_already_met(
+        &self,
+        fun: MathFunction,
+        handles: &[Handle<Expression>],
+    ) -> Option<Handle<Expression>> {
+        let x = *handles.first()?;
+        let r = self.fact(x).range();
+        if r.nan {
+            return None;
+        }
+        let at_or_below = |bound: facts::Range| {
+            !bound.nan && (r.hi < bound.lo || (r.hi == bound.lo && bound.lo != 0.0))
+        };
+        let at_or_above = |bound: facts::Range| {
+            !bound.nan && (r.lo > bound.hi || (r.lo == bound.hi && bound.hi != 0.0))
+        };
+        let arg = |i: usize| handles.get(i).map(|&h| self.fact(h).range());
+        let met = match fun {
+            MathFunction::Min => at_or_below(arg(1)?),
+            MathFunction::Max => at_or_above(arg(1)?),
+            MathFunction::Clamp => {
+                (at_or_above(arg(1)?) || (r.lo >= 0.0 && !r.neg_zero && arg(1)? == facts::Range::exact(0.0)))
+                    && at_or_below(arg(2)?)
+            }
+            MathFunction::Saturate => r.lo >= 0.0 && !r.neg_zero && r.hi <= 1.0,
+            _ => false,
+        };
+        met.then_some(x)
+    }
+
+    /// `select(reject, accept, condition)` that the facts decide: the branch taken when
+    /// the condition is known, or `accept` where the only values that fail the
+    /// condition are `reject` itself (`facts::select_keeps`: the lower bound of a clamp
+    /// that the value already meets).
+    fn select_decided(
+        &self,
+        condition: Handle<Expression>,
+        accept: Handle<Expression>,
+        reject: Handle<Expression>,
+    ) -> Option<Handle<Expression>> {
+        match self.fact(condition) {
+            Fact::Bool(true) => return Some(accept),
+            Fact::Bool(false) => return Some(reject),
+            _ => {}
+        }
+        let Expression::Binary { op, left, right } = self.func.expressions[condition] else {
+            return None;
+        };
+        if left != accept {
+            return None;
+        }
+        let bound = self.fact(right).range();
+        let reject_value = facts::exact_value(self.fact(reject).range())?;
+        facts::select_keeps(op, self.fact(accept).range(), bound, reject_value).then_some(accept)
     }
 }
 

@@ -8,6 +8,7 @@
 pub mod demote_f16;
 pub mod emulate;
 mod error;
+pub mod facts;
 mod function;
 mod lower;
 pub mod prune;
@@ -18,11 +19,12 @@ pub use error::{IrError, Loc};
 pub use function::{FnBuilder, Slot};
 pub use lower::{BinOp, Lowering, UnOp};
 pub use types::{
-    align_to, member_offset, struct_layout, struct_type, Layout, MemberInfo, ShaderType,
-    UniformBlock, UniformMember,
+    align_to, member_offset, struct_layout, struct_type, KeepInRange, Layout, MemberInfo,
+    MemberRange, ShaderType, UniformBlock, UniformMember,
 };
 pub use value::{IntoVal, Val};
 
+use facts::{Fact, FactKey};
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use naga::{Handle, ShaderStage, Span, Type, TypeInner};
 use std::collections::HashMap;
@@ -34,7 +36,13 @@ pub type TypeFn = fn(&mut ModuleBuilder) -> Handle<Type>;
 pub struct ModuleBuilder {
     pub(crate) module: naga::Module,
     functions: HashMap<&'static str, Handle<naga::Function>>,
+    /// Functions built again for the facts of their arguments, with what they return.
+    specialized: HashMap<(&'static str, Vec<FactKey>), Callee>,
     in_progress: Vec<&'static str>,
+    /// The declared ranges of uniform members, by (struct type, member index).
+    pub(crate) contracts: HashMap<(Handle<Type>, u32), facts::Range>,
+    /// What each function built without argument facts returns, for any arguments.
+    result_facts: HashMap<Handle<naga::Function>, Fact>,
     globals: HashMap<(u32, u32), Handle<naga::GlobalVariable>>,
     locations: Vec<Loc>,
     pub(crate) errors: Vec<IrError>,
@@ -52,7 +60,10 @@ impl ModuleBuilder {
         ModuleBuilder {
             module: naga::Module::default(),
             functions: HashMap::new(),
+            specialized: HashMap::new(),
             in_progress: Vec::new(),
+            contracts: HashMap::new(),
+            result_facts: HashMap::new(),
             globals: HashMap::new(),
             locations: Vec::new(),
             errors: Vec::new(),
@@ -124,12 +135,82 @@ impl ModuleBuilder {
         self.in_progress.push(key);
         let mut builder = FnBuilder::new(self, name, None);
         build(&mut builder);
+        let result = builder.result_fact.unwrap_or(Fact::Unknown);
         let function = builder.finish();
         self.in_progress.pop();
         let span = self.span(loc);
         let handle = self.module.functions.append(function, span);
         self.functions.insert(key, handle);
+        self.result_facts.insert(handle, result);
         handle
+    }
+
+    /// The function `key` built for arguments known to be `arg_facts`: with the guards
+    /// those facts already satisfy left out (`ir::facts`). Built once per distinct set
+    /// of facts; where the facts change nothing, this is the function [`Self::function`]
+    /// builds.
+    pub fn function_for(
+        &mut self,
+        key: &'static str,
+        name: &str,
+        loc: Loc,
+        arg_facts: Vec<Fact>,
+        build: impl FnOnce(&mut FnBuilder<'_>),
+    ) -> Callee {
+        let generic = |mb: &Self, handle| Callee {
+            handle,
+            result: mb.result_facts.get(&handle).copied().unwrap_or(Fact::Unknown),
+            specialized: false,
+        };
+        if arg_facts.iter().all(|f| *f == Fact::Unknown) {
+            let handle = self.function(key, name, loc, build);
+            return generic(self, handle);
+        }
+        let fact_key = (key, arg_facts.iter().map(|f| f.key()).collect::<Vec<_>>());
+        if let Some(&callee) = self.specialized.get(&fact_key) {
+            return callee;
+        }
+        if self.in_progress.contains(&key) {
+            // Recursion: the plain build reports it.
+            let handle = self.function(key, name, loc, build);
+            return generic(self, handle);
+        }
+        self.in_progress.push(key);
+        let mut builder = FnBuilder::new(self, name, None);
+        builder.arg_facts = arg_facts;
+        build(&mut builder);
+        let (folded, result) = (builder.folded, builder.result_fact.unwrap_or(Fact::Unknown));
+        let function = builder.finish();
+        self.in_progress.pop();
+        let existing = self.functions.get(key).copied();
+        let callee = match (folded, existing) {
+            // The facts changed nothing: the plain function serves.
+            (false, Some(handle)) => Callee {
+                handle,
+                result,
+                specialized: false,
+            },
+            (false, None) => {
+                let span = self.span(loc);
+                let handle = self.module.functions.append(function, span);
+                self.functions.insert(key, handle);
+                Callee {
+                    handle,
+                    result,
+                    specialized: false,
+                }
+            }
+            (true, _) => {
+                let span = self.span(loc);
+                Callee {
+                    handle: self.module.functions.append(function, span),
+                    result,
+                    specialized: true,
+                }
+            }
+        };
+        self.specialized.insert(fact_key, callee);
+        callee
     }
 
     /// Adds an entry point for `stage` named `name`, built by `build`.
@@ -216,6 +297,17 @@ impl ModuleBuilder {
                 IrError::Validation { message, locations }
             })
     }
+}
+
+/// A function as a call site gets it from [`ModuleBuilder::function_for`].
+#[derive(Clone, Copy, Debug)]
+pub struct Callee {
+    /// The function to call.
+    pub handle: Handle<naga::Function>,
+    /// What its result is known to be.
+    pub result: Fact,
+    /// Whether it was built for the call's facts (and so differs from the plain one).
+    pub specialized: bool,
 }
 
 /// A struct declared to the DSL (`#[derive(ShaderIo)]` or `#[derive(Uniform)]`).

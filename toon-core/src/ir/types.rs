@@ -201,6 +201,70 @@ pub struct MemberInfo {
     pub wgsl: &'static str,
     /// Stage input/output binding, for IO structs.
     pub binding: Option<naga::Binding>,
+    /// The range a uniform member's host keeps it in (`#[range]`), if it declares one.
+    pub range: Option<MemberRange>,
+}
+
+/// A uniform member's contract, declared with `#[range(LO, HI)]` or
+/// `#[range(LO, HI, nan = V)]` on a `#[derive(Uniform)]` field: every component the
+/// host uploads lies in `[lo, hi]`. [`UniformBlock::to_bytes`] enforces it with
+/// `dsl::stable::sanitize`: values below `lo` and `-inf` become `lo`, values above `hi`
+/// and `+inf` become `hi`, NaN becomes `if_nan`. A program may leave out the guards that
+/// such values already satisfy (`ir::facts`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MemberRange {
+    /// The least value.
+    pub lo: f32,
+    /// The greatest value.
+    pub hi: f32,
+    /// What NaN becomes (inside the range).
+    pub if_nan: f32,
+}
+
+/// A declared range is written as constants in the source; NaN bounds would make every
+/// comparison false, so the derive's values are never NaN.
+impl Eq for MemberRange {}
+
+impl MemberRange {
+    /// `x` as the host uploads it.
+    pub fn keep(&self, x: f32) -> f32 {
+        crate::dsl::stable::sanitize(x, self.lo, self.hi, self.if_nan)
+    }
+}
+
+/// A uniform member type whose components a [`MemberRange`] can keep in range.
+pub trait KeepInRange: Sized {
+    /// Every component kept by `range`.
+    fn kept(self, range: &MemberRange) -> Self;
+}
+
+impl KeepInRange for f32 {
+    fn kept(self, range: &MemberRange) -> Self {
+        range.keep(self)
+    }
+}
+
+macro_rules! keep_componentwise {
+    ($($t:ty),*) => {$(
+        impl KeepInRange for $t {
+            fn kept(self, range: &MemberRange) -> Self {
+                <$t>::from_array(self.to_array().map(|x| range.keep(x)))
+            }
+        }
+    )*};
+}
+keep_componentwise!(glam::Vec2, glam::Vec3, glam::Vec4);
+
+impl KeepInRange for glam::Mat3 {
+    fn kept(self, range: &MemberRange) -> Self {
+        glam::Mat3::from_cols_array(&self.to_cols_array().map(|x| range.keep(x)))
+    }
+}
+
+impl KeepInRange for glam::Mat4 {
+    fn kept(self, range: &MemberRange) -> Self {
+        glam::Mat4::from_cols_array(&self.to_cols_array().map(|x| range.keep(x)))
+    }
 }
 
 /// Whether a naga scalar kind is a float (used when lowering literals and casts).
@@ -278,22 +342,37 @@ pub fn struct_type(
         })
         .collect();
     let span = struct_layout(&layouts).size;
-    mb.insert_type(
+    let handle = mb.insert_type(
         Some(name),
         TypeInner::Struct {
             members: naga_members,
             span,
         },
-    )
+    );
+    if !io {
+        for (i, m) in members.iter().enumerate() {
+            if let Some(range) = m.range {
+                mb.contracts.insert(
+                    (handle, i as u32),
+                    crate::ir::facts::Range::kept_in(range.lo, range.hi),
+                );
+            }
+        }
+    }
+    handle
 }
 
 /// A uniform block declared with `#[derive(Uniform)]`: its bytes, as a host uploads them.
-pub trait UniformBlock: ShaderType {
+pub trait UniformBlock: ShaderType + Sized {
+    /// The block with every member that declares a [`MemberRange`] kept in it: what the
+    /// shaders are built to receive. Members without a range are unchanged.
+    fn kept_in_range(&self) -> Self;
+
     /// The block's bytes by WGSL's uniform layout (std140 for the DSL's types), padding
-    /// zeroed.
+    /// zeroed, with each member kept in its declared range first ([`Self::kept_in_range`]).
     fn to_bytes(&self) -> Vec<u8> {
         let mut out = vec![0; Self::LAYOUT.size as usize];
-        self.write_uniform(&mut out);
+        self.kept_in_range().write_uniform(&mut out);
         out
     }
 }

@@ -22,18 +22,29 @@ pub struct ToonVertex {
     pub tangent: Vec3,
 }
 
-/// Per-frame and per-object values: transforms, camera and light.
+/// The largest magnitude a material parameter is kept at: 2^14, the range GLSL ES
+/// guarantees `mediump` floats, so that every guard the program leaves out for a
+/// parameter is left out rightly at every precision it is exported at.
+pub const MAX_PARAMETER: f32 = 16384.0;
+
+/// Per-frame and per-object values: transforms, camera and light (each component
+/// finite: NaN becomes 0 and ±inf the largest finite f32 of its sign).
 #[derive(Uniform, Clone, Copy, Debug, PartialEq)]
 pub struct SceneUniforms {
     /// Object to world.
+    #[range(-MAX_FINITE, MAX_FINITE)]
     pub model: Mat4,
     /// World to clip (WebGPU/Vulkan depth range [0, 1]).
+    #[range(-MAX_FINITE, MAX_FINITE)]
     pub view_proj: Mat4,
     /// Object-to-world transform of normals (inverse transpose of the model's 3x3).
+    #[range(-MAX_FINITE, MAX_FINITE)]
     pub normal_matrix: Mat3,
     /// Camera position in world space (for the halftone fade).
+    #[range(-MAX_FINITE, MAX_FINITE)]
     pub camera_position: Vec3,
     /// Direction *towards* the directional light, world space.
+    #[range(-MAX_FINITE, MAX_FINITE)]
     pub light_direction: Vec3,
 }
 
@@ -41,29 +52,42 @@ pub struct SceneUniforms {
 /// texture bindings).
 #[derive(Uniform, Clone, Copy, Debug, PartialEq)]
 pub struct Material {
-    /// `_HtColor`: the colour of the halftone dots.
+    /// `_HtColor`: the colour of the halftone dots, linear, in [0, 1].
+    #[range(0.0, 1.0)]
     pub ht_color: Vec3,
-    /// `_EmissionIntensity`.
+    /// `_EmissionIntensity`, in [0, [`MAX_PARAMETER`]].
+    #[range(0.0, MAX_PARAMETER)]
     pub emission_intensity: f32,
-    /// Outline colour (unlit).
+    /// Outline colour (unlit), in [0, 1].
+    #[range(0.0, 1.0)]
     pub outline_color: Vec4,
     /// `_OutlineScale`: threshold map value → push distance (object units).
+    #[range(-MAX_PARAMETER, MAX_PARAMETER)]
     pub outline_scale: f32,
     /// `_OutlineMinOffset`.
+    #[range(-MAX_PARAMETER, MAX_PARAMETER)]
     pub outline_min_offset: f32,
     /// `_OutlineMaxOffset`.
+    #[range(-MAX_PARAMETER, MAX_PARAMETER)]
     pub outline_max_offset: f32,
-    /// `_RepeatRate`: halftone cells per unit of normalized screen.
+    /// `_RepeatRate`: halftone cells per unit of normalized screen; 0 draws no dots.
+    #[range(0.0, MAX_PARAMETER)]
     pub repeat_rate: f32,
-    /// `_HtScale`: dot size per unit of darkness `(1 - NdL)`.
+    /// `_HtScale`: dot size per unit of darkness `(1 - NdL)`; 0 draws no dots.
+    #[range(0.0, MAX_PARAMETER)]
     pub ht_scale: f32,
     /// `_HtCutoff`: dots smaller than this are removed.
+    #[range(0.0, MAX_PARAMETER)]
     pub ht_cutoff: f32,
     /// `_HtPatternAngle`, radians.
+    #[range(-MAX_PARAMETER, MAX_PARAMETER)]
     pub ht_pattern_angle: f32,
-    /// `_MinFade`: camera distance where the halftone fade starts.
+    /// `_MinFade`: camera distance where the halftone fade starts (NaN: far, so the
+    /// pattern is kept).
+    #[range(0.0, MAX_PARAMETER, nan = MAX_PARAMETER)]
     pub min_fade: f32,
-    /// `_MaxFade`: camera distance where the halftone is gone.
+    /// `_MaxFade`: camera distance where the halftone is gone (NaN: far).
+    #[range(0.0, MAX_PARAMETER, nan = MAX_PARAMETER)]
     pub max_fade: f32,
 }
 
@@ -85,6 +109,22 @@ impl Default for Material {
             max_fade: 14.0,
         }
     }
+}
+
+/// The declared range of every member of both blocks, by (block type, member), for
+/// `interface.json`.
+pub fn member_ranges() -> std::collections::BTreeMap<(String, String), crate::ir::MemberRange> {
+    use crate::ir::ShaderStruct;
+    let of = |name: &str, members: &[crate::ir::MemberInfo]| {
+        members
+            .iter()
+            .filter_map(|m| Some(((name.to_owned(), m.name.to_owned()), m.range?)))
+            .collect::<Vec<_>>()
+    };
+    of(SceneUniforms::NAME, SceneUniforms::MEMBERS)
+        .into_iter()
+        .chain(of(Material::NAME, Material::MEMBERS))
+        .collect()
 }
 
 /// Group-0 binding slots, the same in both passes.

@@ -162,6 +162,7 @@ pub fn program_with(
             host: HostSetup {
                 bindings: bindings.clone(),
                 pipeline: Some(pipeline_state(0, CullFace::Front, false)),
+                member_ranges: interface::member_ranges(),
             },
         });
     }
@@ -193,6 +194,7 @@ pub fn program_with(
         host: HostSetup {
             bindings,
             pipeline: Some(pipeline_state(1, CullFace::Back, true)),
+            member_ranges: interface::member_ranges(),
         },
     });
     // The passes share one bind group, so a uniform block has one layout for both:

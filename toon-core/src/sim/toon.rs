@@ -21,6 +21,7 @@ use super::{ClipVertex, SimError, SimOptions, MAX_SIZE};
 use crate::dsl::lanes::{Vec2x4, Vec2x8, Vec3x4, Vec3x8, Vec4x4, Vec4x8};
 use crate::dsl::texture::Sampler;
 use crate::program::effects::Effects;
+use crate::ir::UniformBlock;
 use crate::program::interface::{bindings, Material, SceneUniforms, ToonVertex};
 use crate::program::numerics::Numerics;
 use crate::program::outline::{outline_fs, outline_vs};
@@ -369,10 +370,12 @@ where
     F: ToonShader + ?Sized,
 {
     let (width, height) = (scene.width, scene.height);
-    let uniforms = scene.uniforms(object);
+    // The blocks as `to_bytes` uploads them to a GPU: each member in its declared range.
+    let uniforms = scene.uniforms(object).kept_in_range();
+    let material = object.material.kept_in_range();
     let mesh = &object.mesh;
     if let Pass::Outline = pass {
-        return Box::new(outline_draw(width, height, object, &uniforms));
+        return Box::new(outline_draw(width, height, object, &uniforms, material));
     }
     let vertices: Vec<_> = mesh
         .vertices
@@ -383,7 +386,7 @@ where
         effects: object.effects,
         numerics: options.numerics,
         uniforms,
-        material: object.material,
+        material,
         maps: &object.maps,
         linear_sampler: bindings::LINEAR_SAMPLER_STATE,
         ramp_sampler: options.numerics.ramp_sampler_state(),
@@ -515,6 +518,7 @@ fn outline_draw<'a>(
     height: u32,
     object: &'a Object,
     uniforms: &SceneUniforms,
+    material: Material,
 ) -> impl BandRaster + 'a {
     let linear = bindings::LINEAR_SAMPLER_STATE;
     let vertices: Vec<ClipVertex<0>> = object
@@ -525,7 +529,7 @@ fn outline_draw<'a>(
             position: outline_vs(
                 v,
                 *uniforms,
-                object.material,
+                material,
                 &object.maps.thickness,
                 &linear,
             ),
@@ -538,7 +542,7 @@ fn outline_draw<'a>(
     };
     // `outline_fs` reads the material block only: its scalar form, run once, gives
     // every lane's colour.
-    let stage = UniformStage(outline_fs(object.material));
+    let stage = UniformStage(outline_fs(material));
     Draw::new(width, height, &vertices, &object.mesh.indices, state, stage)
 }
 

@@ -197,9 +197,12 @@ pub fn expand(f: Function) -> TokenStream {
             },
             quote! {
                 /// Lowers a call to this function inside another shader function.
+                /// The callee is built for what is known of `args` (`toon_core::ir::facts`),
+                /// so guards the arguments already satisfy are left out.
                 pub fn ir_call(__f: &mut ::toon_core::ir::FnBuilder<'_>, args: &[::toon_core::ir::Val], loc: ::toon_core::ir::Loc) -> ::toon_core::ir::Val {
-                    let handle = Self::ir(__f.module_builder());
-                    __f.call(handle, args, loc)
+                    let __facts = __f.facts_of(args);
+                    let callee = __f.module_builder().function_for(::core::concat!(::core::module_path!(), "::", #name_str), #name_str, #fn_loc, __facts, #build);
+                    __f.call_for(callee, args, loc)
                 }
             },
         ),
