@@ -5,14 +5,24 @@
 //!
 //! Each [`Variant`] differs from the default program in one thing: the halftone's
 //! anti-aliasing, the display curve or the ramp filter (`program::numerics`, all shader
-//! code or sampler state), or the arithmetic precision ([`Arithmetic`]).
+//! code or sampler state), the arithmetic precision ([`Arithmetic`]), or the stable
+//! shading functions against the chapter's literal ones. What each costs in shader code
+//! is [`toon_fragment_spirv`] counted by [`optimized_function_instruction_count`].
 
+mod code_size;
 mod metrics;
 mod pareto;
 mod reference;
 mod variant;
 
-pub use metrics::{ErrorStats, FrameError};
+pub use code_size::{
+    function_instruction_count, optimize_spirv, optimized_function_instruction_count,
+    toon_fragment_spirv,
+};
+pub use metrics::{error_heat_map, ErrorStats, FrameError, HEAT_MAP_FULL_SCALE};
 pub use pareto::pareto_front;
-pub use reference::{reference_numerics, render_reference, Reference, REFERENCE_SAMPLES};
+pub use reference::{
+    halftone_inside, reference_numerics, render_reference, textureless, Reference,
+    REFERENCE_SAMPLES,
+};
 pub use variant::{variants, Arithmetic, Axis, Variant};

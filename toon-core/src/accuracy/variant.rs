@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use crate::program::numerics::{GammaCurve, HalftoneAa, Numerics, RampFilter};
+use crate::program::numerics::{Forms, GammaCurve, HalftoneAa, Numerics, RampFilter};
 
 /// The arithmetic a variant's fragment stage computes in.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -33,6 +33,8 @@ pub enum Axis {
     Gamma,
     /// The light ramp's filter.
     RampFilter,
+    /// Stability: the stable shading functions or the chapter's literal code.
+    Forms,
 }
 
 impl fmt::Display for Axis {
@@ -43,6 +45,7 @@ impl fmt::Display for Axis {
             Axis::Precision => "precision",
             Axis::Gamma => "gamma",
             Axis::RampFilter => "ramp filter",
+            Axis::Forms => "stability",
         })
     }
 }
@@ -69,7 +72,8 @@ impl Variant {
     }
 }
 
-/// The default program, then for each axis every choice other than the default's.
+/// The default program, then for each axis every choice other than the default's; the
+/// last is `paper`, the chapter's literal shading functions in place of the stable ones.
 pub fn variants() -> Vec<Variant> {
     let default = Numerics::default();
     let mut out = vec![Variant {
@@ -139,6 +143,17 @@ pub fn variants() -> Vec<Variant> {
             ));
         }
     }
+    out.push(one(
+        Axis::Forms,
+        "paper".to_owned(),
+        Numerics {
+            forms: Forms::Paper,
+            ..default
+        },
+        Arithmetic::F32,
+        "the chapter's literal code (shading::paper): its soft light, halftone with the \
+         |ddx(d) - ddy(d)| width, ramp, fade and gamma; not stable",
+    ));
     out
 }
 
@@ -202,13 +217,14 @@ mod tests {
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), all.len(), "names are unique");
-        // 6 other anti-aliasing forms, 2 precisions, 2 curves, 1 filter.
-        assert_eq!(all.len(), 12);
+        // 6 other anti-aliasing forms, 2 precisions, 2 curves, 1 filter, the paper forms.
+        assert_eq!(all.len(), 13);
         for v in &all[1..] {
             let changed = [
                 v.numerics.halftone_aa != d.numerics.halftone_aa,
                 v.numerics.gamma != d.numerics.gamma,
                 v.numerics.ramp_filter != d.numerics.ramp_filter,
+                v.numerics.forms != d.numerics.forms,
                 v.arithmetic != d.arithmetic,
             ];
             assert_eq!(changed.iter().filter(|&&c| c).count(), 1, "{}", v.name);

@@ -1,11 +1,13 @@
 //! The program's numeric choices: how the halftone dot's edge is anti-aliased, which
-//! curve encodes the display colour, and how the light ramp is filtered. The defaults
-//! are the technique's; the others are the variants `toon accuracy` measures against a
-//! reference (`toon_core::accuracy`, `docs/numerics.md`).
+//! curve encodes the display colour, how the light ramp is filtered, and whether the
+//! shading functions are the stable defaults or the chapter's literal code. The
+//! defaults are the technique's; the others are the variants `toon accuracy` measures
+//! against a reference (`toon_core::accuracy`, `docs/numerics.md`).
 //!
-//! The first two are shader code: `toon_fs` takes a [`Numerics`] as a `#[specialize]`
-//! parameter, so a choice lowers only its own function. The ramp filter is the state
-//! of the ramp's sampler (binding 7), which hosts set; the shader is the same.
+//! All but the ramp filter are shader code: `toon_fs` takes a [`Numerics`] as a
+//! `#[specialize]` parameter, so a choice lowers only its own functions. The ramp
+//! filter is the state of the ramp's sampler (binding 7), which hosts set; the shader
+//! is the same.
 
 use std::fmt;
 
@@ -58,6 +60,36 @@ pub enum RampFilter {
     Linear,
 }
 
+/// Which forms of the shading functions `toon_fs` calls.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Forms {
+    /// The stable forms of `shading` (finite and in range for every input), with the
+    /// anti-aliasing form and display curve of [`Numerics`].
+    #[default]
+    Stable,
+    /// The chapter's literal code (`shading::paper`): its `softlight`, `screen_halftone`
+    /// (with its `rotate_uv`, `halftone` and `|ddx(d) - ddy(d)|` width), `ramp_sample`,
+    /// `camera_fade` and `gamma_convert`. These are not stable (NaN for some inputs);
+    /// [`Numerics::halftone_aa`] and [`Numerics::gamma`] are not read, since the
+    /// chapter's functions fix both.
+    Paper,
+}
+
+impl Forms {
+    /// Both, the default first.
+    pub const ALL: [Forms; 2] = [Forms::Stable, Forms::Paper];
+}
+
+impl fmt::Display for Forms {
+    /// `stable` or `paper`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Forms::Stable => "stable",
+            Forms::Paper => "paper",
+        })
+    }
+}
+
 /// One choice of each.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Numerics {
@@ -67,6 +99,8 @@ pub struct Numerics {
     pub gamma: GammaCurve,
     /// The ramp's filter.
     pub ramp_filter: RampFilter,
+    /// The stable shading functions or the chapter's literal ones.
+    pub forms: Forms,
 }
 
 impl HalftoneAa {
@@ -102,21 +136,29 @@ impl Numerics {
 
     /// Whether the shader code is the default's (the ramp filter is sampler state).
     pub fn default_shader(self) -> bool {
-        self.halftone_aa == HalftoneAa::default() && self.gamma == GammaCurve::default()
+        self.forms == Forms::default()
+            && self.halftone_aa == HalftoneAa::default()
+            && self.gamma == GammaCurve::default()
     }
 }
 
 impl fmt::Display for Numerics {
-    /// `halftone_aa/gamma/ramp_filter` in lower case, e.g. `coverage/pow22/nearest`.
+    /// `halftone_aa/gamma/ramp_filter` in lower case, e.g. `coverage/pow22/nearest`,
+    /// for the stable forms; `paper/ramp_filter`, e.g. `paper/nearest`, for the
+    /// chapter's, which fix the anti-aliasing and the curve themselves. Two numerics
+    /// with the same text build the same shader.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let lower = |d: &dyn fmt::Debug| format!("{d:?}").to_lowercase();
-        write!(
-            f,
-            "{}/{}/{}",
-            lower(&self.halftone_aa),
-            lower(&self.gamma),
-            lower(&self.ramp_filter)
-        )
+        match self.forms {
+            Forms::Stable => write!(
+                f,
+                "{}/{}/{}",
+                lower(&self.halftone_aa),
+                lower(&self.gamma),
+                lower(&self.ramp_filter)
+            ),
+            Forms::Paper => write!(f, "{}/{}", self.forms, lower(&self.ramp_filter)),
+        }
     }
 }
 
@@ -180,6 +222,33 @@ mod tests {
                 assert_eq!(has("gamma_srgb"), gamma == GammaCurve::Srgb, "{n}");
                 assert_eq!(has("gamma_convert"), gamma == GammaCurve::Pow22, "{n}");
             }
+        }
+        // The chapter's literal forms: its own halftone (no helper of the stable one,
+        // none of the other anti-aliasing forms) and no stable guard of the ramp.
+        let paper = Numerics {
+            forms: Forms::Paper,
+            ..Numerics::default()
+        };
+        assert!(!paper.default_shader());
+        assert_eq!(paper.to_string(), "paper/nearest");
+        let functions = names(&toon_module_with(Effects::ALL, paper).unwrap());
+        let has = |f: &str| functions.iter().any(|g| g == f);
+        for f in [
+            "screen_halftone",
+            "halftone",
+            "rotate_uv",
+            "softlight",
+            "gamma_convert",
+        ] {
+            assert!(has(f), "paper: {f} missing from {functions:?}");
+        }
+        for f in [
+            "halftone_uv",
+            "halftone_edge",
+            "ramp_coordinate",
+            "smoothstep_stable",
+        ] {
+            assert!(!has(f), "paper: {f} in {functions:?}");
         }
         // The default choice is the program every other path builds.
         let default = toon_module_with(Effects::ALL, Numerics::default()).unwrap();

@@ -2,8 +2,9 @@
 
 use super::effects::Effects;
 use super::interface::{Material, SceneUniforms, ToonVertex};
-use super::numerics::{GammaCurve, HalftoneAa, Numerics};
+use super::numerics::{Forms, GammaCurve, HalftoneAa, Numerics};
 use crate::dsl::*;
+use crate::shading::paper;
 use crate::shading::variants::*;
 use crate::shading::*;
 
@@ -73,7 +74,8 @@ pub fn toon_vs(vertex: ToonVertex, #[uniform(binding = 0)] scene: SceneUniforms)
 /// gamma: Listing 3.2, built for the `effects` a material uses. An effect that is off
 /// is not lowered at all (no derivative without the halftone, no emission texture read
 /// without emission), and with every effect on this is the chapter's program.
-/// `numerics` picks the halftone's anti-aliasing and the display curve
+/// `numerics` picks the halftone's anti-aliasing and the display curve, or the
+/// chapter's literal functions (`shading::paper`) in place of the stable ones
 /// (`program::numerics`); only the chosen form is lowered.
 #[shader(fragment)]
 #[allow(clippy::too_many_arguments)]
@@ -93,16 +95,32 @@ pub fn toon_fs(
     let shaded = if effects.soft_light {
         let n_dot_l = saturate_stable(dot(normalize(v.normal), normalize(scene.light_direction)));
         let lbtn = if effects.ramp {
-            ramp_sample(light_ramp, ramp_sampler, n_dot_l) * 0.5
+            let ramp = if numerics.forms == Forms::Paper {
+                paper::ramp_sample(light_ramp, ramp_sampler, n_dot_l)
+            } else {
+                ramp_sample(light_ramp, ramp_sampler, n_dot_l)
+            };
+            ramp * 0.5
         } else {
             n_dot_l * 0.5
         };
         let ht_color = if effects.halftone {
             let cam_dist = length_stable(v.world_position - scene.camera_position);
-            let ht_alpha_fade = camera_fade(cam_dist, material.min_fade, material.max_fade);
+            let ht_alpha_fade = if numerics.forms == Forms::Paper {
+                paper::camera_fade(cam_dist, material.min_fade, material.max_fade)
+            } else {
+                camera_fade(cam_dist, material.min_fade, material.max_fade)
+            };
             let dot_size = (1.0 - n_dot_l) * material.ht_scale;
             let ht_cutoff = step(material.ht_cutoff, dot_size);
-            let pattern = if numerics.halftone_aa == HalftoneAa::Coverage {
+            let pattern = if numerics.forms == Forms::Paper {
+                paper::screen_halftone(
+                    v.screen,
+                    material.ht_pattern_angle,
+                    material.repeat_rate,
+                    dot_size,
+                )
+            } else if numerics.halftone_aa == HalftoneAa::Coverage {
                 screen_halftone(
                     v.screen,
                     material.ht_pattern_angle,
@@ -157,7 +175,11 @@ pub fn toon_fs(
         } else {
             Vec3::splat(lbtn)
         };
-        softlight(ht_color, diffuse)
+        if numerics.forms == Forms::Paper {
+            paper::softlight(ht_color, diffuse)
+        } else {
+            softlight(ht_color, diffuse)
+        }
     } else {
         diffuse
     };
@@ -168,7 +190,9 @@ pub fn toon_fs(
         shaded
     };
     let color = if effects.gamma {
-        if numerics.gamma == GammaCurve::Pow22 {
+        if numerics.forms == Forms::Paper {
+            paper::gamma_convert(result)
+        } else if numerics.gamma == GammaCurve::Pow22 {
             gamma_convert(result)
         } else if numerics.gamma == GammaCurve::Srgb {
             gamma_srgb(result)
@@ -248,12 +272,18 @@ mod tests {
                 .collect();
             Effects::from_list(&on)
         }) {
-            for (halftone_aa, gamma) in HalftoneAa::ALL.iter().zip(GammaCurve::ALL.iter().cycle()) {
-                let numerics = Numerics {
-                    halftone_aa: *halftone_aa,
-                    gamma: *gamma,
-                    ramp_filter: RampFilter::default(),
-                };
+            let choices = HalftoneAa::ALL.iter().zip(GammaCurve::ALL.iter().cycle());
+            let stable = choices.map(|(&halftone_aa, &gamma)| Numerics {
+                halftone_aa,
+                gamma,
+                ramp_filter: RampFilter::default(),
+                forms: Forms::Stable,
+            });
+            let paper = Numerics {
+                forms: Forms::Paper,
+                ..Numerics::default()
+            };
+            for numerics in stable.chain([paper]) {
                 let (a, b) = (quad(&mut rng), quad(&mut rng));
                 let shade = |v| {
                     toon_fs::quad(
@@ -289,6 +319,6 @@ mod tests {
                 checked += 1;
             }
         }
-        assert_eq!(checked, 64 * 7);
+        assert_eq!(checked, 64 * (7 + 1));
     }
 }
