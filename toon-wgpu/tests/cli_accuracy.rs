@@ -79,6 +79,7 @@ fn accuracy_writes_its_table_json_plot_and_pictures_with_sane_values() {
         "gamma-srgb",
         "gamma-sqrt",
         "ramp-linear",
+        "paper",
     ] {
         assert!(names.contains(&want), "{want} missing from {names:?}");
     }
@@ -150,7 +151,68 @@ fn accuracy_writes_its_table_json_plot_and_pictures_with_sane_values() {
     assert_eq!((plot.width(), plot.height()), (1280, 480));
     let reference = image::open(dir.join("reference.png")).unwrap();
     assert_eq!((reference.width(), reference.height()), (96, 54));
-    assert_eq!(file_names(&dir.join("variants")).len(), names.len());
+    // Each variant's frame and its error heat map, of the frame's size.
+    assert_eq!(file_names(&dir.join("variants")).len(), 2 * names.len());
+    for name in &names {
+        let map = image::open(dir.join("variants").join(format!("{name}-error.png"))).unwrap();
+        assert_eq!((map.width(), map.height()), (96, 54), "{name}");
+    }
+}
+
+#[test]
+fn every_variant_has_an_instruction_count_and_edge_figures() {
+    let dir = scratch_dir("cli_accuracy", "counts");
+    let args = [&SMALL[..], &["--cpu-only", "--out", s(&dir)]].concat();
+    let report = json_of(&toon_with(&args, &[NO_ADAPTER]));
+    let variants = report["variants"].as_array().unwrap();
+    let count = |name: &str| {
+        let v = variants.iter().find(|v| v["name"] == name).unwrap();
+        v["spirv_instructions"]
+            .as_u64()
+            .unwrap_or_else(|| panic!("{name}: no instruction count: {v}"))
+    };
+    for v in variants {
+        assert!(count(v["name"].as_str().unwrap()) > 0, "{v}");
+    }
+    // The chapter's literal code is other code than the default's; mediump is the f32
+    // SPIR-V; the ramp filter is sampler state, not code.
+    assert_ne!(count("paper"), count("default"));
+    assert_eq!(count("mediump"), count("default"));
+    assert_eq!(count("ramp-linear"), count("default"));
+    assert!(count("aa-16x") > count("aa-none"));
+    // Some interior pixels straddle a dot's edge, not all of them; the anti-aliasing
+    // forms' edge errors differ, the display curves' errors elsewhere too.
+    let r = &report["reference"];
+    let (edge, interior) = (num(r, "halftone_edge_share"), num(r, "interior_share"));
+    assert!(edge > 0.0 && edge < interior, "{edge} of {interior}");
+    assert_eq!(r["textureless"], false);
+    let edge_rmse = |name: &str| {
+        let v = variants.iter().find(|v| v["name"] == name).unwrap();
+        assert!(v["edge_pixels"]["pixels"].as_u64().unwrap() > 0, "{v}");
+        num(&v["edge_pixels"], "rmse")
+    };
+    assert!(edge_rmse("aa-16x") < edge_rmse("aa-none"));
+    // Without the flat maps' detail the reference changes.
+    let flat_dir = scratch_dir("cli_accuracy", "textureless");
+    let args = [
+        &SMALL[..],
+        &["--cpu-only", "--textureless", "--out", s(&flat_dir)],
+    ]
+    .concat();
+    let flat = json_of(&toon_with(&args, &[NO_ADAPTER]));
+    assert_eq!(flat["reference"]["textureless"], true);
+    let a = image::open(dir.join("reference.png")).unwrap().to_rgba8();
+    let b = image::open(flat_dir.join("reference.png"))
+        .unwrap()
+        .to_rgba8();
+    let changed = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    assert!(changed > 96 * 54 / 10, "{changed} pixels changed");
+    let table = std::fs::read_to_string(flat_dir.join("accuracy.md")).unwrap();
+    assert!(table.contains("textureless"), "{table}");
+    assert!(
+        table.contains("| SPIR-V |") && table.contains("edge rmse"),
+        "{table}"
+    );
 }
 
 #[test]

@@ -4,13 +4,18 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use toon_core::accuracy::optimized_function_instruction_count;
 use toon_core::export::{self, Target};
+use toon_core::program::effects::Effects;
+use toon_core::program::numerics::{Forms, Numerics};
 use toon_core::program::variants::{SceneVariants, Variant};
 use toon_core::scene::Scene;
 
 /// Print a table of the scene's program variants: key, the objects using it, the toon
-/// fragment shader's SPIR-V instruction count after `spirv-opt -O`, the GLSL ES line
-/// count of both passes, the bindings the toon pass declares, and the build time.
+/// fragment shader's SPIR-V instructions inside functions after `spirv-opt -O`, the
+/// GLSL ES line count of both passes, the bindings the toon pass declares, and the
+/// build time; then, for comparison, the instruction count of the chapter's literal
+/// program (the `shading::paper` forms with every effect on).
 #[derive(Debug, clap::Args)]
 pub struct VariantsArgs {
     /// A scene file (TOML); the built-in default scene when left out.
@@ -21,8 +26,9 @@ pub struct VariantsArgs {
 /// What one variant costs, measured on its emitted files.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct VariantCost {
-    /// `spirv-opt -O` instruction count of the toon pass's fragment stage, or why it is
-    /// missing.
+    /// The toon pass's fragment stage's instructions inside functions after
+    /// `spirv-opt -O` (`toon_core::accuracy::optimized_function_instruction_count`), or
+    /// why it is missing.
     pub fragment_instructions: Result<usize, String>,
     /// Lines of GLSL ES in all of the variant's `.vert` and `.frag` files.
     pub glsl_lines: usize,
@@ -48,6 +54,7 @@ pub fn run(args: VariantsArgs) -> anyhow::Result<()> {
         }
         rows.push((variant, cost));
     }
+    let paper = paper_instructions(&scratch)?;
     let _ = std::fs::remove_dir_all(&scratch);
 
     println!(
@@ -75,10 +82,46 @@ pub fn run(args: VariantsArgs) -> anyhow::Result<()> {
             variant.objects.join(", ")
         );
     }
+    match paper {
+        Ok(n) => println!(
+            "the chapter's literal program ({}, every effect): {n} frag SPIR-V instructions",
+            paper_numerics()
+        ),
+        Err(why) => {
+            missing_tool.get_or_insert(why);
+        }
+    }
     if let Some(why) = missing_tool {
         println!("(no SPIR-V instruction counts: {why})");
     }
     Ok(())
+}
+
+/// The numerics of the chapter's literal program: the `shading::paper` forms.
+fn paper_numerics() -> Numerics {
+    Numerics {
+        forms: Forms::Paper,
+        ..Numerics::default()
+    }
+}
+
+/// The toon fragment stage's instructions (as [`VariantCost::fragment_instructions`])
+/// of the chapter's literal program: the `paper` forms with every effect on, the
+/// chapter's Listing 3.2. The outer error is a program that does not build; the inner
+/// one, why it could not be counted.
+pub fn paper_instructions(scratch: &Path) -> anyhow::Result<Result<usize, String>> {
+    let passes = toon_core::program::program_with(Effects::ALL, paper_numerics(), "paper")
+        .context("could not build the chapter's literal program")?;
+    let files =
+        export::emit(&passes, &[Target::Spirv]).context("could not export the literal program")?;
+    let fragment = files
+        .iter()
+        .find(|f| f.name == "toon.frag.spv")
+        .context("the literal program's toon fragment stage was not emitted")?;
+    Ok(optimized_function_instruction_count(
+        &fragment.contents,
+        scratch,
+    ))
 }
 
 /// Emits `variant` and measures its files.
@@ -107,10 +150,7 @@ pub fn measure(variant: &Variant, scratch: &Path) -> anyhow::Result<VariantCost>
         .collect();
     toon_bindings.sort_unstable();
     Ok(VariantCost {
-        fragment_instructions: export::optimized_spirv_instruction_count(
-            &fragment.contents,
-            scratch,
-        ),
+        fragment_instructions: optimized_function_instruction_count(&fragment.contents, scratch),
         glsl_lines,
         toon_bindings,
     })

@@ -5,7 +5,8 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use image::RgbaImage;
 use toon_core::accuracy::{
-    reference_numerics, render_reference, variants, Arithmetic, FrameError, Reference, Variant,
+    error_heat_map, optimized_function_instruction_count, reference_numerics, render_reference,
+    toon_fragment_spirv, variants, Arithmetic, FrameError, Reference, Variant, HEAT_MAP_FULL_SCALE,
 };
 use toon_core::scene::Scene;
 use toon_core::sim::{self, SimOptions};
@@ -26,6 +27,9 @@ pub struct Settings {
     pub rounds: u32,
     /// Whether to measure the GPU too.
     pub gpu: bool,
+    /// Whether the scene was given flat diffuse and emission maps
+    /// (`toon_core::accuracy::textureless`), for the reference and every variant.
+    pub textureless: bool,
 }
 
 /// One variant's figures.
@@ -36,6 +40,13 @@ pub struct VariantResult {
     pub cpu_image: RgbaImage,
     /// The CPU frame against the reference.
     pub cpu_error: FrameError,
+    /// Where the CPU frame differs from the reference
+    /// (`toon_core::accuracy::error_heat_map`, full scale at 16/255).
+    pub heat_map: RgbaImage,
+    /// The toon fragment stage's SPIR-V instructions inside functions after
+    /// `spirv-opt -O` (`toon_core::accuracy::toon_fragment_spirv`), or why there is no
+    /// count.
+    pub spirv_instructions: Result<usize, String>,
     /// CPU frame times.
     pub cpu_ms: Times,
     /// The GPU's figures, where the variant runs there.
@@ -62,9 +73,28 @@ pub struct Times {
     pub median: f64,
     /// The first and third quartiles.
     pub quartiles: [f64; 2],
+    /// How many frames were timed.
+    pub frames: usize,
 }
 
+/// The fewest frames whose quartiles are taken as the spread of the times: with fewer,
+/// the quartiles are a frame or two and say nothing about the noise.
+pub const MIN_FRAMES_FOR_SPREAD: usize = 4;
+
 impl Times {
+    /// Whether the two medians differ by less than the measured spread: the two
+    /// interquartile ranges overlap, so the frames do not say which of the two is
+    /// faster. `None` where either has fewer than [`MIN_FRAMES_FOR_SPREAD`] frames, too
+    /// few to measure the spread.
+    pub fn within_noise_of(&self, other: &Times) -> Option<bool> {
+        if self.frames.min(other.frames) < MIN_FRAMES_FOR_SPREAD {
+            return None;
+        }
+        let [a1, a3] = self.quartiles;
+        let [b1, b3] = other.quartiles;
+        Some(a1 <= b3 && b1 <= a3)
+    }
+
     fn of(times: &mut [Duration]) -> Times {
         times.sort_unstable();
         let at = |q: usize| {
@@ -75,6 +105,7 @@ impl Times {
         Times {
             median: at(2),
             quartiles: [at(1), at(3)],
+            frames: times.len(),
         }
     }
 }
@@ -150,11 +181,13 @@ pub fn run(scene: &Scene, settings: &Settings) -> anyhow::Result<Measured> {
         let cpu_image = RgbaImage::from_raw(frame.width(), frame.height(), frame.color().to_vec())
             .context("a CPU frame of the wrong size")?;
         let cpu_error = error(&cpu_image, &reference)?;
+        let heat_map = error_heat_map(&cpu_image, &reference, HEAT_MAP_FULL_SCALE)
+            .context("a frame and the reference differ in size")?;
         let gpu = match &r.gpu {
             Some(renderer) => Some(error(&gpu_frame(scene, renderer)?.image, &reference)?),
             None => None,
         };
-        results.push((cpu_image, cpu_error, gpu));
+        results.push((cpu_image, cpu_error, heat_map, gpu));
     }
     let mut cpu_times = vec![Vec::new(); runners.len()];
     let mut gpu_times = vec![Vec::new(); runners.len()];
@@ -197,7 +230,8 @@ pub fn run(scene: &Scene, settings: &Settings) -> anyhow::Result<Measured> {
         .zip(results)
         .zip(cpu_times.iter_mut().zip(gpu_times.iter_mut()))
         .map(
-            |((r, (cpu_image, cpu_error, gpu_error)), (cpu_t, gpu_t))| VariantResult {
+            |((r, (cpu_image, cpu_error, heat_map, gpu_error)), (cpu_t, gpu_t))| VariantResult {
+                spirv_instructions: spirv_instructions(&r.variant),
                 cpu_ms: Times::of(cpu_t),
                 gpu: gpu_error.map(|error| GpuResult {
                     error,
@@ -206,6 +240,7 @@ pub fn run(scene: &Scene, settings: &Settings) -> anyhow::Result<Measured> {
                 variant: r.variant,
                 cpu_image,
                 cpu_error,
+                heat_map,
                 gpu_note: r.gpu_note,
                 cpu_note: r.cpu_note,
             },
@@ -266,6 +301,19 @@ fn gpu_frame(scene: &Scene, renderer: &GpuRenderer) -> anyhow::Result<toon_wgpu:
     renderer
         .render(scene, &RenderOptions::default())
         .context("the GPU render failed")
+}
+
+/// The variant's toon fragment stage's SPIR-V instructions after `spirv-opt -O`.
+fn spirv_instructions(variant: &Variant) -> Result<usize, String> {
+    let spirv = toon_fragment_spirv(variant)?;
+    let scratch = std::env::temp_dir().join(format!(
+        "toon-accuracy-{}-{}",
+        std::process::id(),
+        variant.name
+    ));
+    let count = optimized_function_instruction_count(&spirv, &scratch);
+    let _ = std::fs::remove_dir_all(&scratch);
+    count
 }
 
 fn error(image: &RgbaImage, reference: &Reference) -> anyhow::Result<FrameError> {

@@ -28,8 +28,8 @@ pub struct AccuracyArgs {
     pub scene: SceneArgs,
 
     /// The folder to write into (created if missing; only `accuracy.md`,
-    /// `accuracy.json`, `accuracy.png`, `reference.png` and `variants/*.png` are
-    /// replaced).
+    /// `accuracy.json`, `accuracy.png`, `reference.png`, `variants/NAME.png` and
+    /// `variants/NAME-error.png` are replaced).
     #[arg(long, short = 'o', value_name = "DIR")]
     pub out: PathBuf,
 
@@ -56,6 +56,12 @@ pub struct AccuracyArgs {
     /// Measure the CPU simulator only (no GPU adapter needed; GPU columns are empty).
     #[arg(long)]
     pub cpu_only: bool,
+
+    /// Replace every object's diffuse map by flat white and its emission map by flat
+    /// black, for the reference and every variant: the shader's own arithmetic without
+    /// the aliasing of texture reads.
+    #[arg(long)]
+    pub textureless: bool,
 }
 
 /// The size `toon accuracy` renders at when neither `--width` nor `--height` is given.
@@ -75,6 +81,11 @@ pub fn run(args: AccuracyArgs) -> anyhow::Result<()> {
         args.scene.clone()
     };
     let scene = scene_args.load()?;
+    let scene = if args.textureless {
+        toon_core::accuracy::textureless(&scene)
+    } else {
+        scene
+    };
     let scene_name = args.scene.scene.as_ref().map_or_else(
         || "the default scene".to_owned(),
         |p| p.display().to_string(),
@@ -84,6 +95,7 @@ pub fn run(args: AccuracyArgs) -> anyhow::Result<()> {
         frames: args.frames,
         rounds: args.rounds,
         gpu: !args.cpu_only,
+        textureless: args.textureless,
     };
     // Everything is measured before anything is written, so a failure leaves the
     // folder as it was.
@@ -113,17 +125,23 @@ pub fn run(args: AccuracyArgs) -> anyhow::Result<()> {
     write_png(&paths[3], &measured.reference.to_image())?;
     let mut written: Vec<PathBuf> = paths.to_vec();
     for v in &measured.variants {
-        let path = args
-            .out
-            .join("variants")
-            .join(format!("{}.png", v.variant.name));
+        let folder = args.out.join("variants");
+        let path = folder.join(format!("{}.png", v.variant.name));
         write_png(&path, &v.cpu_image)?;
+        written.push(path);
+        let path = folder.join(format!("{}-error.png", v.variant.name));
+        write_png(&path, &v.heat_map)?;
         written.push(path);
     }
 
     eprintln!(
-        "measured {} variants of {scene_name} at {}x{} against a {}x{}-sample reference{}",
+        "measured {} variants of {scene_name}{} at {}x{} against a {}x{}-sample reference{}",
         measured.variants.len(),
+        if args.textureless {
+            " (textureless)"
+        } else {
+            ""
+        },
         scene.width,
         scene.height,
         args.samples,
