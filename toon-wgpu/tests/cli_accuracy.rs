@@ -92,8 +92,11 @@ fn accuracy_writes_its_table_json_plot_and_pictures_with_sane_values() {
         assert!(num(v, "cpu_ms") > 0.0, "{name}");
         let (max_abs, rmse, over) = (num(v, "max_abs"), num(v, "rmse"), num(v, "over_1_255"));
         // Every variant differs from a supersampled reference somewhere (edges), and
-        // none is far off everywhere: a broken pipeline would give RMSE near 0.5.
-        assert!(rmse > 0.0 && rmse < 0.1, "{name}: rmse {rmse}");
+        // none of the stable ones is far off everywhere: a broken pipeline would give
+        // RMSE near 0.5. The chapter's literal code is: its soft light's printed sign
+        // darkens every blend below 0.5.
+        let bound = if name == "paper" { 1.0 } else { 0.1 };
+        assert!(rmse > 0.0 && rmse < bound, "{name}: rmse {rmse}");
         assert!(max_abs >= rmse && max_abs <= 1.0, "{name}: max {max_abs}");
         assert!((0.0..=1.0).contains(&over), "{name}: {over}");
         let psnr = num(v, "psnr");
@@ -135,6 +138,7 @@ fn accuracy_writes_its_table_json_plot_and_pictures_with_sane_values() {
     let rmse_of = |n: &str| num(variants.iter().find(|v| v["name"] == n).unwrap(), "rmse");
     assert!(rmse_of("aa-16x") < rmse_of("aa-none"));
     assert!(rmse_of("aa-4x") < rmse_of("aa-none"));
+    assert!(rmse_of("paper") > 5.0 * rmse_of("default"));
 
     // The files: the same JSON, a table naming every variant, the plot, the pictures.
     let file: Value =

@@ -22,7 +22,7 @@ fn variants_prints_each_variants_count_and_the_literal_programs() {
             .unwrap_or_else(|| panic!("no count in `{line}`"))
     };
     // "the chapter's literal program (paper/nearest, every effect): N frag SPIR-V ..."
-    let paper = count(paper_line, 6);
+    let paper = count(paper_line, 7);
     // The full program's row: its key lists every effect.
     let full = out
         .lines()
