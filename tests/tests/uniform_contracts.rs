@@ -79,14 +79,22 @@ fn every_member_declares_a_range_and_to_bytes_keeps_it() {
                     range.lo,
                     range.hi
                 );
-                assert_eq!(c.to_bits(), contract.keep(x).to_bits(), "{} = {x}", member.name);
+                assert_eq!(
+                    c.to_bits(),
+                    contract.keep(x).to_bits(),
+                    "{} = {x}",
+                    member.name
+                );
             }
         }
     }
     for member in SceneUniforms::MEMBERS {
         assert!(member.range.is_some(), "SceneUniforms::{}", member.name);
     }
-    assert_eq!(Material::default().to_bytes().len(), Material::LAYOUT.size as usize);
+    assert_eq!(
+        Material::default().to_bytes().len(),
+        Material::LAYOUT.size as usize
+    );
 }
 
 #[test]
@@ -125,7 +133,10 @@ fn hard_member_values_draw_a_finite_frame_that_the_gpu_agrees_with() {
                 let agreement = Agreement::of(&cpu, &frame.image);
                 // The renderer's tolerances and their sources: toon_tests::compare.
                 if !agreement.passes() {
-                    failures.push(format!("{} = {x}: GPU against CPU {agreement}", member.name));
+                    failures.push(format!(
+                        "{} = {x}: GPU against CPU {agreement}",
+                        member.name
+                    ));
                 }
             }
         }

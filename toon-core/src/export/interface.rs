@@ -659,7 +659,10 @@ pub(crate) fn reflect(
                 .map(|(i, m)| {
                     let name = m.name.clone().unwrap_or_else(|| format!("member{i}"));
                     let range = ty.name.as_ref().and_then(|block| {
-                        pass.pass.host.member_ranges.get(&(block.clone(), name.clone()))
+                        pass.pass
+                            .host
+                            .member_ranges
+                            .get(&(block.clone(), name.clone()))
                     });
                     UniformMember {
                         range: range.map(|r| MemberContract {

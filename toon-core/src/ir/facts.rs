@@ -180,7 +180,12 @@ impl Range {
             || (self.hi == f64::INFINITY && b.lo == f64::NEG_INFINITY)
             || (self.lo == f64::NEG_INFINITY && b.hi == f64::INFINITY);
         // x + y is -0 only for -0 + -0 (round to nearest).
-        let mut r = Range::rounded(self.lo + b.lo, self.hi + b.hi, nan, self.neg_zero && b.neg_zero);
+        let mut r = Range::rounded(
+            self.lo + b.lo,
+            self.hi + b.hi,
+            nan,
+            self.neg_zero && b.neg_zero,
+        );
         r.tiny = self.tiny || b.tiny || r.tiny;
         r
     }
@@ -304,7 +309,8 @@ pub(crate) fn select_keeps(op: BinaryOperator, a: Range, c: Range, reject_value:
     }
     // Otherwise the failing values must all be `r`: the interval is the point `r`
     // (a half-open one that ends at `c` holds the point only if no value lies between).
-    let point = fail_lo == r && (fail_hi == r || (fail_hi_open && !a.tiny && r == 0.0 && c <= MIN_NORMAL));
+    let point =
+        fail_lo == r && (fail_hi == r || (fail_hi_open && !a.tiny && r == 0.0 && c <= MIN_NORMAL));
     let sign_ok = r != 0.0 || (reject_value.is_sign_positive() && !a.neg_zero);
     point && sign_ok
 }
@@ -316,12 +322,10 @@ pub(crate) fn transfer(expr: &Expression, of: impl Fn(Handle<Expression>) -> Fac
     match *expr {
         Expression::Literal(Literal::F32(v)) => Fact::Float(Range::exact(v)),
         Expression::Literal(Literal::Bool(b)) => Fact::Bool(b),
-        Expression::AccessIndex { base, .. } | Expression::Access { base, .. } => {
-            match of(base) {
-                Fact::Float(range) => Fact::Float(range),
-                _ => Fact::Unknown,
-            }
-        }
+        Expression::AccessIndex { base, .. } | Expression::Access { base, .. } => match of(base) {
+            Fact::Float(range) => Fact::Float(range),
+            _ => Fact::Unknown,
+        },
         Expression::Swizzle { vector, .. } => of(vector),
         Expression::Splat { value, .. } => of(value),
         Expression::Compose { ref components, .. } => {
@@ -369,7 +373,11 @@ pub(crate) fn transfer(expr: &Expression, of: impl Fn(Handle<Expression>) -> Fac
             _ => Fact::Unknown,
         },
         Expression::Math {
-            fun, arg, arg1, arg2, ..
+            fun,
+            arg,
+            arg1,
+            arg2,
+            ..
         } => math(fun, r(arg), arg1.map(r), arg2.map(r)),
         Expression::ImageSample { .. } => Fact::Float(Range::TEXEL),
         _ => Fact::Unknown,
@@ -386,7 +394,11 @@ fn math(fun: MathFunction, a: Range, b: Option<Range>, c: Option<Range>) -> Fact
     };
     let fact = match (fun, b, c) {
         (MathFunction::Abs, None, None) => Range {
-            lo: if a.contains_zero() { 0.0 } else { a.lo.abs().min(a.hi.abs()) },
+            lo: if a.contains_zero() {
+                0.0
+            } else {
+                a.lo.abs().min(a.hi.abs())
+            },
             hi: a.lo.abs().max(a.hi.abs()),
             nan: a.nan,
             neg_zero: false,
@@ -443,7 +455,9 @@ fn math(fun: MathFunction, a: Range, b: Option<Range>, c: Option<Range>) -> Fact
             let m = a.lo.abs().max(a.hi.abs());
             Range::rounded(0.0, 2.0 * m, false, false)
         }
-        (MathFunction::Mix, Some(b), Some(t)) if a.finite() && b.finite() && t.finite() && t.lo >= 0.0 && t.hi <= 1.0 => {
+        (MathFunction::Mix, Some(b), Some(t))
+            if a.finite() && b.finite() && t.finite() && t.lo >= 0.0 && t.hi <= 1.0 =>
+        {
             Range::rounded(a.lo.min(b.lo), a.hi.max(b.hi), false, true)
         }
         _ => return Fact::Unknown,
@@ -511,7 +525,10 @@ mod tests {
         // -0 would come out as -0 instead of +0.
         assert!(!select_keeps(
             BinaryOperator::Greater,
-            Range { neg_zero: true, ..fract },
+            Range {
+                neg_zero: true,
+                ..fract
+            },
             zero,
             0.0
         ));
@@ -546,7 +563,10 @@ mod tests {
             compare(BinaryOperator::Greater, Range::exact(2.0), unit),
             Some(true)
         );
-        assert_eq!(compare(BinaryOperator::Greater, unit, Range::exact(0.0)), None);
+        assert_eq!(
+            compare(BinaryOperator::Greater, unit, Range::exact(0.0)),
+            None
+        );
         assert_eq!(
             compare(BinaryOperator::Less, unit, Range::exact(0.0)),
             Some(false)

@@ -201,7 +201,10 @@ impl<'m> FnBuilder<'m> {
 
     /// What is known of an expression.
     pub(crate) fn fact(&self, handle: Handle<Expression>) -> Fact {
-        self.facts.get(handle.index()).copied().unwrap_or(Fact::Unknown)
+        self.facts
+            .get(handle.index())
+            .copied()
+            .unwrap_or(Fact::Unknown)
     }
 
     /// What is known of a value: a literal is itself, a place is what loading it gives.

@@ -459,7 +459,8 @@ impl FnBuilder<'_> {
             MathFunction::Min => at_or_below(arg(1)?),
             MathFunction::Max => at_or_above(arg(1)?),
             MathFunction::Clamp => {
-                (at_or_above(arg(1)?) || (r.lo >= 0.0 && !r.neg_zero && arg(1)? == facts::Range::exact(0.0)))
+                (at_or_above(arg(1)?)
+                    || (r.lo >= 0.0 && !r.neg_zero && arg(1)? == facts::Range::exact(0.0)))
                     && at_or_below(arg(2)?)
             }
             MathFunction::Saturate => r.lo >= 0.0 && !r.neg_zero && r.hi <= 1.0,

@@ -159,7 +159,11 @@ impl ModuleBuilder {
     ) -> Callee {
         let generic = |mb: &Self, handle| Callee {
             handle,
-            result: mb.result_facts.get(&handle).copied().unwrap_or(Fact::Unknown),
+            result: mb
+                .result_facts
+                .get(&handle)
+                .copied()
+                .unwrap_or(Fact::Unknown),
             specialized: false,
         };
         if arg_facts.iter().all(|f| *f == Fact::Unknown) {

@@ -20,8 +20,8 @@ use super::target::Target;
 use super::{ClipVertex, SimError, SimOptions, MAX_SIZE};
 use crate::dsl::lanes::{Vec2x4, Vec2x8, Vec3x4, Vec3x8, Vec4x4, Vec4x8};
 use crate::dsl::texture::Sampler;
-use crate::program::effects::Effects;
 use crate::ir::UniformBlock;
+use crate::program::effects::Effects;
 use crate::program::interface::{bindings, Material, SceneUniforms, ToonVertex};
 use crate::program::numerics::Numerics;
 use crate::program::outline::{outline_fs, outline_vs};
@@ -526,13 +526,7 @@ fn outline_draw<'a>(
         .vertices
         .iter()
         .map(|&v: &ToonVertex| ClipVertex {
-            position: outline_vs(
-                v,
-                *uniforms,
-                material,
-                &object.maps.thickness,
-                &linear,
-            ),
+            position: outline_vs(v, *uniforms, material, &object.maps.thickness, &linear),
             varyings: [],
         })
         .collect();
