@@ -29,9 +29,9 @@ const HARD: [f32; 7] = [
 fn with_member(material: Material, name: &str, x: f32) -> Material {
     let mut m = material;
     match name {
-        "ht_color" => m.ht_color = glam::Vec3::splat(x),
+        "ht_color" => m.ht_color = toon_core::dsl::Vec3::splat(x),
         "emission_intensity" => m.emission_intensity = x,
-        "outline_color" => m.outline_color = glam::Vec4::splat(x),
+        "outline_color" => m.outline_color = toon_core::dsl::Vec4::splat(x),
         "outline_scale" => m.outline_scale = x,
         "outline_min_offset" => m.outline_min_offset = x,
         "outline_max_offset" => m.outline_max_offset = x,
