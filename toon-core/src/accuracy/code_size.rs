@@ -57,37 +57,10 @@ pub fn function_instruction_count(bytes: &[u8]) -> Result<usize, String> {
     Ok(count)
 }
 
-/// `spirv` after `spirv-opt -O` (SPIRV-Tools, which must be on the `PATH`), working in
-/// the folder `scratch`. The error says what went wrong, e.g. that `spirv-opt` is not
-/// installed.
-pub fn optimize_spirv(spirv: &[u8], scratch: &Path) -> Result<Vec<u8>, String> {
-    std::fs::create_dir_all(scratch)
-        .map_err(|e| format!("cannot create {}: {e}", scratch.display()))?;
-    let input = scratch.join("in.spv");
-    let output = scratch.join("out.spv");
-    std::fs::write(&input, spirv).map_err(|e| format!("cannot write {}: {e}", input.display()))?;
-    let run = std::process::Command::new("spirv-opt")
-        .arg("-O")
-        .arg(&input)
-        .arg("-o")
-        .arg(&output)
-        .output()
-        .map_err(|e| {
-            format!("cannot run spirv-opt ({e}); install SPIRV-Tools (Debian: spirv-tools)")
-        })?;
-    if !run.status.success() {
-        return Err(format!(
-            "spirv-opt -O failed: {}",
-            String::from_utf8_lossy(&run.stderr).trim()
-        ));
-    }
-    std::fs::read(&output).map_err(|e| format!("cannot read {}: {e}", output.display()))
-}
-
 /// The instructions inside functions ([`function_instruction_count`]) of `spirv` after
-/// `spirv-opt -O` ([`optimize_spirv`]).
+/// `spirv-opt -O` ([`crate::export::optimize_spirv`]).
 pub fn optimized_function_instruction_count(spirv: &[u8], scratch: &Path) -> Result<usize, String> {
-    function_instruction_count(&optimize_spirv(spirv, scratch)?)
+    function_instruction_count(&crate::export::optimize_spirv(spirv, scratch)?)
 }
 
 /// The SPIR-V of the toon pass's fragment stage of the full program (every effect on)

@@ -16,8 +16,7 @@ mod reference;
 mod variant;
 
 pub use code_size::{
-    function_instruction_count, optimize_spirv, optimized_function_instruction_count,
-    toon_fragment_spirv,
+    function_instruction_count, optimized_function_instruction_count, toon_fragment_spirv,
 };
 pub use metrics::{error_heat_map, ErrorStats, FrameError, HEAT_MAP_FULL_SCALE};
 pub use pareto::pareto_front;

@@ -428,11 +428,10 @@ pub fn spirv_instruction_count(bytes: &[u8]) -> Result<usize, String> {
     Ok(count)
 }
 
-/// The number of instructions in `spirv` after `spirv-opt -O` (SPIRV-Tools, which must
-/// be on the `PATH`), working in the folder `scratch`: how much code a driver is left
-/// with once the obvious is optimised away. The error says what went wrong, e.g. that
-/// `spirv-opt` is not installed.
-pub fn optimized_spirv_instruction_count(spirv: &[u8], scratch: &Path) -> Result<usize, String> {
+/// `spirv` after `spirv-opt -O` (SPIRV-Tools, which must be on the `PATH`), working in
+/// the folder `scratch`. The error says what went wrong, e.g. that `spirv-opt` is not
+/// installed.
+pub fn optimize_spirv(spirv: &[u8], scratch: &Path) -> Result<Vec<u8>, String> {
     std::fs::create_dir_all(scratch)
         .map_err(|e| format!("cannot create {}: {e}", scratch.display()))?;
     let input = scratch.join("in.spv");
@@ -453,9 +452,13 @@ pub fn optimized_spirv_instruction_count(spirv: &[u8], scratch: &Path) -> Result
             String::from_utf8_lossy(&run.stderr).trim()
         ));
     }
-    let bytes =
-        std::fs::read(&output).map_err(|e| format!("cannot read {}: {e}", output.display()))?;
-    spirv_instruction_count(&bytes)
+    std::fs::read(&output).map_err(|e| format!("cannot read {}: {e}", output.display()))
+}
+
+/// The number of instructions in `spirv` after `spirv-opt -O` ([`optimize_spirv`]):
+/// how much code a driver is left with once the obvious is optimised away.
+pub fn optimized_spirv_instruction_count(spirv: &[u8], scratch: &Path) -> Result<usize, String> {
+    spirv_instruction_count(&optimize_spirv(spirv, scratch)?)
 }
 
 /// Everything the back ends wrote for one pass.
