@@ -77,6 +77,23 @@ const N: usize = 10_240;
 mod wrap {
     use toon_core::dsl::*;
 
+    // A vector comparison's mask, made visible: 1 where the component compares true.
+    #[shader]
+    pub fn less_than_vec3(a: Vec3, b: Vec3) -> Vec3 {
+        select(Vec3::ZERO, Vec3::ONE, less_than(a, b))
+    }
+    #[shader]
+    pub fn less_than_equal_vec3(a: Vec3, b: Vec3) -> Vec3 {
+        select(Vec3::ZERO, Vec3::ONE, less_than_equal(a, b))
+    }
+    #[shader]
+    pub fn greater_than_vec3(a: Vec3, b: Vec3) -> Vec3 {
+        select(Vec3::ZERO, Vec3::ONE, greater_than(a, b))
+    }
+    #[shader]
+    pub fn greater_than_equal_vec3(a: Vec3, b: Vec3) -> Vec3 {
+        select(Vec3::ZERO, Vec3::ONE, greater_than_equal(a, b))
+    }
     #[shader]
     pub fn abs_f32(x: f32) -> f32 {
         abs(x)
@@ -1207,6 +1224,29 @@ fn rotate_uv_bound(uv: Vec2, angle: f32, stable: bool) -> Vec<Approx> {
 
 const PI_BELOW: f32 = 3.141_592_5; // the largest f32 below pi
 
+/// Vector pairs that put each comparison on its edge: equal components, ±0, neighbours.
+fn compare_specials() -> Vec<(Vec3, Vec3)> {
+    let one_up = 1.0f32.next_up();
+    vec![
+        (Vec3::new(0.0, -0.0, 1.0), Vec3::new(-0.0, 0.0, 1.0)),
+        (Vec3::new(1.0, one_up, -1.0), Vec3::new(one_up, 1.0, -1.0)),
+        (Vec3::new(0.5, -2.0, 3.0), Vec3::splat(0.5)),
+        (
+            Vec3::new(-f32::MAX, f32::MAX, 0.0),
+            Vec3::new(f32::MAX, -f32::MAX, f32::from_bits(1)),
+        ),
+    ]
+}
+
+/// The exact mask `cmp` gives per component, as 0 and 1.
+fn mask(a: Vec3, b: Vec3, cmp: impl Fn(f32, f32) -> bool) -> Vec<Approx> {
+    a.to_array()
+        .iter()
+        .zip(b.to_array())
+        .map(|(&x, y)| e(if cmp(x, y) { 1.0 } else { 0.0 }))
+        .collect()
+}
+
 fn intrinsic_cases() -> Vec<Box<dyn Check>> {
     let fin = any_finite;
     let unit = [
@@ -1408,6 +1448,19 @@ fn intrinsic_cases() -> Vec<Box<dyn Check>> {
             let k = c(2.0).mul(accuracy::dot(&n, &a));
             a.iter().zip(n).map(|(x, y)| x.sub(k.mul(y))).collect()
         })),
+        // Vector comparisons are exact: ordered, false for NaN, -0 equal to +0.
+        case!("less_than", wrap::less_than_vec3, (a: Vec3, b: Vec3) -> Vec3,
+            inputs("less_than", compare_specials(), (vec3_in(-4.0, 4.0), vec3_in(-4.0, 4.0))),
+            lanewise(|&(a, b)| mask(a, b, |x, y| x < y))),
+        case!("less_than_equal", wrap::less_than_equal_vec3, (a: Vec3, b: Vec3) -> Vec3,
+            inputs("less_than_equal", compare_specials(), (vec3_in(-4.0, 4.0), vec3_in(-4.0, 4.0))),
+            lanewise(|&(a, b)| mask(a, b, |x, y| x <= y))),
+        case!("greater_than", wrap::greater_than_vec3, (a: Vec3, b: Vec3) -> Vec3,
+            inputs("greater_than", compare_specials(), (vec3_in(-4.0, 4.0), vec3_in(-4.0, 4.0))),
+            lanewise(|&(a, b)| mask(a, b, |x, y| x > y))),
+        case!("greater_than_equal", wrap::greater_than_equal_vec3, (a: Vec3, b: Vec3) -> Vec3,
+            inputs("greater_than_equal", compare_specials(), (vec3_in(-4.0, 4.0), vec3_in(-4.0, 4.0))),
+            lanewise(|&(a, b)| mask(a, b, |x, y| x >= y))),
         case!("select", wrap::select_f32, (f: f32, t: f32, cond: bool) -> f32,
             inputs("select", vec![(0.0, 1.0, true), (0.0, 1.0, false), (-0.0, f32::from_bits(1), true)], (fin(), fin(), any::<bool>())),
             lanewise(|&(f, t, cond)| vec![e(if cond { t } else { f })])),

@@ -74,8 +74,15 @@ fn signature(row: &IntrinsicInfo) -> (Vec<&'static str>, TypeFn) {
         }
         Lowering::Sample | Lowering::SampleLevel => (vec![], v4),
         Lowering::Select => (vec!["a", "b"], f),
+        // A vector comparison's mask cannot leave the stage: the probe selects with it.
+        Lowering::Binary(op) if is_comparison(op) => (vec!["u", "v"], v3),
         _ => (scalars, f),
     }
+}
+
+fn is_comparison(op: toon_core::ir::BinOp) -> bool {
+    use toon_core::ir::BinOp;
+    matches!(op, BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge)
 }
 
 fn call_module(row: &IntrinsicInfo) -> naga::Module {
@@ -108,7 +115,10 @@ fn call_module(row: &IntrinsicInfo) -> naga::Module {
                 _ => {}
             }
             f.result(result, Some(location(0)));
-            let value = f.intrinsic(row.name, row.lowering, &args, HERE);
+            let mut value = f.intrinsic(row.name, row.lowering, &args, HERE);
+            if matches!(row.lowering, Lowering::Binary(op) if is_comparison(op)) {
+                value = f.intrinsic("select", Lowering::Select, &[args[0], args[1], value], HERE);
+            }
             f.ret(Some(value), HERE);
         },
     );

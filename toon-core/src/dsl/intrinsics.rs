@@ -147,8 +147,16 @@ intrinsics! {
         "v / length(v); the zero vector gives NaN.";
     reflect(e1, e2) = crate::dsl::math::reflect, Lowering::Geometric(M::Reflect), ["reflect", "reflect", "reflect", "reflect", "Reflect"],
         "e1 - 2 * dot(e2, e1) * e2.";
+    less_than(a, b) = crate::dsl::math::less_than, Lowering::Binary(crate::ir::BinOp::Lt), ["<", "lessThan", "<", "<", "OpFOrdLessThan"],
+        "Componentwise a < b of two vectors (or a vector and a scalar): a mask (BVec2..BVec4) for select; false where either side is NaN.";
+    less_than_equal(a, b) = crate::dsl::math::less_than_equal, Lowering::Binary(crate::ir::BinOp::Le), ["<=", "lessThanEqual", "<=", "<=", "OpFOrdLessThanEqual"],
+        "Componentwise a <= b; see less_than.";
+    greater_than(a, b) = crate::dsl::math::greater_than, Lowering::Binary(crate::ir::BinOp::Gt), [">", "greaterThan", ">", ">", "OpFOrdGreaterThan"],
+        "Componentwise a > b; see less_than.";
+    greater_than_equal(a, b) = crate::dsl::math::greater_than_equal, Lowering::Binary(crate::ir::BinOp::Ge), [">=", "greaterThanEqual", ">=", ">=", "OpFOrdGreaterThanEqual"],
+        "Componentwise a >= b; see less_than.";
     select(f, t, cond) = crate::dsl::math::select, Lowering::Select, ["select", "?", "?", "?", "OpSelect"],
-        "t if cond else f (WGSL argument order: false value, true value, condition).";
+        "t if cond else f (WGSL argument order: false value, true value, condition); a vector mask (less_than, ...) chooses per component.";
     ddx(x) = crate::dsl::math::ddx, Lowering::Derivative(Axis::X, Ctrl::None), ["dpdx", "dFdx", "ddx", "dfdx", "OpDPdx"],
         "Screen-space x derivative; the CPU computes the fine form (as llvmpipe does), 0 on uniform values.";
     ddy(x) = crate::dsl::math::ddy, Lowering::Derivative(Axis::Y, Ctrl::None), ["dpdy", "dFdy", "ddy", "dfdy", "OpDPdy"],

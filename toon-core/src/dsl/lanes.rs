@@ -16,10 +16,12 @@
 
 mod compare;
 mod control;
+mod masks;
 mod ops;
 
 pub use compare::*;
 pub use control::*;
+pub use masks::*;
 
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 

@@ -25,7 +25,8 @@ use std::thread::LocalKey;
 use glam::{Vec2, Vec3, Vec4};
 
 use super::lanes::{
-    F32x4, F32xN, I32xN, Join, Join3, Join4, SelectCond, U32xN, Vec2xN, Vec3xN, Vec4xN, Widen,
+    CompareEach, F32x4, F32xN, I32xN, Join, Join3, Join4, SelectCond, U32xN, Vec2xN, Vec3xN,
+    Vec4xN, Widen,
 };
 
 /// A value made of components of one element type, evaluated component by component
@@ -835,6 +836,33 @@ where
     C: SelectCond<T::Out>,
 {
     super::lanes::select_if(cond, t, f)
+}
+
+/// `a < b` per component of two vectors (or a vector and an `f32`): a `BVec3` for
+/// `Vec3` operands, mask lanes ([`BVec3x4`](super::lanes::BVec3x4)) when either side is
+/// lanes. False wherever either side is NaN, as WGSL's `<` on vectors. Its mask is what
+/// `select` takes to choose per component.
+#[inline]
+pub fn less_than<A: CompareEach<B>, B>(a: A, b: B) -> A::Mask {
+    a.each_lt(b)
+}
+
+/// `a <= b` per component; see [`less_than`].
+#[inline]
+pub fn less_than_equal<A: CompareEach<B>, B>(a: A, b: B) -> A::Mask {
+    a.each_le(b)
+}
+
+/// `a > b` per component; see [`less_than`].
+#[inline]
+pub fn greater_than<A: CompareEach<B>, B>(a: A, b: B) -> A::Mask {
+    a.each_gt(b)
+}
+
+/// `a >= b` per component; see [`less_than`].
+#[inline]
+pub fn greater_than_equal<A: CompareEach<B>, B>(a: A, b: B) -> A::Mask {
+    a.each_ge(b)
 }
 
 // ---- derivatives --------------------------------------------------------------------

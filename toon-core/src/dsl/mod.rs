@@ -32,7 +32,9 @@ pub mod stable;
 pub mod texture;
 
 pub use crate::ir::UniformBlock;
-pub use glam::{Mat3, Mat4, Vec2, Vec2Swizzles, Vec3, Vec3Swizzles, Vec4, Vec4Swizzles};
+pub use glam::{
+    BVec2, BVec3, BVec4, Mat3, Mat4, Vec2, Vec2Swizzles, Vec3, Vec3Swizzles, Vec4, Vec4Swizzles,
+};
 pub use intrinsics::*;
 pub use lanes::*;
 pub use math::*;

@@ -69,6 +69,14 @@ pub fn saturate_stable(x: f32) -> f32 {
     min(normal, 1.0)
 }
 
+/// [`saturate_stable`] per component of a `Vec3`, as one vector `select` and `min`:
+/// each component is 0 for NaN and below the smallest normal, 1 for `x >= 1` and +Inf.
+#[shader]
+pub fn saturate_stable_vec3(x: Vec3) -> Vec3 {
+    let normal = select(Vec3::ZERO, x, greater_than_equal(x, MIN_NORMAL));
+    min(normal, Vec3::ONE)
+}
+
 /// WGSL's `smoothstep(low, high, x)` written out, with defined results everywhere:
 /// `t = (x - low) / (high - low)` kept in [0, 1], then `t * t * (3 - 2t)`.
 ///
@@ -169,6 +177,20 @@ mod tests {
         assert_eq!(saturate_stable(0.5), 0.5);
         assert_eq!(saturate_stable(1.0), 1.0);
         assert_eq!(saturate_stable(INF), 1.0);
+    }
+
+    #[test]
+    fn saturate_stable_vec3_is_saturate_stable_per_component() {
+        let xs = [
+            NAN, -INF, -1.0, -0.0, 0.0, SUB, MIN_NORMAL, 0.5, 1.0, 2.0, INF,
+        ];
+        for &x in &xs {
+            for &y in &xs {
+                let v = Vec3::new(x, y, 0.25);
+                let expected = Vec3::new(saturate_stable(x), saturate_stable(y), 0.25);
+                assert_eq!(saturate_stable_vec3(v), expected, "{v}");
+            }
+        }
     }
 
     #[test]
