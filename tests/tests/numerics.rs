@@ -1955,6 +1955,8 @@ fn the_defaults_never_return_nan_or_inf_over_random_inputs() {
     }
     forms!(saturate_stable, (x: f32) -> f32, draw("saturate_stable", n(), nasty().prop_map(|x| (x,))))
         .assert_within(0.0, 1.0);
+    forms!(saturate_stable_vec3, (v: Vec3) -> Vec3, draw("saturate_stable_vec3", n(), nasty_vec3().prop_map(|v| (v,))))
+        .assert_within(0.0, 1.0);
     forms!(smoothstep_stable, (low: f32, high: f32, x: f32) -> f32, draw("smoothstep_stable", n(), (nasty(), nasty(), nasty())))
         .assert_within(0.0, 1.0);
     forms!(length_stable, (v: Vec3) -> f32, draw("length_stable", n(), nasty_vec3().prop_map(|v| (v,))))

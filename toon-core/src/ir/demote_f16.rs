@@ -787,20 +787,27 @@ mod tests {
             .module
             .functions
             .iter()
-            .find(|(_, f)| f.name.as_deref() == Some("softlight_channel_f16"))
+            .find(|(_, f)| f.name.as_deref() == Some("saturate_stable_vec3_f16"))
             .map(|(_, f)| f)
-            .expect("an f16 copy of softlight_channel");
-        let f16 =
-            |ty: Handle<Type>| demoted.module.types[ty].inner == TypeInner::Scalar(Scalar::F16);
+            .expect("an f16 copy of saturate_stable_vec3");
+        let f16 = |ty: Handle<Type>| {
+            matches!(
+                demoted.module.types[ty].inner,
+                TypeInner::Vector {
+                    scalar: Scalar::F16,
+                    ..
+                }
+            )
+        };
         assert!(copy.arguments.iter().all(|a| f16(a.ty)) && f16(copy.result.as_ref().unwrap().ty));
         assert!(demoted
             .module
             .functions
             .iter()
-            .any(|(_, f)| f.name.as_deref() == Some("softlight_channel")));
+            .any(|(_, f)| f.name.as_deref() == Some("saturate_stable_vec3")));
         let text = wgsl_of(&demoted.module, CAPABILITIES);
         assert!(
-            text.contains("(blend_3: vec3<f32>, base_3: vec3<f32>) -> vec3<f32>"),
+            text.contains("fn softlight_f16_(blend_1: vec3<f32>, base_1: vec3<f32>) -> vec3<f32>"),
             "{text}"
         );
         let original = Emulator::new(&module, "softlight", Precision::F16).unwrap();

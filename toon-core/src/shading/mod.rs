@@ -174,14 +174,19 @@ pub fn softlight_channel(blend: f32, base: f32) -> f32 {
 
 /// The standard ("Photoshop") soft-light blend of `blend` over `base`, per channel;
 /// argument order as the chapter's `Softlight(htColor, diffuseMap)`. Each channel is
-/// [`softlight_channel`]'s: in [0, 1] for every input.
+/// [`softlight_channel`]'s, bit for bit, in [0, 1] for every input.
+///
+/// Written on whole vectors (a componentwise `select` between the two branches rather
+/// than an `if` per channel), so a GPU computes the three channels in vector
+/// instructions: both branches are finite for operands in [0, 1], and at `b = 0.5`
+/// they agree.
 #[shader]
 pub fn softlight(blend: Vec3, base: Vec3) -> Vec3 {
-    vec3(
-        softlight_channel(blend.x, base.x),
-        softlight_channel(blend.y, base.y),
-        softlight_channel(blend.z, base.z),
-    )
+    let b = saturate_stable_vec3(blend);
+    let a = saturate_stable_vec3(base);
+    let dark = 2.0 * a * b + a * a * (1.0 - 2.0 * b);
+    let light = 2.0 * a * (1.0 - b) + sqrt(a) * (2.0 * b - 1.0);
+    saturate(select(light, dark, less_than_equal(b, 0.5)))
 }
 
 /// Rotates a normalized screen position by `angle` radians (counter-clockwise) about
@@ -287,7 +292,7 @@ pub fn camera_fade(dist: f32, min_fade: f32, max_fade: f32) -> f32 {
 
 /// Linear to display colour: `pow(c, 1 / 2.2)` per channel, in [0, 1].
 ///
-/// Each channel is kept in [0, 1] first ([`saturate_stable`]: NaN, negative and
+/// Each channel is kept in [0, 1] first ([`saturate_stable_vec3`]: NaN, negative and
 /// subnormal values count as 0, values above 1 and +Inf as 1), so `pow` only sees a
 /// base in {0} ∪ [2^-126, 1] with a positive exponent, where every target defines it
 /// (GLSL leaves `pow(x < 0, y)` and `pow(0, y <= 0)` undefined) and `pow(0, y) = 0`.
@@ -296,12 +301,10 @@ pub fn camera_fade(dist: f32, min_fade: f32, max_fade: f32) -> f32 {
 /// 5.0e-18 in a compute shader, 0 in a fragment shader, where it flushes).
 #[shader]
 pub fn gamma_convert(c: Vec3) -> Vec3 {
-    let linear = vec3(
-        saturate_stable(c.x),
-        saturate_stable(c.y),
-        saturate_stable(c.z),
-    );
-    min(pow(linear, Vec3::splat(1.0 / 2.2)), Vec3::ONE)
+    min(
+        pow(saturate_stable_vec3(c), Vec3::splat(1.0 / 2.2)),
+        Vec3::ONE,
+    )
 }
 
 #[cfg(test)]
@@ -434,6 +437,44 @@ mod tests {
                 (stable - literal).abs() < 1e-6,
                 "{d}: {stable} vs {literal}"
             );
+        }
+    }
+
+    #[test]
+    fn softlight_is_softlight_channel_per_channel_bit_for_bit() {
+        let xs = [
+            f32::NAN,
+            f32::NEG_INFINITY,
+            -0.5,
+            -0.0,
+            0.0,
+            1e-40,
+            0.1,
+            0.5,
+            0.5000001,
+            0.9,
+            1.0,
+            3.0,
+            f32::INFINITY,
+        ];
+        for &b in &xs {
+            for &a in &xs {
+                let blend = Vec3::new(b, a, 0.3);
+                let base = Vec3::new(a, b, 0.7);
+                let per_channel = Vec3::new(
+                    softlight_channel(b, a),
+                    softlight_channel(a, b),
+                    softlight_channel(0.3, 0.7),
+                );
+                let v = softlight(blend, base);
+                assert_eq!(
+                    v.to_array().map(f32::to_bits),
+                    per_channel.to_array().map(f32::to_bits)
+                );
+                // The quad twin computes the same lanes.
+                let quad: [Vec3; 4] = softlight::quad(Lanes::<Vec3>::splat(blend), base).into();
+                assert_eq!(quad[3], v);
+            }
         }
     }
 

@@ -167,11 +167,7 @@ pub fn srgb_encode_channel(x: f32) -> f32 {
 /// kept in [0, 1] first as [`super::gamma_convert`] does.
 #[shader]
 pub fn gamma_srgb(c: Vec3) -> Vec3 {
-    let k = vec3(
-        saturate_stable(c.x),
-        saturate_stable(c.y),
-        saturate_stable(c.z),
-    );
+    let k = saturate_stable_vec3(c);
     vec3(
         srgb_encode_channel(k.x),
         srgb_encode_channel(k.y),
@@ -183,9 +179,5 @@ pub fn gamma_srgb(c: Vec3) -> Vec3 {
 /// instead of `exp2(log2(c) / 2.2)`. Each channel is kept in [0, 1] first.
 #[shader]
 pub fn gamma_sqrt(c: Vec3) -> Vec3 {
-    sqrt(vec3(
-        saturate_stable(c.x),
-        saturate_stable(c.y),
-        saturate_stable(c.z),
-    ))
+    sqrt(saturate_stable_vec3(c))
 }
