@@ -2,6 +2,7 @@
 
 pub mod accuracy;
 pub mod compare;
+pub mod contracts;
 pub mod fixtures;
 pub mod quads;
 pub mod scenes;

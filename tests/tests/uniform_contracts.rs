@@ -2,7 +2,8 @@
 //! whatever a material holds, NaN, ±inf, 0, negative and huge values included, the bytes
 //! a host uploads lie in the declared ranges, and the frame the program draws from them
 //! is finite and in [0, 1] on the CPU simulator and agrees with the GPU's, whose shaders
-//! leave out the guards those ranges satisfy.
+//! leave out the guards those ranges satisfy. (`tests/gles_host.rs` sends the same values
+//! through the GLES host, which keeps them in range from `interface.json`.)
 
 use toon_core::export::interface::MemberContract;
 use toon_core::ir::{ShaderStruct, ShaderType, UniformBlock};
@@ -10,41 +11,9 @@ use toon_core::program::interface::{Material, SceneUniforms};
 use toon_core::scene::Scene;
 use toon_core::sim::{self, SimOptions};
 use toon_tests::compare::Agreement;
+use toon_tests::contracts::{with_member, HARD};
 use toon_wgpu::gpu::test_gpu;
 use toon_wgpu::render::{GpuRenderer, RenderOptions};
-
-/// The values every member is sent: the hard cases of `docs/numerics.md`.
-const HARD: [f32; 7] = [
-    f32::NAN,
-    f32::INFINITY,
-    f32::NEG_INFINITY,
-    0.0,
-    -1.0,
-    -1.0e6,
-    1.0e30,
-];
-
-/// Sets one scalar member of a material, by name, to `x` (every component of a
-/// colour).
-fn with_member(material: Material, name: &str, x: f32) -> Material {
-    let mut m = material;
-    match name {
-        "ht_color" => m.ht_color = toon_core::dsl::Vec3::splat(x),
-        "emission_intensity" => m.emission_intensity = x,
-        "outline_color" => m.outline_color = toon_core::dsl::Vec4::splat(x),
-        "outline_scale" => m.outline_scale = x,
-        "outline_min_offset" => m.outline_min_offset = x,
-        "outline_max_offset" => m.outline_max_offset = x,
-        "repeat_rate" => m.repeat_rate = x,
-        "ht_scale" => m.ht_scale = x,
-        "ht_cutoff" => m.ht_cutoff = x,
-        "ht_pattern_angle" => m.ht_pattern_angle = x,
-        "min_fade" => m.min_fade = x,
-        "max_fade" => m.max_fade = x,
-        other => panic!("a member this test does not know: {other}"),
-    }
-    m
-}
 
 /// The f32 words of a block's bytes.
 fn words(bytes: &[u8]) -> Vec<f32> {

@@ -245,6 +245,61 @@ impl MemberContract {
     }
 }
 
+impl UniformBlock {
+    /// Keeps every member of `bytes` (this block's contents, as a host wrote them) in the
+    /// range `interface.json` states for it, component by component, as the program's own
+    /// `to_bytes` does: what a host that fills its buffers itself runs before uploading.
+    ///
+    /// Only the float components of a member are touched, never the padding inside a
+    /// `mat3x3<f32>`; a member whose type has no float components, or that lies past the
+    /// end of `bytes`, is left as it is (the block's size is `self.size`).
+    pub fn keep_in_range(&self, bytes: &mut [u8]) {
+        for member in &self.members {
+            let Some(contract) = member.range else {
+                continue;
+            };
+            for at in float_component_offsets(&member.ty, member.size) {
+                let start = (member.offset + at) as usize;
+                let Some(word) = bytes.get_mut(start..start + 4) else {
+                    continue;
+                };
+                let x = f32::from_le_bytes([word[0], word[1], word[2], word[3]]);
+                word.copy_from_slice(&contract.keep(x).to_le_bytes());
+            }
+        }
+    }
+}
+
+/// The byte offsets of a member's `f32` components inside it, by its WGSL type: a
+/// `matCxR<f32>` has `C` columns of `R` floats, each column at a multiple of its
+/// alignment (16 bytes for three or four rows, 8 for two).
+fn float_component_offsets(ty: &str, size: u32) -> Vec<u32> {
+    let Some(inner) = ty.strip_suffix("<f32>") else {
+        return if ty == "f32" { vec![0] } else { Vec::new() };
+    };
+    let digit = |c: Option<char>| c.and_then(|c| c.to_digit(10));
+    if let Some(n) = inner
+        .strip_prefix("vec")
+        .and_then(|n| digit(n.chars().next()))
+    {
+        return (0..n).map(|i| 4 * i).collect();
+    }
+    if let Some(shape) = inner.strip_prefix("mat") {
+        let mut chars = shape.chars();
+        let (Some(columns), Some('x'), Some(rows)) =
+            (digit(chars.next()), chars.next(), digit(chars.next()))
+        else {
+            return Vec::new();
+        };
+        let stride = if rows == 2 { 8 } else { 16 };
+        return (0..columns)
+            .flat_map(|c| (0..rows).map(move |r| c * stride + 4 * r))
+            .filter(|&at| at + 4 <= size)
+            .collect();
+    }
+    Vec::new()
+}
+
 /// One sampled texture.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Texture {
@@ -917,5 +972,62 @@ pub(crate) fn type_name(module: &naga::Module, ty: Handle<Type>) -> String {
             .name
             .clone()
             .unwrap_or_else(|| format!("type{}", ty.index())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keep_in_range_applies_each_members_contract_and_skips_padding() {
+        let contract = MemberContract {
+            min: 0.0,
+            max: 1.0,
+            nan: 0.5,
+        };
+        let member = |name: &str, offset, size, ty: &str| UniformMember {
+            name: name.into(),
+            offset,
+            size,
+            ty: ty.into(),
+            range: Some(contract),
+        };
+        let block = UniformBlock {
+            name: "b".into(),
+            type_name: "B".into(),
+            glsl_name: StageNames {
+                vertex: None,
+                fragment: None,
+            },
+            group: 0,
+            binding: 0,
+            size: 64,
+            stages: vec![],
+            msl_slot: 0,
+            hlsl: HlslRegister {
+                register: 0,
+                space: 0,
+            },
+            members: vec![member("m", 0, 48, "mat3x3<f32>"), member("x", 48, 4, "f32")],
+        };
+        let mut words = [7.0f32; 16];
+        words[1] = f32::NAN;
+        words[2] = -3.0;
+        words[12] = f32::INFINITY;
+        let mut bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
+        block.keep_in_range(&mut bytes);
+        let kept: Vec<f32> = bytes
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
+        assert_eq!(
+            &kept[..4],
+            &[1.0, 0.5, 0.0, 7.0],
+            "column 0, then its padding word"
+        );
+        assert_eq!(&kept[4..8], &[1.0, 1.0, 1.0, 7.0]);
+        assert_eq!(kept[12], 1.0, "the scalar after the matrix");
+        assert_eq!(&kept[13..], &[7.0, 7.0, 7.0], "bytes past the members");
     }
 }

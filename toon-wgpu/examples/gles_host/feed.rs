@@ -8,8 +8,8 @@
 
 use glow::HasContext;
 use toon_core::dsl::Texture2d;
-use toon_core::export::interface::SamplerState;
-use toon_core::ir::{ShaderType, UniformBlock};
+use toon_core::export::interface::{SamplerState, UniformBlock as ManifestBlock};
+use toon_core::ir::ShaderType;
 use toon_core::program::interface::{bindings, Material, SceneUniforms};
 use toon_core::scene::{Maps, Object, Scene};
 
@@ -54,12 +54,20 @@ impl BlockData {
     }
 
     /// The block's contents for `object` in `scene`, in the uniform layout the std140
-    /// blocks of the GLSL files declare.
-    pub fn bytes(self, scene: &Scene, object: &Object) -> Vec<u8> {
+    /// blocks of the GLSL files declare, with every member kept in the range that
+    /// `manifest` (the block's entry in `interface.json`) states for it.
+    ///
+    /// The host writes the values as the scene holds them and applies the manifest's
+    /// contracts itself, as an app that fills its own buffers would, rather than calling
+    /// `to_bytes` (which applies the same contracts from the Rust types).
+    pub fn bytes(self, scene: &Scene, object: &Object, manifest: &ManifestBlock) -> Vec<u8> {
+        let mut bytes = vec![0; self.size() as usize];
         match self {
-            BlockData::Scene => scene.uniforms(object).to_bytes(),
-            BlockData::Material => object.material.to_bytes(),
+            BlockData::Scene => scene.uniforms(object).write_uniform(&mut bytes),
+            BlockData::Material => object.material.write_uniform(&mut bytes),
         }
+        manifest.keep_in_range(&mut bytes);
+        bytes
     }
 }
 

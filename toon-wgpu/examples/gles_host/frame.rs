@@ -16,7 +16,7 @@ use toon_core::scene::{Object, Scene};
 use toon_core::export::interface::GlslManifest;
 
 use super::feed::{self, BlockData, MapData, SamplerObjects};
-use super::program::{check_error, PassProgram};
+use super::program::{check_error, Block, PassProgram};
 use super::HostError;
 
 /// What to draw of each object.
@@ -160,7 +160,8 @@ unsafe fn draw_into(
                     )));
                 }
             }
-            let Some(uploaded) = ObjectGl::upload(gl, scene, object)? else {
+            let blocks: Vec<&Block> = toon.blocks.iter().chain(&outline.blocks).collect();
+            let Some(uploaded) = ObjectGl::upload(gl, scene, object, &blocks)? else {
                 continue;
             };
             let mut passes = vec![toon];
@@ -352,11 +353,14 @@ struct ObjectGl {
 }
 
 impl ObjectGl {
-    /// Uploads `object`; `None` for a mesh without triangles, which draws nothing.
+    /// Uploads `object`, its uniform blocks kept in the ranges that `blocks` (the
+    /// passes' blocks, from `interface.json`) state; `None` for a mesh without
+    /// triangles, which draws nothing.
     unsafe fn upload(
         gl: &glow::Context,
         scene: &Scene,
         object: &Object,
+        blocks: &[&Block],
     ) -> Result<Option<ObjectGl>, HostError> {
         let mesh = &object.mesh;
         if mesh.indices.is_empty() {
@@ -387,7 +391,11 @@ impl ObjectGl {
             };
             let result = (|| {
                 for data in [BlockData::Scene, BlockData::Material] {
-                    let bytes = data.bytes(scene, object);
+                    let Some(block) = blocks.iter().find(|b| b.data == data) else {
+                        // No pass reads it: nothing to upload.
+                        continue;
+                    };
+                    let bytes = data.bytes(scene, object, &block.manifest);
                     debug_assert_eq!(bytes.len(), data.size() as usize);
                     let ubo = buffer(glow::UNIFORM_BUFFER, &bytes)?;
                     uploaded.blocks.push((data, ubo));

@@ -26,10 +26,13 @@ pub struct Attribute {
 }
 
 /// One uniform block and the binding point both stages' blocks are bound to.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Block {
     /// What the buffer holds.
     pub data: BlockData,
+    /// Its entry in `interface.json`: the members' offsets and ranges the host keeps
+    /// the bytes in.
+    pub manifest: toon_core::export::interface::UniformBlock,
     /// The `GL_UNIFORM_BUFFER` binding point (`glBindBufferBase`).
     pub binding_point: u32,
 }
@@ -268,6 +271,7 @@ impl Plan {
             }
             blocks.push(Block {
                 data,
+                manifest: b.clone(),
                 binding_point: binding_point as u32,
             });
         }
