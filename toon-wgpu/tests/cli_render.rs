@@ -47,6 +47,41 @@ fn render_on_the_cpu_writes_a_png_of_the_requested_size_and_says_so() {
     assert_eq!(file_names(&dir), BTreeSet::from(["frame.png".to_string()]));
 }
 
+/// A run that works prints no `error:` or warning line, even where the environment has
+/// no `XDG_RUNTIME_DIR` (Mesa's Vulkan layer complains of it unless toon gives it one).
+#[test]
+fn a_gpu_run_without_xdg_runtime_dir_prints_no_error_or_warning() {
+    let Some(_gpu) = test_gpu() else { return };
+    let dir = scratch_dir("cli_render", "clean-first-run");
+    let out = dir.join("frame.png");
+    let args = [
+        "render",
+        "--backend",
+        "gpu",
+        "--width",
+        "64",
+        "--height",
+        "36",
+        "--out",
+        s(&out),
+    ];
+    let output = toon_without(&args, &["XDG_RUNTIME_DIR"]);
+    assert_success(&output);
+    let err = stderr(&output);
+    let noisy: Vec<&str> = err
+        .lines()
+        .filter(|l| {
+            let l = l.to_lowercase();
+            l.contains("error") || l.contains("warning")
+        })
+        .collect();
+    assert!(
+        noisy.is_empty(),
+        "a successful run printed:\n{}",
+        noisy.join("\n")
+    );
+}
+
 #[test]
 fn render_on_the_gpu_writes_a_png_of_the_requested_size_and_names_the_adapter() {
     let Some(gpu) = test_gpu() else { return };

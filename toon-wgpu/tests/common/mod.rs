@@ -36,6 +36,16 @@ pub fn toon_with(args: &[&str], env: &[(&str, &str)]) -> Output {
     command.output().expect("the toon binary runs")
 }
 
+/// Runs `toon` with `args` and the variables `removed` taken out of its environment.
+pub fn toon_without(args: &[&str], removed: &[&str]) -> Output {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_toon"));
+    command.args(args);
+    for key in removed {
+        command.env_remove(key);
+    }
+    command.output().expect("the toon binary runs")
+}
+
 /// Runs `toon` with `args`.
 pub fn toon(args: &[&str]) -> Output {
     toon_with(args, &[])
