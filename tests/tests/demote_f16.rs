@@ -1,17 +1,18 @@
 //! The toon pass with its fragment stage demoted to f16 (`toon_core::ir::demote_f16`)
 //! through the real tools: `spirv-val` on the SPIR-V, and lavapipe through wgpu with
 //! `Features::SHADER_F16`, against the CPU simulator running the emulated f16 stage
-//! (`ir::emulate` at `Precision::F16`).
+//! (`toon_core::emulate` at `Precision::F16`).
 
 use std::path::Path;
 use std::process::Command;
 
+use toon_core::emulate::Precision;
 use toon_core::export::{self, Target};
 use toon_core::ir::demote_f16::{demote_f16, CAPABILITIES};
-use toon_core::ir::emulate::{emulated_toon_fragment, Precision};
 use toon_core::naga;
 use toon_core::program::effects::Effects;
 use toon_core::scene::Scene;
+use toon_core::sim::emulated::emulated_toon_fragment;
 use toon_core::sim::{render_with, SimOptions};
 use toon_tests::compare::{Agreement, MAX_FAR_SHARE};
 use toon_wgpu::gpu::test_gpu;

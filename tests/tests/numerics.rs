@@ -1338,8 +1338,8 @@ fn half_precision_overflows_lengths_and_loses_the_halftone_phase() {
         .assert_agree(true, |_| 0.0);
 
     // Which is why the GLSL ES files keep the phase at highp: every function the
-    // phase passes through (the callees of `screen_halftone`, transitively) is listed
-    // in HIGHP_FUNCTIONS.
+    // phase passes through (the callees of `screen_halftone`, transitively, walked
+    // here on its own) is among the pass's highp functions.
     let module = toon_core::program::toon_module().expect("the toon pass builds");
     let by_name = |name: &str| {
         module
@@ -1359,9 +1359,10 @@ fn half_precision_overflows_lengths_and_loses_the_halftone_phase() {
         reached.push(name);
         collect_calls(&function.body, &mut pending);
     }
+    let highp = toon_core::ir::highp_functions(&module);
     for name in &reached {
         assert!(
-            toon_core::program::toon::HIGHP_FUNCTIONS.contains(&name.as_str()),
+            highp.contains(name),
             "`{name}` computes part of the halftone phase but is not kept highp"
         );
     }

@@ -543,12 +543,15 @@ fn mediump_keeps_the_halftone_phase_highp() {
     };
     // The default program defines the first three; the others belong to other
     // anti-aliasing forms (`program::numerics`).
-    for name in toon_core::program::toon::HIGHP_FUNCTIONS
-        .into_iter()
-        .filter(|name| {
-            ["screen_halftone", "rotate_uv", "halftone"].contains(name)
-                || frag.contains(&format!(" {name}("))
-        })
+    let toon = toon_core::program::toon_module().expect("the toon pass builds");
+    let highp = toon_core::ir::highp_functions(&toon);
+    for name in ["screen_halftone", "rotate_uv", "halftone"] {
+        assert!(highp.iter().any(|h| h == name), "{name} is kept highp");
+    }
+    for name in highp
+        .iter()
+        .map(String::as_str)
+        .filter(|name| frag.contains(&format!(" {name}(")))
     {
         assert_eq!(precision_at(name), "highp", "{name}");
     }

@@ -9,7 +9,6 @@ use std::path::{Path, PathBuf};
 
 use toon_core::naga;
 use toon_core::program::effects::{Effect, Effects};
-use toon_core::program::variants::SceneVariants;
 use toon_core::scene::Scene;
 use toon_tests::compare::Agreement;
 use toon_tests::scenes::render_cpu;
@@ -61,7 +60,8 @@ fn with_full_program(scene: &Scene) -> Scene {
 #[test]
 fn each_scene_uses_the_variant_its_header_names() {
     for (name, scene, text) in effect_scenes() {
-        let keys: Vec<String> = SceneVariants::build(&scene)
+        let keys: Vec<String> = scene
+            .variants()
             .unwrap()
             .variants
             .iter()
@@ -139,7 +139,7 @@ fn one_variant_is_built_per_distinct_feature_set() {
     assert_eq!(scene.objects.len(), 3);
     scene.objects[1].effects = Effects::ALL.without(Effect::Halftone);
     scene.objects[2].effects = Effects::ALL.without(Effect::Halftone);
-    let variants = SceneVariants::build(&scene).unwrap();
+    let variants = scene.variants().unwrap();
     assert_eq!(variants.variants.len(), 2);
     let names: Vec<String> = variants.passes().iter().map(|p| p.name.clone()).collect();
     assert!(
@@ -156,7 +156,7 @@ fn one_variant_is_built_per_distinct_feature_set() {
         );
     }
     // A single variant keeps the plain pass names.
-    let single = SceneVariants::build(&Scene::default_scene()).unwrap();
+    let single = Scene::default_scene().variants().unwrap();
     let names: Vec<String> = single.passes().iter().map(|p| p.name.clone()).collect();
     assert_eq!(names, ["outline", "toon"]);
 }

@@ -10,10 +10,11 @@ use std::hint::black_box;
 use std::sync::Mutex;
 use std::time::Duration;
 use toon_core::dsl::Vec4x4;
-use toon_core::ir::emulate::{emulated_toon_fragment, Precision};
+use toon_core::emulate::Precision;
 use toon_core::program::interface::{bindings, SceneUniforms};
 use toon_core::program::toon::ToonVaryingsLanes;
 use toon_core::scene::Scene;
+use toon_core::sim::emulated::emulated_toon_fragment;
 use toon_core::sim::{render_with, toon_fragment, SimOptions, ToonContext};
 
 /// One shaded quad: which object, its scene block, its varyings.

@@ -17,6 +17,7 @@ pub use inventory;
 
 pub mod accuracy;
 pub mod dsl;
+pub mod emulate;
 pub mod export;
 pub mod ir;
 pub mod mesh;

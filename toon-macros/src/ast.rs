@@ -12,6 +12,11 @@ pub struct Function {
     pub item: syn::ItemFn,
     pub name: Ident,
     pub stage: Option<Stage>,
+    /// `#[shader(highp)]`: kept at `highp`, with its callees, in `mediump` GLSL.
+    pub highp: bool,
+    /// Whether the signature parsed without errors (the body may still have some): then
+    /// a fallback with every form can be emitted, so callers compile against it.
+    pub signature_ok: bool,
     pub params: Vec<Param>,
     pub result: Option<Type>,
     pub body: Block,
@@ -194,7 +199,7 @@ fn method_advice(name: &str) -> Option<&'static str> {
     })
 }
 
-pub fn parse_function(cx: &Ctxt, item: syn::ItemFn, stage: Option<Stage>) -> Function {
+pub fn parse_function(cx: &Ctxt, item: syn::ItemFn, stage: Option<Stage>, highp: bool) -> Function {
     let sig = &item.sig;
     if !sig.generics.params.is_empty() {
         cx.error_spanned_by(
@@ -242,10 +247,13 @@ pub fn parse_function(cx: &Ctxt, item: syn::ItemFn, stage: Option<Stage>) -> Fun
             Some((**t).clone())
         }
     };
+    let signature_ok = cx.error_count() == 0;
     let body = parse_block(cx, &item.block, &sig.ident);
     Function {
         name: sig.ident.clone(),
         stage,
+        highp,
+        signature_ok,
         params,
         result,
         body,

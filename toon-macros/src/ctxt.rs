@@ -37,6 +37,11 @@ impl Ctxt {
             .push(syn::Error::new(span, message));
     }
 
+    /// How many errors have been recorded so far.
+    pub fn error_count(&self) -> usize {
+        self.errors.borrow().len()
+    }
+
     /// All errors as `compile_error!` tokens, or `None` when there were none.
     pub fn check(self) -> Option<TokenStream> {
         let errors = self.errors.into_inner();

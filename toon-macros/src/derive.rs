@@ -206,7 +206,7 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
                 None => quote! { self.#name },
                 Some(_) => quote! {
                     match #range {
-                        ::core::option::Option::Some(__range) => ::toon_core::ir::KeepInRange::kept(self.#name, &__range),
+                        ::core::option::Option::Some(__range) => ::toon_core::dsl::contracts::KeepInRange::kept(self.#name, &__range),
                         ::core::option::Option::None => self.#name,
                     }
                 },

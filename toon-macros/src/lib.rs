@@ -14,22 +14,15 @@ mod expand;
 use proc_macro::TokenStream;
 
 /// Declares a shader function (`#[shader]`) or an entry point (`#[shader(vertex)]`,
-/// `#[shader(fragment)]`). See `docs/dsl.md` for the accepted Rust subset.
+/// `#[shader(fragment)]`). `#[shader(highp)]` marks a function whose work needs full
+/// precision: GLSL ES files written with a `mediump` default keep it, and every function
+/// it calls, at `highp`. See `docs/dsl.md` for the accepted Rust subset.
 #[proc_macro_attribute]
 pub fn shader(attr: TokenStream, item: TokenStream) -> TokenStream {
     let attr = proc_macro2::TokenStream::from(attr);
-    let stage = match attr.to_string().as_str() {
-        "" => None,
-        "vertex" => Some(ast::Stage::Vertex),
-        "fragment" => Some(ast::Stage::Fragment),
-        _ => {
-            return syn::Error::new_spanned(
-                attr,
-                "expected `#[shader]`, `#[shader(vertex)]` or `#[shader(fragment)]`",
-            )
-            .to_compile_error()
-            .into()
-        }
+    let (stage, highp) = match parse_shader_attr(attr) {
+        Ok(parsed) => parsed,
+        Err(e) => return e.to_compile_error().into(),
     };
     let item = match syn::parse::<syn::ItemFn>(item) {
         Ok(item) => item,
@@ -40,11 +33,48 @@ pub fn shader(attr: TokenStream, item: TokenStream) -> TokenStream {
         }
     };
     let cx = ctxt::Ctxt::default();
-    let function = ast::parse_function(&cx, item, stage);
+    let function = ast::parse_function(&cx, item, stage, highp);
     if let Some(errors) = cx.check() {
-        return errors.into();
+        // As thiserror's fallback: besides the errors, the function and its forms with
+        // bodies that never run, so its callers compile and the user sees only the
+        // errors at the tokens, not "cannot find `name`" wherever it is used.
+        let fallback = expand::fallback(function);
+        return quote::quote!(#errors #fallback).into();
     }
-    expand::expand(function).into()
+    expand::expand(function, expand::Bodies::Written).into()
+}
+
+/// `#[shader(..)]`'s arguments: at most one stage (`vertex`, `fragment`) and `highp`, in
+/// any order, separated by commas.
+fn parse_shader_attr(attr: proc_macro2::TokenStream) -> syn::Result<(Option<ast::Stage>, bool)> {
+    const EXPECTED: &str =
+        "expected `#[shader]`, `#[shader(vertex)]`, `#[shader(fragment)]` or `#[shader(highp)]`";
+    let words = syn::parse::Parser::parse2(
+        syn::punctuated::Punctuated::<syn::Ident, syn::Token![,]>::parse_terminated,
+        attr.clone(),
+    )
+    .map_err(|_| syn::Error::new_spanned(&attr, EXPECTED))?;
+    let (mut stage, mut highp) = (None, false);
+    for word in &words {
+        let this = match word.to_string().as_str() {
+            "vertex" => Some(ast::Stage::Vertex),
+            "fragment" => Some(ast::Stage::Fragment),
+            "highp" if !highp => {
+                highp = true;
+                continue;
+            }
+            "highp" => return Err(syn::Error::new_spanned(word, "`highp` is given twice")),
+            _ => return Err(syn::Error::new_spanned(word, EXPECTED)),
+        };
+        if stage.is_some() {
+            return Err(syn::Error::new_spanned(
+                word,
+                "a shader function has at most one stage: `vertex` or `fragment`",
+            ));
+        }
+        stage = this;
+    }
+    Ok((stage, highp))
 }
 
 /// Declares a stage input/output struct: every field has `#[location(N)]` or

@@ -98,16 +98,14 @@ fn f16_toon_fragment_spirv(numerics: Numerics) -> Result<Vec<u8>, String> {
         .iter()
         .find(|p| p.name == "toon")
         .ok_or_else(|| "the program has no toon pass".to_owned())?;
-    let demoted = demote_f16(&toon.module, "toon_fs")
+    let demoted = demote_f16(&toon.module, crate::program::toon::toon_fs::NAME)
         .map_err(|e| format!("could not demote toon_fs to f16: {e}"))?;
-    let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), CAPABILITIES)
-        .validate(&demoted.module)
-        .map_err(|e| {
-            format!(
-                "the f16 module does not validate: {}",
-                crate::export::describe_validation_error(&e)
-            )
-        })?;
+    let info = crate::ir::validate(&demoted.module, CAPABILITIES).map_err(|e| {
+        format!(
+            "the f16 module does not validate: {}",
+            crate::ir::describe_validation_error(&e)
+        )
+    })?;
     let options = naga::back::spv::Options {
         // SPIR-V 1.3 folds in SPV_KHR_16bit_storage, which the writer asks for with f16.
         lang_version: (1, 3),

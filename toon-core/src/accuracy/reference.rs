@@ -21,7 +21,7 @@
 //! supersampling filters it, as the anti-aliasing forms approximate), the display curve
 //! and the ramp are the program's. The fragment stage given computes in whatever
 //! arithmetic it likes; `toon accuracy` gives it the f64 emulation of the IR
-//! (`ir::emulate`).
+//! (`emulate`).
 
 use glam::{Vec2, Vec4};
 

@@ -25,6 +25,7 @@
 //!
 //! The language is described in `docs/dsl.md`.
 
+pub mod contracts;
 pub mod intrinsics;
 pub mod lanes;
 pub mod math;

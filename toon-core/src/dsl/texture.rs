@@ -538,6 +538,33 @@ pub fn sample_level<U: SampleCoord, L: MipLevel>(
     uv.sample_from(tex, s)
 }
 
+/// Texture handles are types in shader signatures but have no uniform layout.
+impl crate::ir::ShaderType for Texture2d {
+    fn ir_type(mb: &mut crate::ir::ModuleBuilder) -> naga::Handle<naga::Type> {
+        mb.insert_type(
+            None,
+            naga::TypeInner::Image {
+                dim: naga::ImageDimension::D2,
+                arrayed: false,
+                class: naga::ImageClass::Sampled {
+                    kind: naga::ScalarKind::Float,
+                    multi: false,
+                },
+            },
+        )
+    }
+    const LAYOUT: crate::ir::Layout = crate::ir::Layout { size: 0, align: 1 };
+    fn write_uniform(&self, _: &mut [u8]) {}
+}
+
+impl crate::ir::ShaderType for Sampler {
+    fn ir_type(mb: &mut crate::ir::ModuleBuilder) -> naga::Handle<naga::Type> {
+        mb.insert_type(None, naga::TypeInner::Sampler { comparison: false })
+    }
+    const LAYOUT: crate::ir::Layout = crate::ir::Layout { size: 0, align: 1 };
+    fn write_uniform(&self, _: &mut [u8]) {}
+}
+
 #[cfg(test)]
 #[allow(
     clippy::needless_range_loop,

@@ -30,7 +30,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
+use naga::valid::{Capabilities, ModuleInfo};
 use naga::ShaderStage;
 
 pub use glsl::{GlslFlavor, GlslOptions, Precision};
@@ -336,12 +336,12 @@ fn check_pass_name(name: &str) -> Result<(), ExportError> {
 
 /// Validates the module and finds its two entry points.
 fn check(pass: &PassModule) -> Result<CheckedPass<'_>, ExportError> {
-    let info = Validator::new(ValidationFlags::all(), Capabilities::default())
-        .validate(&pass.module)
-        .map_err(|err| ExportError::Validation {
+    let info = crate::ir::validate(&pass.module, Capabilities::default()).map_err(|err| {
+        ExportError::Validation {
             pass: pass.name.clone(),
-            message: describe_validation_error(&err),
-        })?;
+            message: crate::ir::describe_validation_error(&err),
+        }
+    })?;
 
     let entry_points = &pass.module.entry_points;
     let find = |stage| {
@@ -376,25 +376,6 @@ fn check(pass: &PassModule) -> Result<CheckedPass<'_>, ExportError> {
             })
         }
     }
-}
-
-/// naga's validation message with every cause in its chain and the labels of its spans.
-/// (The module has no source text of its own to point into, so the spans cannot be
-/// rendered as source excerpts; their labels name the offending handles.)
-pub(crate) fn describe_validation_error<E: std::error::Error>(err: &naga::WithSpan<E>) -> String {
-    let mut message = err.as_inner().to_string();
-    let mut cause = std::error::Error::source(err.as_inner());
-    while let Some(next) = cause {
-        message.push_str(": ");
-        message.push_str(&next.to_string());
-        cause = next.source();
-    }
-    for (_, label) in err.spans() {
-        if !label.is_empty() {
-            message.push_str(&format!(" [at {label}]"));
-        }
-    }
-    message
 }
 
 /// The number of instructions in a SPIR-V binary (little-endian words, as

@@ -1,7 +1,7 @@
 //! WGSL, for WebGPU and wgpu.
 
 use super::{header, CheckedPass, ExportError};
-use naga::valid::{Capabilities, ValidationFlags, Validator};
+use naga::valid::Capabilities;
 
 /// Writes the pass as WGSL and reads the text back through naga's front end and
 /// validator. The validator does not notice expressions that were never emitted, but the
@@ -21,8 +21,7 @@ pub(super) fn write(pass: &CheckedPass<'_>) -> Result<String, ExportError> {
     };
     let reparsed =
         naga::front::wgsl::parse_str(&text).map_err(|e| round_trip(e.emit_to_string(&text)))?;
-    Validator::new(ValidationFlags::all(), Capabilities::default())
-        .validate(&reparsed)
+    crate::ir::validate(&reparsed, Capabilities::default())
         .map_err(|e| round_trip(e.emit_to_string(&text)))?;
     Ok(text)
 }

@@ -1,4 +1,5 @@
-//! Source locations of DSL code and the errors the IR stage reports with them.
+//! Source locations of DSL code, the errors the IR stage reports with them, and naga's
+//! validation with its errors as one message: the one place toon runs naga's validator.
 
 use std::fmt;
 
@@ -56,4 +57,43 @@ fn fmt_locations(locations: &[(Loc, String)]) -> String {
         .iter()
         .map(|(loc, label)| format!("\n  at {loc}: {label}"))
         .collect()
+}
+
+/// Runs naga's validator, with every check, over `module` as `capabilities` allow: the one
+/// place toon validates a module. The error keeps naga's spans; pass it to
+/// [`describe_validation_error`] for a message.
+#[allow(
+    clippy::result_large_err,
+    reason = "naga's own error, returned as naga's validator returns it"
+)]
+pub fn validate(
+    module: &naga::Module,
+    capabilities: naga::valid::Capabilities,
+) -> Result<naga::valid::ModuleInfo, naga::WithSpan<naga::valid::ValidationError>> {
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities).validate(module)
+}
+
+/// An error and every cause in its chain, joined by `: `.
+pub fn error_chain(err: &dyn std::error::Error) -> String {
+    let mut message = err.to_string();
+    let mut cause = err.source();
+    while let Some(next) = cause {
+        message.push_str(": ");
+        message.push_str(&next.to_string());
+        cause = next.source();
+    }
+    message
+}
+
+/// naga's validation message with every cause in its chain and the labels of its spans.
+/// (The module has no source text of its own to point into, so the spans cannot be
+/// rendered as source excerpts; their labels name the offending handles.)
+pub fn describe_validation_error<E: std::error::Error>(err: &naga::WithSpan<E>) -> String {
+    let mut message = error_chain(err.as_inner());
+    for (_, label) in err.spans() {
+        if !label.is_empty() {
+            message.push_str(&format!(" [at {label}]"));
+        }
+    }
+    message
 }

@@ -5,8 +5,8 @@
 //! literal types, swizzle widths). Every call carries the Rust [`Loc`] it came from, and
 //! each location becomes a naga span, so validation errors name Rust lines.
 
+mod calls;
 pub mod demote_f16;
-pub mod emulate;
 mod error;
 pub mod facts;
 mod function;
@@ -15,17 +15,17 @@ pub mod prune;
 mod types;
 mod value;
 
-pub use error::{IrError, Loc};
+pub use calls::{highp_functions, reachable_functions};
+pub use error::{describe_validation_error, error_chain, validate, IrError, Loc};
 pub use function::{FnBuilder, Slot};
 pub use lower::{BinOp, Lowering, UnOp};
 pub use types::{
-    align_to, member_offset, struct_layout, struct_type, KeepInRange, Layout, MemberInfo,
-    MemberRange, ShaderType, UniformBlock, UniformMember,
+    align_to, member_offset, struct_layout, struct_type, Layout, MemberInfo, MemberRange,
+    ShaderType, UniformBlock, UniformMember,
 };
 pub use value::{IntoVal, Val};
 
 use facts::{Fact, FactKey};
-use naga::valid::{Capabilities, ValidationFlags, Validator};
 use naga::{Handle, ShaderStage, Span, Type, TypeInner};
 use std::collections::HashMap;
 
@@ -272,6 +272,22 @@ impl ModuleBuilder {
         handle
     }
 
+    /// The Rust path of every function built so far (`toon_core::shading::halftone`), by
+    /// its name in the module: what file headers name as a pass's sources. A function
+    /// built again for its arguments' facts has the path of the one it copies.
+    pub fn source_paths(&self) -> HashMap<String, &'static str> {
+        let named = |handle: Handle<naga::Function>| self.module.functions[handle].name.clone();
+        let generic = self.functions.iter().map(|(&path, &h)| (path, h));
+        let copies = self
+            .specialized
+            .iter()
+            .map(|((path, _), c)| (*path, c.handle));
+        generic
+            .chain(copies)
+            .filter_map(|(path, h)| Some((named(h)?, path)))
+            .collect()
+    }
+
     /// The finished module, after naga's validator accepted it. Errors name the Rust
     /// lines of the constructs involved.
     pub fn finish(self) -> Result<naga::Module, IrError> {
@@ -284,22 +300,14 @@ impl ModuleBuilder {
 
     /// Runs naga's validator over the module as built so far.
     pub fn validate(&self) -> Result<naga::valid::ModuleInfo, IrError> {
-        Validator::new(ValidationFlags::all(), Capabilities::default())
-            .validate(&self.module)
-            .map_err(|error| {
-                let locations = error
-                    .spans()
-                    .filter_map(|(span, label)| Some((self.loc_of(*span)?, label.clone())))
-                    .collect();
-                let mut message = error.as_inner().to_string();
-                let mut source = std::error::Error::source(error.as_inner());
-                while let Some(inner) = source {
-                    message.push_str(": ");
-                    message.push_str(&inner.to_string());
-                    source = inner.source();
-                }
-                IrError::Validation { message, locations }
-            })
+        validate(&self.module, naga::valid::Capabilities::default()).map_err(|error| {
+            let locations = error
+                .spans()
+                .filter_map(|(span, label)| Some((self.loc_of(*span)?, label.clone())))
+                .collect();
+            let message = error_chain(error.as_inner());
+            IrError::Validation { message, locations }
+        })
     }
 }
 
@@ -327,6 +335,11 @@ pub trait ShaderStruct: ShaderType {
 pub struct RegisteredShader {
     /// The function's Rust path.
     pub path: &'static str,
+    /// Its name in the IR (the last segment of `path`).
+    pub name: &'static str,
+    /// Whether it is declared `#[shader(highp)]`: kept at `highp`, with everything it
+    /// calls, where GLSL ES is written with a `mediump` default.
+    pub highp: bool,
     /// Builds its standalone module.
     pub try_module: fn() -> Result<naga::Module, IrError>,
 }

@@ -258,12 +258,7 @@ mod tests {
         assert_eq!(used[&(0, 0)], Some(BTreeSet::from([2, 3])));
         keep_members(&mut module, &used);
         naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
-        naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::default(),
-        )
-        .validate(&module)
-        .expect("still valid");
+        crate::ir::validate(&module, naga::valid::Capabilities::default()).expect("still valid");
         let plan = Repack::plan(&full, &module, 0, 0).expect("the block was cut");
         // c (16 bytes) moves from 16 to 0, d from 32 to 16; the size rounds to 32.
         assert_eq!(plan.copies, vec![(16, 0, 16), (32, 16, 4)]);
@@ -274,12 +269,7 @@ mod tests {
         assert_eq!(&cut[16..20], &bytes[32..36]);
         let text = naga::back::wgsl::write_string(
             &module,
-            &naga::valid::Validator::new(
-                naga::valid::ValidationFlags::all(),
-                naga::valid::Capabilities::default(),
-            )
-            .validate(&module)
-            .unwrap(),
+            &crate::ir::validate(&module, naga::valid::Capabilities::default()).unwrap(),
             naga::back::wgsl::WriterFlags::empty(),
         )
         .unwrap();

@@ -225,48 +225,6 @@ pub struct MemberRange {
 /// comparison false, so the derive's values are never NaN.
 impl Eq for MemberRange {}
 
-impl MemberRange {
-    /// `x` as the host uploads it.
-    pub fn keep(&self, x: f32) -> f32 {
-        crate::dsl::stable::sanitize(x, self.lo, self.hi, self.if_nan)
-    }
-}
-
-/// A uniform member type whose components a [`MemberRange`] can keep in range.
-pub trait KeepInRange: Sized {
-    /// Every component kept by `range`.
-    fn kept(self, range: &MemberRange) -> Self;
-}
-
-impl KeepInRange for f32 {
-    fn kept(self, range: &MemberRange) -> Self {
-        range.keep(self)
-    }
-}
-
-macro_rules! keep_componentwise {
-    ($($t:ty),*) => {$(
-        impl KeepInRange for $t {
-            fn kept(self, range: &MemberRange) -> Self {
-                <$t>::from_array(self.to_array().map(|x| range.keep(x)))
-            }
-        }
-    )*};
-}
-keep_componentwise!(glam::Vec2, glam::Vec3, glam::Vec4);
-
-impl KeepInRange for glam::Mat3 {
-    fn kept(self, range: &MemberRange) -> Self {
-        glam::Mat3::from_cols_array(&self.to_cols_array().map(|x| range.keep(x)))
-    }
-}
-
-impl KeepInRange for glam::Mat4 {
-    fn kept(self, range: &MemberRange) -> Self {
-        glam::Mat4::from_cols_array(&self.to_cols_array().map(|x| range.keep(x)))
-    }
-}
-
 /// Whether a naga scalar kind is a float (used when lowering literals and casts).
 pub(crate) fn is_float(kind: ScalarKind) -> bool {
     matches!(kind, ScalarKind::Float | ScalarKind::AbstractFloat)
@@ -375,33 +333,6 @@ pub trait UniformBlock: ShaderType + Sized {
         self.kept_in_range().write_uniform(&mut out);
         out
     }
-}
-
-/// Texture handles are types in shader signatures but have no uniform layout.
-impl ShaderType for crate::dsl::Texture2d {
-    fn ir_type(mb: &mut ModuleBuilder) -> Handle<Type> {
-        mb.insert_type(
-            None,
-            TypeInner::Image {
-                dim: naga::ImageDimension::D2,
-                arrayed: false,
-                class: naga::ImageClass::Sampled {
-                    kind: ScalarKind::Float,
-                    multi: false,
-                },
-            },
-        )
-    }
-    const LAYOUT: Layout = Layout { size: 0, align: 1 };
-    fn write_uniform(&self, _: &mut [u8]) {}
-}
-
-impl ShaderType for crate::dsl::Sampler {
-    fn ir_type(mb: &mut ModuleBuilder) -> Handle<Type> {
-        mb.insert_type(None, TypeInner::Sampler { comparison: false })
-    }
-    const LAYOUT: Layout = Layout { size: 0, align: 1 };
-    fn write_uniform(&self, _: &mut [u8]) {}
 }
 
 #[cfg(test)]

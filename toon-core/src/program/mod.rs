@@ -9,6 +9,8 @@ pub mod stages;
 pub mod toon;
 pub mod variants;
 
+use std::collections::HashMap;
+
 use crate::export::{CullFace, HostSetup, PassModule, PipelineState};
 use crate::ir::{prune, IrError, ModuleBuilder};
 use effects::Effects;
@@ -29,8 +31,8 @@ pub enum ProgramError {
     /// the program reads (a bug in toon, not in the program).
     #[error("pass `{pass}` with its uniform blocks cut down: {message}")]
     Pruned {
-        /// The pass.
-        pass: &'static str,
+        /// The pass (its name in the files: `outline`, `toon`, `toon.<variant key>`).
+        pass: String,
         /// naga's validation message.
         message: String,
     },
@@ -38,10 +40,14 @@ pub enum ProgramError {
 
 /// The outline pass module (`outline_vs`, `outline_fs`).
 pub fn outline_module() -> Result<naga::Module, IrError> {
-    let mut mb = ModuleBuilder::new();
-    outline::outline_vs::ir(&mut mb);
-    outline::outline_fs::ir(&mut mb);
-    mb.finish().map(compacted)
+    build_outline().map(|(module, _)| module)
+}
+
+fn build_outline() -> Result<(naga::Module, HashMap<String, &'static str>), IrError> {
+    built(|mb| {
+        outline::outline_vs::ir(mb);
+        outline::outline_fs::ir(mb);
+    })
 }
 
 /// The toon pass module of the full program (every effect on).
@@ -59,10 +65,27 @@ pub fn toon_module_for(effects: Effects) -> Result<naga::Module, IrError> {
 /// [`toon_module_for`] with other numeric choices than the technique's
 /// (`program::numerics`): the forms `toon accuracy` measures.
 pub fn toon_module_with(effects: Effects, numerics: Numerics) -> Result<naga::Module, IrError> {
+    build_toon(effects, numerics).map(|(module, _)| module)
+}
+
+fn build_toon(
+    effects: Effects,
+    numerics: Numerics,
+) -> Result<(naga::Module, HashMap<String, &'static str>), IrError> {
+    built(|mb| {
+        toon::toon_vs::ir(mb);
+        toon::toon_fs::ir(mb, effects, numerics);
+    })
+}
+
+/// The module `add` builds, compacted, with the Rust paths of its functions.
+fn built(
+    add: impl FnOnce(&mut ModuleBuilder),
+) -> Result<(naga::Module, HashMap<String, &'static str>), IrError> {
     let mut mb = ModuleBuilder::new();
-    toon::toon_vs::ir(&mut mb);
-    toon::toon_fs::ir(&mut mb, effects, numerics);
-    mb.finish().map(compacted)
+    add(&mut mb);
+    let paths = mb.source_paths();
+    mb.finish().map(|module| (compacted(module), paths))
 }
 
 /// `module` without the functions, globals, types and constants its entry points do not
@@ -89,35 +112,43 @@ fn pipeline_state(order: u32, cull: CullFace, depth_write: bool) -> PipelineStat
     }
 }
 
-/// The modules the programs' helper functions come from, in the order file headers
-/// list them: a function of the module is named there by its Rust path.
-const SOURCE_MODULES: [&str; 2] = ["toon_core::shading", "toon_core::dsl::stable"];
-
 /// The Rust paths of the shader functions a pass is built from, for file headers: its
-/// entry points, and the helper functions its module holds, grouped by the module of
-/// [`SOURCE_MODULES`] that defines a `#[shader]` function of that name (the shading
-/// functions, and the stable helpers they call).
-fn sources(entries: &[&str], module: &naga::Module) -> Vec<String> {
+/// entry points, then its helper functions grouped by the Rust module that defines them
+/// (`paths`, from [`ModuleBuilder::source_paths`]), each group's names in module order.
+/// Groups closer to the entry points come first: a module lists callees before their
+/// callers, so a group whose last function comes later is called from nearer the top.
+fn sources(
+    entries: &[&str],
+    module: &naga::Module,
+    paths: &HashMap<String, &'static str>,
+) -> Vec<String> {
     let mut sources: Vec<String> = entries.iter().map(|s| s.to_string()).collect();
-    let registered: Vec<&str> = crate::ir::registered_shaders()
-        .iter()
-        .map(|s| s.path)
-        .collect();
-    let mut groups: Vec<Vec<&str>> = vec![Vec::new(); SOURCE_MODULES.len()];
-    for name in module
+    // (the defining module, its functions' names, the index of its last function)
+    let mut groups: Vec<(&str, Vec<&str>, usize)> = Vec::new();
+    let names = module
         .functions
         .iter()
-        .filter_map(|(_, f)| f.name.as_deref())
-    {
-        let home = SOURCE_MODULES
-            .iter()
-            .position(|m| registered.contains(&format!("{m}::{name}").as_str()))
-            .unwrap_or(0);
-        groups[home].push(name);
+        .filter_map(|(_, f)| f.name.as_deref());
+    for (at, name) in names.enumerate() {
+        let Some(home) = paths
+            .get(name)
+            .and_then(|p| p.rsplit_once("::"))
+            .map(|(m, _)| m)
+        else {
+            sources.push(name.to_owned());
+            continue;
+        };
+        match groups.iter_mut().find(|g| g.0 == home) {
+            Some(group) => {
+                group.1.push(name);
+                group.2 = at;
+            }
+            None => groups.push((home, vec![name], at)),
+        }
     }
-    for (module_path, names) in SOURCE_MODULES.iter().zip(groups) {
+    groups.sort_by_key(|g| std::cmp::Reverse(g.2));
+    for (module_path, names, _) in groups {
         match names.as_slice() {
-            [] => {}
             [one] => sources.push(format!("{module_path}::{one}")),
             many => sources.push(format!("{module_path}::{{{}}}", many.join(", "))),
         }
@@ -143,18 +174,16 @@ pub fn program_with(
     let bindings = interface::binding_setup_with(numerics.ramp_sampler_state());
     let mut passes = Vec::new();
     if effects.outline {
-        let outline = outline_module().map_err(|source| ProgramError::Pass {
+        let (outline, outline_paths) = build_outline().map_err(|source| ProgramError::Pass {
             pass: "outline",
             source,
         })?;
         passes.push(PassModule {
             name: "outline".into(),
             source_functions: sources(
-                &[
-                    "toon_core::program::outline::outline_vs",
-                    "toon_core::program::outline::outline_fs",
-                ],
+                &[outline::outline_vs::PATH, outline::outline_fs::PATH],
                 &outline,
+                &outline_paths,
             ),
             module: outline,
             variant: variant.to_owned(),
@@ -166,29 +195,19 @@ pub fn program_with(
             },
         });
     }
-    let toon = toon_module_with(effects, numerics).map_err(|source| ProgramError::Pass {
-        pass: "toon",
-        source,
-    })?;
-    let has = |name: &str| {
-        toon.functions
-            .iter()
-            .any(|(_, f)| f.name.as_deref() == Some(name))
-    };
+    let (toon, toon_paths) =
+        build_toon(effects, numerics).map_err(|source| ProgramError::Pass {
+            pass: "toon",
+            source,
+        })?;
     passes.push(PassModule {
         name: "toon".into(),
         source_functions: sources(
-            &[
-                "toon_core::program::toon::toon_vs",
-                "toon_core::program::toon::toon_fs",
-            ],
+            &[toon::toon_vs::PATH, toon::toon_fs::PATH],
             &toon,
+            &toon_paths,
         ),
-        highp_functions: toon::HIGHP_FUNCTIONS
-            .iter()
-            .filter(|f| has(f))
-            .map(|f| f.to_string())
-            .collect(),
+        highp_functions: crate::ir::highp_functions(&toon),
         module: toon,
         variant: variant.to_owned(),
         host: HostSetup {
@@ -210,18 +229,11 @@ pub fn program_with(
         naga::compact::compact(&mut pass.module, naga::compact::KeepUnused::No);
         // A cut is toon's own rewrite of a module that validated: check it here, so a
         // mistake in it is reported as such and not by a back end later.
-        naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::default(),
-        )
-        .validate(&pass.module)
-        .map_err(|e| ProgramError::Pruned {
-            pass: if pass.name.starts_with("outline") {
-                "outline"
-            } else {
-                "toon"
-            },
-            message: crate::export::describe_validation_error(&e),
+        crate::ir::validate(&pass.module, naga::valid::Capabilities::default()).map_err(|e| {
+            ProgramError::Pruned {
+                pass: pass.name.clone(),
+                message: crate::ir::describe_validation_error(&e),
+            }
         })?;
     }
     Ok(passes)

@@ -51,12 +51,12 @@ impl Stage {
     /// The fragment entry point of [`module`] that draws this stage's toon pass.
     pub fn fragment_entry(self) -> &'static str {
         match self {
-            Stage::Albedo => "stage_albedo_fs",
-            Stage::FlatRamp => "stage_flat_ramp_fs",
-            Stage::SoftLight => "stage_soft_light_fs",
-            Stage::Halftone => "stage_halftone_fs",
-            Stage::Outline => "stage_outline_fs",
-            Stage::Final => "toon_fs",
+            Stage::Albedo => stage_albedo_fs::NAME,
+            Stage::FlatRamp => stage_flat_ramp_fs::NAME,
+            Stage::SoftLight => stage_soft_light_fs::NAME,
+            Stage::Halftone => stage_halftone_fs::NAME,
+            Stage::Outline => stage_outline_fs::NAME,
+            Stage::Final => super::toon::toon_fs::NAME,
         }
     }
 

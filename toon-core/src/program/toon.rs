@@ -8,33 +8,6 @@ use crate::shading::paper;
 use crate::shading::variants::*;
 use crate::shading::*;
 
-/// The fragment stage's functions that must run at `highp` when the GLSL ES files are
-/// written with a `mediump` default: the screen-space halftone phase, whose cell phase
-/// `fract(|uv| * repeat_rate)` and derivative-based width need more than half
-/// precision's 11 significant bits (`docs/interface.md`, "Precision"). `sanitize` and
-/// `clamp_stable` are the helpers that keep the phase finite, so it passes through them.
-/// The other anti-aliasing forms (`shading::variants`) are listed too, so that a
-/// program built with them keeps the same precision.
-pub const HIGHP_FUNCTIONS: [&str; 17] = [
-    "screen_halftone",
-    "rotate_uv",
-    "halftone",
-    "sanitize",
-    "clamp_stable",
-    "halftone_uv",
-    "halftone_cell_distance",
-    "halftone_radius",
-    "halftone_edge",
-    "halftone_gate",
-    "screen_halftone_step",
-    "screen_halftone_fwidth",
-    "screen_halftone_difference",
-    "screen_halftone_gradient",
-    "halftone_step_2x2",
-    "screen_halftone_4x",
-    "screen_halftone_16x",
-];
-
 /// What the toon vertex stage hands the fragment stage.
 #[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
 pub struct ToonVaryings {

@@ -7,7 +7,6 @@ use std::time::{Duration, Instant};
 use super::effects::Effects;
 use super::{program_for, ProgramError};
 use crate::export::PassModule;
-use crate::scene::Scene;
 
 /// One built variant.
 #[derive(Debug, Clone)]
@@ -32,14 +31,14 @@ pub struct SceneVariants {
 }
 
 impl SceneVariants {
-    /// Builds one variant per distinct feature set of `scene`'s objects.
-    pub fn build(scene: &Scene) -> Result<SceneVariants, ProgramError> {
+    /// Builds one variant per distinct feature set among `objects` (each object's name
+    /// and effects, in scene order; `Scene::variants` passes a scene's).
+    pub fn build<'a>(
+        objects: impl IntoIterator<Item = (&'a str, Effects)>,
+    ) -> Result<SceneVariants, ProgramError> {
         let mut users: BTreeMap<Effects, Vec<String>> = BTreeMap::new();
-        for object in &scene.objects {
-            users
-                .entry(object.effects)
-                .or_default()
-                .push(object.name.clone());
+        for (name, effects) in objects {
+            users.entry(effects).or_default().push(name.to_owned());
         }
         let single = users.len() == 1;
         let mut variants = Vec::with_capacity(users.len());

@@ -18,6 +18,7 @@ use crate::dsl::{Mat3, Mat4, Texture2d, Vec2, Vec3, Vec4};
 use crate::mesh::Mesh;
 use crate::program::effects::Effects;
 use crate::program::interface::{Material, SceneUniforms};
+use crate::program::variants::SceneVariants;
 
 /// A perspective camera.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -105,6 +106,12 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The program variants the scene needs: one per distinct feature set among its
+    /// objects' materials ([`SceneVariants::build`]).
+    pub fn variants(&self) -> Result<SceneVariants, crate::program::ProgramError> {
+        SceneVariants::build(self.objects.iter().map(|o| (o.name.as_str(), o.effects)))
+    }
+
     /// The per-object uniform block both passes read.
     /// Clip space to clip space, shifting normalized device coordinates by the camera's
     /// [`Camera::jitter`] (the identity for no jitter): `x + tx w`, `y + ty w`, where a

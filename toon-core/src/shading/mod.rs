@@ -149,7 +149,7 @@ pub fn halftone_uv(screen: Vec4, angle: f32) -> Vec2 {
 ///
 /// Always finite, in [0, 1]: `screen.w == 0` (or any NaN or infinite component) makes
 /// the position NaN or infinite, which [`rotate_uv`] keeps finite.
-#[shader]
+#[shader(highp)]
 pub fn screen_halftone(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     halftone(repeat_rate, dot_size, halftone_uv(screen, angle))
 }

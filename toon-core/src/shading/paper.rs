@@ -55,7 +55,7 @@ pub fn halftone(repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32 {
 
 /// The halftone at a fragment from its clip position `screen`, with the literal
 /// [`rotate_uv`] and [`halftone`]: `w == 0` gives NaN.
-#[shader]
+#[shader(highp)]
 pub fn screen_halftone(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = rotate_uv(screen.xy() / screen.w * 0.5 + 0.5, angle);
     halftone(repeat_rate, dot_size, uv)

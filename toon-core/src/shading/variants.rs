@@ -16,7 +16,7 @@ use crate::dsl::*;
 
 /// The halftone with a hard edge: 1 where the cell distance is within the radius, else
 /// 0. No derivatives, and the most aliasing.
-#[shader]
+#[shader(highp)]
 pub fn screen_halftone_step(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = halftone_uv(screen, angle);
     let inside = step(
@@ -29,7 +29,7 @@ pub fn screen_halftone_step(screen: Vec4, angle: f32, repeat_rate: f32, dot_size
 /// The halftone anti-aliased over `fwidth(dist) = |ddx| + |ddy|`, which never vanishes
 /// where the distance changes (unlike the chapter's difference of derivatives), but
 /// is up to 1.41 times the gradient length, along the diagonals.
-#[shader]
+#[shader(highp)]
 pub fn screen_halftone_fwidth(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = halftone_uv(screen, angle);
     let dist = halftone_cell_distance(repeat_rate, uv);
@@ -41,7 +41,7 @@ pub fn screen_halftone_fwidth(screen: Vec4, angle: f32, repeat_rate: f32, dot_si
 /// (Listing 3.1, kept stable: the width is floored at [`super::MIN_WIDTH`]). The
 /// difference vanishes on the 45° diagonal through every dot centre, where `ddx(dist)
 /// == ddy(dist)`, so the edge is hard there.
-#[shader]
+#[shader(highp)]
 pub fn screen_halftone_difference(
     screen: Vec4,
     angle: f32,
@@ -58,7 +58,7 @@ pub fn screen_halftone_difference(
 /// The halftone anti-aliased by `smoothstep` over the gradient length
 /// `length(vec2(ddx, ddy))`: the chapter's edge with the default's width, spread over
 /// two widths, where the default ramps over one.
-#[shader]
+#[shader(highp)]
 pub fn screen_halftone_gradient(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = halftone_uv(screen, angle);
     let dist = halftone_cell_distance(repeat_rate, uv);
@@ -101,7 +101,7 @@ pub fn halftone_step_2x2(
 /// The halftone supersampled: the hard edge at a 2x2 grid of points inside the pixel
 /// (at ±1/4 pixel), averaged. The pixel's footprint in pattern space comes from the
 /// derivatives of the pattern coordinates.
-#[shader]
+#[shader(highp)]
 pub fn screen_halftone_4x(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = halftone_uv(screen, angle);
     let radius = halftone_radius(dot_size);
@@ -111,7 +111,7 @@ pub fn screen_halftone_4x(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: 
 
 /// The halftone supersampled at a 4x4 grid inside the pixel (at ±1/8 and ±3/8 pixel):
 /// four 2x2 grids, a quarter pixel apart, each [`halftone_step_2x2`].
-#[shader]
+#[shader(highp)]
 pub fn screen_halftone_16x(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = halftone_uv(screen, angle);
     let radius = halftone_radius(dot_size);

@@ -52,6 +52,7 @@ mod batch;
 pub mod clip;
 mod coverage;
 mod cpu_features;
+pub mod emulated;
 pub mod interpolate;
 pub mod raster;
 pub mod target;

@@ -110,12 +110,36 @@ fn ir_param(p: &Param, errors: &mut Vec<syn::Error>) -> TokenStream {
     }
 }
 
-pub fn expand(f: Function) -> TokenStream {
+/// Which bodies the forms get.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Bodies {
+    /// The function's own, lowered: the normal case.
+    Written,
+    /// `unreachable!()`: the function has errors, and its forms exist only so callers
+    /// compile (see [`fallback`]).
+    Unreachable,
+}
+
+/// What a function with errors expands to besides them: where its signature parsed,
+/// every form with an unreachable body (callers in shader code and on the CPU compile
+/// against them); otherwise the function as written, so at least its CPU callers do.
+pub fn fallback(f: Function) -> TokenStream {
+    if f.signature_ok {
+        expand(f, Bodies::Unreachable)
+    } else {
+        let mut item = f.item;
+        strip_param_attrs(&mut item);
+        quote!(#[allow(unused, unreachable_code)] #item)
+    }
+}
+
+pub fn expand(f: Function, bodies: Bodies) -> TokenStream {
     let mut item = f.item.clone();
     strip_param_attrs(&mut item);
     let vis = &item.vis;
     let name = &f.name;
     let name_str = name.to_string();
+    let highp = f.highp;
     let mut errors = Vec::new();
 
     // The lane twins.
@@ -127,7 +151,10 @@ pub fn expand(f: Function) -> TokenStream {
             .result
             .as_ref()
             .map(|t| quote! { -> ::toon_core::dsl::Lanes<#t, #w> });
-        let body = quad::body(&f.body, f.result.is_some(), twin);
+        let body = match bodies {
+            Bodies::Written => quad::body(&f.body, f.result.is_some(), twin),
+            Bodies::Unreachable => unreachable_body(&name_str),
+        };
         let name = twin.ident();
         quote! {
             pub fn #name(#(#params),*) #result {
@@ -176,7 +203,10 @@ pub fn expand(f: Function) -> TokenStream {
         };
         quote! { __f.result(#ty, #binding); }
     });
-    let ir_body = ir::body(&f.body);
+    let ir_body = match bodies {
+        Bodies::Written => ir::body(&f.body),
+        Bodies::Unreachable => unreachable_body(&name_str),
+    };
     let fn_loc =
         quote_spanned! {name.span()=> ::toon_core::ir::Loc::new(file!(), line!(), column!()) };
     let build = quote! {
@@ -237,8 +267,12 @@ pub fn expand(f: Function) -> TokenStream {
         }
     };
     let errors = errors.iter().map(syn::Error::to_compile_error);
+    // With errors reported, the function as written still compiles for its callers;
+    // rustc's warnings about its body would only repeat them.
+    let quiet = (bodies == Bodies::Unreachable).then(|| quote!(#[allow(unused, unreachable_code)]));
     quote! {
         #(#errors)*
+        #quiet
         #item
 
         // A braced struct lives in the type namespace only, so it shares the function's
@@ -248,15 +282,28 @@ pub fn expand(f: Function) -> TokenStream {
         #[allow(non_camel_case_types)]
         #vis struct #name {}
 
-        ::toon_core::inventory::submit! {
-            ::toon_core::ir::RegisteredShader {
-                path: ::core::concat!(::core::module_path!(), "::", #name_str),
-                try_module: #name::try_module,
+        // inventory's expansion tests `cfg`s the user's crate does not declare; the
+        // `allow` keeps them from warning there.
+        #[allow(unexpected_cfgs)]
+        const _: () = {
+            ::toon_core::inventory::submit! {
+                ::toon_core::ir::RegisteredShader {
+                    path: #name::PATH,
+                    name: #name::NAME,
+                    highp: #highp,
+                    try_module: #name::try_module,
+                }
             }
-        }
+        };
 
         #[allow(unused_variables, unused_mut, unused_braces, unused_parens, non_snake_case, clippy::all)]
         impl #name {
+            /// The function's name in the IR and in every emitted file.
+            pub const NAME: &'static str = #name_str;
+
+            /// The function's Rust path (`crate::module::name`), as file headers list it.
+            pub const PATH: &'static str = ::core::concat!(::core::module_path!(), "::", #name_str);
+
             /// The same function on a 2x2 quad of lanes; derivatives are lane differences.
             // Always inlined, so that a caller compiled for a wider instruction set (the
             // CPU simulator's fragment stage, see `toon_core::sim`) compiles the whole
@@ -295,6 +342,12 @@ pub fn expand(f: Function) -> TokenStream {
             }
         }
     }
+}
+
+/// The body of a form of a function that did not compile.
+fn unreachable_body(name: &str) -> TokenStream {
+    let message = format!("`{name}` has errors, reported where it is declared");
+    quote!(::core::unreachable!(#message))
 }
 
 fn is_vec4(t: &syn::Type) -> bool {

@@ -100,7 +100,8 @@ pub fn run(args: EmitArgs) -> anyhow::Result<()> {
         Some(path) => {
             let scene = toon_core::scene::Scene::load(path)
                 .with_context(|| format!("could not load the scene `{}`", path.display()))?;
-            toon_core::program::variants::SceneVariants::build(&scene)
+            scene
+                .variants()
                 .map_err(|e| anyhow::anyhow!("could not build the scene's program variants: {e}"))?
                 .passes()
         }

@@ -8,7 +8,7 @@ use toon_core::accuracy::optimized_function_instruction_count;
 use toon_core::export::{self, Target};
 use toon_core::program::effects::Effects;
 use toon_core::program::numerics::{Forms, Numerics};
-use toon_core::program::variants::{SceneVariants, Variant};
+use toon_core::program::variants::Variant;
 use toon_core::scene::Scene;
 
 /// Print a table of the scene's program variants: key, the objects using it, the toon
@@ -42,7 +42,8 @@ pub fn run(args: VariantsArgs) -> anyhow::Result<()> {
             .with_context(|| format!("could not load the scene `{}`", path.display()))?,
         None => Scene::default_scene(),
     };
-    let variants = SceneVariants::build(&scene)
+    let variants = scene
+        .variants()
         .map_err(|e| anyhow::anyhow!("could not build the scene's program variants: {e}"))?;
     let scratch = std::env::temp_dir().join(format!("toon-variants-{}", std::process::id()));
     let mut rows = Vec::new();

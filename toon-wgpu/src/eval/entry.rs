@@ -185,12 +185,8 @@ fn function_name(module: &naga::Module, handle: Handle<naga::Function>) -> Strin
 
 /// Validates with every capability: what the device accepts is wgpu's to decide.
 pub(crate) fn validate(module: &naga::Module) -> Result<naga::valid::ModuleInfo, String> {
-    naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::all(),
-    )
-    .validate(module)
-    .map_err(|e| crate::gpu::error::error_chain(e.as_inner()))
+    toon_core::ir::validate(module, naga::valid::Capabilities::all())
+        .map_err(|e| crate::gpu::error::error_chain(e.as_inner()))
 }
 
 /// Adds the compute entry point: invocation `i` reads argument record `i`, calls the

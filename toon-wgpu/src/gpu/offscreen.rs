@@ -186,12 +186,8 @@ impl Gpu {
     pub fn draw(&self, desc: &DrawDesc<'_>) -> Result<DrawOutput, GpuError> {
         check_target(desc)?;
         let module = desc.module;
-        let info = naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::all(),
-        )
-        .validate(module)
-        .map_err(|e| GpuError::InvalidModule(error_chain(e.as_inner())))?;
+        let info = toon_core::ir::validate(module, naga::valid::Capabilities::all())
+            .map_err(|e| GpuError::InvalidModule(error_chain(e.as_inner())))?;
         let vs = entry_point(module, naga::ShaderStage::Vertex, desc.vertex_entry)?;
         let fs = entry_point(module, naga::ShaderStage::Fragment, desc.fragment_entry)?;
         let slots = resources::match_bindings(module, &info, &[vs, fs], &desc.bindings)?;

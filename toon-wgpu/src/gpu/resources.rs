@@ -411,12 +411,8 @@ mod tests {
 
     fn module() -> (naga::Module, naga::valid::ModuleInfo) {
         let module = naga::front::wgsl::parse_str(SHADER).expect("test shader parses");
-        let info = naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::all(),
-        )
-        .validate(&module)
-        .expect("test shader validates");
+        let info = toon_core::ir::validate(&module, naga::valid::Capabilities::all())
+            .expect("test shader validates");
         (module, info)
     }
 

@@ -45,13 +45,13 @@ pub use shaders::{ShaderFileError, ShaderFormat, ShaderSet, INTERFACE_FILE};
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 /// The toon pass's vertex entry point.
-pub const TOON_VERTEX_ENTRY: &str = "toon_vs";
+pub const TOON_VERTEX_ENTRY: &str = toon_core::program::toon::toon_vs::NAME;
 /// The toon pass's fragment entry point.
-pub const TOON_FRAGMENT_ENTRY: &str = "toon_fs";
+pub const TOON_FRAGMENT_ENTRY: &str = toon_core::program::toon::toon_fs::NAME;
 /// The outline pass's vertex entry point.
-pub const OUTLINE_VERTEX_ENTRY: &str = "outline_vs";
+pub const OUTLINE_VERTEX_ENTRY: &str = toon_core::program::outline::outline_vs::NAME;
 /// The outline pass's fragment entry point.
-pub const OUTLINE_FRAGMENT_ENTRY: &str = "outline_fs";
+pub const OUTLINE_FRAGMENT_ENTRY: &str = toon_core::program::outline::outline_fs::NAME;
 
 /// What to draw of each object.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

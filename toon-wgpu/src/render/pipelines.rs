@@ -196,14 +196,14 @@ impl Pipelines {
             "toon outline pipeline",
             &stages.outline_vertex,
             &stages.outline_fragment,
-            wgpu::Face::Front,
+            Some(wgpu::Face::Front),
             false,
         );
         let toon = pipeline(
             "toon toon pipeline",
             &stages.toon_vertex,
             &stages.toon_fragment,
-            wgpu::Face::Back,
+            Some(wgpu::Face::Back),
             true,
         );
         scope.pop("pipelines")?;
@@ -290,22 +290,36 @@ impl Pipelines {
         let mut scene_block = None;
         let mut material_block = None;
         for pass in passes {
-            let is_outline = pass.name.starts_with("outline");
-            let (vertex_entry, fragment_entry, cull, depth_write) = if is_outline {
-                (
-                    OUTLINE_VERTEX_ENTRY,
-                    OUTLINE_FRAGMENT_ENTRY,
-                    wgpu::Face::Front,
-                    false,
-                )
-            } else {
-                (
-                    TOON_VERTEX_ENTRY,
-                    TOON_FRAGMENT_ENTRY,
-                    wgpu::Face::Back,
-                    true,
-                )
+            // The pass says how it is drawn (`HostSetup::pipeline`): the outline is the
+            // hull drawn with its front faces culled.
+            let state = pass.host.pipeline.as_ref().ok_or_else(|| {
+                GpuError::InvalidModule(format!("pass `{}` has no pipeline state", pass.name))
+            })?;
+            let is_outline = state.cull == toon_core::export::CullFace::Front;
+            let (cull, depth_write) = (cull_face(state.cull), state.depth_write);
+            let entry = |stage| {
+                pass.module
+                    .entry_points
+                    .iter()
+                    .find(|e| e.stage == stage)
+                    .map(|e| e.name.clone())
+                    .ok_or_else(|| GpuError::MissingEntryPoint {
+                        stage,
+                        name: format!("any, in pass `{}`", pass.name),
+                        available: pass
+                            .module
+                            .entry_points
+                            .iter()
+                            .map(|e| format!("{} ({:?})", e.name, e.stage))
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                    })
             };
+            let (vertex_entry, fragment_entry) = (
+                entry(naga::ShaderStage::Vertex)?,
+                entry(naga::ShaderStage::Fragment)?,
+            );
+            let (vertex_entry, fragment_entry) = (vertex_entry.as_str(), fragment_entry.as_str());
             check_module(
                 &pass.module,
                 &[
@@ -386,7 +400,7 @@ fn scene_pipeline(
     layout: &wgpu::PipelineLayout,
     label: &str,
     (vertex, fragment): (&StageModule, &StageModule),
-    cull_mode: wgpu::Face,
+    cull_mode: Option<wgpu::Face>,
     depth_write: bool,
 ) -> wgpu::RenderPipeline {
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -405,7 +419,7 @@ fn scene_pipeline(
         primitive: wgpu::PrimitiveState {
             topology: wgpu::PrimitiveTopology::TriangleList,
             front_face: wgpu::FrontFace::Ccw,
-            cull_mode: Some(cull_mode),
+            cull_mode,
             ..Default::default()
         },
         depth_stencil: Some(wgpu::DepthStencilState {
@@ -438,12 +452,8 @@ fn check_module(
     module: &naga::Module,
     entries: &[(naga::ShaderStage, &str)],
 ) -> Result<(), GpuError> {
-    let info = naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::all(),
-    )
-    .validate(module)
-    .map_err(|e| GpuError::InvalidModule(error_chain(e.as_inner())))?;
+    let info = toon_core::ir::validate(module, naga::valid::Capabilities::all())
+        .map_err(|e| GpuError::InvalidModule(error_chain(e.as_inner())))?;
     let indices = entries
         .iter()
         .map(|&(stage, name)| entry_point(module, stage, name))
@@ -533,6 +543,15 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
         label: Some("toon program interface"),
         entries: &entries,
     })
+}
+
+/// wgpu's culled face for the manifest's.
+fn cull_face(cull: toon_core::export::CullFace) -> Option<wgpu::Face> {
+    match cull {
+        toon_core::export::CullFace::Front => Some(wgpu::Face::Front),
+        toon_core::export::CullFace::Back => Some(wgpu::Face::Back),
+        toon_core::export::CullFace::None => None,
+    }
 }
 
 #[cfg(test)]

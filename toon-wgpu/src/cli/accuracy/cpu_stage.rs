@@ -1,14 +1,15 @@
 //! Which stage runs each variant: on the CPU, the simulator's own quad twins for f32
-//! and the naga IR emulator (`toon_core::ir::emulate`) for f16, mediump and the f64
+//! and the naga IR emulator (`toon_core::emulate`) for f16, mediump and the f64
 //! reference; on the GPU, the renderer built with the variant's numerics, or for f16
 //! the toon pass with its fragment stage demoted to f16 (`toon_core::ir::demote_f16`).
 
 use anyhow::Context;
 use toon_core::accuracy::{Arithmetic, Variant};
+use toon_core::emulate::Precision;
 use toon_core::ir::demote_f16::demote_f16;
-use toon_core::ir::emulate::{emulated_toon_fragment_with, Precision};
 use toon_core::program::effects::Effects;
 use toon_core::program::numerics::Numerics;
+use toon_core::sim::emulated::emulated_toon_fragment_with;
 use toon_core::sim::ToonFragment;
 use toon_wgpu::gpu::Gpu;
 use toon_wgpu::render::GpuRenderer;
@@ -71,7 +72,8 @@ pub fn gpu_f16(
     }
     let module = toon_core::program::toon_module_with(Effects::ALL, variant.numerics)
         .context("could not build the toon pass")?;
-    let demoted = demote_f16(&module, "toon_fs").context("could not demote toon_fs to f16")?;
+    let demoted = demote_f16(&module, toon_core::program::toon::toon_fs::NAME)
+        .context("could not demote toon_fs to f16")?;
     let renderer = GpuRenderer::with_toon_module(gpu, demoted.module, &demoted.function)
         .context("could not build the GPU pipelines of the f16 variant")?;
     Ok((

@@ -229,13 +229,10 @@ pub(crate) fn compile(
     precision: Precision,
     highp: &[String],
 ) -> Result<Compiled> {
-    let info = naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::all(),
-    )
-    .validate(module)
-    .map_err(|e| EmulateError::Invalid {
-        message: crate::export::describe_validation_error(&e),
+    let info = crate::ir::validate(module, naga::valid::Capabilities::all()).map_err(|e| {
+        EmulateError::Invalid {
+            message: crate::ir::describe_validation_error(&e),
+        }
     })?;
     let entry = module
         .entry_points

@@ -3,7 +3,7 @@
 //! (what `highp` computes), in f16, or as GLSL ES `mediump` computes it.
 //!
 //! ```
-//! use toon_core::ir::emulate::{Bindings, Emulator, Precision, Value};
+//! use toon_core::emulate::{Bindings, Emulator, Precision, Value};
 //! use toon_core::shading::softlight_channel;
 //!
 //! let module = softlight_channel::module();
@@ -66,7 +66,8 @@
 //!
 //! [`Precision::Mediump`] rounds what the GLSL ES fragment stage written with
 //! `--glsl-precision mediump` declares `mediump` (`export::glsl`: every function and
-//! `main` default to `mediump`, the functions of [`HIGHP_FUNCTIONS`] are bracketed by
+//! `main` default to `mediump`, the functions given to [`Emulator::with_highp_functions`] (the toon program's
+//! `HIGHP_FUNCTIONS`) are bracketed by
 //! `precision highp float;`, and every declaration shared with the vertex stage stays
 //! `highp`), following GLSL ES 3.00 §4.5.2: an operation is evaluated at the highest
 //! precision of its operands, literals take the precision of their consumer, and a
@@ -89,22 +90,15 @@
 //! (the pattern angle and repeat rate). A vertex entry point runs at binary32
 //! throughout (the vertex stage is `highp`). Integers are not narrowed (GLSL's
 //! `mediump int` is at least 16 bits; toon's programs use none).
-//!
-//! [`HIGHP_FUNCTIONS`]: crate::program::toon::HIGHP_FUNCTIONS
 
 mod compile;
 mod error;
-pub(crate) mod fragment;
 mod precision;
 mod program;
 mod run;
 mod value;
 
-#[cfg(test)]
-mod tests;
-
 pub use error::EmulateError;
-pub use fragment::{emulated_toon_fragment, emulated_toon_fragment_with, EmulatedToon};
 pub use precision::Precision;
 pub use run::Scratch;
 pub use value::{Bindings, Quad, ResourceSlot, Value, MAX_BINDINGS};
@@ -124,20 +118,19 @@ pub struct Emulator {
 
 impl Emulator {
     /// Compiles `function` of `module` (an entry point of that name, or else a function)
-    /// at `precision`. [`Precision::Mediump`] keeps the toon program's
-    /// [`HIGHP_FUNCTIONS`](crate::program::toon::HIGHP_FUNCTIONS) at `highp`, as the GLSL
-    /// export does.
+    /// at `precision`; under [`Precision::Mediump`] every function is `mediump`.
     pub fn new(
         module: &naga::Module,
         function: &str,
         precision: Precision,
     ) -> Result<Self, EmulateError> {
-        let highp = crate::program::toon::HIGHP_FUNCTIONS;
-        Self::with_highp_functions(module, function, precision, &highp)
+        Self::with_highp_functions(module, function, precision, &[])
     }
 
-    /// [`Emulator::new`] with another list of functions to keep at `highp` under
-    /// [`Precision::Mediump`] (a pass's `PassModule::highp_functions`).
+    /// [`Emulator::new`] with the functions to keep at `highp` under
+    /// [`Precision::Mediump`], as the GLSL export keeps a pass's
+    /// `PassModule::highp_functions` (the toon program's are
+    /// `program::toon::HIGHP_FUNCTIONS`).
     pub fn with_highp_functions(
         module: &naga::Module,
         function: &str,

@@ -22,6 +22,7 @@ use super::*;
 use crate::dsl::lanes::{F32x4, Vec2x4, Vec3x4, Vec4x4};
 use crate::dsl::texture::{ColorSpace, Sampler, Texture2d};
 use crate::dsl::*;
+use crate::emulate::*;
 use crate::ir::ShaderType;
 use crate::program::effects::Effects;
 use crate::program::interface::{Material, SceneUniforms, ToonVertex};
@@ -81,7 +82,7 @@ fn trig_agrees(a: f32) -> bool {
 
 /// Every feature set `toon_fs` can be built for.
 fn every_effects() -> Vec<Effects> {
-    let mut all: Vec<Effects> = (0..fragment::KEYS).map(fragment::effects_of).collect();
+    let mut all: Vec<Effects> = (0..super::KEYS).map(super::effects_of).collect();
     all.sort();
     all.dedup();
     all
@@ -858,7 +859,10 @@ fn f16_overflows_past_65504_and_rounds_to_binary16() {
 #[test]
 fn mediump_keeps_the_halftone_phase_at_binary32_and_rounds_the_rest_to_binary16() {
     let module = toon_fs::try_module_for(Effects::ALL, Default::default()).unwrap();
-    let emulator = |f: &str, p: Precision| Emulator::new(&module, f, p).unwrap();
+    let highp = crate::ir::highp_functions(&module);
+    let highp: Vec<&str> = highp.iter().map(String::as_str).collect();
+    let emulator =
+        |f: &str, p: Precision| Emulator::with_highp_functions(&module, f, p, &highp).unwrap();
     let mut rng = Rng::new(13);
     // The highp functions: mediump computes them exactly as F32 does (their inputs
     // here are binary32 values, as the highp varyings are), while F16 misplaces the
@@ -1174,7 +1178,7 @@ fn a_variant_with_cut_down_uniform_blocks_reads_its_repacked_bytes() {
             .texture(0, 3, &cx.maps.ramp)
             .sampler(0, 6, cx.linear_sampler)
             .sampler(0, 7, cx.ramp_sampler);
-        let input = crate::ir::emulate::fragment::varyings_value(v);
+        let input = super::varyings_value(v);
         let got = cut_emulator
             .run_quad(&b, &[input])
             .unwrap()

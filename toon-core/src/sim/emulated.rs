@@ -2,7 +2,8 @@
 //! `toon_fragment`, computing `toon_fs`'s naga IR at a chosen precision.
 //!
 //! ```no_run
-//! use toon_core::ir::emulate::{emulated_toon_fragment, Precision};
+//! use toon_core::emulate::Precision;
+//! use toon_core::sim::emulated::emulated_toon_fragment;
 //! use toon_core::scene::Scene;
 //! use toon_core::sim::{render_with, SimOptions};
 //!
@@ -13,10 +14,9 @@
 
 use std::cell::RefCell;
 
-use super::value::Quad;
-use super::{Bindings, EmulateError, Emulator, Precision, Scratch};
 use crate::dsl::lanes::{F32x4, F32xN, Vec4x4};
 use crate::dsl::texture::{ColorSpace, Texture2d};
+use crate::emulate::{Bindings, EmulateError, Emulator, Precision, Quad, Scratch};
 use crate::ir::ShaderType;
 use crate::program::effects::Effects;
 use crate::program::interface::{bindings, Material, SceneUniforms};
@@ -58,8 +58,8 @@ pub(crate) fn effects_of(key: usize) -> Effects {
 /// `toon_fs`'s stage input of a quad as an emulator argument: `ToonVaryings` in member
 /// order (clip, world_position, normal, uv, screen).
 #[cfg(test)]
-pub(crate) fn varyings_value(v: ToonVaryingsLanes) -> super::Value {
-    super::Value::Struct(vec![
+pub(crate) fn varyings_value(v: ToonVaryingsLanes) -> crate::emulate::Value {
+    crate::emulate::Value::Struct(vec![
         v.clip.into(),
         v.world_position.into(),
         v.normal.into(),
@@ -137,7 +137,9 @@ pub fn emulated_toon_fragment_with(
             toon_fs::try_module_for(effects, numerics).map_err(|e| EmulateError::Invalid {
                 message: e.to_string(),
             })?;
-        let emulator = Emulator::new(&module, "toon_fs", precision)?;
+        let highp = crate::ir::highp_functions(&module);
+        let highp: Vec<&str> = highp.iter().map(String::as_str).collect();
+        let emulator = Emulator::with_highp_functions(&module, toon_fs::NAME, precision, &highp)?;
         *slot = variants.len() as u8;
         variants.push((effects, emulator));
     }
@@ -271,3 +273,8 @@ impl EmulatedToon {
         move |cx, v| self.shade(cx, v)
     }
 }
+
+#[cfg(test)]
+mod demote_tests;
+#[cfg(test)]
+mod tests;
