@@ -282,19 +282,14 @@ pub fn expand(f: Function, bodies: Bodies) -> TokenStream {
         #[allow(non_camel_case_types)]
         #vis struct #name {}
 
-        // inventory's expansion tests `cfg`s the user's crate does not declare; the
-        // `allow` keeps them from warning there.
-        #[allow(unexpected_cfgs)]
-        const _: () = {
-            ::toon_core::inventory::submit! {
-                ::toon_core::ir::RegisteredShader {
-                    path: #name::PATH,
-                    name: #name::NAME,
-                    highp: #highp,
-                    try_module: #name::try_module,
-                }
+        ::toon_core::inventory::submit! {
+            ::toon_core::ir::RegisteredShader {
+                path: #name::PATH,
+                name: #name::NAME,
+                highp: #highp,
+                try_module: #name::try_module,
             }
-        };
+        }
 
         #[allow(unused_variables, unused_mut, unused_braces, unused_parens, non_snake_case, clippy::all)]
         impl #name {
