@@ -53,11 +53,7 @@ pub enum Resource {
     Sampler { group: u32, binding: u32 },
 }
 
-#[derive(Clone)]
-pub enum IoBinding {
-    Location(u32),
-    Builtin(Ident),
-}
+pub use crate::attr::IoBinding;
 
 pub struct Block {
     pub stmts: Vec<Stmt>,
@@ -333,14 +329,7 @@ fn parse_param(cx: &Ctxt, pt: &syn::PatType, stage: Option<Stage>) -> Option<Par
                     _ => Resource::Sampler { group, binding: b },
                 });
             }
-            "location" => match attr.parse_args::<syn::LitInt>().and_then(|l| l.base10_parse()) {
-                Ok(n) => binding = Some(IoBinding::Location(n)),
-                Err(e) => cx.error_at(e.span(), "expected `#[location(N)]`"),
-            },
-            "builtin" => match attr.parse_args::<Ident>() {
-                Ok(i) => binding = Some(IoBinding::Builtin(i)),
-                Err(e) => cx.error_at(e.span(), "expected `#[builtin(position)]` or another builtin name"),
-            },
+            "location" | "builtin" => binding = crate::attr::io_binding(cx, attr).or(binding),
             _ => cx.error_spanned_by(
                 attr,
                 "unknown parameter attribute: use `#[uniform(binding = N)]`, `#[texture(binding = N)]`, \

@@ -5,11 +5,29 @@ use proc_macro2::TokenStream;
 use std::cell::RefCell;
 use std::fmt::Display;
 
-/// Error collector (after serde_derive's `Ctxt`).
-#[derive(Default)]
+/// Error collector (after serde_derive's `Ctxt`): every error is recorded here, and
+/// [`Ctxt::check`] must be called before it is dropped, so none can be lost.
 pub struct Ctxt {
-    errors: RefCell<Vec<syn::Error>>,
+    /// `None` once checked.
+    errors: RefCell<Option<Vec<syn::Error>>>,
     specialized: RefCell<Vec<String>>,
+}
+
+impl Default for Ctxt {
+    fn default() -> Self {
+        Ctxt {
+            errors: RefCell::new(Some(Vec::new())),
+            specialized: RefCell::default(),
+        }
+    }
+}
+
+impl Drop for Ctxt {
+    fn drop(&mut self) {
+        if !std::thread::panicking() && self.errors.borrow().is_some() {
+            panic!("a Ctxt was dropped without check(): its errors would be lost");
+        }
+    }
 }
 
 impl Ctxt {
@@ -25,26 +43,30 @@ impl Ctxt {
 
     /// Records an error at the tokens of `at`.
     pub fn error_spanned_by<T: quote::ToTokens, M: Display>(&self, at: T, message: M) {
-        self.errors
-            .borrow_mut()
-            .push(syn::Error::new_spanned(at, message));
+        self.record(syn::Error::new_spanned(at, message));
     }
 
     /// Records an error at `span`.
     pub fn error_at<M: Display>(&self, span: proc_macro2::Span, message: M) {
+        self.record(syn::Error::new(span, message));
+    }
+
+    fn record(&self, error: syn::Error) {
         self.errors
             .borrow_mut()
-            .push(syn::Error::new(span, message));
+            .as_mut()
+            .expect("no error is recorded after check()")
+            .push(error);
     }
 
     /// How many errors have been recorded so far.
     pub fn error_count(&self) -> usize {
-        self.errors.borrow().len()
+        self.errors.borrow().as_ref().map_or(0, Vec::len)
     }
 
     /// All errors as `compile_error!` tokens, or `None` when there were none.
     pub fn check(self) -> Option<TokenStream> {
-        let errors = self.errors.into_inner();
+        let errors = self.errors.borrow_mut().take().unwrap_or_default();
         if errors.is_empty() {
             return None;
         }

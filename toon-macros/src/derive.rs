@@ -75,6 +75,9 @@ fn fields(cx: &Ctxt, input: &syn::DeriveInput, kind: Kind) -> Vec<Field> {
     for f in &named.named {
         let name = f.ident.clone().expect("named field");
         let mut binding = None;
+        // A binding attribute that does not parse is reported as such, not again as
+        // a missing binding.
+        let mut binding_written = false;
         let mut flat = false;
         let mut range = None;
         for attr in &f.attrs {
@@ -92,32 +95,19 @@ fn fields(cx: &Ctxt, input: &syn::DeriveInput, kind: Kind) -> Vec<Field> {
                 }
                 continue;
             }
-            if attr.path().is_ident("location") {
-                match attr
-                    .parse_args::<syn::LitInt>()
-                    .and_then(|l| l.base10_parse())
-                {
-                    Ok(n) => binding = Some(IoBinding::Location(n)),
-                    Err(e) => cx.error_at(e.span(), "expected `#[location(N)]`"),
-                }
-            } else if attr.path().is_ident("builtin") {
-                match attr.parse_args::<syn::Ident>() {
-                    Ok(i) => binding = Some(IoBinding::Builtin(i)),
-                    Err(e) => cx.error_at(
-                        e.span(),
-                        "expected `#[builtin(position)]` or another builtin name",
-                    ),
-                }
+            if crate::attr::is_io_binding(attr) {
+                binding_written = true;
+                binding = crate::attr::io_binding(cx, attr).or(binding);
             } else if attr.path().is_ident("flat") {
                 flat = true;
             }
         }
         match kind {
-            Kind::Io if binding.is_none() => cx.error_spanned_by(
+            Kind::Io if !binding_written => cx.error_spanned_by(
                 &name,
                 "every field of a stage input/output struct needs `#[location(N)]` or `#[builtin(NAME)]`",
             ),
-            Kind::Uniform if binding.is_some() || flat => cx.error_spanned_by(
+            Kind::Uniform if binding_written || flat => cx.error_spanned_by(
                 &name,
                 "uniform block fields take no `#[location]`/`#[builtin]`/`#[flat]` attributes",
             ),
@@ -139,30 +129,12 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
     let fields = fields(&cx, &input, kind);
     let mut binding_tokens = Vec::new();
     for f in &fields {
-        let tokens = match &f.binding {
+        let tokens = match f.binding {
             None => quote! { ::core::option::Option::None },
-            Some(b) => match crate::expand::io_binding(b) {
-                Ok(mut t) => {
-                    if f.flat {
-                        if let IoBinding::Location(n) = b {
-                            t = quote! {
-                                ::toon_core::naga::Binding::Location {
-                                    location: #n,
-                                    interpolation: ::core::option::Option::Some(::toon_core::naga::Interpolation::Flat),
-                                    sampling: ::core::option::Option::None,
-                                    blend_src: ::core::option::Option::None,
-                                    per_primitive: false,
-                                }
-                            };
-                        }
-                    }
-                    quote! { ::core::option::Option::Some(#t) }
-                }
-                Err(e) => {
-                    cx.error_at(e.span(), e);
-                    quote! { ::core::option::Option::None }
-                }
-            },
+            Some(b) => {
+                let t = b.tokens(f.flat);
+                quote! { ::core::option::Option::Some(#t) }
+            }
         };
         binding_tokens.push(tokens);
     }

@@ -2,11 +2,12 @@
 //! twin on 2x2 quads (`name::quad`, derivatives as lane differences) and its naga IR
 //! builder (`name::ir`, `name::module()`).
 //!
-//! A small pipeline, one stage per file: `ast` parses syn's tree into the DSL's own and
-//! collects every unsupported construct with its span (`ctxt`), `expand` writes the
-//! twins, `derive` declares structs to the DSL.
+//! A small pipeline, one stage per file: `attr` parses the binding attributes, `ast`
+//! parses syn's tree into the DSL's own and collects every unsupported construct with
+//! its span (`ctxt`), `expand` writes the twins, `derive` declares structs to the DSL.
 
 mod ast;
+mod attr;
 mod ctxt;
 mod derive;
 mod expand;

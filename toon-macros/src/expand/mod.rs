@@ -8,43 +8,6 @@ use crate::ast::{Function, IoBinding, Param, ParamType, Resource, Stage};
 use proc_macro2::TokenStream;
 use quote::{quote, quote_spanned};
 
-fn builtin(ident: &syn::Ident) -> Option<TokenStream> {
-    let b = quote!(::toon_core::naga::BuiltIn);
-    Some(match ident.to_string().as_str() {
-        "position" => quote!(#b::Position { invariant: false }),
-        "front_facing" => quote!(#b::FrontFacing),
-        "vertex_index" => quote!(#b::VertexIndex),
-        "instance_index" => quote!(#b::InstanceIndex),
-        "frag_depth" => quote!(#b::FragDepth),
-        "sample_index" => quote!(#b::SampleIndex),
-        _ => return None,
-    })
-}
-
-/// The naga binding for an IO attribute (shared with the struct derives).
-pub fn io_binding(binding: &IoBinding) -> Result<TokenStream, syn::Error> {
-    match binding {
-        IoBinding::Location(n) => Ok(quote! {
-            ::toon_core::naga::Binding::Location {
-                location: #n,
-                interpolation: ::core::option::Option::Some(::toon_core::naga::Interpolation::Perspective),
-                sampling: ::core::option::Option::Some(::toon_core::naga::Sampling::Center),
-                blend_src: ::core::option::Option::None,
-                per_primitive: false,
-            }
-        }),
-        IoBinding::Builtin(ident) => {
-            let b = builtin(ident).ok_or_else(|| {
-                syn::Error::new(
-                    ident.span(),
-                    "unknown builtin: use position, front_facing, vertex_index, instance_index, frag_depth or sample_index",
-                )
-            })?;
-            Ok(quote! { ::toon_core::naga::Binding::BuiltIn(#b) })
-        }
-    }
-}
-
 fn strip_param_attrs(item: &mut syn::ItemFn) {
     for input in &mut item.sig.inputs {
         if let syn::FnArg::Typed(pt) = input {
@@ -74,7 +37,7 @@ fn twin_param(p: &Param, twin: quad::Twin) -> (TokenStream, TokenStream) {
     }
 }
 
-fn ir_param(p: &Param, errors: &mut Vec<syn::Error>) -> TokenStream {
+fn ir_param(p: &Param) -> TokenStream {
     let name = &p.name;
     let n = name.to_string();
     let span = name.span();
@@ -90,14 +53,11 @@ fn ir_param(p: &Param, errors: &mut Vec<syn::Error>) -> TokenStream {
             quote! { let #name = __f.handle(#n, #ty, #group, #binding, #l); }
         }
         None => {
-            let binding = match &p.binding {
-                Some(b) => match io_binding(b) {
-                    Ok(b) => quote! { ::core::option::Option::Some(#b) },
-                    Err(e) => {
-                        errors.push(e);
-                        quote! { ::core::option::Option::None }
-                    }
-                },
+            let binding = match p.binding {
+                Some(b) => {
+                    let b = b.tokens(false);
+                    quote! { ::core::option::Option::Some(#b) }
+                }
                 None => quote! { ::core::option::Option::None },
             };
             let method = if p.mutable {
@@ -140,7 +100,6 @@ pub fn expand(f: Function, bodies: Bodies) -> TokenStream {
     let name = &f.name;
     let name_str = name.to_string();
     let highp = f.highp;
-    let mut errors = Vec::new();
 
     // The lane twins.
     let twin = |twin: quad::Twin| {
@@ -171,7 +130,7 @@ pub fn expand(f: Function, bodies: Bodies) -> TokenStream {
         .params
         .iter()
         .filter(|p| !p.specialize)
-        .map(|p| ir_param(p, &mut errors))
+        .map(ir_param)
         .collect();
     let spec: Vec<_> = f.params.iter().filter(|p| p.specialize).collect();
     let spec_names: Vec<_> = spec.iter().map(|p| &p.name).collect();
@@ -196,7 +155,7 @@ pub fn expand(f: Function, bodies: Bodies) -> TokenStream {
                 ::core::option::Option::Some(::toon_core::naga::Binding::BuiltIn(::toon_core::naga::BuiltIn::Position { invariant: false }))
             },
             (Some(Stage::Fragment), true) => {
-                let b = io_binding(&IoBinding::Location(0)).expect("location binding");
+                let b = IoBinding::Location(0).tokens(false);
                 quote! { ::core::option::Option::Some(#b) }
             }
             _ => quote! { ::core::option::Option::None },
@@ -266,12 +225,10 @@ pub fn expand(f: Function, bodies: Bodies) -> TokenStream {
             )
         }
     };
-    let errors = errors.iter().map(syn::Error::to_compile_error);
     // With errors reported, the function as written still compiles for its callers;
     // rustc's warnings about its body would only repeat them.
     let quiet = (bodies == Bodies::Unreachable).then(|| quote!(#[allow(unused, unreachable_code)]));
     quote! {
-        #(#errors)*
         #quiet
         #item
 
