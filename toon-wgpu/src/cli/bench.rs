@@ -10,8 +10,8 @@ use toon_core::sim::{self, SimOptions};
 use toon_wgpu::gpu::Gpu;
 use toon_wgpu::render::{GpuRenderer, RenderOptions};
 
+use super::common::SceneArgs;
 use super::progress;
-use super::render::SceneArgs;
 
 /// Measure frame times: the GPU's from submit until the frame is read back, the CPU's
 /// over the whole simulator call; prints the medians and their ratio.

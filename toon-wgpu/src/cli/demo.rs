@@ -5,9 +5,9 @@ use std::path::PathBuf;
 use toon_core::export::Target;
 use toon_core::program::stages::Stage;
 
+use super::common::{write_png, BackendArg, Engine, SceneArgs};
 use super::emit::write_shaders;
 use super::progress;
-use super::render::{write_png, BackendArg, Engine, SceneArgs};
 use super::stages::{figure_of, panel_scene};
 
 /// Render the default scene (`render.png`), its stages (`stages.png`) and write its

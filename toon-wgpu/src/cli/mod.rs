@@ -2,6 +2,7 @@
 
 mod accuracy;
 mod bench;
+mod common;
 mod demo;
 mod emit;
 mod progress;

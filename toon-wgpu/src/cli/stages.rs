@@ -11,8 +11,8 @@ use toon_core::scene::Scene;
 use toon_wgpu::render::figure::{self, Panel};
 use toon_wgpu::render::{render_stage, stages_module};
 
+use super::common::{check_png_path, render_cpu_stage, write_png, BackendArg, Engine, SceneArgs};
 use super::progress;
-use super::render::{check_png_path, render_cpu_stage, write_png, BackendArg, Engine, SceneArgs};
 
 /// Columns of the figure: (a) (b) (c) above (d) (e) (f).
 const COLUMNS: u32 = 3;

@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use toon_core::accuracy::REFERENCE_SAMPLES;
 
-use super::render::{write_atomically, write_png, SceneArgs};
+use super::common::{write_atomically, write_png, SceneArgs};
 
 /// Measure what accuracy costs: each variant's CPU and GPU frame time and its error
 /// against a supersampled f64 reference (at 1280x720 unless --width or --height is
