@@ -1,23 +1,10 @@
 //! Helpers written in the DSL that give defined, finite results for every input,
 //! NaN and ±Inf included, and the same result on every target.
 //!
-//! They exist because the intrinsics do not: WGSL makes `min`, `max` and `clamp` of a
-//! NaN implementation-defined and lets an implementation assume NaN and Inf never occur;
-//! SPIR-V's `FClamp`, `FMin`, `FMax` and `SmoothStep` are undefined for NaN operands and
-//! `SmoothStep` for `low >= high`; `Step` gives 1 for a NaN (`x < edge` is false), where
-//! the CPU's `edge <= x` gives 0. What *is* defined on every target is an ordered
-//! comparison: naga writes `<`, `<=`, `>`, `>=`, `==` and `!=` of floats as SPIR-V's
-//! `FOrd*` instructions, which are false whenever an operand is NaN (so `x != x` is
-//! false for NaN there, though true on the CPU), and so are GLSL's and MSL's. The
-//! helpers therefore decide with `select` on comparisons whose *false* branch is the
-//! fallback, and call `min`/`max`/`clamp`/`smoothstep` only on values that can no
-//! longer be NaN.
-//!
-//! A compiler that assumes no NaN may still turn `select(lo, x, x > lo)` into
-//! `max(x, lo)`; the hardware `max` of the GPUs we know returns the non-NaN operand
-//! (IEEE 754 `maxNum`), which is the same `lo`. Nothing here compares a value with
-//! itself, which such a compiler folds to a constant. `docs/numerics.md` lists what
-//! each target does with the hard cases and which test pins it.
+//! Each decides with `select` on ordered comparisons (false for NaN on every target)
+//! whose *false* branch is the fallback, and calls `min`/`max`/`clamp`/`smoothstep`
+//! only on values that can no longer be NaN. Why the intrinsics alone do not do this,
+//! and what each target does with the hard cases, is in `docs/numerics.md`.
 //!
 //! Being `#[shader]` functions, each has the usual three forms (the function, its
 //! `quad` twin and its IR), so the CPU computes exactly what the shaders do.
@@ -33,20 +20,19 @@ pub const MAX_FINITE: f32 = f32::MAX;
 
 /// `x` clamped to `[low, high]`, with NaN giving `if_nan`; ±Inf give the bound on their
 /// side. Expects `low <= if_nan <= high`.
-///
-/// Written with `select` on ordered comparisons, which are false for NaN on every
-/// target, so that a NaN never reaches `min` (implementation-defined for NaN in WGSL,
-/// undefined in SPIR-V). The first `select` keeps `x` only where `x > low`; below that a
-/// second comparison tells `-Inf` and values at or under `low` (true) from NaN (false).
-/// What is left is never NaN, so the upper bound is a plain `min`, defined everywhere.
 #[shader]
 pub fn sanitize(x: f32, low: f32, high: f32, if_nan: f32) -> f32 {
+    // `select` on ordered comparisons, which are false for NaN on every target, so that
+    // a NaN never reaches `min` (implementation-defined for NaN in WGSL, undefined in
+    // SPIR-V). The second `select` keeps `x` only where `x > low`; below that the first
+    // comparison tells `-Inf` and values at or under `low` (true) from NaN (false). What
+    // is left is never NaN, so the upper bound is a plain `min`, defined everywhere.
     let below = select(if_nan, low, x <= low);
     let above_low = select(below, x, x > low);
     min(above_low, high)
 }
 
-/// `x` clamped to `[low, high]`, with NaN giving `low`: [`sanitize`] with
+/// `x` clamped to `[low, high]`, with NaN giving `low`: [`sanitize()`] with
 /// `if_nan = low`, in one `select` and a `min` (NaN and -Inf need not be told apart
 /// when both give `low`). Expects `low <= high`.
 #[shader]
@@ -58,18 +44,19 @@ pub fn clamp_stable(x: f32, low: f32, high: f32) -> f32 {
 /// `clamp(x, 0, 1)` that is 0 for NaN and for every value below the smallest normal
 /// (negative, ±0, subnormal), and 1 for `x >= 1` and +Inf.
 ///
-/// Subnormals go to 0 on purpose: a GPU may flush them (llvmpipe does in fragment
-/// shaders), so keeping them would make the result depend on the stage and the target.
-/// The comparison against [`MIN_NORMAL`] is false for a flushed subnormal as well as
-/// for the value itself, so every target agrees; what passes it is never NaN, so the
-/// upper bound is a plain `min`.
+/// Subnormals go to 0 on purpose, so that the result does not depend on whether the
+/// stage and the target flush them.
 #[shader]
 pub fn saturate_stable(x: f32) -> f32 {
+    // A GPU may flush subnormals (llvmpipe does in fragment shaders). The comparison
+    // against `MIN_NORMAL` is false for a flushed subnormal as well as for the value
+    // itself, so every target agrees; what passes it is never NaN, so the upper bound is
+    // a plain `min`.
     let normal = select(0.0, x, x >= MIN_NORMAL);
     min(normal, 1.0)
 }
 
-/// [`saturate_stable`] per component of a `Vec3`, as one vector `select` and `min`:
+/// [`saturate_stable()`] per component of a `Vec3`, as one vector `select` and `min`:
 /// each component is 0 for NaN and below the smallest normal, 1 for `x >= 1` and +Inf.
 #[shader]
 pub fn saturate_stable_vec3(x: Vec3) -> Vec3 {
@@ -102,19 +89,20 @@ pub fn smoothstep_stable(low: f32, high: f32, x: f32) -> f32 {
 /// `length(v)` without overflow or underflow of the squared sum: `m * length(v / m)`
 /// with `m` the largest magnitude of a component, so the squares stay in [0, 3].
 ///
-/// At f32 this keeps lengths finite up to `f32::MAX` (plain `length` is +Inf once the
-/// squared sum passes 3.4e38, from |v| = 1.8e19) and exact for tiny vectors (plain
-/// `length` is 0 once the squares underflow, below |v| = 1e-19). At half precision
-/// (GLSL ES `mediump`) it is what keeps a distance over 256 finite: there the squared
-/// sum overflows at 65504. The zero vector (and, on a GPU that flushes them, a
-/// subnormal one) has length 0. A NaN or infinite component makes the length NaN
-/// whatever `max` does with it, and the last step turns that into `f32::MAX` (an
-/// unknown distance counts as far); finite results are capped at `f32::MAX` too. (The
-/// test for the zero vector is `m > 0`, which holds at half precision too; see
-/// [`normalize_stable`]. The components are divided by `m`, not multiplied by `1 / m`,
-/// which would overflow for subnormal `m`.)
+/// Finite up to `f32::MAX` and exact for tiny vectors, at half precision (GLSL ES
+/// `mediump`) too. The zero vector (and, on a GPU that flushes them, a subnormal one)
+/// has length 0. A NaN or infinite component gives `f32::MAX` (an unknown distance
+/// counts as far); finite results are capped at `f32::MAX` too.
 #[shader]
 pub fn length_stable(v: Vec3) -> f32 {
+    // At f32, plain `length` is +Inf once the squared sum passes 3.4e38 (from
+    // |v| = 1.8e19) and 0 once the squares underflow (below |v| = 1e-19); at half
+    // precision the squared sum overflows at 65504, so this is what keeps a distance
+    // over 256 finite. A NaN or infinite component makes the length NaN whatever `max`
+    // does with it, and the last step turns that into `f32::MAX`. The test for the zero
+    // vector is `m > 0`, which holds at half precision too (see `normalize_stable`). The
+    // components are divided by `m`, not multiplied by `1 / m`, which would overflow for
+    // subnormal `m`.
     let m = max(max(abs(v.x), abs(v.y)), abs(v.z));
     let scale = select(1.0, m, m > 0.0);
     sanitize(m * length(v / scale), 0.0, MAX_FINITE, MAX_FINITE)
@@ -122,17 +110,16 @@ pub fn length_stable(v: Vec3) -> f32 {
 
 /// `normalize(v)` that is the zero vector where the direction is undefined: for the
 /// zero vector (plain `normalize` gives NaN) and for NaN components (counted as 0).
-/// Scaling by the largest component first keeps vectors as short as 1e-30 or as long
-/// as `f32::MAX` normalisable (plain `normalize` gives Inf/NaN for |v| < 1e-19 and 0
-/// past 1.8e19); ±Inf components count as ±`f32::MAX`.
-///
-/// The test is `m > 0` for the largest magnitude `m`, not `m >= 2^-126`, so that it
-/// also holds at half precision (GLSL ES `mediump`), where 2^-126 is 0: a vector whose
-/// components are all subnormal is normalised on the CPU and on a GPU that keeps
-/// subnormals, and is the zero vector on one that flushes them (llvmpipe's fragment
-/// shaders).
+/// Vectors as short as 1e-30 or as long as `f32::MAX` normalise; ±Inf components count
+/// as ±`f32::MAX`. A vector whose components are all subnormal is the zero vector on a
+/// GPU that flushes them (llvmpipe's fragment shaders), and normalised elsewhere.
 #[shader]
 pub fn normalize_stable(v: Vec3) -> Vec3 {
+    // Scaling by the largest component first keeps short and long vectors normalisable
+    // (plain `normalize` gives Inf/NaN for |v| < 1e-19 and 0 past 1.8e19). The test is
+    // `m > 0` for the largest magnitude `m`, not `m >= 2^-126`, so that it also holds at
+    // half precision (GLSL ES `mediump`), where 2^-126 is 0: a vector whose components
+    // are all subnormal is normalised on the CPU and on a GPU that keeps subnormals.
     let x = sanitize(v.x, -MAX_FINITE, MAX_FINITE, 0.0);
     let y = sanitize(v.y, -MAX_FINITE, MAX_FINITE, 0.0);
     let z = sanitize(v.z, -MAX_FINITE, MAX_FINITE, 0.0);

@@ -16,80 +16,23 @@
 //! assert!((out.as_scalar().unwrap()[2] - f64::from(exact)).abs() < 1e-3);
 //! ```
 //!
-//! # How a function runs
+//! [`Emulator::new`] compiles one function of a module for one [`Precision`];
+//! [`Emulator::run_quad`] runs it on one quad, [`Emulator::run_flat`] on flat component
+//! lists without allocating. A module that does not validate, a missing function, an
+//! IR construct the emulator does not implement, arguments or bindings that do not fit:
+//! each is an [`EmulateError`], never a panic. A quad runs as a GPU runs it: both sides
+//! of a divergent branch under an execution mask, derivatives as lane differences.
 //!
-//! [`Emulator::new`] validates the module (its types come from naga's validator),
-//! inlines every call and compiles the function into a flat list of operations on
-//! registers, one register per scalar component of a quad ([`Quad`]); swizzles,
-//! constructors and member accesses only rename registers. A run
-//! ([`Emulator::run_quad`], or [`Emulator::run_flat`] without allocation) binds the
-//! resources and executes the list once for the four lanes.
+//! Each float operation is computed in f64 and its result rounded to the precision:
+//! - [`Precision::F64`]: not rounded, the accuracy reference;
+//! - [`Precision::F32`]: to binary32, what a GPU computes at `highp`, correctly rounded;
+//! - [`Precision::F16`]: to binary16, a GPU that runs the whole stage in half precision;
+//! - [`Precision::Mediump`]: binary16 where the GLSL ES files written with
+//!   `--glsl-precision mediump` compute in `mediump`, binary32 in the functions kept
+//!   `highp` ([`Emulator::with_highp_functions`]).
 //!
-//! Control flow runs as a GPU (and the DSL's quad twins) runs it: both sides of an `if`
-//! whose condition differs between lanes execute under an execution mask; stores and
-//! `return`s affect only the lanes of the mask, and a lane that returned stays inactive
-//! until the function ends. A called function runs on all four lanes, as the quad twins
-//! call their callees, and the caller keeps the lanes it needs. Loops are masked the same
-//! way (`break`, `continue`, `break if`). Derivatives are lane differences exactly as in
-//! `dsl::lanes` (fine for plain `ddx`/`ddy`/`fwidth`, as llvmpipe). Textures are
-//! sampled through [`crate::dsl::texture`], the GPU rules the CPU simulator uses, with
-//! the coordinates rounded to f32; toon's textures have one level, so every level
-//! choice (implicit, explicit, bias, gradient) reads level 0.
-//!
-//! # Rounding
-//!
-//! Each float operation is computed in f64 and its result rounded to the precision
-//! (`x as f32`, or to the nearest binary16 with ties to even, ±inf past 65504 and IEEE
-//! subnormals; see [`precision`](Precision)). Literals, inputs, uniform members and
-//! texels are rounded when they enter. Transcendentals (`sin`, `pow`, `exp2`, ..) are
-//! f64 `std` functions rounded once. Built-ins defined as formulas are expanded into
-//! their elementary operations in the order of the DSL's CPU forms, each rounded:
-//! `dot`, `length` (`sqrt(dot(v, v))`), `distance`, `normalize` (`v / length(v)`),
-//! `mix` (`a * (1 - t) + b * t`), `smoothstep`, `cross`, `reflect`, `clamp`, matrix
-//! products (column by column), and float `%` (`x - y * trunc(x / y)`, WGSL's
-//! definition). At [`Precision::F32`] the emulator therefore computes `+ - * / sqrt`
-//! bit for bit as the quad twins do (binary32 is correctly rounded from f64 for these),
-//! and differs only where the DSL uses its own polynomials (`pow`, `exp2`, `log2`, within
-//! 0.54 ULP) or libm (`sin`, `cos`), or rounds twice (`inverse_sqrt` is `1 / sqrt(x)` on
-//! the CPU, one rounding here). Integers are exact, with WGSL's wrapping and division
-//! rules.
-//!
-//! Where real hardware differs: GPU f32 division, square roots and transcendentals are
-//! not correctly rounded (see `docs/dsl.md`), and f16 ALUs are allowed larger errors
-//! still (no f16 transcendental is correctly rounded on common GPUs; some flush f16
-//! subnormals to zero); a GPU may fuse a multiply and an add into one rounding, or
-//! evaluate `length` through an inverse square root; the emulator never fuses and
-//! always rounds correctly, so it shows the precision's own rounding, not a driver's.
-//! GPUs may also filter f16 texture reads in lower precision than `dsl::texture`.
-//!
-//! # The `mediump` model
-//!
-//! [`Precision::Mediump`] rounds what the GLSL ES fragment stage written with
-//! `--glsl-precision mediump` declares `mediump` (`export::glsl`: every function and
-//! `main` default to `mediump`, the functions given to [`Emulator::with_highp_functions`] (the toon program's
-//! `HIGHP_FUNCTIONS`) are bracketed by
-//! `precision highp float;`, and every declaration shared with the vertex stage stays
-//! `highp`), following GLSL ES 3.00 §4.5.2: an operation is evaluated at the highest
-//! precision of its operands, literals take the precision of their consumer, and a
-//! value stored into a declaration takes the declaration's precision. Concretely, a
-//! binary32 value becomes binary16 where it is
-//!
-//! - the result of an operation of which some operand is `mediump` and none `highp`;
-//! - stored into a variable declared in a `mediump` function: its parameters, `let
-//!   mut` locals, its return value, and the temporaries naga's GLSL writer introduces:
-//!   every named `let`, every load, texture sample, derivative and call result, and
-//!   every expression used twice (`Expression::bake_ref_count`, mirrored exactly).
-//!
-//! It stays binary32 in the `highp` functions, in operations with a `highp` operand
-//! that are written inline (a varying read as `v.normal` is a member of the `highp`
-//! input struct), in struct members (toon's structs are declared `highp`), in texels
-//! as they come back from the `highp` samplers, and in the stage outputs. One
-//! consequence of the writer's temporaries: a uniform member is loaded into a
-//! temporary of the function reading it, so in `main` uniform values are rounded to
-//! binary16 before use — also those `main` passes on to the `highp` halftone functions
-//! (the pattern angle and repeat rate). A vertex entry point runs at binary32
-//! throughout (the vertex stage is `highp`). Integers are not narrowed (GLSL's
-//! `mediump int` is at least 16 bits; toon's programs use none).
+//! How a function runs, where each rounding happens (the `mediump` model included) and
+//! where real hardware differs are in `docs/numerics.md`, "The IR emulator".
 
 mod compile;
 mod error;

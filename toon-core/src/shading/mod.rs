@@ -2,23 +2,17 @@
 //! functions: each runs on the CPU as it stands, on 2x2 quads through `::quad`, and on
 //! every GPU target through `::ir`.
 //!
-//! Decisions where the chapter is ambiguous (see `docs/technique.md`):
-//! - soft light uses the standard formula; the chapter's sign erratum lives in [`paper`];
-//! - [`rotate_uv`] rotates about the centre of the normalized screen, (0.5, 0.5), by an
-//!   angle in radians, counter-clockwise;
-//! - [`gamma_convert`] is `pow(c, 1 / 2.2)`, the display gamma the chapter's Unity
-//!   shaders assume;
-//! - [`camera_fade`] is the chapter's fade with its edges put in order,
-//!   `1 - smoothstep(min_fade, max_fade, d)`: the chapter's reversed edges are undefined
-//!   outside WGSL.
+//! Every function here is *stable*: for every input, NaN, ±Inf, zero and negative rates
+//! and sizes included, it returns a finite value in the range its documentation gives,
+//! and says what it returns for those. The guards are written in the DSL (with the
+//! helpers of [`crate::dsl::stable`]), so every target computes the same stable thing.
+//! The chapter's literal forms, with the same signatures, are in [`paper`]; other
+//! anti-aliasing and gamma forms are in [`variants`].
 //!
-//! Every function here is *stable*: it never returns NaN or Inf and stays in the range
-//! its documentation gives for every input, NaN, ±Inf, zero and negative rates and
-//! sizes included, and each says what it returns for those. The stability is written
-//! in the DSL (with the helpers of [`crate::dsl::stable`]), so every target computes
-//! the same stable thing, not only the CPU. The chapter's literal forms, with the same
-//! signatures, are in [`paper`]; `docs/numerics.md` catalogues the hard cases, what each
-//! target does with them, and the tests that show where the literal forms break.
+//! Where the chapter is ambiguous (the soft-light sign, the centre and unit of
+//! [`rotate_uv()`], what [`gamma_convert()`] is, the reversed edges of [`camera_fade()`]),
+//! `docs/technique.md` says what toon does; `docs/numerics.md` catalogues the hard
+//! cases, what each target does with them, and where the literal forms break.
 
 pub mod paper;
 pub mod variants;
@@ -31,21 +25,24 @@ pub const MAX_CELLS: f32 = 8_388_608.0;
 
 /// The narrowest anti-aliasing width of the halftone, in cells: 2^-10.
 ///
-/// Every width form is exactly 0 in flat quads, the chapter's `length(ddx(dist) -
-/// ddy(dist))` also on the 45° diagonal through every dot centre: the default would
-/// divide by it, and `smoothstep` with equal edges is undefined in GLSL, SPIR-V and
-/// MSL. 2^-10 of a cell keeps `dist - width < dist +
-/// width` with room to spare: the distance is at most 0.71 cell, where an f32's step is
-/// 2^-24 and even a half float's is 2^-11. It is below a pixel for cells up to 1024
-/// pixels wide, so the edge stays as hard as the chapter's where the width is 0.
+/// Where the distance is flat across a quad the width is 0; the floor keeps the edge
+/// defined there, and hard (it is below a pixel for cells up to 1024 pixels wide).
+// Every width form is exactly 0 in flat quads, the chapter's `length(ddx(dist) -
+// ddy(dist))` also on the 45° diagonal through every dot centre: the default would
+// divide by it, and `smoothstep` with equal edges is undefined in GLSL, SPIR-V and MSL.
+// 2^-10 of a cell keeps `dist - width < dist + width` with room to spare: the distance
+// is at most 0.71 cell, where an f32's step is 2^-24 and even a half float's is 2^-11.
+// Below a pixel for cells up to 1024 pixels wide, so the edge stays as hard as the
+// chapter's where the width is 0 (docs/numerics.md, "smoothstep with equal or reversed
+// edges").
 pub const MIN_WIDTH: f32 = 1.0 / 1024.0;
 
 /// The largest dot size kept: a dot of radius one cell covers the whole cell (its
 /// corners are 0.71 cell from the centre).
 pub const MAX_DOT_SIZE: f32 = 2.0;
 
-/// The largest |uv| component [`rotate_uv`] keeps (2^24): rotated, it stays far from
-/// f32 overflow; [`halftone`] caps the phase at [`MAX_CELLS`] anyway.
+/// The largest |uv| component [`rotate_uv()`] keeps (2^24): rotated, it stays far from
+/// f32 overflow; [`halftone()`] caps the phase at [`MAX_CELLS`] anyway.
 pub const MAX_UV: f32 = 16_777_216.0;
 
 /// 1 / (2 pi), for angles in turns.
@@ -55,42 +52,22 @@ const INV_TAU: f32 = 1.0 / std::f32::consts::TAU;
 const TAU: f32 = std::f32::consts::TAU;
 
 /// Listing 3.1's dot pattern: 1 inside a dot, 0 outside, and between them the share of
-/// the pixel inside the dot's edge. `uv` is the rotated normalized screen position;
-/// `repeat_rate` is cells per unit of `uv`; `dot_size` scales the dot radius relative
-/// to half a cell.
+/// the pixel inside the dot's edge.
 ///
-/// The edge is anti-aliased as the pixel's coverage: `(radius - dist) / width` is the
-/// signed distance from the pixel centre to the edge in pixels, with `width =
-/// length(vec2(ddx(dist), ddy(dist)))` the distance's change per pixel in its steepest
-/// direction, and `saturate(that + 0.5)` is the area of a pixel inside a straight
-/// edge that crosses it along an axis, the box filter a supersampled picture applies.
-/// The chapter instead runs `smoothstep(dist - t, dist + t, radius)` over `t =
-/// length(ddx(dist) - ddy(dist))` (kept as `variants::screen_halftone_difference`, and
-/// literally in [`paper`]): its difference vanishes on the 45° diagonal through every
-/// dot centre, where `ddx(dist) == ddy(dist)`, so the edge aliases along it, and its
-/// `smoothstep` spreads the edge over two widths. `toon accuracy` measures this form
-/// closer to a 16x16-supersampled reference than the chapter's, the gradient length
-/// under a `smoothstep`, and 4x supersampling, for about the cost of one evaluation of
-/// the pattern (`docs/accuracy.md`).
-///
-/// Computed in cells rather than in `uv` units, which is the chapter's formula scaled
-/// by `repeat_rate` (`smoothstep` is unchanged when its edges and `x` are scaled
-/// alike): the phase is `fract(|uv| * repeat_rate)`, one rounded product and an exact
-/// `x - floor(x)`, always in [0, 1). The chapter's `fmod(|uv|, 1 / repeat_rate)` rounds
-/// a division and a product on top, and where `|uv| * repeat_rate` is within those
-/// roundings of an integer its truncated quotient is off by one and the remainder
-/// leaves [0, cell) (below 0 or up to a cell above).
+/// `uv` is the rotated normalized screen position; `repeat_rate` is cells per unit of
+/// `uv`; `dot_size` scales the dot radius relative to half a cell. The edge is the
+/// pixel's coverage over the gradient length of the cell distance, not the chapter's
+/// `smoothstep` (see `docs/technique.md`, "The halftone's edge").
 ///
 /// Always finite, in [0, 1]:
 /// - a `repeat_rate` or `dot_size` that is 0, negative or NaN gives 0 (no dots);
 /// - `dot_size` above [`MAX_DOT_SIZE`] (or +Inf) counts as [`MAX_DOT_SIZE`], a full
 ///   cell;
 /// - a NaN `uv` component counts as 0, an infinite one (or an infinite rate) puts the
-///   phase at [`MAX_CELLS`]; from 2^23 cells on every phase is 0 (f32 holds no
-///   fraction there), and from about 2^16 cells the phase is quantised visibly
-///   (2^-7 cell).
-/// - The width is at least [`MIN_WIDTH`] (it is 0 where the distance is flat across
-///   the quad), so the division is by a normal number and the edge is hard there.
+///   phase at [`MAX_CELLS`]; from 2^23 cells on every phase is 0, and from about 2^16
+///   cells the phase is quantised visibly (2^-7 cell);
+/// - where the distance is flat across the quad (a scalar call included) the width is
+///   [`MIN_WIDTH`] and the edge is hard.
 #[shader]
 pub fn halftone(repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32 {
     let dist = halftone_cell_distance(repeat_rate, uv);
@@ -100,7 +77,7 @@ pub fn halftone(repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32 {
 }
 
 /// The distance from `uv` to the centre of its halftone cell, in cells (the part of
-/// [`halftone`] every anti-aliasing form shares): the phase `fract(|uv| * repeat_rate)`
+/// [`halftone()`] every anti-aliasing form shares): the phase `fract(|uv| * repeat_rate)`
 /// with each product kept in [0, [`MAX_CELLS`]] (NaN as 0), its distance from 0.5.
 /// Always in [0, 0.71].
 #[shader]
@@ -135,7 +112,7 @@ pub fn halftone_gate(repeat_rate: f32, dot_size: f32, h: f32) -> f32 {
 }
 
 /// The rotated normalized screen position of a fragment from its interpolated clip
-/// position: the halftone pattern's coordinates ([`rotate_uv`] keeps them finite).
+/// position: the halftone pattern's coordinates ([`rotate_uv()`] keeps them finite).
 #[shader]
 pub fn halftone_uv(screen: Vec4, angle: f32) -> Vec2 {
     rotate_uv(screen.xy() / screen.w * 0.5 + 0.5, angle)
@@ -143,12 +120,14 @@ pub fn halftone_uv(screen: Vec4, angle: f32) -> Vec2 {
 
 /// The halftone at a fragment from its interpolated clip position `screen` (the
 /// chapter's `screenPos`): the normalized screen position, rotated by `angle`
-/// ([`rotate_uv`]), through [`halftone`]. The whole screen-space phase sits in this one
-/// function so a target with reduced precision can keep it at full precision as a
-/// unit: at 80 cells per screen, half precision would misplace a 1080p dot by a pixel.
+/// ([`rotate_uv()`]), through [`halftone()`]. Kept at full precision as a unit where a
+/// target reduces precision (`docs/numerics.md`, "Half precision").
 ///
 /// Always finite, in [0, 1]: `screen.w == 0` (or any NaN or infinite component) makes
-/// the position NaN or infinite, which [`rotate_uv`] keeps finite.
+/// the position NaN or infinite, which [`rotate_uv()`] keeps finite.
+// The whole screen-space phase sits in this one function so that a target with reduced
+// precision can keep it at full precision: at 80 cells per screen, half precision would
+// misplace a 1080p dot by a pixel.
 #[shader(highp)]
 pub fn screen_halftone(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     halftone(repeat_rate, dot_size, halftone_uv(screen, angle))
@@ -156,10 +135,9 @@ pub fn screen_halftone(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32
 
 /// One channel of soft light: `blend` (the shading layer) lightens or darkens `base`.
 ///
-/// Both operands are kept in [0, 1] first ([`saturate_stable`]: NaN, negative and
-/// subnormal values count as 0, values above 1 and +Inf as 1), so the root of the
-/// second branch never sees a negative base, such as one just below 0 after filtering,
-/// where the chapter's `sqrt(base)` is NaN. The result is in [0, 1].
+/// Both operands are kept in [0, 1] first ([`saturate_stable()`]: NaN, negative and
+/// subnormal values count as 0, values above 1 and +Inf as 1), so a base just below 0
+/// gives 0 where the chapter's `sqrt(base)` is NaN. The result is in [0, 1].
 #[shader]
 pub fn softlight_channel(blend: f32, base: f32) -> f32 {
     let b = saturate_stable(blend);
@@ -174,14 +152,13 @@ pub fn softlight_channel(blend: f32, base: f32) -> f32 {
 
 /// The standard ("Photoshop") soft-light blend of `blend` over `base`, per channel;
 /// argument order as the chapter's `Softlight(htColor, diffuseMap)`. Each channel is
-/// [`softlight_channel`]'s, bit for bit, in [0, 1] for every input.
-///
-/// Written on whole vectors (a componentwise `select` between the two branches rather
-/// than an `if` per channel), so a GPU computes the three channels in vector
-/// instructions: both branches are finite for operands in [0, 1], and at `b = 0.5`
-/// they agree.
+/// [`softlight_channel()`]'s, bit for bit, in [0, 1] for every input.
 #[shader]
 pub fn softlight(blend: Vec3, base: Vec3) -> Vec3 {
+    // Written on whole vectors (a componentwise `select` between the two branches rather
+    // than an `if` per channel), so a GPU computes the three channels in vector
+    // instructions: both branches are finite for operands in [0, 1], and at `b = 0.5`
+    // they agree.
     let b = saturate_stable_vec3(blend);
     let a = saturate_stable_vec3(base);
     let dark = 2.0 * a * b + a * a * (1.0 - 2.0 * b);
@@ -190,21 +167,21 @@ pub fn softlight(blend: Vec3, base: Vec3) -> Vec3 {
 }
 
 /// Rotates a normalized screen position by `angle` radians (counter-clockwise) about
-/// the screen centre (0.5, 0.5), so the pattern turns in place.
+/// the screen centre (0.5, 0.5), so the pattern turns in place. The angle is reduced to
+/// (-pi, pi] first, so every target takes `cos` and `sin` of the same angle.
 ///
-/// The angle is reduced to (-pi, pi] first, in turns: `t = fract(angle / 2pi)`, less
-/// one above a half turn, times 2pi. The product is correctly rounded and `fract` and
-/// the subtraction are exact on every target, so all of them take `cos` and `sin` of
-/// the same angle, inside [-pi, pi] where GPUs promise 2^-11; given a large angle
-/// directly, llvmpipe's `sin(1e20)` is -1 and the CPU's 0.657.
-///
-/// Always finite: a NaN or infinite angle counts as 0 (its turns are NaN, which
-/// [`clamp_stable`] makes 0), and from 2^23 turns on every angle is a whole number of
-/// turns; a NaN `uv` component counts as 0.5 (the centre, which stays put), and
-/// components are capped at ±[`MAX_UV`], so the result lies within 0.5 ± 1.42
-/// [`MAX_UV`].
+/// Always finite: a NaN or infinite angle counts as 0, and from 2^23 turns on every
+/// angle is a whole number of turns; a NaN `uv` component counts as 0.5 (the centre,
+/// which stays put), and components are capped at ±[`MAX_UV`], so the result lies
+/// within 0.5 ± 1.42 [`MAX_UV`].
 #[shader]
 pub fn rotate_uv(uv: Vec2, angle: f32) -> Vec2 {
+    // The angle in turns: `t = fract(angle / 2pi)`, less one above a half turn, times
+    // 2pi. The product is correctly rounded and `fract` and the subtraction are exact on
+    // every target, so all of them take `cos` and `sin` of the same angle, inside
+    // [-pi, pi] where GPUs promise 2^-11; given a large angle directly, llvmpipe's
+    // `sin(1e20)` is -1 and the CPU's 0.657. A NaN or infinite angle has NaN turns,
+    // which `clamp_stable` makes 0.
     let turns = clamp_stable(fract(angle * INV_TAU), 0.0, 1.0);
     let a = select(turns, turns - 1.0, turns > 0.5) * TAU;
     let c = cos(a);
@@ -216,40 +193,42 @@ pub fn rotate_uv(uv: Vec2, angle: f32) -> Vec2 {
     vec2(c * p.x - s * p.y, s * p.x + c * p.y) + 0.5
 }
 
-/// The largest f32 below 1: where [`ramp_sample`] reads for `n_dot_l >= 1`.
+/// The largest f32 below 1: where [`ramp_sample()`] reads for `n_dot_l >= 1`.
 pub const ONE_BELOW: f32 = 0.999_999_94;
 
 /// The ramp coordinate for `n_dot_l`: in [0, [`ONE_BELOW`]], NaN giving 0 (the darkest
 /// step, as an unlit fragment).
 ///
-/// The top end is the largest f32 below 1 rather than 1, so that `n_dot_l = 1` reads
-/// the last texel whatever the sampler's address mode: with a repeating sampler
-/// `u = 1` wraps to the first texel (the darkest step for a fully lit face), while
-/// `floor((1 - 2^-24) * width)` is the last texel for any width below 2^24. A GPU that
-/// quantises coordinates to fewer bits than f32 may still round it up, so the program
-/// binds a clamp-to-edge sampler, and with linear filtering a repeating sampler blends
-/// the two ends at both 0 and 1 anyway.
+/// With nearest filtering, `n_dot_l >= 1` reads the last texel of any ramp narrower
+/// than 2^24 texels whatever the sampler's address mode (`docs/numerics.md`, "The ramp
+/// at 0 and 1").
 #[shader]
 pub fn ramp_coordinate(n_dot_l: f32) -> f32 {
+    // The top end is the largest f32 below 1 rather than 1: with a repeating sampler
+    // `u = 1` wraps to the first texel (the darkest step for a fully lit face), while
+    // `floor((1 - 2^-24) * width)` is the last texel for any width below 2^24. A GPU that
+    // quantises coordinates to fewer bits than f32 may still round it up, so the program
+    // binds a clamp-to-edge sampler, and with linear filtering a repeating sampler blends
+    // the two ends at both 0 and 1 anyway.
     clamp_stable(n_dot_l, 0.0, ONE_BELOW)
 }
 
 /// The light-ramp lookup at `(n_dot_l, 0)`: the red channel of the ramp texture.
-/// `nearest` should be a nearest, clamped sampler so the ramp's steps stay hard. (The
-/// parameter is not called `ramp_sampler` so that it does not take the name of the
-/// program's sampler binding: naga's writers give every name one meaning per file, and
-/// would rename the binding.)
+/// `nearest` should be a nearest, clamped sampler so the ramp's steps stay hard.
 ///
-/// `n_dot_l` goes through [`ramp_coordinate`]: NaN reads the first texel, values at or
+/// `n_dot_l` goes through [`ramp_coordinate()`]: NaN reads the first texel, values at or
 /// above 1 the last, with any address mode. The result is a texel value (in [0, 1] for
 /// the 8-bit ramps toon uploads).
 #[shader]
 pub fn ramp_sample(ramp: &Texture2d, nearest: &Sampler, n_dot_l: f32) -> f32 {
+    // The sampler parameter is not called `ramp_sampler` so that it does not take the
+    // name of the program's sampler binding: naga's writers give every name one meaning
+    // per file, and would rename the binding.
     sample(ramp, nearest, vec2(ramp_coordinate(n_dot_l), 0.0)).x
 }
 
 /// The ramp lookup at an explicit level, for stages without derivatives; `n_dot_l` as
-/// in [`ramp_sample`].
+/// in [`ramp_sample()`].
 #[shader]
 pub fn ramp_sample_level(ramp: &Texture2d, nearest: &Sampler, n_dot_l: f32) -> f32 {
     sample_level(ramp, nearest, vec2(ramp_coordinate(n_dot_l), 0.0), 0.0).x
@@ -259,12 +238,13 @@ pub fn ramp_sample_level(ramp: &Texture2d, nearest: &Sampler, n_dot_l: f32) -> f
 /// map's value scaled, then clamped to `[min_offset, max_offset]` (WGSL's order: with
 /// `min_offset > max_offset`, `max_offset` wins).
 ///
-/// Always finite, written with `select` so that neither a NaN nor `min_offset >
-/// max_offset` reaches `clamp` (undefined for both in SPIR-V): each operand that is NaN
-/// counts as 0 (no push) and ±Inf as ±`f32::MAX` before the product, and a product that
-/// overflows to ±Inf is clamped like any other.
+/// Always finite: each operand that is NaN counts as 0 (no push) and ±Inf as
+/// ±`f32::MAX` before the product, and a product that overflows to ±Inf is clamped like
+/// any other.
 #[shader]
 pub fn outline_width(thickness: f32, scale: f32, min_offset: f32, max_offset: f32) -> f32 {
+    // Written with `select` so that neither a NaN nor `min_offset > max_offset` reaches
+    // `clamp` (undefined for both in SPIR-V).
     let lo = sanitize(min_offset, -MAX_FINITE, MAX_FINITE, 0.0);
     let hi = sanitize(max_offset, -MAX_FINITE, MAX_FINITE, 0.0);
     let t = sanitize(thickness, -MAX_FINITE, MAX_FINITE, 0.0);
@@ -276,10 +256,10 @@ pub fn outline_width(thickness: f32, scale: f32, min_offset: f32, max_offset: f3
 
 /// The chapter's camera-distance fade: 1 near the camera, 0 beyond `max_fade`.
 ///
-/// Written `1 - smoothstep(min_fade, max_fade, dist)` with [`smoothstep_stable`]: the
-/// chapter's `smoothstep(max_fade, min_fade, dist)` (kept as [`paper::camera_fade`])
-/// has reversed edges, which only WGSL defines; for `min_fade < max_fade` the two are
-/// the same curve, since `smoothstep` is symmetric. Always in [0, 1]:
+/// Computes `1 - smoothstep(min_fade, max_fade, dist)` with [`smoothstep_stable()`]: the
+/// curve of the chapter's `smoothstep(max_fade, min_fade, dist)` (kept as
+/// [`paper::camera_fade()`]) for `min_fade < max_fade`, with its edges in order. Always
+/// in [0, 1]:
 /// - `min_fade == max_fade` (or closer than 2^-126) is a hard cut: 1 below, 0 from the
 ///   fade distance on;
 /// - `min_fade > max_fade` gives WGSL's mirrored curve (0 near, 1 far);
@@ -287,20 +267,24 @@ pub fn outline_width(thickness: f32, scale: f32, min_offset: f32, max_offset: f3
 ///   kept rather than faded by an undefined amount).
 #[shader]
 pub fn camera_fade(dist: f32, min_fade: f32, max_fade: f32) -> f32 {
+    // The chapter's reversed edges are defined only in WGSL; for `min_fade < max_fade`
+    // the two forms are the same curve, since `smoothstep` is symmetric.
     saturate(1.0 - smoothstep_stable(min_fade, max_fade, dist))
 }
 
 /// Linear to display colour: `pow(c, 1 / 2.2)` per channel, in [0, 1].
 ///
-/// Each channel is kept in [0, 1] first ([`saturate_stable_vec3`]: NaN, negative and
-/// subnormal values count as 0, values above 1 and +Inf as 1), so `pow` only sees a
-/// base in {0} ∪ [2^-126, 1] with a positive exponent, where every target defines it
-/// (GLSL leaves `pow(x < 0, y)` and `pow(0, y <= 0)` undefined) and `pow(0, y) = 0`.
-/// Values above 1 would be clamped by the 8-bit target anyway; subnormals would be
-/// flushed by some GPUs and not others (llvmpipe gives `pow(2^-127, 1/2.2)` as
-/// 5.0e-18 in a compute shader, 0 in a fragment shader, where it flushes).
+/// Each channel is kept in [0, 1] first ([`saturate_stable_vec3()`]: NaN, negative and
+/// subnormal values count as 0, values above 1 and +Inf as 1), so every target gives
+/// the same result for those (`docs/numerics.md`).
 #[shader]
 pub fn gamma_convert(c: Vec3) -> Vec3 {
+    // After the clamp `pow` only sees a base in {0} ∪ [2^-126, 1] with a positive
+    // exponent, where every target defines it (GLSL leaves `pow(x < 0, y)` and
+    // `pow(0, y <= 0)` undefined) and `pow(0, y) = 0`. Values above 1 would be clamped by
+    // the 8-bit target anyway; subnormals would be flushed by some GPUs and not others
+    // (llvmpipe gives `pow(2^-127, 1/2.2)` as 5.0e-18 in a compute shader, 0 in a
+    // fragment shader, where it flushes).
     min(
         pow(saturate_stable_vec3(c), Vec3::splat(1.0 / 2.2)),
         Vec3::ONE,

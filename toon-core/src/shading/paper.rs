@@ -54,7 +54,7 @@ pub fn halftone(repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32 {
 }
 
 /// The halftone at a fragment from its clip position `screen`, with the literal
-/// [`rotate_uv`] and [`halftone`]: `w == 0` gives NaN.
+/// [`rotate_uv()`] and [`halftone()`]: `w == 0` gives NaN.
 #[shader(highp)]
 pub fn screen_halftone(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = rotate_uv(screen.xy() / screen.w * 0.5 + 0.5, angle);
@@ -79,7 +79,7 @@ pub fn ramp_sample(ramp: &Texture2d, nearest: &Sampler, n_dot_l: f32) -> f32 {
     sample(ramp, nearest, vec2(n_dot_l, 0.0)).x
 }
 
-/// [`ramp_sample`] at level 0, for stages without derivatives.
+/// [`ramp_sample()`] at level 0, for stages without derivatives.
 #[shader]
 pub fn ramp_sample_level(ramp: &Texture2d, nearest: &Sampler, n_dot_l: f32) -> f32 {
     sample_level(ramp, nearest, vec2(n_dot_l, 0.0), 0.0).x

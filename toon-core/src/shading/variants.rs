@@ -1,14 +1,12 @@
 //! Other forms of two steps of the technique, each a drop-in replacement for the
-//! default function with the same inputs: how the halftone dot's edge is anti-aliased,
-//! and which curve encodes the display colour. They are the axes along which
-//! `toon accuracy` measures what each gain in accuracy costs (`docs/accuracy.md`), and
-//! `program::numerics::Numerics` picks one of each when the program is built.
+//! default function with the same inputs: how the halftone dot's edge is anti-aliased
+//! (the default is [`super::screen_halftone()`]), and which curve encodes the display
+//! colour (the default is [`super::gamma_convert()`]). `toon accuracy` measures what each
+//! gain in accuracy costs (`docs/accuracy.md`), and `program::numerics::Numerics` picks
+//! one of each when the program is built.
 //!
-//! The default forms are [`super::screen_halftone`] (the pixel's coverage of the dot:
-//! the distance to the edge over the gradient length, as a one-pixel ramp) and
-//! [`super::gamma_convert`] (`pow(c, 1/2.2)`).
 //! Every form here is as stable as the default (`docs/numerics.md`): it shares the
-//! default's cell distance, radius, edge and gate ([`super::halftone_cell_distance`]
+//! default's cell distance, radius, edge and gate ([`super::halftone_cell_distance()`]
 //! and the rest), or clamps its operand first.
 
 use super::{halftone_cell_distance, halftone_edge, halftone_gate, halftone_radius, halftone_uv};
@@ -110,7 +108,7 @@ pub fn screen_halftone_4x(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: 
 }
 
 /// The halftone supersampled at a 4x4 grid inside the pixel (at ±1/8 and ±3/8 pixel):
-/// four 2x2 grids, a quarter pixel apart, each [`halftone_step_2x2`].
+/// four 2x2 grids, a quarter pixel apart, each [`halftone_step_2x2()`].
 #[shader(highp)]
 pub fn screen_halftone_16x(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
     let uv = halftone_uv(screen, angle);
@@ -164,7 +162,7 @@ pub fn srgb_encode_channel(x: f32) -> f32 {
 }
 
 /// Linear to display colour through the exact sRGB curve, per channel, each channel
-/// kept in [0, 1] first as [`super::gamma_convert`] does.
+/// kept in [0, 1] first as [`super::gamma_convert()`] does.
 #[shader]
 pub fn gamma_srgb(c: Vec3) -> Vec3 {
     let k = saturate_stable_vec3(c);
