@@ -1,5 +1,5 @@
 //! Uniform contracts kept on the CPU: a member's declared [`MemberRange`] applied to its
-//! value with the DSL's own [`sanitize`](super::stable::sanitize), the function the
+//! value with the DSL's own [`sanitize()`](super::stable::sanitize()), the function the
 //! shaders would run, so what a host uploads is what the shaders were built to assume.
 //! `#[derive(Uniform)]`'s `kept_in_range` calls [`KeepInRange::kept`] per member.
 

@@ -6,7 +6,7 @@
 //! component; only arithmetic, loads, samples and stores produce operations.
 //!
 //! For [`Precision::Mediump`], each value also has a precision class, assigned as the
-//! GLSL ES file written by `export::glsl` declares it (see the module documentation).
+//! GLSL ES file written by `export::glsl` declares it (`docs/numerics.md`, "The IR emulator").
 
 use std::collections::HashMap;
 

@@ -16,8 +16,8 @@ pub enum Precision {
     /// What the GLSL ES files written with `--glsl-precision mediump` compute on a GPU
     /// with half-precision ALUs: binary16 in the fragment stage's functions, binary32 in
     /// the functions kept `highp`, following GLSL ES's rule that an operation is
-    /// evaluated at the highest precision of its operands. See the module documentation
-    /// for where each rounding happens.
+    /// evaluated at the highest precision of its operands. `docs/numerics.md` ("The IR
+    /// emulator") says where each rounding happens.
     Mediump,
 }
 

@@ -15,10 +15,10 @@
 //! (`<name>_f16`, with `f16` parameters and result); the originals stay for other
 //! callers.
 //!
-//! The result validates with [`CAPABILITIES`]. [`emulate`](super::emulate) runs it at
-//! [`Precision::F32`](super::emulate::Precision) (every value at its declared width),
-//! which is what [`Precision::F16`](super::emulate::Precision) computes for the
-//! original, up to the double rounding of a derivative taken in `f32`.
+//! The result validates with [`CAPABILITIES`]. The IR emulator (`toon_core::emulate`)
+//! runs it at `Precision::F32` (every value at its declared width), which is what
+//! `Precision::F16` computes for the original, up to the double rounding of a
+//! derivative taken in `f32`.
 
 use std::collections::HashMap;
 
