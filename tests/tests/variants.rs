@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use toon_core::naga;
-use toon_core::program::effects::{Effect, Effects};
+use toon_core::program::effects::Effects;
 use toon_core::scene::Scene;
 use toon_tests::compare::Agreement;
 use toon_tests::scenes::render_cpu;
@@ -137,8 +137,8 @@ fn every_variant_agrees_with_the_gpu() {
 fn one_variant_is_built_per_distinct_feature_set() {
     let mut scene = Scene::default_scene();
     assert_eq!(scene.objects.len(), 3);
-    scene.objects[1].effects = Effects::ALL.without(Effect::Halftone);
-    scene.objects[2].effects = Effects::ALL.without(Effect::Halftone);
+    scene.objects[1].effects = Effects::ALL.without(Effects::HALFTONE);
+    scene.objects[2].effects = Effects::ALL.without(Effects::HALFTONE);
     let variants = scene.variants().unwrap();
     assert_eq!(variants.variants.len(), 2);
     let names: Vec<String> = variants.passes().iter().map(|p| p.name.clone()).collect();
@@ -183,16 +183,16 @@ fn an_effect_that_is_off_leaves_nothing_in_the_module() {
     };
     let full = module(Effects::ALL);
     assert!(count(&full, derivative) > 0);
-    let no_halftone = module(Effects::ALL.without(Effect::Halftone));
+    let no_halftone = module(Effects::ALL.without(Effects::HALFTONE));
     assert_eq!(
         count(&no_halftone, derivative),
         0,
         "no derivative without the halftone"
     );
-    assert!(!bindings(&module(Effects::ALL.without(Effect::Emission))).contains(&4));
-    assert!(!bindings(&module(Effects::ALL.without(Effect::Ramp))).contains(&3));
-    assert!(!bindings(&module(Effects::ALL.without(Effect::Ramp))).contains(&7));
-    let no_gamma = module(Effects::ALL.without(Effect::Gamma));
+    assert!(!bindings(&module(Effects::ALL.without(Effects::EMISSION))).contains(&4));
+    assert!(!bindings(&module(Effects::ALL.without(Effects::RAMP))).contains(&3));
+    assert!(!bindings(&module(Effects::ALL.without(Effects::RAMP))).contains(&7));
+    let no_gamma = module(Effects::ALL.without(Effects::GAMMA));
     assert!(no_gamma
         .functions
         .iter()
@@ -214,7 +214,7 @@ fn an_effect_that_is_off_leaves_nothing_in_the_module() {
         }
     };
     let no_halftone =
-        toon_core::program::program_for(Effects::ALL.without(Effect::Halftone), "x").unwrap();
+        toon_core::program::program_for(Effects::ALL.without(Effects::HALFTONE), "x").unwrap();
     let (outline, toon) = (&no_halftone[0].module, &no_halftone[1].module);
     let material = members(toon, 1);
     assert_eq!(material, members(outline, 1));
@@ -232,7 +232,7 @@ fn an_effect_that_is_off_leaves_nothing_in_the_module() {
     assert!(material.len() < full_material.len());
     // No outline pass without the outline.
     let passes =
-        toon_core::program::program_for(Effects::ALL.without(Effect::Outline), "x").unwrap();
+        toon_core::program::program_for(Effects::ALL.without(Effects::OUTLINE), "x").unwrap();
     assert_eq!(passes.len(), 1);
 }
 
@@ -247,8 +247,8 @@ fn removing_an_effect_shrinks_the_optimised_fragment_shader() {
             .unwrap_or_else(|e| panic!("{e}; scripts/test installs spirv-tools"))
     };
     let full = instructions(Effects::ALL);
-    for effect in Effect::ALL {
-        if effect == Effect::Outline {
+    for effect in Effects::EACH {
+        if effect == Effects::OUTLINE {
             continue; // a pass of its own: the saving is the whole outline pass
         }
         let without = instructions(Effects::ALL.without(effect));

@@ -710,7 +710,8 @@ fn mentions_specialized(cx: &Ctxt, e: &syn::Expr) -> bool {
 }
 
 /// Whether `e` can be decided in Rust when the shader is built: `#[specialize]`
-/// parameters and their fields, constants (paths of more than one segment or in
+/// parameters, their fields and method calls on them with such arguments
+/// (`fx.contains(Effects::HALFTONE)`), constants (paths of more than one segment or in
 /// upper case), literals, and `!`, `&&`, `||`, `==`, `!=`.
 fn is_static_condition(cx: &Ctxt, e: &syn::Expr) -> bool {
     match e {
@@ -725,6 +726,10 @@ fn is_static_condition(cx: &Ctxt, e: &syn::Expr) -> bool {
             None => true,
         },
         syn::Expr::Field(f) => is_static_condition(cx, &f.base),
+        syn::Expr::MethodCall(m) => {
+            is_static_condition(cx, &m.receiver)
+                && m.args.iter().all(|a| is_static_condition(cx, a))
+        }
         syn::Expr::Lit(_) => true,
         syn::Expr::Paren(p) => is_static_condition(cx, &p.expr),
         syn::Expr::Unary(u) => {

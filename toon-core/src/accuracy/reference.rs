@@ -110,7 +110,9 @@ pub fn halftone_inside(
     screen: Vec4,
     cam_dist: f32,
 ) -> bool {
-    if !(cx.effects.halftone && cx.effects.soft_light) {
+    if !cx.effects.contains(
+        crate::program::effects::Effects::HALFTONE | crate::program::effects::Effects::SOFT_LIGHT,
+    ) {
         return false;
     }
     let m = &cx.material;

@@ -14,88 +14,43 @@ use std::str::FromStr;
 use super::interface::Material;
 use crate::dsl::Texture2d;
 
-/// One effect of the technique.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Effect {
-    /// The inverted-hull outline pass.
-    Outline,
-    /// Halftone dots in the shadows, with their cutoff and camera fade.
-    Halftone,
-    /// The shading layer (ramp or N·L, with the halftone) soft-lit over the albedo.
-    /// Without it the albedo shows as it is, which is what soft light of a constant 0.5
-    /// layer gives.
-    SoftLight,
-    /// The emission map, added on top.
-    Emission,
-    /// The light ramp; without it the shading layer is plain N·L.
-    Ramp,
-    /// The display gamma `pow(c, 1/2.2)` at the end; without it the colour is written
-    /// linear (for an sRGB target that encodes by itself).
-    Gamma,
-}
-
-impl Effect {
-    /// Every effect, in key order.
-    pub const ALL: [Effect; 6] = [
-        Effect::Outline,
-        Effect::Halftone,
-        Effect::SoftLight,
-        Effect::Emission,
-        Effect::Ramp,
-        Effect::Gamma,
-    ];
-
-    /// The name in scene files, variant keys and file names.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Effect::Outline => "outline",
-            Effect::Halftone => "halftone",
-            Effect::SoftLight => "softlight",
-            Effect::Emission => "emission",
-            Effect::Ramp => "ramp",
-            Effect::Gamma => "gamma",
-        }
+bitflags::bitflags! {
+    /// Which of the technique's effects are on: a set, each effect one flag. A single
+    /// effect is a set of one (`Effects::HALFTONE`); a set is a feature set and the key
+    /// of a program variant.
+    ///
+    /// Sets order as their keys list the effects, outline first: the flags are bits
+    /// from the most significant down, so a set with the outline sorts after every set
+    /// without it, and so on.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+    pub struct Effects: u8 {
+        /// The inverted-hull outline pass.
+        const OUTLINE = 1 << 5;
+        /// Halftone dots in the shadows, with their cutoff and camera fade.
+        const HALFTONE = 1 << 4;
+        /// The shading layer (ramp or N·L, with the halftone) soft-lit over the albedo.
+        /// Without it the albedo shows as it is, which is what soft light of a constant
+        /// 0.5 layer gives.
+        const SOFT_LIGHT = 1 << 3;
+        /// The emission map, added on top.
+        const EMISSION = 1 << 2;
+        /// The light ramp; without it the shading layer is plain N·L.
+        const RAMP = 1 << 1;
+        /// The display gamma `pow(c, 1/2.2)` at the end; without it the colour is
+        /// written linear (for an sRGB target that encodes by itself).
+        const GAMMA = 1 << 0;
     }
 }
 
-impl fmt::Display for Effect {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for Effect {
-    type Err = String;
-
-    fn from_str(s: &str) -> Result<Self, String> {
-        Effect::ALL
-            .into_iter()
-            .find(|e| e.name() == s)
-            .ok_or_else(|| {
-                format!(
-                    "unknown effect `{s}`; the effects are: {}",
-                    Effect::ALL.map(Effect::name).join(", ")
-                )
-            })
-    }
-}
-
-/// Which effects are on: a feature set, and the key of a program variant.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct Effects {
-    /// [`Effect::Outline`].
-    pub outline: bool,
-    /// [`Effect::Halftone`].
-    pub halftone: bool,
-    /// [`Effect::SoftLight`].
-    pub soft_light: bool,
-    /// [`Effect::Emission`].
-    pub emission: bool,
-    /// [`Effect::Ramp`].
-    pub ramp: bool,
-    /// [`Effect::Gamma`].
-    pub gamma: bool,
-}
+/// Each effect and its name in scene files, variant keys and file names, in key order.
+const NAMES: [(Effects, &str); 6] = [
+    (Effects::OUTLINE, "outline"),
+    (Effects::HALFTONE, "halftone"),
+    (Effects::SOFT_LIGHT, "softlight"),
+    (Effects::EMISSION, "emission"),
+    (Effects::RAMP, "ramp"),
+    (Effects::GAMMA, "gamma"),
+];
 
 impl Default for Effects {
     /// Every effect on: the full program.
@@ -106,73 +61,71 @@ impl Default for Effects {
 
 impl Effects {
     /// Every effect on.
-    pub const ALL: Effects = Effects {
-        outline: true,
-        halftone: true,
-        soft_light: true,
-        emission: true,
-        ramp: true,
-        gamma: true,
-    };
+    pub const ALL: Effects = Effects::all();
+
+    /// Each effect on its own, in key order.
+    pub const EACH: [Effects; 6] = [
+        Effects::OUTLINE,
+        Effects::HALFTONE,
+        Effects::SOFT_LIGHT,
+        Effects::EMISSION,
+        Effects::RAMP,
+        Effects::GAMMA,
+    ];
+
+    /// The effect named `name` in a scene file (`outline`, `halftone`, `softlight`,
+    /// `emission`, `ramp`, `gamma`); an unknown name is an error that lists them.
+    pub fn named(name: &str) -> Result<Effects, String> {
+        NAMES
+            .iter()
+            .find(|(_, n)| *n == name)
+            .map(|&(e, _)| e)
+            .ok_or_else(|| {
+                format!(
+                    "unknown effect `{name}`; the effects are: {}",
+                    NAMES.map(|(_, n)| n).join(", ")
+                )
+            })
+    }
+
+    /// The name of a single effect; `None` for a set of none or of several.
+    pub fn name(self) -> Option<&'static str> {
+        NAMES.iter().find(|(e, _)| *e == self).map(|&(_, n)| n)
+    }
 
     /// Exactly the effects in `list`, made consistent ([`Effects::normalized`]).
-    pub fn from_list(list: &[Effect]) -> Effects {
-        let has = |e| list.contains(&e);
-        Effects {
-            outline: has(Effect::Outline),
-            halftone: has(Effect::Halftone),
-            soft_light: has(Effect::SoftLight),
-            emission: has(Effect::Emission),
-            ramp: has(Effect::Ramp),
-            gamma: has(Effect::Gamma),
-        }
-        .normalized()
+    pub fn from_list(list: &[Effects]) -> Effects {
+        list.iter()
+            .fold(Effects::empty(), |set, &e| set | e)
+            .normalized()
     }
 
-    /// Whether `effect` is on.
-    pub const fn has(self, effect: Effect) -> bool {
-        match effect {
-            Effect::Outline => self.outline,
-            Effect::Halftone => self.halftone,
-            Effect::SoftLight => self.soft_light,
-            Effect::Emission => self.emission,
-            Effect::Ramp => self.ramp,
-            Effect::Gamma => self.gamma,
-        }
-    }
-
-    /// The effects that are on, in key order.
-    pub fn list(self) -> Vec<Effect> {
-        Effect::ALL.into_iter().filter(|&e| self.has(e)).collect()
+    /// The effects that are on, each on its own, in key order.
+    pub fn list(self) -> Vec<Effects> {
+        Effects::EACH
+            .into_iter()
+            .filter(|&e| self.contains(e))
+            .collect()
     }
 
     /// The same set with `effect` off.
-    pub fn without(self, effect: Effect) -> Effects {
-        let mut e = self;
-        match effect {
-            Effect::Outline => e.outline = false,
-            Effect::Halftone => e.halftone = false,
-            Effect::SoftLight => e.soft_light = false,
-            Effect::Emission => e.emission = false,
-            Effect::Ramp => e.ramp = false,
-            Effect::Gamma => e.gamma = false,
-        }
-        e.normalized()
+    pub fn without(self, effect: Effects) -> Effects {
+        self.difference(effect).normalized()
     }
 
     /// The halftone and the ramp only shape the shading layer, which only soft light
     /// shows: without soft light they are off too.
     pub fn normalized(self) -> Effects {
-        Effects {
-            halftone: self.halftone && self.soft_light,
-            ramp: self.ramp && self.soft_light,
-            ..self
+        if self.contains(Effects::SOFT_LIGHT) {
+            self
+        } else {
+            self.difference(Effects::HALFTONE | Effects::RAMP)
         }
     }
 
     /// The variant key: the effects that are on, joined by `-` (`none` when none is).
     pub fn key(self) -> String {
-        let names: Vec<&str> = self.list().into_iter().map(Effect::name).collect();
+        let names: Vec<&str> = self.list().into_iter().filter_map(Effects::name).collect();
         if names.is_empty() {
             "none".to_owned()
         } else {
@@ -197,15 +150,15 @@ impl Effects {
         let halftone = material.ht_cutoff <= material.ht_scale;
         let ramp_is_neutral =
             (0..ramp.height()).all(|y| (0..ramp.width()).all(|x| ramp.texel(x, y).x == 1.0));
-        Effects {
-            outline: material.outline_max_offset > 0.0,
-            halftone,
-            soft_light: halftone || !ramp_is_neutral,
-            emission: material.emission_intensity != 0.0 && !is_black(emission),
-            ramp: true,
-            gamma: true,
-        }
-        .normalized()
+        let mut effects = Effects::RAMP | Effects::GAMMA;
+        effects.set(Effects::OUTLINE, material.outline_max_offset > 0.0);
+        effects.set(Effects::HALFTONE, halftone);
+        effects.set(Effects::SOFT_LIGHT, halftone || !ramp_is_neutral);
+        effects.set(
+            Effects::EMISSION,
+            material.emission_intensity != 0.0 && !is_black(emission),
+        );
+        effects.normalized()
     }
 }
 
@@ -235,8 +188,8 @@ impl FromStr for Effects {
         }
         let list = s
             .split('-')
-            .map(str::parse)
-            .collect::<Result<Vec<Effect>, _>>()?;
+            .map(Effects::named)
+            .collect::<Result<Vec<Effects>, _>>()?;
         Ok(Effects::from_list(&list))
     }
 }
@@ -251,10 +204,10 @@ mod tests {
             Effects::ALL.key(),
             "outline-halftone-softlight-emission-ramp-gamma"
         );
-        for effect in Effect::ALL {
+        for effect in Effects::EACH {
             let set = Effects::ALL.without(effect);
             assert_eq!(set.key().parse::<Effects>().unwrap(), set);
-            assert!(!set.has(effect));
+            assert!(!set.contains(effect));
         }
         assert_eq!(Effects::from_list(&[]).key(), "none");
         assert!("outline-glow"
@@ -265,7 +218,16 @@ mod tests {
 
     #[test]
     fn without_soft_light_the_shading_layer_effects_are_off() {
-        let set = Effects::ALL.without(Effect::SoftLight);
-        assert!(!set.halftone && !set.ramp && set.emission && set.outline);
+        let set = Effects::ALL.without(Effects::SOFT_LIGHT);
+        assert_eq!(set, Effects::OUTLINE | Effects::EMISSION | Effects::GAMMA);
+    }
+
+    #[test]
+    fn sets_order_as_their_keys_list_the_effects() {
+        // The order the variants of a scene come in: by outline, then halftone, ...
+        assert!(Effects::OUTLINE > (Effects::ALL - Effects::OUTLINE));
+        assert!(Effects::ALL.without(Effects::GAMMA) < Effects::ALL);
+        assert_eq!(Effects::HALFTONE.name(), Some("halftone"));
+        assert_eq!((Effects::HALFTONE | Effects::RAMP).name(), None);
     }
 }

@@ -173,7 +173,7 @@ pub fn program_with(
 ) -> Result<Vec<PassModule>, ProgramError> {
     let bindings = interface::binding_setup_with(numerics.ramp_sampler_state());
     let mut passes = Vec::new();
-    if effects.outline {
+    if effects.contains(Effects::OUTLINE) {
         let (outline, outline_paths) = build_outline().map_err(|source| ProgramError::Pass {
             pass: "outline",
             source,

@@ -65,9 +65,9 @@ pub fn toon_fs(
     #[sampler(binding = 7)] ramp_sampler: &Sampler,
 ) -> Vec4 {
     let diffuse = sample(diffuse_map, linear_sampler, v.uv).xyz();
-    let shaded = if effects.soft_light {
+    let shaded = if effects.contains(Effects::SOFT_LIGHT) {
         let n_dot_l = saturate_stable(dot(normalize(v.normal), normalize(scene.light_direction)));
-        let lbtn = if effects.ramp {
+        let lbtn = if effects.contains(Effects::RAMP) {
             let ramp = if numerics.forms == Forms::Paper {
                 paper::ramp_sample(light_ramp, ramp_sampler, n_dot_l)
             } else {
@@ -77,7 +77,7 @@ pub fn toon_fs(
         } else {
             n_dot_l * 0.5
         };
-        let ht_color = if effects.halftone {
+        let ht_color = if effects.contains(Effects::HALFTONE) {
             let cam_dist = length_stable(v.world_position - scene.camera_position);
             let ht_alpha_fade = if numerics.forms == Forms::Paper {
                 paper::camera_fade(cam_dist, material.min_fade, material.max_fade)
@@ -156,13 +156,13 @@ pub fn toon_fs(
     } else {
         diffuse
     };
-    let result = if effects.emission {
+    let result = if effects.contains(Effects::EMISSION) {
         let emission = sample(emission_map, linear_sampler, v.uv).xyz();
         shaded + diffuse * emission * material.emission_intensity
     } else {
         shaded
     };
-    let color = if effects.gamma {
+    let color = if effects.contains(Effects::GAMMA) {
         if numerics.forms == Forms::Paper {
             paper::gamma_convert(result)
         } else if numerics.gamma == GammaCurve::Pow22 {
@@ -181,7 +181,6 @@ pub fn toon_fs(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::program::effects::Effect;
     use crate::program::numerics::RampFilter;
     use crate::test_rng::Xorshift64;
 
@@ -238,8 +237,10 @@ mod tests {
             }
         };
         let mut checked = 0;
-        for effects in (0..1 << Effect::ALL.len()).map(|mask: u32| {
-            let on: Vec<Effect> = (Effect::ALL.iter().enumerate())
+        // Every subset of the effects, in the order of their masks over `Effects::EACH`
+        // (the random quads are drawn in this order).
+        for effects in (0..1u32 << Effects::EACH.len()).map(|mask| {
+            let on: Vec<Effects> = (Effects::EACH.iter().enumerate())
                 .filter(|(i, _)| mask & 1 << i != 0)
                 .map(|(_, &e)| e)
                 .collect();

@@ -15,7 +15,7 @@ use super::textures::{load_image, StripeAxis, TextureSpec, MAX_TEXTURE_SIDE};
 use super::{Camera, Location, Maps, Object, Scene, SceneError};
 use crate::dsl::{ColorSpace, Texture2d};
 use crate::mesh::{generate, gltf, MeshError};
-use crate::program::effects::{Effect, Effects};
+use crate::program::effects::Effects;
 use crate::program::interface::Material;
 
 /// Largest output side, in pixels.
@@ -481,7 +481,7 @@ impl Cx<'_> {
             Some(list) => {
                 let mut effects = Vec::new();
                 for name in list.get_ref() {
-                    match name.get_ref().parse::<Effect>() {
+                    match Effects::named(name.get_ref()) {
                         Ok(effect) => effects.push(effect),
                         Err(why) => {
                             return self.fail(&name.span(), &format!("{key}.material.effects"), why)

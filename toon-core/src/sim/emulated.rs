@@ -34,25 +34,12 @@ thread_local! {
 pub(crate) const KEYS: usize = 32;
 
 fn key(effects: Effects) -> usize {
-    let e = effects.normalized();
-    [e.halftone, e.soft_light, e.emission, e.ramp, e.gamma]
-        .iter()
-        .enumerate()
-        .fold(0, |k, (i, &on)| k | (usize::from(on) << i))
+    usize::from(effects.normalized().difference(Effects::OUTLINE).bits())
 }
 
 /// The feature set of a key (normalized, so several keys give the same set).
 pub(crate) fn effects_of(key: usize) -> Effects {
-    let on = |i: usize| key & (1 << i) != 0;
-    Effects {
-        outline: false,
-        halftone: on(0),
-        soft_light: on(1),
-        emission: on(2),
-        ramp: on(3),
-        gamma: on(4),
-    }
-    .normalized()
+    Effects::from_bits_truncate(key as u8).normalized()
 }
 
 /// `toon_fs`'s stage input of a quad as an emulator argument: `ToonVaryings` in member

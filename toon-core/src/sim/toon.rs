@@ -330,7 +330,7 @@ where
         .iter()
         .flat_map(|object| {
             // No outline pass at all for a material without an outline.
-            let outline = options.outline && object.effects.outline;
+            let outline = options.outline && object.effects.contains(Effects::OUTLINE);
             outline
                 .then_some((object, Pass::Outline))
                 .into_iter()
@@ -712,7 +712,7 @@ mod tests {
         // The halftone is off: its dots are fixed to the screen, not to the surfaces.
         let mut plain = Scene::default_scene().with_resolution(160, 90).unwrap();
         for object in &mut plain.objects {
-            object.effects.halftone = false;
+            object.effects.remove(Effects::HALFTONE);
         }
         let mut shifted = plain.clone();
         shifted.camera.jitter = glam::Vec2::new(2.0, 2.0);

@@ -372,7 +372,7 @@ impl GpuRenderer {
                         self.pipelines
                             .outline
                             .as_ref()
-                            .filter(|_| object.effects.outline),
+                            .filter(|_| object.effects.contains(Effects::OUTLINE)),
                         self.pipelines
                             .toon
                             .as_ref()

@@ -21,10 +21,7 @@ fn wgsl_of(module: &Module, capabilities: Capabilities) -> String {
 
 #[test]
 fn demoted_toon_fs_validates_with_f16_and_round_trips_through_wgsl_and_spirv() {
-    for effects in [
-        Effects::ALL,
-        Effects::ALL.without(crate::program::effects::Effect::Halftone),
-    ] {
+    for effects in [Effects::ALL, Effects::ALL.without(Effects::HALFTONE)] {
         let module = toon_fs::try_module_for(effects, Default::default()).unwrap();
         let demoted = demote_f16(&module, "toon_fs").unwrap();
         assert_eq!(demoted.function, "toon_fs");

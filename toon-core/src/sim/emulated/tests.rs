@@ -148,7 +148,8 @@ fn f32_emulation_of_toon_fs_matches_the_quad_twin_for_every_feature_set() {
         let fragment = |cx: &ToonContext<'_>, v: ToonVaryingsLanes| -> Vec4x4 {
             let want = toon_fragment(cx, v);
             let got = emulated.shade(cx, v);
-            let exact = !effects.halftone || trig_agrees(cx.material.ht_pattern_angle);
+            let exact =
+                !effects.contains(Effects::HALFTONE) || trig_agrees(cx.material.ht_pattern_angle);
             let mut s = stats.lock().unwrap();
             for l in 0..4 {
                 let (a, b) = (want.lane(l), got.lane(l));
@@ -171,13 +172,13 @@ fn f32_emulation_of_toon_fs_matches_the_quad_twin_for_every_feature_set() {
         let s = stats.into_inner().unwrap();
         assert!(s.lanes > 15_000, "{effects}: only {} lanes shaded", s.lanes);
         // Bit for bit but for gamma's `pow`, the last operation (≤ 1 ULP, see above).
-        let allowed = u32::from(effects.gamma);
+        let allowed = u32::from(effects.contains(Effects::GAMMA));
         assert!(
             s.exact_max_ulps <= allowed,
             "{effects}: {} ULP apart where at most {allowed} is expected: {s:?}",
             s.exact_max_ulps
         );
-        if effects.halftone {
+        if effects.contains(Effects::HALFTONE) {
             assert!(
                 s.trig_lanes > 1000 && s.exact_lanes > 1000,
                 "{effects}: {s:?}"
@@ -774,11 +775,7 @@ fn f64_and_f32_differ_by_binary32_rounding() {
     // halftone edge amplifies them, and in 8 bits on nearly every lane.
     let reference = emulated_toon_fragment(Precision::F64).unwrap();
     let single = emulated_toon_fragment(Precision::F32).unwrap();
-    let scene = scene_for(
-        Effects::ALL.without(crate::program::effects::Effect::Halftone),
-        256,
-        144,
-    );
+    let scene = scene_for(Effects::ALL.without(Effects::HALFTONE), 256, 144);
     let worst = Mutex::new((0.0f64, 0usize, 0usize));
     let fragment = |cx: &ToonContext<'_>, v: ToonVaryingsLanes| {
         let a = reference.shade_f64(cx, v).unwrap();
@@ -1152,10 +1149,9 @@ fn a_variant_with_cut_down_uniform_blocks_reads_its_repacked_bytes() {
     // `program_for` cuts the blocks to the members the passes read; the host repacks
     // the full bytes (`prune::Repack`), and the emulator reads the cut layout's offsets.
     use crate::ir::prune::Repack;
-    use crate::program::effects::Effect;
     let effects = Effects::ALL
-        .without(Effect::Outline)
-        .without(Effect::Emission);
+        .without(Effects::OUTLINE)
+        .without(Effects::EMISSION);
     let passes = crate::program::program_for(effects, "test").unwrap();
     let cut = &passes.iter().find(|p| p.name == "toon").unwrap().module;
     let full = crate::program::toon_module_for(effects).unwrap();
