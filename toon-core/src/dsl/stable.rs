@@ -105,7 +105,11 @@ pub fn length_stable(v: Vec3) -> f32 {
     // subnormal `m`.
     let m = max(max(abs(v.x), abs(v.y)), abs(v.z));
     let scale = select(1.0, m, m > 0.0);
-    sanitize(m * length(v / scale), 0.0, MAX_FINITE, MAX_FINITE)
+    // `m` and the length are at least +0 or NaN, so the product is too: one ordered
+    // comparison keeps it where it is finite and gives `f32::MAX` for +Inf and NaN
+    // (what `sanitize(r, 0, MAX_FINITE, MAX_FINITE)` gives, in two instructions).
+    let r = m * length(v / scale);
+    select(MAX_FINITE, r, r < MAX_FINITE)
 }
 
 /// `normalize(v)` that is the zero vector where the direction is undefined: for the
