@@ -1,7 +1,7 @@
 //! The shading intrinsics on the CPU, with WGSL's definitions.
 //!
 //! Each intrinsic is one generic function that takes any mix of uniform and lane values
-//! of one family (`f32`/[`F32x4`](super::lanes::F32x4), `Vec3`/[`Vec3x4`](super::lanes::Vec3x4), ...), broadcasting a scalar operand
+//! of one family (`f32`/[`F32x4`], `Vec3`/[`Vec3x4`](super::lanes::Vec3x4), ...), broadcasting a scalar operand
 //! where the other is a vector (`clamp(v, 0.0, 1.0)`, `mix(a, b, t)`); the result is
 //! lanes if any argument is. So the scalar function and its `quad` twin call the same
 //! code, and `min(x, 0.5)` infers its literal as `f32` whether `x` is `f32` or lanes.
@@ -13,7 +13,7 @@
 //! IEEE 754 requires it; GPUs are allowed larger errors (see DESIGN.md, "Semantics and
 //! tolerances"), so compare CPU and GPU results with per-function tolerances. `exp2`,
 //! `log2` and `pow` are the exception: they are polynomials within the GPU's bounds
-//! ([`exp_log`]), as the GPU's own are. The roundings ([`rounding`]) avoid libm calls so
+//! (`exp_log`), as the GPU's own are. The roundings (`rounding`) avoid libm calls so
 //! that lane forms vectorize.
 
 mod exp_log;
@@ -53,7 +53,7 @@ pub trait Components: Copy {
 
 /// The float types of the DSL: `f32`, `Vec2`..`Vec4` and their lanes.
 pub trait Float: Components<Elem = f32> {
-    /// The scalar of the same uniformity: `f32` for uniform values, [`F32x4`](super::lanes::F32x4) for lanes
+    /// The scalar of the same uniformity: `f32` for uniform values, [`F32x4`] for lanes
     /// (what `dot` and `length` return).
     type Scalar: Float<Scalar = Self::Scalar>;
     /// `s` in every component.
@@ -729,7 +729,7 @@ where
 /// clamp turns into 0), reversed edges give the mirrored curve. Neither is guarded, so
 /// their results stay visible: WGSL computes the formula at run time (and refuses
 /// constant edges with `low >= high`), GLSL, SPIR-V and MSL leave `low >= high`
-/// undefined. [`smoothstep_stable`](crate::dsl::stable::smoothstep_stable) is defined
+/// undefined. [`smoothstep_stable()`](crate::dsl::stable::smoothstep_stable()) is defined
 /// for both on every target.
 #[inline]
 #[allow(
@@ -772,7 +772,7 @@ where
 
 // ---- geometry -----------------------------------------------------------------------
 
-/// `sqrt(dot(e, e))`; for a scalar `abs(e)`; lanes give [`F32x4`](super::lanes::F32x4).
+/// `sqrt(dot(e, e))`; for a scalar `abs(e)`; lanes give [`F32x4`].
 #[inline]
 pub fn length<T: Float>(e: T) -> T::Scalar {
     e.length()
@@ -788,7 +788,7 @@ where
     a.zip(b, |a, b| a - b).length()
 }
 
-/// `a.x * b.x + a.y * b.y + ...`, summed in component order; lanes give [`F32x4`](super::lanes::F32x4).
+/// `a.x * b.x + a.y * b.y + ...`, summed in component order; lanes give [`F32x4`].
 #[inline]
 pub fn dot<A: Join<B>, B>(a: A, b: B) -> <A::Out as Float>::Scalar
 where
@@ -951,7 +951,7 @@ pub fn fwidth_coarse<T: Float>(e: T) -> T {
 
 // ---- constructors -------------------------------------------------------------------
 
-/// A 2-vector from components that are each `f32` or [`F32x4`](super::lanes::F32x4): `Vec2`, or [`Vec2x4`](super::lanes::Vec2x4)
+/// A 2-vector from components that are each `f32` or [`F32x4`]: `Vec2`, or [`Vec2x4`](super::lanes::Vec2x4)
 /// if any component is lanes.
 #[inline]
 pub fn vec2<A: Join<B>, B>(x: A, y: B) -> <A::Out as FloatScalar>::V2
@@ -962,7 +962,7 @@ where
     FloatScalar::vec2(x, y)
 }
 
-/// A 3-vector from components that are each `f32` or [`F32x4`](super::lanes::F32x4): `Vec3`, or [`Vec3x4`](super::lanes::Vec3x4)
+/// A 3-vector from components that are each `f32` or [`F32x4`]: `Vec3`, or [`Vec3x4`](super::lanes::Vec3x4)
 /// if any component is lanes.
 #[inline]
 pub fn vec3<A: Join3<B, C>, B, C>(x: A, y: B, z: C) -> <A::Out as FloatScalar>::V3
@@ -973,7 +973,7 @@ where
     FloatScalar::vec3(x, y, z)
 }
 
-/// A 4-vector from components that are each `f32` or [`F32x4`](super::lanes::F32x4): `Vec4`, or [`Vec4x4`](super::lanes::Vec4x4)
+/// A 4-vector from components that are each `f32` or [`F32x4`]: `Vec4`, or [`Vec4x4`](super::lanes::Vec4x4)
 /// if any component is lanes.
 #[inline]
 pub fn vec4<A: Join4<B, C, D>, B, C, D>(x: A, y: B, z: C, w: D) -> <A::Out as FloatScalar>::V4
@@ -984,19 +984,19 @@ where
     FloatScalar::vec4(x, y, z, w)
 }
 
-/// `s` in both components: `Vec2` for `f32`, [`Vec2x4`](super::lanes::Vec2x4) for [`F32x4`](super::lanes::F32x4).
+/// `s` in both components: `Vec2` for `f32`, [`Vec2x4`](super::lanes::Vec2x4) for [`F32x4`].
 #[inline]
 pub fn vec2_splat<S: FloatScalar>(s: S) -> S::V2 {
     S::V2::from_scalar(s)
 }
 
-/// `s` in all three components: `Vec3` for `f32`, [`Vec3x4`](super::lanes::Vec3x4) for [`F32x4`](super::lanes::F32x4).
+/// `s` in all three components: `Vec3` for `f32`, [`Vec3x4`](super::lanes::Vec3x4) for [`F32x4`].
 #[inline]
 pub fn vec3_splat<S: FloatScalar>(s: S) -> S::V3 {
     S::V3::from_scalar(s)
 }
 
-/// `s` in all four components: `Vec4` for `f32`, [`Vec4x4`](super::lanes::Vec4x4) for [`F32x4`](super::lanes::F32x4).
+/// `s` in all four components: `Vec4` for `f32`, [`Vec4x4`](super::lanes::Vec4x4) for [`F32x4`].
 #[inline]
 pub fn vec4_splat<S: FloatScalar>(s: S) -> S::V4 {
     S::V4::from_scalar(s)

@@ -45,7 +45,7 @@ pub const GENERATOR: &str = concat!("toon ", env!("CARGO_PKG_VERSION"));
 /// fragment entry point.
 #[derive(Debug, Clone, Default)]
 pub struct PassModule {
-    /// The pass name ("toon", "outline", or with a variant key, "toon.<key>"); it names
+    /// The pass name (`toon`, `outline`, or with a variant key, `toon.<key>`); it names
     /// the files, so it must be a plain file-name stem (letters, digits, `_`, `-`, and
     /// single `.`s inside).
     pub name: String,
