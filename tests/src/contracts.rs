@@ -2,7 +2,9 @@
 //! one member of a material by name.
 
 use toon_core::dsl::{Vec3, Vec4};
+use toon_core::ir::ShaderStruct;
 use toon_core::program::interface::Material;
+use toon_core::scene::Scene;
 
 /// The values every member is sent: the hard cases of `docs/numerics.md`.
 pub const HARD: [f32; 7] = [
@@ -35,4 +37,22 @@ pub fn with_member(material: Material, name: &str, x: f32) -> Material {
         other => panic!("a member this test does not know: {other}"),
     }
     m
+}
+
+/// The default scene at 160x90 once per material member and hard value, with that
+/// member of every object's material set to the value: `(member, value, scene)`.
+pub fn hard_scenes() -> impl Iterator<Item = (&'static str, f32, Scene)> {
+    let base = Scene::default_scene()
+        .with_resolution(160, 90)
+        .expect("resolution");
+    Material::MEMBERS.iter().flat_map(move |member| {
+        let base = base.clone();
+        HARD.into_iter().map(move |x| {
+            let mut scene = base.clone();
+            for object in &mut scene.objects {
+                object.material = with_member(object.material, member.name, x);
+            }
+            (member.name, x, scene)
+        })
+    })
 }

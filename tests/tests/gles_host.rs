@@ -21,11 +21,9 @@ use toon_core::export::Interface;
 use toon_core::export::{
     emit_with, write_files, EmitOptions, GlslFlavor, GlslOptions, Precision, Target,
 };
-use toon_core::ir::ShaderStruct;
-use toon_core::program::interface::Material;
 use toon_core::scene::Scene;
 use toon_tests::compare::Agreement;
-use toon_tests::contracts::{with_member, HARD};
+use toon_tests::contracts::hard_scenes;
 
 use toon_tests::scenes::{render_cpu, test_scenes};
 use toon_wgpu::gpu::device::REQUIRE_GPU_VAR;
@@ -161,25 +159,16 @@ fn hard_member_values_kept_by_the_manifest_draw_what_the_cpu_draws() {
     let Some(host) = skip_without_gles(Host::new(&dir)).unwrap_or_else(|e| panic!("{e}")) else {
         return;
     };
-    let base = Scene::default_scene()
-        .with_resolution(160, 90)
-        .expect("resolution");
     let mut failures = Vec::new();
-    for member in Material::MEMBERS {
-        for x in HARD {
-            let mut scene = base.clone();
-            for object in &mut scene.objects {
-                object.material = with_member(object.material, member.name, x);
-            }
-            let cpu = render_cpu(&scene);
-            let gles = host
-                .render(&scene, &RenderOptions { outline: true })
-                .unwrap_or_else(|e| panic!("{} = {x}: {e}", member.name));
-            // The tolerances of every CPU-against-GPU test (tests/src/compare.rs).
-            let a = Agreement::of(&cpu, &gles);
-            if !a.passes() {
-                failures.push(format!("{} = {x}: {a}", member.name));
-            }
+    for (member, x, scene) in hard_scenes() {
+        let cpu = render_cpu(&scene);
+        let gles = host
+            .render(&scene, &RenderOptions { outline: true })
+            .unwrap_or_else(|e| panic!("{member} = {x}: {e}"));
+        // The tolerances of every CPU-against-GPU test (tests/src/compare.rs).
+        let a = Agreement::of(&cpu, &gles);
+        if !a.passes() {
+            failures.push(format!("{member} = {x}: {a}"));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

@@ -8,10 +8,9 @@
 use toon_core::export::interface::MemberContract;
 use toon_core::ir::{ShaderStruct, ShaderType, UniformBlock};
 use toon_core::program::interface::{Material, SceneUniforms};
-use toon_core::scene::Scene;
 use toon_core::sim::{self, SimOptions};
 use toon_tests::compare::Agreement;
-use toon_tests::contracts::{with_member, HARD};
+use toon_tests::contracts::{hard_scenes, with_member, HARD};
 use toon_wgpu::gpu::test_gpu;
 use toon_wgpu::render::{GpuRenderer, RenderOptions};
 
@@ -68,45 +67,31 @@ fn every_member_declares_a_range_and_to_bytes_keeps_it() {
 
 #[test]
 fn hard_member_values_draw_a_finite_frame_that_the_gpu_agrees_with() {
-    let base = Scene::default_scene()
-        .with_resolution(160, 90)
-        .expect("resolution");
     let gpu = test_gpu();
     let renderer = gpu.as_ref().map(|g| GpuRenderer::new(g).expect("renderer"));
     let mut failures = Vec::new();
-    for member in Material::MEMBERS {
-        for x in HARD {
-            let mut scene = base.clone();
-            for object in &mut scene.objects {
-                object.material = with_member(object.material, member.name, x);
-            }
-            let linear =
-                sim::render_linear_with(&scene, &SimOptions::default(), &sim::toon_fragment)
-                    .expect("the simulator draws the scene");
-            let bad = linear
-                .iter()
-                .flat_map(|c| c.to_array())
-                .filter(|c| !(0.0..=1.0).contains(c))
-                .count();
-            if bad > 0 {
-                failures.push(format!(
-                    "{} = {x}: {bad} channels of the CPU frame are NaN or outside [0, 1]",
-                    member.name
-                ));
-            }
-            if let Some(renderer) = &renderer {
-                let cpu = sim::render(&scene, &SimOptions::default()).expect("cpu");
-                let frame = renderer
-                    .render(&scene, &RenderOptions { outline: true })
-                    .expect("gpu");
-                let agreement = Agreement::of(&cpu, &frame.image);
-                // The renderer's tolerances and their sources: toon_tests::compare.
-                if !agreement.passes() {
-                    failures.push(format!(
-                        "{} = {x}: GPU against CPU {agreement}",
-                        member.name
-                    ));
-                }
+    for (member, x, scene) in hard_scenes() {
+        let linear = sim::render_linear_with(&scene, &SimOptions::default(), &sim::toon_fragment)
+            .expect("the simulator draws the scene");
+        let bad = linear
+            .iter()
+            .flat_map(|c| c.to_array())
+            .filter(|c| !(0.0..=1.0).contains(c))
+            .count();
+        if bad > 0 {
+            failures.push(format!(
+                "{member} = {x}: {bad} channels of the CPU frame are NaN or outside [0, 1]"
+            ));
+        }
+        if let Some(renderer) = &renderer {
+            let cpu = sim::render(&scene, &SimOptions::default()).expect("cpu");
+            let frame = renderer
+                .render(&scene, &RenderOptions { outline: true })
+                .expect("gpu");
+            let agreement = Agreement::of(&cpu, &frame.image);
+            // The renderer's tolerances and their sources: toon_tests::compare.
+            if !agreement.passes() {
+                failures.push(format!("{member} = {x}: GPU against CPU {agreement}"));
             }
         }
     }

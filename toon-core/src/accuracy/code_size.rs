@@ -16,46 +16,9 @@ use crate::program::numerics::Numerics;
 
 use super::{Arithmetic, Variant};
 
-/// `OpFunction`'s opcode.
-const OP_FUNCTION: u32 = 54;
-
-/// The words of a SPIR-V binary (little-endian, as [`Target::Spirv`] files are), its
-/// five-word header checked.
-fn words(bytes: &[u8]) -> Result<Vec<u32>, String> {
-    if !bytes.len().is_multiple_of(4) || bytes.len() < 20 {
-        return Err("not a SPIR-V binary (its length is not a whole number of words)".to_owned());
-    }
-    let words: Vec<u32> = bytes
-        .chunks_exact(4)
-        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-        .collect();
-    if words[0] != 0x0723_0203 {
-        return Err("not a SPIR-V binary (no magic number)".to_owned());
-    }
-    Ok(words)
-}
-
-/// The number of instructions inside the functions of a SPIR-V binary: from the first
-/// `OpFunction` to the end (0 for a module without functions). Each instruction's first
-/// word holds its length in words in its high 16 bits and its opcode in the low 16.
-/// The error says what is malformed.
-pub fn function_instruction_count(bytes: &[u8]) -> Result<usize, String> {
-    let words = words(bytes)?;
-    let (mut at, mut count, mut inside) = (5, 0, false);
-    while at < words.len() {
-        let length = (words[at] >> 16) as usize;
-        if length == 0 {
-            return Err(format!("a SPIR-V instruction of length 0 at word {at}"));
-        }
-        inside |= words[at] & 0xffff == OP_FUNCTION;
-        count += usize::from(inside);
-        at += length;
-    }
-    if at != words.len() {
-        return Err("the last SPIR-V instruction runs past the end".to_owned());
-    }
-    Ok(count)
-}
+/// The number of instructions inside the functions of a SPIR-V binary (from the first
+/// `OpFunction` on): [`crate::export::spirv_function_instruction_count`].
+pub use crate::export::spirv_function_instruction_count as function_instruction_count;
 
 /// The instructions inside functions ([`function_instruction_count`]) of `spirv` after
 /// `spirv-opt -O` ([`crate::export::optimize_spirv`]).
@@ -142,7 +105,7 @@ mod tests {
         let body = [
             2 << 16 | 17,
             1,
-            5 << 16 | OP_FUNCTION,
+            5 << 16 | 54, // OpFunction
             1,
             2,
             0,

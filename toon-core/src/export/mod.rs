@@ -378,11 +378,14 @@ fn check(pass: &PassModule) -> Result<CheckedPass<'_>, ExportError> {
     }
 }
 
-/// The number of instructions in a SPIR-V binary (little-endian words, as
-/// [`Target::Spirv`] files are): after the five-word header, each instruction's first
-/// word holds its length in words in its high 16 bits. A size measure of shader code,
-/// e.g. after `spirv-opt -O`.
-pub fn spirv_instruction_count(bytes: &[u8]) -> Result<usize, String> {
+/// `OpFunction`'s opcode.
+const OP_FUNCTION: u16 = 54;
+
+/// The opcode of each instruction of a SPIR-V binary (little-endian words, as
+/// [`Target::Spirv`] files are), after its five-word header: each instruction's first
+/// word holds its length in words in its high 16 bits and its opcode in the low 16. The
+/// error says what is malformed.
+fn spirv_opcodes(bytes: &[u8]) -> Result<Vec<u16>, String> {
     if !bytes.len().is_multiple_of(4) || bytes.len() < 20 {
         return Err("not a SPIR-V binary (its length is not a whole number of words)".to_owned());
     }
@@ -394,19 +397,37 @@ pub fn spirv_instruction_count(bytes: &[u8]) -> Result<usize, String> {
         return Err("not a SPIR-V binary (no magic number)".to_owned());
     }
     let mut at = 5;
-    let mut count = 0;
+    let mut opcodes = Vec::new();
     while at < words.len() {
         let length = (words[at] >> 16) as usize;
         if length == 0 {
             return Err(format!("a SPIR-V instruction of length 0 at word {at}"));
         }
+        opcodes.push((words[at] & 0xffff) as u16);
         at += length;
-        count += 1;
     }
     if at != words.len() {
         return Err("the last SPIR-V instruction runs past the end".to_owned());
     }
-    Ok(count)
+    Ok(opcodes)
+}
+
+/// The number of instructions in a SPIR-V binary (as [`Target::Spirv`] files are):
+/// a size measure of shader code, e.g. after `spirv-opt -O`. The error says what is
+/// malformed.
+pub fn spirv_instruction_count(bytes: &[u8]) -> Result<usize, String> {
+    spirv_opcodes(bytes).map(|opcodes| opcodes.len())
+}
+
+/// The number of instructions inside the functions of a SPIR-V binary: from the first
+/// `OpFunction` to the end (0 for a module without functions), leaving out the
+/// declarations before it. The error says what is malformed.
+pub fn spirv_function_instruction_count(bytes: &[u8]) -> Result<usize, String> {
+    let opcodes = spirv_opcodes(bytes)?;
+    Ok(opcodes
+        .iter()
+        .position(|&op| op == OP_FUNCTION)
+        .map_or(0, |first| opcodes.len() - first))
 }
 
 /// `spirv` after `spirv-opt -O` (SPIRV-Tools, which must be on the `PATH`), working in

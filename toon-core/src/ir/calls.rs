@@ -69,7 +69,6 @@ pub fn highp_functions(module: &Module) -> Vec<String> {
         .into_iter()
         .filter_map(|h| module.functions[h].name.clone())
         .collect();
-    names.dedup();
     names.sort_unstable();
     names.dedup();
     names

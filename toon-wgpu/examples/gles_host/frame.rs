@@ -147,6 +147,7 @@ unsafe fn draw_into(
         gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
         check_error(gl, "clearing the target")?;
 
+        let blocks: Vec<&Block> = toon.blocks.iter().chain(&outline.blocks).collect();
         for object in &scene.objects {
             // Each map is uploaded in the format of its own encoding; the shaders must
             // expect that encoding, or sampling would decode it wrongly.
@@ -160,7 +161,6 @@ unsafe fn draw_into(
                     )));
                 }
             }
-            let blocks: Vec<&Block> = toon.blocks.iter().chain(&outline.blocks).collect();
             let Some(uploaded) = ObjectGl::upload(gl, scene, object, &blocks)? else {
                 continue;
             };
