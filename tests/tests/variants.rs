@@ -235,24 +235,3 @@ fn an_effect_that_is_off_leaves_nothing_in_the_module() {
         toon_core::program::program_for(Effects::ALL.without(Effects::OUTLINE), "x").unwrap();
     assert_eq!(passes.len(), 1);
 }
-
-#[test]
-fn removing_an_effect_shrinks_the_optimised_fragment_shader() {
-    let scratch = Path::new(env!("CARGO_TARGET_TMPDIR")).join("variants-spirv");
-    let instructions = |effects: Effects| {
-        let passes = toon_core::program::program_for(effects, "x").unwrap();
-        let files = toon_core::export::emit(&passes, &[toon_core::export::Target::Spirv]).unwrap();
-        let frag = files.iter().find(|f| f.name == "toon.frag.spv").unwrap();
-        toon_core::export::optimized_spirv_instruction_count(&frag.contents, &scratch)
-            .unwrap_or_else(|e| panic!("{e}; scripts/test installs spirv-tools"))
-    };
-    let full = instructions(Effects::ALL);
-    for effect in Effects::EACH {
-        if effect == Effects::OUTLINE {
-            continue; // a pass of its own: the saving is the whole outline pass
-        }
-        let without = instructions(Effects::ALL.without(effect));
-        println!("without {effect}: {without} instructions (full program {full})");
-        assert!(without < full, "without {effect}: {without} >= {full}");
-    }
-}

@@ -1,13 +1,6 @@
-//! What a variant costs in shader code: the SPIR-V instructions of the toon pass's
-//! fragment stage after `spirv-opt -O`, counted inside functions.
-//!
-//! The count is the instructions from the module's first `OpFunction` to its end, what
-//! `spirv-dis` lists from the first `OpFunction` line on: the code a driver compiles.
-//! The declarations before it (capabilities, names, decorations, types, constants,
-//! global variables) are left out, since the debug names and the interface move them
-//! without changing the code.
-
-use std::path::Path;
+//! What a variant costs in shader code starts from the SPIR-V of the toon pass's
+//! fragment stage as the variant runs it; `toon accuracy` and `toon variants` count its
+//! instructions after `spirv-opt -O`.
 
 use crate::export::{self, Target};
 use crate::ir::demote_f16::{demote_f16, CAPABILITIES};
@@ -15,16 +8,6 @@ use crate::program::effects::Effects;
 use crate::program::numerics::Numerics;
 
 use super::{Arithmetic, Variant};
-
-/// The number of instructions inside the functions of a SPIR-V binary (from the first
-/// `OpFunction` on): [`crate::export::spirv_function_instruction_count`].
-pub use crate::export::spirv_function_instruction_count as function_instruction_count;
-
-/// The instructions inside functions ([`function_instruction_count`]) of `spirv` after
-/// `spirv-opt -O` ([`crate::export::optimize_spirv`]).
-pub fn optimized_function_instruction_count(spirv: &[u8], scratch: &Path) -> Result<usize, String> {
-    function_instruction_count(&crate::export::optimize_spirv(spirv, scratch)?)
-}
 
 /// The SPIR-V of the toon pass's fragment stage of the full program (every effect on)
 /// as `variant` runs it: for f32, the file `toon emit` writes for the program built with
@@ -59,7 +42,7 @@ fn f16_toon_fragment_spirv(numerics: Numerics) -> Result<Vec<u8>, String> {
     let passes = toon_pass(numerics)?;
     let toon = passes
         .iter()
-        .find(|p| p.name == "toon")
+        .find(|p| p.name == crate::program::TOON_PASS)
         .ok_or_else(|| "the program has no toon pass".to_owned())?;
     let demoted = demote_f16(&toon.module, crate::program::toon::toon_fs::NAME)
         .map_err(|e| format!("could not demote toon_fs to f16: {e}"))?;
@@ -83,51 +66,4 @@ fn f16_toon_fragment_spirv(numerics: Numerics) -> Result<Vec<u8>, String> {
     let words = naga::back::spv::write_vec(&demoted.module, &info, &options, Some(&pipeline))
         .map_err(|e| format!("could not write the f16 SPIR-V: {e}"))?;
     Ok(words.iter().flat_map(|w| w.to_le_bytes()).collect())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A module of `body` words after the header.
-    fn module(body: &[u32]) -> Vec<u8> {
-        [0x0723_0203, 0x0001_0000, 0, 100, 0]
-            .iter()
-            .chain(body)
-            .flat_map(|w| w.to_le_bytes())
-            .collect()
-    }
-
-    #[test]
-    fn only_instructions_from_the_first_op_function_on_are_counted() {
-        // OpCapability Shader (2 words), OpFunction (5), OpLabel (2), OpReturn (1),
-        // OpFunctionEnd (1).
-        let body = [
-            2 << 16 | 17,
-            1,
-            5 << 16 | 54, // OpFunction
-            1,
-            2,
-            0,
-            3,
-            2 << 16 | 248,
-            4,
-            1 << 16 | 253,
-            1 << 16 | 56,
-        ];
-        assert_eq!(function_instruction_count(&module(&body)), Ok(4));
-        assert_eq!(function_instruction_count(&module(&body[..2])), Ok(0));
-        assert!(function_instruction_count(&module(&body[..4])).is_err());
-        assert!(function_instruction_count(&module(&[0])).is_err());
-        assert!(function_instruction_count(&[1, 2, 3]).is_err());
-    }
-
-    #[test]
-    fn the_full_program_has_fewer_instructions_inside_functions_than_in_all() {
-        let default = super::super::variants().remove(0);
-        let spirv = toon_fragment_spirv(&default).unwrap();
-        let inside = function_instruction_count(&spirv).unwrap();
-        let all = export::spirv_instruction_count(&spirv).unwrap();
-        assert!(inside > 100 && inside < all, "{inside} of {all}");
-    }
 }

@@ -7,7 +7,7 @@
 //! anti-aliasing, the display curve or the ramp filter (`program::numerics`, all shader
 //! code or sampler state), the arithmetic precision ([`Arithmetic`]), or the stable
 //! shading functions against the chapter's literal ones. What each costs in shader code
-//! is [`toon_fragment_spirv`] counted by [`optimized_function_instruction_count`].
+//! starts from [`toon_fragment_spirv`], which `toon accuracy` counts after `spirv-opt -O`.
 
 mod code_size;
 mod metrics;
@@ -15,9 +15,7 @@ mod pareto;
 mod reference;
 mod variant;
 
-pub use code_size::{
-    function_instruction_count, optimized_function_instruction_count, toon_fragment_spirv,
-};
+pub use code_size::toon_fragment_spirv;
 pub use metrics::{error_heat_map, ErrorStats, FrameError, HEAT_MAP_FULL_SCALE};
 pub use pareto::pareto_front;
 pub use reference::{

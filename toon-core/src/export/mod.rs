@@ -65,6 +65,13 @@ pub struct PassModule {
     pub host: HostSetup,
 }
 
+impl PassModule {
+    /// The pass's name without its variant key: `toon` for both `toon` and `toon.<key>`.
+    pub fn pass_name(&self) -> &str {
+        self.name.split('.').next().unwrap_or(&self.name)
+    }
+}
+
 /// Choices about how the files are written that the IR leaves open.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct EmitOptions {
@@ -376,91 +383,6 @@ fn check(pass: &PassModule) -> Result<CheckedPass<'_>, ExportError> {
             })
         }
     }
-}
-
-/// `OpFunction`'s opcode.
-const OP_FUNCTION: u16 = 54;
-
-/// The opcode of each instruction of a SPIR-V binary (little-endian words, as
-/// [`Target::Spirv`] files are), after its five-word header: each instruction's first
-/// word holds its length in words in its high 16 bits and its opcode in the low 16. The
-/// error says what is malformed.
-fn spirv_opcodes(bytes: &[u8]) -> Result<Vec<u16>, String> {
-    if !bytes.len().is_multiple_of(4) || bytes.len() < 20 {
-        return Err("not a SPIR-V binary (its length is not a whole number of words)".to_owned());
-    }
-    let words: Vec<u32> = bytes
-        .chunks_exact(4)
-        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-        .collect();
-    if words[0] != 0x0723_0203 {
-        return Err("not a SPIR-V binary (no magic number)".to_owned());
-    }
-    let mut at = 5;
-    let mut opcodes = Vec::new();
-    while at < words.len() {
-        let length = (words[at] >> 16) as usize;
-        if length == 0 {
-            return Err(format!("a SPIR-V instruction of length 0 at word {at}"));
-        }
-        opcodes.push((words[at] & 0xffff) as u16);
-        at += length;
-    }
-    if at != words.len() {
-        return Err("the last SPIR-V instruction runs past the end".to_owned());
-    }
-    Ok(opcodes)
-}
-
-/// The number of instructions in a SPIR-V binary (as [`Target::Spirv`] files are):
-/// a size measure of shader code, e.g. after `spirv-opt -O`. The error says what is
-/// malformed.
-pub fn spirv_instruction_count(bytes: &[u8]) -> Result<usize, String> {
-    spirv_opcodes(bytes).map(|opcodes| opcodes.len())
-}
-
-/// The number of instructions inside the functions of a SPIR-V binary: from the first
-/// `OpFunction` to the end (0 for a module without functions), leaving out the
-/// declarations before it. The error says what is malformed.
-pub fn spirv_function_instruction_count(bytes: &[u8]) -> Result<usize, String> {
-    let opcodes = spirv_opcodes(bytes)?;
-    Ok(opcodes
-        .iter()
-        .position(|&op| op == OP_FUNCTION)
-        .map_or(0, |first| opcodes.len() - first))
-}
-
-/// `spirv` after `spirv-opt -O` (SPIRV-Tools, which must be on the `PATH`), working in
-/// the folder `scratch`. The error says what went wrong, e.g. that `spirv-opt` is not
-/// installed.
-pub fn optimize_spirv(spirv: &[u8], scratch: &Path) -> Result<Vec<u8>, String> {
-    std::fs::create_dir_all(scratch)
-        .map_err(|e| format!("cannot create {}: {e}", scratch.display()))?;
-    let input = scratch.join("in.spv");
-    let output = scratch.join("out.spv");
-    std::fs::write(&input, spirv).map_err(|e| format!("cannot write {}: {e}", input.display()))?;
-    let run = std::process::Command::new("spirv-opt")
-        .arg("-O")
-        .arg(&input)
-        .arg("-o")
-        .arg(&output)
-        .output()
-        .map_err(|e| {
-            format!("cannot run spirv-opt ({e}); install SPIRV-Tools (Debian: spirv-tools)")
-        })?;
-    if !run.status.success() {
-        return Err(format!(
-            "spirv-opt -O failed: {}",
-            String::from_utf8_lossy(&run.stderr).trim()
-        ));
-    }
-    std::fs::read(&output).map_err(|e| format!("cannot read {}: {e}", output.display()))
-}
-
-/// The number of instructions in `spirv` after `spirv-opt -O` ([`optimize_spirv`]):
-/// how much code a driver is left with once the obvious is optimised away.
-pub fn optimized_spirv_instruction_count(spirv: &[u8], scratch: &Path) -> Result<usize, String> {
-    spirv_instruction_count(&optimize_spirv(spirv, scratch)?)
 }
 
 /// Everything the back ends wrote for one pass.

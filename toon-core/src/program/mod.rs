@@ -16,6 +16,11 @@ use crate::ir::{prune, IrError, ModuleBuilder};
 use effects::Effects;
 use numerics::Numerics;
 
+/// The outline pass's name: in file names, the manifest and [`PassModule::pass_name`].
+pub const OUTLINE_PASS: &str = "outline";
+/// The toon pass's name: in file names, the manifest and [`PassModule::pass_name`].
+pub const TOON_PASS: &str = "toon";
+
 /// A program that failed to build.
 #[derive(Debug, thiserror::Error)]
 pub enum ProgramError {
@@ -175,11 +180,11 @@ pub fn program_with(
     let mut passes = Vec::new();
     if effects.contains(Effects::OUTLINE) {
         let (outline, outline_paths) = build_outline().map_err(|source| ProgramError::Pass {
-            pass: "outline",
+            pass: OUTLINE_PASS,
             source,
         })?;
         passes.push(PassModule {
-            name: "outline".into(),
+            name: OUTLINE_PASS.into(),
             source_functions: sources(
                 &[outline::outline_vs::PATH, outline::outline_fs::PATH],
                 &outline,
@@ -197,11 +202,11 @@ pub fn program_with(
     }
     let (toon, toon_paths) =
         build_toon(effects, numerics).map_err(|source| ProgramError::Pass {
-            pass: "toon",
+            pass: TOON_PASS,
             source,
         })?;
     passes.push(PassModule {
-        name: "toon".into(),
+        name: TOON_PASS.into(),
         source_functions: sources(
             &[toon::toon_vs::PATH, toon::toon_fs::PATH],
             &toon,

@@ -7,6 +7,7 @@ mod demo;
 mod emit;
 mod progress;
 mod render;
+mod spirv_size;
 mod stages;
 mod variants;
 

@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
+use super::spirv_size::optimized_function_instruction_count;
 use anyhow::Context;
-use toon_core::accuracy::optimized_function_instruction_count;
 use toon_core::export::{self, Target};
 use toon_core::program::effects::Effects;
 use toon_core::program::numerics::{Forms, Numerics};
@@ -27,7 +27,7 @@ pub struct VariantsArgs {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct VariantCost {
     /// The toon pass's fragment stage's instructions inside functions after
-    /// `spirv-opt -O` (`toon_core::accuracy::optimized_function_instruction_count`), or
+    /// `spirv-opt -O` (`spirv_size::optimized_function_instruction_count`), or
     /// why it is missing.
     pub fragment_instructions: Result<usize, String>,
     /// Lines of GLSL ES in all of the variant's `.vert` and `.frag` files.
@@ -132,7 +132,7 @@ pub fn measure(variant: &Variant, scratch: &Path) -> anyhow::Result<VariantCost>
     let toon = variant
         .passes
         .iter()
-        .find(|p| p.name.starts_with("toon"))
+        .find(|p| p.pass_name() == toon_core::program::TOON_PASS)
         .expect("every variant has a toon pass");
     let glsl_lines = files
         .iter()

@@ -41,10 +41,7 @@ use super::TOON_FRAGMENT_ENTRY;
 /// The manifest `toon emit` writes next to the shaders.
 pub const INTERFACE_FILE: &str = "interface.json";
 
-/// The outline pass's name in the manifest and in file names.
-const OUTLINE_PASS: &str = "outline";
-/// The toon pass's name in the manifest and in file names.
-const TOON_PASS: &str = "toon";
+use toon_core::program::{OUTLINE_PASS, TOON_PASS};
 
 /// One emitted shader file: its name as `toon emit` writes it, and how errors about
 /// compiling it are introduced (wgpu's error type wants a `&'static str`).

@@ -1153,7 +1153,11 @@ fn a_variant_with_cut_down_uniform_blocks_reads_its_repacked_bytes() {
         .without(Effects::OUTLINE)
         .without(Effects::EMISSION);
     let passes = crate::program::program_for(effects, "test").unwrap();
-    let cut = &passes.iter().find(|p| p.name == "toon").unwrap().module;
+    let cut = &passes
+        .iter()
+        .find(|p| p.name == crate::program::TOON_PASS)
+        .unwrap()
+        .module;
     let full = crate::program::toon_module_for(effects).unwrap();
     let plan = Repack::plan(&full, cut, 0, 1).expect("the material block is cut");
     let cut_emulator = Emulator::new(cut, "toon_fs", Precision::F32).unwrap();

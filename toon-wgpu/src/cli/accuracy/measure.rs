@@ -5,8 +5,8 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use image::RgbaImage;
 use toon_core::accuracy::{
-    error_heat_map, optimized_function_instruction_count, reference_numerics, render_reference,
-    toon_fragment_spirv, variants, Arithmetic, FrameError, Reference, Variant, HEAT_MAP_FULL_SCALE,
+    error_heat_map, reference_numerics, render_reference, toon_fragment_spirv, variants,
+    Arithmetic, FrameError, Reference, Variant, HEAT_MAP_FULL_SCALE,
 };
 use toon_core::scene::Scene;
 use toon_core::sim::{self, SimOptions};
@@ -14,6 +14,7 @@ use toon_wgpu::gpu::Gpu;
 use toon_wgpu::render::{GpuRenderer, RenderOptions};
 
 use super::super::progress;
+use super::super::spirv_size::optimized_function_instruction_count;
 use super::cpu_stage::{cpu_stage, reference_stage, CpuStage};
 
 /// How much to measure.
