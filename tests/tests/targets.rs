@@ -598,12 +598,37 @@ fn without_the_y_flip_only_depth_is_remapped_and_ddy_keeps_its_sign() {
         .collect();
     for pass in ["toon", "outline"] {
         let vert = text(&files, &format!("{pass}.vert"));
-        assert!(!vert.contains("-gl_Position.y"), "{pass}.vert:\n{vert}");
-        assert!(vert.contains("gl_Position.z = gl_Position.z * 2.0 - gl_Position.w;"));
+        // No flip line; the depth remap `z * 2 - w` is written into the position.
+        assert!(!vert.contains("gl_Position.y"), "{pass}.vert:\n{vert}");
+        assert!(vert.contains(".z * 2.0) - "), "{pass}.vert:\n{vert}");
     }
+    // Every y derivative is read only through its negation: `float _eN = dFdy(..);`,
+    // then `-(_eN)` wherever the function uses `_eN` (naga numbers per function).
     let frag = text(&files, "toon.frag");
-    assert!(frag.contains("(-dFdy("), "{frag}");
-    assert!(!frag.replace("(-dFdy(", "").contains("dFdy("), "{frag}");
+    let functions: Vec<&str> = frag.split("\n}\n").collect();
+    let derivatives: Vec<(&str, &str)> = functions
+        .iter()
+        .flat_map(|body| {
+            body.lines()
+                .filter_map(|l| l.trim().strip_prefix("float "))
+                .filter_map(|l| l.split_once(" = dFdy("))
+                .map(move |(name, _)| (name, *body))
+        })
+        .collect();
+    assert!(!derivatives.is_empty(), "{frag}");
+    for (name, body) in derivatives {
+        // Whole-identifier occurrences in the function, less the definition.
+        let uses = body
+            .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .filter(|word| *word == name)
+            .count()
+            - 1;
+        let negated = body.matches(&format!("-({name})")).count();
+        assert!(
+            negated > 0 && negated == uses,
+            "`{name}`: {negated} of {uses} uses negated\n{frag}"
+        );
+    }
     let manifest = manifest(&files);
     assert!(!manifest.glsl.y_flip);
     assert_eq!(manifest.glsl.front_face, "ccw");

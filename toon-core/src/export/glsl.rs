@@ -9,7 +9,12 @@
 //! culling, since flipping Y reverses winding. A host that draws straight to the screen
 //! (the default framebuffer, a WebGL canvas) asks for [`GlslOptions::y_flip`] `false`:
 //! the depth remap stays, the picture is upright and front faces are GL's default
-//! counter-clockwise.
+//! counter-clockwise. That file is written from a copy of the IR changed for GL's window
+//! conventions (`gl_space`: the depth remap in the vertex stage, every y derivative
+//! negated in the fragment stage), without `ADJUST_COORDINATE_SPACE`.
+//!
+//! The one change made on the text is the `mediump` default precision, since naga's GLSL
+//! writer always declares `highp`.
 //!
 //! [`GlslOptions`] also chooses the fragment stage's default precision and the WebGL 2
 //! flavour; `docs/interface.md` says what each choice guarantees.
@@ -109,13 +114,6 @@ macro_rules! option_names {
 option_names!(Precision, "GLSL precision", Highp => "highp", Mediump => "mediump");
 option_names!(GlslFlavor, "GLSL flavour", Gles => "gles", Webgl2 => "webgl2");
 
-/// The line naga's `ADJUST_COORDINATE_SPACE` writes before every return of a vertex
-/// entry point.
-const FLIP_LINE: &str =
-    "gl_Position.yz = vec2(-gl_Position.y, gl_Position.z * 2.0 - gl_Position.w);";
-/// The same without the Y flip: only GL's depth range.
-const DEPTH_ONLY_LINE: &str = "gl_Position.z = gl_Position.z * 2.0 - gl_Position.w;";
-
 /// One stage written as GLSL ES 3.00, with the names naga gave to what the host binds.
 pub(crate) struct GlslStage {
     /// The file's text.
@@ -141,12 +139,26 @@ pub(super) fn write(
     glsl_options: &GlslOptions,
 ) -> Result<GlslStage, ExportError> {
     let target = target_name(stage, glsl_options);
+    // Without the Y flip the file is written from a copy of the IR in GL's window
+    // conventions, and naga adjusts nothing.
+    let gl_module = match glsl_options.y_flip {
+        true => None,
+        false => Some(gl_conventions(pass, stage).map_err(|m| pass.backend_error(&target, m))?),
+    };
+    let (module, info) = match &gl_module {
+        Some((module, info)) => (module, info),
+        None => (pass.module(), &pass.info),
+    };
+    let writer_flags = match glsl_options.y_flip {
+        true => glsl::WriterFlags::ADJUST_COORDINATE_SPACE,
+        false => glsl::WriterFlags::empty(),
+    };
     let options = glsl::Options {
         version: glsl::Version::Embedded {
             version: 300,
             is_webgl: glsl_options.flavor == GlslFlavor::Webgl2,
         },
-        writer_flags: glsl::WriterFlags::ADJUST_COORDINATE_SPACE,
+        writer_flags,
         binding_map: Default::default(),
         zero_initialize_workgroup_memory: true,
     };
@@ -158,8 +170,8 @@ pub(super) fn write(
     let mut body = String::new();
     let reflection = glsl::Writer::new(
         &mut body,
-        pass.module(),
-        &pass.info,
+        module,
+        info,
         &options,
         &pipeline,
         naga::proc::BoundsCheckPolicies::default(),
@@ -168,13 +180,6 @@ pub(super) fn write(
     .map_err(|e| pass.backend_error(&target, e))?;
 
     let body_error = |message: String| pass.backend_error(&target, message);
-    if !glsl_options.y_flip {
-        body = match stage {
-            ShaderStage::Vertex => drop_y_flip(&body),
-            _ => negate_dfdy(&body),
-        }
-        .map_err(body_error)?;
-    }
     if stage == ShaderStage::Fragment && glsl_options.precision == Precision::Mediump {
         body = mediump_fragment(&body, &pass.pass.highp_functions).map_err(body_error)?;
     }
@@ -234,58 +239,26 @@ fn target_name(stage: ShaderStage, options: &GlslOptions) -> String {
     name
 }
 
-/// Replaces naga's Y flip with the depth remap alone.
-fn drop_y_flip(text: &str) -> Result<String, String> {
-    if !text.contains(FLIP_LINE) {
-        return Err(format!(
-            "the vertex stage has no `{FLIP_LINE}` line to replace; \
-             the naga GLSL writer changed, so the Y flip cannot be turned off"
-        ));
-    }
-    Ok(text.replace(FLIP_LINE, DEPTH_ONLY_LINE))
-}
-
-/// Negates every `dFdy(..)` of a fragment stage written for no Y flip.
-///
-/// Without the flip, GL's window y grows upwards while WebGPU's framebuffer y (which
-/// `ddy` differentiates along) grows downwards, so `dFdy` has the opposite sign. Most
-/// uses do not care (`fwidth`, `abs`), but the chapter's halftone width
-/// `length(ddx - ddy)` does: unnegated it becomes `length(ddx + ddy)`, which blurs dots
-/// along the other diagonal.
-fn negate_dfdy(text: &str) -> Result<String, String> {
-    const CALL: &str = "dFdy(";
-    let mut out = String::with_capacity(text.len() + 64);
-    let mut rest = text;
-    while let Some(start) = rest.find(CALL) {
-        let preceded_by_ident = rest[..start]
-            .chars()
-            .next_back()
-            .is_some_and(|c| c.is_ascii_alphanumeric() || c == '_');
-        out.push_str(&rest[..start]);
-        let args = &rest[start + CALL.len()..];
-        if preceded_by_ident {
-            out.push_str(CALL);
-            rest = args;
-            continue;
+/// A copy of the pass's module in GL's window conventions for `stage` (see the module
+/// docs), validated. The error says which step failed.
+fn gl_conventions(
+    pass: &CheckedPass<'_>,
+    stage: ShaderStage,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), String> {
+    let mut module = pass.module().clone();
+    match stage {
+        ShaderStage::Vertex => super::gl_space::gl_depth_range(&mut module, pass.vertex)?,
+        _ => {
+            super::gl_space::negate_y_derivatives(&mut module).map_err(|e| e.to_string())?;
         }
-        let mut depth = 1usize;
-        let end = args
-            .char_indices()
-            .find(|&(_, c)| {
-                match c {
-                    '(' => depth += 1,
-                    ')' => depth -= 1,
-                    _ => {}
-                }
-                depth == 0
-            })
-            .map(|(i, _)| i)
-            .ok_or("a `dFdy(` call is not closed")?;
-        out.push_str(&format!("(-{CALL}{}))", &args[..end]));
-        rest = &args[end + 1..];
     }
-    out.push_str(rest);
-    Ok(out)
+    let info = crate::ir::validate(&module, naga::valid::Capabilities::default()).map_err(|e| {
+        format!(
+            "toon's GL-convention rewrite gave a module that does not validate: {}",
+            crate::ir::describe_validation_error(&e)
+        )
+    })?;
+    Ok((module, info))
 }
 
 /// The function definition that starts on `line`, if one does: naga writes each at
@@ -460,16 +433,6 @@ fn match_locations(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn dfdy_is_negated_with_its_whole_argument() {
-        let text = "float a = dFdy(x);\nvec2 b = dFdy(f(x, (y)));\nfloat c = mydFdy(z);\n";
-        assert_eq!(
-            negate_dfdy(text).unwrap(),
-            "float a = (-dFdy(x));\nvec2 b = (-dFdy(f(x, (y))));\nfloat c = mydFdy(z);\n"
-        );
-        assert!(negate_dfdy("float a = dFdy(x;\n").is_err());
-    }
 
     #[test]
     fn mediump_brackets_only_the_listed_functions() {

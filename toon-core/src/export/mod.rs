@@ -18,6 +18,7 @@
 //!
 //! and `interface.json` for the whole program (schema in `docs/interface.md`).
 
+mod gl_space;
 mod glsl;
 mod hlsl;
 pub mod host;

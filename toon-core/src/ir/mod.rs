@@ -12,6 +12,7 @@ pub mod facts;
 mod function;
 mod lower;
 pub mod prune;
+pub mod rewrite;
 mod types;
 mod value;
 
