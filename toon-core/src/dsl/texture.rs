@@ -12,6 +12,7 @@
 //! precision, where this module uses the exact formula.
 
 use glam::{Vec2, Vec4};
+#[cfg(feature = "image")]
 use image::RgbaImage;
 
 use super::lanes::{F32xN, Vec2xN, Vec4xN};
@@ -95,6 +96,7 @@ pub struct Texture2d {
 
 impl Texture2d {
     /// A texture from 8-bit RGBA texels; sRGB channels are decoded with the exact EOTF.
+    #[cfg(feature = "image")]
     pub fn from_rgba8(image: RgbaImage, color_space: ColorSpace) -> Result<Self, TextureError> {
         let (width, height) = image.dimensions();
         Self::from_fn(width, height, color_space, |x, y| image.get_pixel(x, y).0)
@@ -171,6 +173,7 @@ impl Texture2d {
     /// The texels as 8-bit RGBA in the texture's color space (re-encoded with the exact
     /// sRGB OETF for [`ColorSpace::Srgb`]), for uploading to a GPU texture of the
     /// matching format. Values outside [0, 1] are clamped; 8-bit input round-trips.
+    #[cfg(feature = "image")]
     pub fn to_rgba8(&self) -> RgbaImage {
         RgbaImage::from_fn(self.width, self.height, |x, y| {
             image::Rgba(encode(self.texel(x, y), self.color_space))
@@ -331,6 +334,7 @@ fn decode(rgba: [u8; 4], color_space: ColorSpace) -> Vec4 {
     )
 }
 
+#[cfg(feature = "image")]
 fn encode(texel: Vec4, color_space: ColorSpace) -> [u8; 4] {
     let unorm = |c: f32| (c.clamp(0.0, 1.0) * 255.0).round() as u8;
     let color = |c: f32| match color_space {
@@ -689,6 +693,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "image")]
     fn rgba8_round_trips_in_both_color_spaces() {
         let img = RgbaImage::from_fn(256, 1, |x, _| {
             image::Rgba([x as u8, 255 - x as u8, (x * 7) as u8, x as u8])
@@ -710,6 +715,7 @@ mod tests {
                 height: 4
             })
         );
+        #[cfg(feature = "image")]
         assert!(Texture2d::from_rgba8(RgbaImage::new(3, 0), ColorSpace::Linear).is_err());
         let e = Texture2d::from_linear(2, 2, vec![Vec4::ZERO; 3]).unwrap_err();
         assert_eq!(

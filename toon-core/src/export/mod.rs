@@ -67,6 +67,21 @@ pub struct PassModule {
 }
 
 impl PassModule {
+    /// A pass of one's own module (a vertex and a fragment entry point): variant
+    /// `default`, no source paths in the headers, the `#[shader(highp)]` functions
+    /// found in the module, and no host set-up, which `interface.json` then gives as
+    /// `null`. [`emit`] checks the name and the entry points.
+    pub fn new(name: impl Into<String>, module: naga::Module) -> Self {
+        PassModule {
+            name: name.into(),
+            highp_functions: crate::ir::highp_functions(&module),
+            module,
+            variant: "default".to_owned(),
+            source_functions: Vec::new(),
+            host: HostSetup::default(),
+        }
+    }
+
     /// The pass's name without its variant key: `toon` for both `toon` and `toon.<key>`.
     pub fn pass_name(&self) -> &str {
         self.name.split('.').next().unwrap_or(&self.name)
