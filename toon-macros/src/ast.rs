@@ -195,6 +195,29 @@ fn method_advice(name: &str) -> Option<&'static str> {
     })
 }
 
+/// What parsing a function's body needs besides the error collector: the function's
+/// `#[specialize]` parameters, whose conditions are decided when the IR is built.
+/// Derefs to the [`Ctxt`] errors go to.
+pub struct Scope<'a> {
+    cx: &'a Ctxt,
+    specialized: Vec<String>,
+}
+
+impl Scope<'_> {
+    /// Whether `name` is a `#[specialize]` parameter of the function.
+    fn is_specialized(&self, name: &str) -> bool {
+        self.specialized.iter().any(|n| n == name)
+    }
+}
+
+impl std::ops::Deref for Scope<'_> {
+    type Target = Ctxt;
+
+    fn deref(&self) -> &Ctxt {
+        self.cx
+    }
+}
+
 pub fn parse_function(cx: &Ctxt, item: syn::ItemFn, stage: Option<Stage>, highp: bool) -> Function {
     let sig = &item.sig;
     if !sig.generics.params.is_empty() {
@@ -229,13 +252,6 @@ pub fn parse_function(cx: &Ctxt, item: syn::ItemFn, stage: Option<Stage>, highp:
             }
         }
     }
-    cx.set_specialized(
-        params
-            .iter()
-            .filter(|p| p.specialize)
-            .map(|p| p.name.to_string())
-            .collect(),
-    );
     let result = match &sig.output {
         syn::ReturnType::Default => None,
         syn::ReturnType::Type(_, t) => {
@@ -244,7 +260,15 @@ pub fn parse_function(cx: &Ctxt, item: syn::ItemFn, stage: Option<Stage>, highp:
         }
     };
     let signature_ok = cx.error_count() == 0;
-    let body = parse_block(cx, &item.block, &sig.ident);
+    let scope = Scope {
+        cx,
+        specialized: params
+            .iter()
+            .filter(|p| p.specialize)
+            .map(|p| p.name.to_string())
+            .collect(),
+    };
+    let body = parse_block(&scope, &item.block, &sig.ident);
     Function {
         name: sig.ident.clone(),
         stage,
@@ -429,7 +453,7 @@ fn check_value_type(cx: &Ctxt, t: &Type) {
     }
 }
 
-fn parse_block(cx: &Ctxt, block: &syn::Block, fn_name: &Ident) -> Block {
+fn parse_block(cx: &Scope, block: &syn::Block, fn_name: &Ident) -> Block {
     let mut stmts = Vec::new();
     let mut tail = None;
     let n = block.stmts.len();
@@ -495,7 +519,7 @@ fn is_compound(op: &syn::BinOp) -> bool {
     )
 }
 
-fn parse_let(cx: &Ctxt, local: &syn::Local, fn_name: &Ident) -> Option<Stmt> {
+fn parse_let(cx: &Scope, local: &syn::Local, fn_name: &Ident) -> Option<Stmt> {
     let (pat, ty) = match &local.pat {
         syn::Pat::Type(pt) => (&*pt.pat, Some((*pt.ty).clone())),
         p => (p, None),
@@ -530,7 +554,7 @@ fn parse_let(cx: &Ctxt, local: &syn::Local, fn_name: &Ident) -> Option<Stmt> {
     })
 }
 
-fn parse_stmt_expr(cx: &Ctxt, e: &syn::Expr, fn_name: &Ident) -> Option<Stmt> {
+fn parse_stmt_expr(cx: &Scope, e: &syn::Expr, fn_name: &Ident) -> Option<Stmt> {
     match e {
         syn::Expr::Assign(a) => Some(Stmt::Assign {
             place: parse_place(cx, &a.left),
@@ -568,7 +592,7 @@ fn parse_stmt_expr(cx: &Ctxt, e: &syn::Expr, fn_name: &Ident) -> Option<Stmt> {
     }
 }
 
-fn parse_place(cx: &Ctxt, e: &syn::Expr) -> Expr {
+fn parse_place(cx: &Scope, e: &syn::Expr) -> Expr {
     match e {
         syn::Expr::Path(p) if p.path.get_ident().is_some() => Expr::Path(p.path.clone()),
         syn::Expr::Field(f) => match &f.member {
@@ -589,7 +613,7 @@ fn parse_place(cx: &Ctxt, e: &syn::Expr) -> Expr {
     }
 }
 
-fn parse_for(cx: &Ctxt, f: &syn::ExprForLoop, fn_name: &Ident) -> Option<Stmt> {
+fn parse_for(cx: &Scope, f: &syn::ExprForLoop, fn_name: &Ident) -> Option<Stmt> {
     if let Some(l) = &f.label {
         cx.error_spanned_by(l, "loop labels are not supported");
     }
@@ -651,7 +675,7 @@ fn is_constant_bound(e: &syn::Expr) -> bool {
     }
 }
 
-fn parse_if(cx: &Ctxt, i: &syn::ExprIf, fn_name: &Ident) -> If {
+fn parse_if(cx: &Scope, i: &syn::ExprIf, fn_name: &Ident) -> If {
     if let syn::Expr::Let(l) = &*i.cond {
         cx.error_spanned_by(l, "`if let` is not supported in shader functions");
     }
@@ -692,12 +716,12 @@ fn parse_if(cx: &Ctxt, i: &syn::ExprIf, fn_name: &Ident) -> If {
 }
 
 /// Whether `e` names a `#[specialize]` parameter anywhere.
-fn mentions_specialized(cx: &Ctxt, e: &syn::Expr) -> bool {
-    struct Finder<'a> {
-        cx: &'a Ctxt,
+fn mentions_specialized(cx: &Scope, e: &syn::Expr) -> bool {
+    struct Finder<'a, 'c> {
+        cx: &'a Scope<'c>,
         found: bool,
     }
-    impl<'ast> syn::visit::Visit<'ast> for Finder<'_> {
+    impl<'ast> syn::visit::Visit<'ast> for Finder<'_, '_> {
         fn visit_expr_path(&mut self, p: &'ast syn::ExprPath) {
             if let Some(ident) = p.path.get_ident() {
                 self.found |= self.cx.is_specialized(&ident.to_string());
@@ -713,7 +737,7 @@ fn mentions_specialized(cx: &Ctxt, e: &syn::Expr) -> bool {
 /// parameters, their fields and method calls on them with such arguments
 /// (`fx.contains(Effects::HALFTONE)`), constants (paths of more than one segment or in
 /// upper case), literals, and `!`, `&&`, `||`, `==`, `!=`.
-fn is_static_condition(cx: &Ctxt, e: &syn::Expr) -> bool {
+fn is_static_condition(cx: &Scope, e: &syn::Expr) -> bool {
     match e {
         syn::Expr::Path(p) => match p.path.get_ident() {
             Some(ident) => {
@@ -793,7 +817,7 @@ fn vector_width(seg: &str) -> Option<u8> {
     }
 }
 
-pub fn parse_expr(cx: &Ctxt, e: &syn::Expr, fn_name: &Ident) -> Expr {
+pub fn parse_expr(cx: &Scope, e: &syn::Expr, fn_name: &Ident) -> Expr {
     let span = e.span();
     match e {
         syn::Expr::Lit(l) => Expr::Lit(parse_lit(cx, &l.lit), span),

@@ -10,14 +10,12 @@ use std::fmt::Display;
 pub struct Ctxt {
     /// `None` once checked.
     errors: RefCell<Option<Vec<syn::Error>>>,
-    specialized: RefCell<Vec<String>>,
 }
 
 impl Default for Ctxt {
     fn default() -> Self {
         Ctxt {
             errors: RefCell::new(Some(Vec::new())),
-            specialized: RefCell::default(),
         }
     }
 }
@@ -31,16 +29,6 @@ impl Drop for Ctxt {
 }
 
 impl Ctxt {
-    /// Records the names of the function's `#[specialize]` parameters.
-    pub fn set_specialized(&self, names: Vec<String>) {
-        *self.specialized.borrow_mut() = names;
-    }
-
-    /// Whether `name` is a `#[specialize]` parameter of the function being parsed.
-    pub fn is_specialized(&self, name: &str) -> bool {
-        self.specialized.borrow().iter().any(|n| n == name)
-    }
-
     /// Records an error at the tokens of `at`.
     pub fn error_spanned_by<T: quote::ToTokens, M: Display>(&self, at: T, message: M) {
         self.record(syn::Error::new_spanned(at, message));
