@@ -330,10 +330,10 @@ fn a_manifest_that_does_not_describe_the_files_is_refused() {
     let dir = emit_default("wrong-block");
     let path = dir.join("interface.json");
     let json = std::fs::read_to_string(&path).unwrap();
-    assert!(json.contains("\"SceneUniforms_block_0Vertex\""));
+    assert!(json.contains("\"SceneUniformsBlock\""));
     std::fs::write(
         &path,
-        json.replace("\"SceneUniforms_block_0Vertex\"", "\"NoSuchBlock\""),
+        json.replace("\"SceneUniformsBlock\"", "\"NoSuchBlock\""),
     )
     .unwrap();
     let Some(why) = shader_error(&dir) else {

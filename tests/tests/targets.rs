@@ -487,13 +487,85 @@ fn fixture_manifest_records_per_stage_names_units_and_slots() {
     assert_eq!(toon.samplers.len(), 1);
     assert_eq!(toon.samplers[0].msl_slot, 0);
 
-    // The outline's block is read by both stages, named per GLSL file.
+    // The outline's block is read by both stages, under one name.
     let outline = &iface.passes["outline"];
     let names = &outline.uniform_blocks[0].glsl_name;
     assert!(names.vertex.is_some() && names.fragment.is_some());
-    assert_ne!(names.vertex, names.fragment);
+    assert_eq!(names.vertex, names.fragment);
     assert_eq!(outline.textures[0].stages, ["vertex"]);
     assert!(outline.textures[0].glsl_name.fragment.is_none());
+}
+
+/// The GLSL names are the Rust source's, as an engine that binds by name needs them:
+/// the same name for a block or sampler in both stages, attributes after the vertex
+/// fields, varyings after the vertex outputs, and nothing left of naga's slot names.
+#[test]
+fn glsl_names_are_the_rust_sources_in_every_program() {
+    let default = manifest(&emitted(&passes_under_test()));
+    let toon = &default.passes["toon"];
+    let attributes: Vec<&str> = toon
+        .vertex_attributes
+        .iter()
+        .map(|a| a.glsl_name.as_str())
+        .collect();
+    assert_eq!(attributes, ["position", "normal", "uv", "smooth_normal"]);
+    let varyings: Vec<&str> = toon.varyings.iter().map(|v| v.glsl_name.as_str()).collect();
+    assert_eq!(
+        varyings,
+        ["v_world_position", "v_normal", "v_uv", "v_screen"]
+    );
+    assert_eq!(toon.fragment_outputs[0].glsl_name, "frag_color");
+    for (label, passes) in programs() {
+        for options in [
+            GlslOptions::default(),
+            GlslOptions {
+                y_flip: false,
+                precision: Precision::Mediump,
+                flavor: GlslFlavor::Webgl2,
+            },
+        ] {
+            let files: BTreeMap<_, _> =
+                emit_with(&passes, &[Target::GlslEs], &EmitOptions { glsl: options })
+                    .unwrap()
+                    .into_iter()
+                    .map(|f| (f.name, f.contents))
+                    .collect();
+            for (pass, iface) in manifest(&files).passes {
+                for block in &iface.uniform_blocks {
+                    for name in [&block.glsl_name.vertex, &block.glsl_name.fragment]
+                        .into_iter()
+                        .flatten()
+                    {
+                        assert_eq!(
+                            *name,
+                            format!("{}Block", block.type_name),
+                            "{label}: {pass}"
+                        );
+                    }
+                }
+                for texture in &iface.textures {
+                    for name in [&texture.glsl_name.vertex, &texture.glsl_name.fragment]
+                        .into_iter()
+                        .flatten()
+                    {
+                        assert_eq!(*name, texture.name, "{label}: {pass}");
+                    }
+                }
+                for (name, contents) in files
+                    .iter()
+                    .filter(|(name, _)| name.starts_with(&format!("{pass}.")))
+                {
+                    let text = String::from_utf8_lossy(contents);
+                    for naga_name in ["_p2vs_", "_vs2fs_", "_fs2p_", "_group_", "_block_"] {
+                        assert!(
+                            !text.contains(naga_name),
+                            "{label}: {name} has `{naga_name}`:\n{text}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }
 
 #[test]

@@ -16,7 +16,7 @@ use toon_core::scene::{Camera, Maps, Object, Scene};
 use toon_core::sim::{render, render_with, SimOptions, ToonContext};
 
 /// A UV sphere of radius 1, `segments` around and `rings` from pole to pole, split per
-/// face: face normals for flat shading, the smooth normal (the position) as tangent.
+/// face: face normals for flat shading, the smooth normal (the position).
 fn sphere(segments: u32, rings: u32) -> Mesh {
     let point = |s: u32, r: u32| {
         let theta = std::f32::consts::TAU * s as f32 / segments as f32;
@@ -33,7 +33,7 @@ fn sphere(segments: u32, rings: u32) -> Mesh {
                 position: p[i],
                 normal,
                 uv: uv(s, r),
-                tangent: p[i],
+                smooth_normal: p[i],
             });
         }
     };

@@ -25,6 +25,7 @@ use std::str::FromStr;
 use naga::back::glsl;
 use naga::{GlobalVariable, Handle, ShaderStage};
 
+use super::glsl_names::{self, Renames};
 use super::interface::stage_io;
 use super::{header, stage_word, CheckedPass, ExportError};
 
@@ -114,7 +115,7 @@ macro_rules! option_names {
 option_names!(Precision, "GLSL precision", Highp => "highp", Mediump => "mediump");
 option_names!(GlslFlavor, "GLSL flavour", Gles => "gles", Webgl2 => "webgl2");
 
-/// One stage written as GLSL ES 3.00, with the names naga gave to what the host binds.
+/// One stage written as GLSL ES 3.00, with the names of what the host binds.
 pub(crate) struct GlslStage {
     /// The file's text.
     pub text: String,
@@ -180,6 +181,14 @@ pub(super) fn write(
     .map_err(|e| pass.backend_error(&target, e))?;
 
     let body_error = |message: String| pass.backend_error(&target, message);
+    let renames = readable_names(pass, stage, &reflection, &body).map_err(body_error)?;
+    body = glsl_names::rename(&body, &renames).map_err(body_error)?;
+    let renamed = |name: String| {
+        renames
+            .iter()
+            .find(|(old, _, _)| *old == name)
+            .map_or(name, |(_, new, _)| new.clone())
+    };
     if stage == ShaderStage::Fragment && glsl_options.precision == Precision::Mediump {
         body = mediump_fragment(&body, &pass.pass.highp_functions).map_err(body_error)?;
     }
@@ -191,12 +200,16 @@ pub(super) fn write(
     let (version_line, rest) = body.split_once('\n').unwrap_or((body.as_str(), ""));
     let text = format!("{version_line}\n{}{rest}", header(pass.pass, &target));
 
-    let mut blocks: Vec<_> = reflection.uniforms.into_iter().collect();
+    let mut blocks: Vec<_> = reflection
+        .uniforms
+        .into_iter()
+        .map(|(handle, name)| (handle, renamed(name)))
+        .collect();
     blocks.sort();
     let mut textures: Vec<_> = reflection
         .texture_mapping
         .into_iter()
-        .map(|(name, mapping)| (mapping.texture, mapping.sampler, name))
+        .map(|(name, mapping)| (mapping.texture, mapping.sampler, renamed(name)))
         .collect();
     textures.sort();
 
@@ -218,6 +231,103 @@ pub(super) fn write(
         inputs,
         outputs,
     })
+}
+
+/// The readable name of everything naga named after its slot in one stage's file (see
+/// `glsl_names`): attributes, varyings, fragment outputs, uniform blocks and their
+/// instances, and combined samplers. The error says what could not be matched.
+fn readable_names(
+    pass: &CheckedPass<'_>,
+    stage: ShaderStage,
+    reflection: &glsl::ReflectionInfo,
+    text: &str,
+) -> Result<Renames, String> {
+    let module = pass.module();
+    let ep = &module.entry_points[pass.entry_index(stage)];
+    let vertex_outputs = stage_io(module, &module.entry_points[pass.vertex], true);
+    let io_name = |slot: &super::interface::IoSlot| slot.name.clone();
+    let declared = Declarations::parse(text);
+    let mut renames = Renames::new();
+    let inputs = stage_io(module, ep, false);
+    for (location, old) in match_locations(&inputs, &declared.inputs)? {
+        let slot = inputs.iter().find(|s| s.location == location);
+        let (new, what) = match stage {
+            ShaderStage::Vertex => match slot.and_then(io_name) {
+                Some(name) => (name.clone(), format!("the vertex input `{name}`")),
+                None => continue,
+            },
+            _ => match vertex_outputs
+                .iter()
+                .find(|s| s.location == location)
+                .and_then(io_name)
+            {
+                Some(name) => (format!("v_{name}"), format!("the varying `{name}`")),
+                None => continue,
+            },
+        };
+        renames.push((old, new, what));
+    }
+    let outputs = stage_io(module, ep, true);
+    for (location, old) in match_locations(&outputs, &declared.outputs)? {
+        let slot = outputs.iter().find(|s| s.location == location);
+        let (new, what) = match (stage, slot.and_then(io_name)) {
+            (ShaderStage::Vertex, Some(name)) => {
+                (format!("v_{name}"), format!("the varying `{name}`"))
+            }
+            (ShaderStage::Vertex, None) => continue,
+            (_, Some(name)) => (
+                format!("frag_{name}"),
+                format!("the fragment output `{name}`"),
+            ),
+            (_, None) if location == 0 => {
+                ("frag_color".to_owned(), "the fragment output".to_owned())
+            }
+            (_, None) => (
+                format!("frag_color{location}"),
+                format!("fragment output {location}"),
+            ),
+        };
+        renames.push((old, new, what));
+    }
+    // naga names a bound global `_group_G_binding_B_{vs,fs}` in each stage's file.
+    let suffix = match stage {
+        ShaderStage::Vertex => "vs",
+        _ => "fs",
+    };
+    let global_name = |handle: Handle<GlobalVariable>| {
+        let global = &module.global_variables[handle];
+        let binding = global.binding.as_ref()?;
+        let name = global.name.clone()?;
+        Some((
+            format!(
+                "_group_{}_binding_{}_{suffix}",
+                binding.group, binding.binding
+            ),
+            name,
+        ))
+    };
+    for (&handle, block) in &reflection.uniforms {
+        if let Some((old, name)) = global_name(handle) {
+            renames.push((old, name.clone(), format!("the uniform `{name}`")));
+        }
+        // `<Type>_block_<n><Stage>`: the block is named after its struct, once for both
+        // stages.
+        if let Some((ty, _)) = block.rsplit_once("_block_") {
+            renames.push((
+                block.clone(),
+                format!("{ty}Block"),
+                format!("the uniform block of `{ty}`"),
+            ));
+        }
+    }
+    for (combined, mapping) in &reflection.texture_mapping {
+        if let Some((old, name)) = global_name(mapping.texture) {
+            if old == *combined {
+                renames.push((old, name.clone(), format!("the texture `{name}`")));
+            }
+        }
+    }
+    Ok(renames)
 }
 
 /// What the header says the file is, e.g. `GLSL ES 3.00 fragment stage (mediump)`.

@@ -157,8 +157,8 @@ pub struct FragmentOutput {
 }
 
 /// The GLSL name of one resource in each stage's file. A stage that does not use the
-/// resource does not declare it, and has no entry. naga numbers blocks per file and
-/// suffixes combined samplers with the stage, so the two names usually differ.
+/// resource does not declare it, and has no entry; where both declare it, the names
+/// are equal (`docs/interface.md`, "GLSL names").
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct StageNames {
     /// The name in the `.vert` file.

@@ -20,6 +20,7 @@
 
 mod gl_space;
 mod glsl;
+mod glsl_names;
 mod hlsl;
 pub mod host;
 pub mod interface;

@@ -374,9 +374,9 @@ mod tests {
         let mut seen: HashMap<[u32; 3], Vec3> = HashMap::new();
         for v in &mesh.vertices {
             let key = v.position.to_array().map(f32::to_bits);
-            let t = *seen.entry(key).or_insert(v.tangent);
+            let t = *seen.entry(key).or_insert(v.smooth_normal);
             assert!(
-                (t - v.tangent).length() < 1e-6,
+                (t - v.smooth_normal).length() < 1e-6,
                 "{}: split hull at {}",
                 mesh.name,
                 v.position
@@ -395,13 +395,16 @@ mod tests {
             assert_eq!(v.position.abs(), Vec3::ONE);
             let diagonal = v.position.normalize();
             assert!(
-                (v.tangent - diagonal).length() < 1e-6,
+                (v.smooth_normal - diagonal).length() < 1e-6,
                 "{} at {}",
-                v.tangent,
+                v.smooth_normal,
                 v.position
             );
-            if !distinct.iter().any(|d| (*d - v.tangent).length() < 1e-6) {
-                distinct.push(v.tangent);
+            if !distinct
+                .iter()
+                .any(|d| (*d - v.smooth_normal).length() < 1e-6)
+            {
+                distinct.push(v.smooth_normal);
             }
             // Flat shading: the face normal is an axis.
             assert_eq!(v.normal.abs().max_element(), 1.0);
@@ -419,9 +422,9 @@ mod tests {
         for v in &mesh.vertices {
             let radial = v.position.normalize();
             assert!(
-                v.tangent.dot(radial) > 0.999,
+                v.smooth_normal.dot(radial) > 0.999,
                 "{} at {}",
-                v.tangent,
+                v.smooth_normal,
                 v.position
             );
             assert!((v.position.length() - 1.0).abs() < 1e-5);
@@ -431,7 +434,7 @@ mod tests {
         assert!(mesh
             .vertices
             .iter()
-            .any(|v| v.normal.dot(v.tangent) < 0.999));
+            .any(|v| v.normal.dot(v.smooth_normal) < 0.999));
     }
 
     #[test]

@@ -553,7 +553,7 @@ mod tests {
         assert_eq!(hi, Vec3::new(4.0, 2.0, 5.0));
         for v in &mesh.vertices {
             assert_eq!(v.normal, Vec3::Z);
-            assert_eq!(v.tangent, Vec3::Z);
+            assert_eq!(v.smooth_normal, Vec3::Z);
             let uv = Vec2::new((v.position.x - 2.0) / 2.0, 1.0 - v.position.y / 2.0);
             assert_eq!(v.uv, uv);
         }

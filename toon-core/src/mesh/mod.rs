@@ -1,5 +1,6 @@
 //! Meshes as the technique needs them: per-face normals for flat shading, averaged
-//! normals (welded by position, angle-weighted) in the tangent slot for the outline.
+//! normals (welded by position, angle-weighted) as each vertex's `smooth_normal`, for
+//! the outline.
 
 mod error;
 pub mod generate;
@@ -13,11 +14,11 @@ use crate::program::interface::ToonVertex;
 
 /// Bytes of one vertex in a vertex buffer ([`Mesh::vertex_bytes`]): [`ToonVertex`]'s
 /// fields as `f32`s, tightly packed in member order: `position` at 0, `normal` at 12,
-/// `uv` at 24, `tangent` at 32.
+/// `uv` at 24, `smooth_normal` at 32.
 pub const VERTEX_STRIDE: u32 = (3 + 3 + 2 + 3) * 4;
 
 /// A triangle list ready to draw: every face's three vertices carry its face normal, and
-/// `tangent` carries the averaged normal of the welded position. Front faces are
+/// `smooth_normal` carries the averaged normal of the welded position. Front faces are
 /// counter-clockwise.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
@@ -44,9 +45,9 @@ impl Mesh {
                 v.normal.z,
                 v.uv.x,
                 v.uv.y,
-                v.tangent.x,
-                v.tangent.y,
-                v.tangent.z,
+                v.smooth_normal.x,
+                v.smooth_normal.y,
+                v.smooth_normal.z,
             ];
             for f in floats {
                 bytes.extend_from_slice(&f.to_le_bytes());

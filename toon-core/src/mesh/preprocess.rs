@@ -1,5 +1,5 @@
-//! The chapter's pre-processing: face normals for flat shading, and averaged normals in
-//! the tangent slot for the inverted-hull outline.
+//! The chapter's pre-processing: face normals for flat shading, and averaged normals
+//! (`smooth_normal`, the chapter's tangent slot) for the inverted-hull outline.
 //!
 //! Rules, in the order they apply:
 //!
@@ -140,7 +140,7 @@ impl Mesh {
                 position: positions[i as usize],
                 normal: n,
                 uv: uv_of(i),
-                tangent: averaged[group],
+                smooth_normal: averaged[group],
             })
             .collect::<Vec<_>>();
         let indices = (0..vertices.len() as u32).collect();
@@ -282,7 +282,7 @@ mod tests {
         assert_eq!(mesh.indices, vec![0, 1, 2]);
         for v in &mesh.vertices {
             assert_eq!(v.normal, Vec3::Z, "counter-clockwise front faces +z");
-            assert_eq!(v.tangent, Vec3::Z);
+            assert_eq!(v.smooth_normal, Vec3::Z);
             assert_eq!(v.uv, Vec2::ZERO, "no UVs: (0, 0)");
         }
     }
@@ -363,7 +363,11 @@ mod tests {
             .collect();
         assert_eq!(ridge.len(), 4);
         for v in ridge {
-            assert!((v.tangent - Vec3::Y).length() < 1e-6, "{}", v.tangent);
+            assert!(
+                (v.smooth_normal - Vec3::Y).length() < 1e-6,
+                "{}",
+                v.smooth_normal
+            );
         }
     }
 
@@ -374,6 +378,6 @@ mod tests {
         let (mesh, report) =
             Mesh::from_triangles_with_report("sheet", &p, None, &[0, 1, 2, 0, 2, 1]).unwrap();
         assert_eq!(report.normal_fallbacks, 3);
-        assert!(mesh.vertices.iter().all(|v| v.tangent == Vec3::Z));
+        assert!(mesh.vertices.iter().all(|v| v.smooth_normal == Vec3::Z));
     }
 }

@@ -3,8 +3,8 @@
 use crate::dsl::*;
 
 /// One vertex of a pre-processed mesh (see `toon_core::mesh`): the face normal for flat
-/// shading, and the averaged normal carried in the tangent slot for the outline, as the
-/// chapter prescribes.
+/// shading, and the averaged normal for the outline (the chapter carries it in the
+/// tangent slot; here it is an attribute of its own name, `smooth_normal`).
 #[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
 pub struct ToonVertex {
     /// Object-space position.
@@ -19,7 +19,7 @@ pub struct ToonVertex {
     /// The averaged normal (welded by position, angle-weighted), which the outline pass
     /// pushes along.
     #[location(3)]
-    pub tangent: Vec3,
+    pub smooth_normal: Vec3,
 }
 
 /// The largest magnitude a material parameter is kept at: 2^14, the range GLSL ES

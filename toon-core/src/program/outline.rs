@@ -22,7 +22,7 @@ pub fn outline_vs(
         material.outline_min_offset,
         material.outline_max_offset,
     );
-    let pushed = vertex.position + normalize(vertex.tangent) * width;
+    let pushed = vertex.position + normalize(vertex.smooth_normal) * width;
     scene.view_proj * (scene.model * vec4(pushed.x, pushed.y, pushed.z, 1.0))
 }
 

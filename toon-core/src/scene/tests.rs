@@ -51,7 +51,7 @@ fn the_default_scene_frames_all_three_objects() {
             // The outline hull's outermost position.
             let p = object
                 .transform
-                .transform_point3(v.position + v.tangent * outline);
+                .transform_point3(v.position + v.smooth_normal * outline);
             let clip = view_proj * p.extend(1.0);
             let ndc = clip.xyz() / clip.w;
             assert!(

@@ -567,7 +567,7 @@ mod tests {
         Texture2d::from_fn(1, 1, color_space, |_, _| rgba).unwrap()
     }
 
-    /// A cube with per-face normals and averaged normals in the tangent slot, its
+    /// A cube with per-face normals and averaged normals as the smooth normal, its
     /// faces counter-clockwise seen from outside.
     fn cube() -> Mesh {
         let mut vertices = Vec::new();
@@ -585,7 +585,7 @@ mod tests {
                         position,
                         normal: n,
                         uv: Vec2::new((a + 1.0) / 2.0, (b + 1.0) / 2.0),
-                        tangent: position.normalize(),
+                        smooth_normal: position.normalize(),
                     });
                 }
                 indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);

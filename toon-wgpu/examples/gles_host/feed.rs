@@ -251,7 +251,7 @@ pub fn vertex_attribute(name: &str) -> Option<VertexAttribute> {
         "position" => (0, 3, "float32x3"),
         "normal" => (12, 3, "float32x3"),
         "uv" => (24, 2, "float32x2"),
-        "tangent" => (32, 3, "float32x3"),
+        "smooth_normal" => (32, 3, "float32x3"),
         _ => return None,
     };
     Some(VertexAttribute {

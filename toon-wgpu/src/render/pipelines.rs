@@ -28,7 +28,7 @@ use super::{
     TOON_VERTEX_ENTRY,
 };
 
-/// Bytes of one `ToonVertex` in the vertex buffer: position, normal, uv, tangent, all
+/// Bytes of one `ToonVertex` in the vertex buffer: position, normal, uv, smooth_normal, all
 /// `f32`, tightly packed.
 pub(super) const VERTEX_STRIDE: u64 = toon_core::mesh::VERTEX_STRIDE as u64;
 
@@ -561,7 +561,7 @@ mod tests {
 
     #[test]
     fn the_vertex_layout_matches_toon_vertex() {
-        // position (12) normal (12) uv (8) tangent (12)
+        // position (12) normal (12) uv (8) smooth_normal (12)
         let offsets: Vec<u64> = VERTEX_ATTRIBUTES.iter().map(|a| a.offset).collect();
         assert_eq!(offsets, [0, 12, 24, 32]);
         assert_eq!(VERTEX_STRIDE, 44);

@@ -26,7 +26,7 @@ fn cube() -> Mesh {
                     position: p,
                     normal: n,
                     uv: Vec2::new((a + 1.0) / 2.0, (b + 1.0) / 2.0),
-                    tangent: p.normalize(),
+                    smooth_normal: p.normalize(),
                 });
             }
             indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);

@@ -702,7 +702,7 @@ fn the_vertex_stage_emulates_bit_for_bit() {
                 vec3(|v| v.position),
                 vec3(|v| v.normal),
                 uv,
-                vec3(|v| v.tangent),
+                vec3(|v| v.smooth_normal),
             ]);
             let out = e.run_quad(&bindings, &[input]).unwrap().unwrap();
             for (l, vertex) in v.iter().enumerate() {
