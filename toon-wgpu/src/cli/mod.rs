@@ -1,6 +1,7 @@
 //! The command line: one file per subcommand.
 
 mod accuracy;
+mod animate;
 mod bench;
 mod common;
 mod demo;
@@ -35,6 +36,7 @@ enum Command {
     Demo(demo::DemoArgs),
     Variants(variants::VariantsArgs),
     Accuracy(accuracy::AccuracyArgs),
+    Animate(animate::AnimateArgs),
 }
 
 impl Cli {
@@ -48,6 +50,7 @@ impl Cli {
             Command::Demo(args) => demo::run(args),
             Command::Variants(args) => variants::run(args),
             Command::Accuracy(args) => accuracy::run(args),
+            Command::Animate(args) => animate::run(args),
         }
     }
 }
