@@ -4,6 +4,7 @@
 mod default;
 mod error;
 mod file;
+pub mod glb;
 pub mod motion;
 mod resolve;
 pub mod textures;

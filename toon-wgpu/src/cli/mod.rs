@@ -6,6 +6,7 @@ mod bench;
 mod common;
 mod demo;
 mod emit;
+mod export;
 mod progress;
 mod render;
 mod spirv_size;
@@ -37,6 +38,7 @@ enum Command {
     Variants(variants::VariantsArgs),
     Accuracy(accuracy::AccuracyArgs),
     Animate(animate::AnimateArgs),
+    Export(export::ExportArgs),
 }
 
 impl Cli {
@@ -51,6 +53,7 @@ impl Cli {
             Command::Variants(args) => variants::run(args),
             Command::Accuracy(args) => accuracy::run(args),
             Command::Animate(args) => animate::run(args),
+            Command::Export(args) => export::run(args),
         }
     }
 }

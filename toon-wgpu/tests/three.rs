@@ -1,0 +1,241 @@
+//! `toon export --engine three` in a real browser: Debian's Chromium, headless, drives
+//! the exported page (`tests/three/render.mjs`, through puppeteer-core), and its canvas
+//! is compared with the CPU simulator's frame of the same scene.
+//!
+//! WebGL 2 runs on two drivers. ANGLE over Mesa's llvmpipe (`gl-egl`) is the rasterizer
+//! the CPU simulator models, so it is held to the agreement test's thresholds: at least
+//! 99.5 % of pixels within 2/255 (rounding of the display encoding and of the
+//! interpolated varyings), at most 0.05 % off by more than 32/255 (edge pixels where
+//! a dot or the outline's edge falls differently). SwiftShader is an independent driver
+//! with rules of its own (derivatives, rasterisation); its agreement is measured and
+//! printed, and it must render every page.
+//!
+//! Needs `chromium`, `node` and `npm ci` in `tests/three` (scripts/test does all three).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::*;
+use image::RgbaImage;
+
+/// The share of pixels within 2/255 and the share off by more than 32/255.
+fn agreement(a: &RgbaImage, b: &RgbaImage) -> (f64, f64) {
+    assert_eq!(a.dimensions(), b.dimensions());
+    let (mut within, mut far) = (0usize, 0usize);
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        let worst = (0..3).map(|c| p.0[c].abs_diff(q.0[c])).max().unwrap();
+        within += usize::from(worst <= 2);
+        far += usize::from(worst > 32);
+    }
+    let n = (a.width() * a.height()) as f64;
+    (within as f64 / n, far as f64 / n)
+}
+
+fn three_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/three")
+}
+
+/// The page `page` of the export in `dir`, rendered in Chromium on `angle`.
+fn browser_frame(dir: &Path, page: &str, angle: &str, size: [u32; 2]) -> RgbaImage {
+    let three = three_dir();
+    assert!(
+        three.join("node_modules/puppeteer-core").is_dir(),
+        "tests/three has no node_modules: run `npm ci --prefix tests/three` (scripts/test does)"
+    );
+    let out = dir.join(format!("{page}.{angle}.png"));
+    let run = Command::new("node")
+        .arg(three.join("render.mjs"))
+        .args([
+            "--dir",
+            dir.to_str().unwrap(),
+            "--page",
+            page,
+            "--angle",
+            angle,
+        ])
+        .args([
+            "--width",
+            &size[0].to_string(),
+            "--height",
+            &size[1].to_string(),
+        ])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .expect("node runs (scripts/test installs nodejs)");
+    assert!(
+        run.status.success(),
+        "{page} on {angle} did not render:\n{}{}",
+        String::from_utf8_lossy(&run.stdout),
+        String::from_utf8_lossy(&run.stderr)
+    );
+    image::open(&out).unwrap().to_rgba8()
+}
+
+fn cpu_frame(scene: Option<&Path>, size: [u32; 2], dir: &Path) -> RgbaImage {
+    let out = dir.join("cpu.png");
+    let (w, h) = (size[0].to_string(), size[1].to_string());
+    let mut args = vec!["render", "--backend", "cpu", "--width", &w, "--height", &h];
+    if let Some(scene) = scene {
+        args.extend(["--scene", scene.to_str().unwrap()]);
+    }
+    args.extend(["--out", out.to_str().unwrap()]);
+    assert_success(&toon(&args));
+    image::open(&out).unwrap().to_rgba8()
+}
+
+fn export(scene: Option<&Path>, dir: &Path) {
+    let mut args = vec![
+        "export",
+        "--engine",
+        "three",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    if let Some(scene) = scene {
+        args.extend(["--scene", scene.to_str().unwrap()]);
+    }
+    assert_success(&toon(&args));
+}
+
+/// The default scene and every scene in `scenes/` (with `scenes/effects/`).
+fn scenes() -> Vec<(String, Option<PathBuf>)> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes");
+    let mut scenes = vec![("default".to_owned(), None)];
+    for folder in [root.clone(), root.join("effects")] {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&folder)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .collect();
+        files.sort();
+        for file in files {
+            let name = file.file_stem().unwrap().to_string_lossy().into_owned();
+            scenes.push((name, Some(file)));
+        }
+    }
+    scenes
+}
+
+#[test]
+fn every_scene_renders_in_chromium_as_the_cpu_simulator_draws_it() {
+    let size = [640, 360];
+    let mut swiftshader = Vec::new();
+    for (name, scene) in scenes() {
+        let dir = scratch_dir("three", &name);
+        export(scene.as_deref(), &dir);
+        let cpu = cpu_frame(scene.as_deref(), size, &dir);
+        let llvmpipe = browser_frame(&dir, "index.html", "gl-egl", size);
+        let (within, far) = agreement(&llvmpipe, &cpu);
+        println!(
+            "{name}: llvmpipe {:.3} % within 2/255, {:.4} % over 32/255",
+            within * 100.0,
+            far * 100.0
+        );
+        assert!(
+            within >= 0.995 && far <= 0.0005,
+            "{name} on llvmpipe: {within} within, {far} far"
+        );
+        let (within, far) = agreement(
+            &browser_frame(&dir, "index.html", "swiftshader", size),
+            &cpu,
+        );
+        println!(
+            "{name}: SwiftShader {:.3} % within 2/255, {:.4} % over 32/255",
+            within * 100.0,
+            far * 100.0
+        );
+        swiftshader.push(within);
+    }
+    let worst = swiftshader.iter().copied().fold(1.0, f64::min);
+    println!(
+        "SwiftShader: worst scene {:.3} % within 2/255",
+        worst * 100.0
+    );
+}
+
+#[test]
+fn a_page_written_against_the_module_api_draws_the_same_frame() {
+    // A size no other test uses, through the page in tests/three that builds its own
+    // renderer and camera and calls createToonMaterials for each mesh.
+    let size = [500, 280];
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/full.toml");
+    let dir = scratch_dir("three", "independent");
+    export(Some(&scene), &dir);
+    std::fs::copy(
+        three_dir().join("independent.html"),
+        dir.join("independent.html"),
+    )
+    .unwrap();
+    let page = browser_frame(&dir, "independent.html", "gl-egl", size);
+    let cpu = cpu_frame(Some(&scene), size, &dir);
+    let (within, far) = agreement(&page, &cpu);
+    println!(
+        "independent page: {:.3} % within 2/255, {:.4} % over 32/255",
+        within * 100.0,
+        far * 100.0
+    );
+    assert!(
+        within >= 0.995 && far <= 0.0005,
+        "{within} within, {far} far"
+    );
+}
+
+#[test]
+fn the_module_has_no_version_line_and_bad_input_is_refused() {
+    let dir = scratch_dir("three", "module");
+    export(None, &dir);
+    let module = std::fs::read_to_string(dir.join("toon-three.js")).unwrap();
+    assert!(module.starts_with("// Generated by toon"));
+    assert!(module.contains("import * as THREE from 'three';"));
+    assert!(
+        !module.contains("#version"),
+        "three.js writes the #version line itself"
+    );
+    for api in [
+        "export function configureRenderer(",
+        "export async function loadToonScene(",
+        "export function createToonMaterials(",
+    ] {
+        assert!(module.contains(api), "{api}");
+    }
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    assert!(html.contains("\"importmap\"") && html.contains("\"three\""));
+
+    // An unknown engine, an --out that is a file, and a scene that does not load.
+    let output = toon(&[
+        "export",
+        "--engine",
+        "unreal",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(!output.status.success());
+    assert!(stderr(&output).contains("unreal"), "{}", stderr(&output));
+    let file = dir.join("scene.glb");
+    let output = toon(&[
+        "export",
+        "--engine",
+        "three",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(!output.status.success());
+    assert!(stderr(&output).contains("is a file"), "{}", stderr(&output));
+    let output = toon(&[
+        "export",
+        "--engine",
+        "three",
+        "--scene",
+        "no/such.toml",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains("no/such.toml"),
+        "{}",
+        stderr(&output)
+    );
+}
