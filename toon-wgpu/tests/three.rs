@@ -33,6 +33,22 @@ fn agreement(a: &RgbaImage, b: &RgbaImage) -> (f64, f64) {
     (within as f64 / n, far as f64 / n)
 }
 
+/// Where `frame` and `reference` differ: the reference faded to a quarter where they
+/// agree within 2/255, and red, full at 32/255 or more, where they do not.
+fn difference_picture(frame: &RgbaImage, reference: &RgbaImage) -> RgbaImage {
+    RgbaImage::from_fn(frame.width(), frame.height(), |x, y| {
+        let (p, q) = (frame.get_pixel(x, y), reference.get_pixel(x, y));
+        let worst = (0..3).map(|c| p.0[c].abs_diff(q.0[c])).max().unwrap();
+        if worst <= 2 {
+            let faded = |c: u8| 191 + c / 4;
+            image::Rgba([faded(q.0[0]), faded(q.0[1]), faded(q.0[2]), 255])
+        } else {
+            let red = (128 + u32::from(worst.min(32)) * 4).min(255) as u8;
+            image::Rgba([red, 0, 0, 255])
+        }
+    })
+}
+
 fn three_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/three")
 }
@@ -137,14 +153,15 @@ fn every_scene_renders_in_chromium_as_the_cpu_simulator_draws_it() {
             within >= 0.995 && far <= 0.0005,
             "{name} on llvmpipe: {within} within, {far} far"
         );
-        let (within, far) = agreement(
-            &browser_frame(&dir, "index.html", "swiftshader", size),
-            &cpu,
-        );
+        let swift = browser_frame(&dir, "index.html", "swiftshader", size);
+        let (within, far) = agreement(&swift, &cpu);
+        let picture = dir.join("swiftshader-difference.png");
+        difference_picture(&swift, &cpu).save(&picture).unwrap();
         println!(
-            "{name}: SwiftShader {:.3} % within 2/255, {:.4} % over 32/255",
+            "{name}: SwiftShader {:.3} % within 2/255, {:.4} % over 32/255 (where: {})",
             within * 100.0,
-            far * 100.0
+            far * 100.0,
+            picture.display()
         );
         swiftshader.push(within);
     }
@@ -180,6 +197,64 @@ fn a_page_written_against_the_module_api_draws_the_same_frame() {
         within >= 0.995 && far <= 0.0005,
         "{within} within, {far} far"
     );
+}
+
+/// Every GLSL ES file set `toon emit` writes (both flavours, both precisions, with and
+/// without the Y flip, for the default program and each effect variant) compiles and
+/// links in WebGL 2 on both drivers, and every name interface.json gives binds.
+#[test]
+fn every_glsl_es_file_set_links_in_webgl2_with_its_names() {
+    let mut dirs = Vec::new();
+    for (name, scene) in scenes()
+        .into_iter()
+        .filter(|(n, _)| n == "default" || n.starts_with("no-"))
+    {
+        for flavor in ["gles", "webgl2"] {
+            for precision in ["highp", "mediump"] {
+                for flip in [true, false] {
+                    let label = format!(
+                        "{name}-{flavor}-{precision}-{}",
+                        if flip { "flip" } else { "noflip" }
+                    );
+                    let dir = scratch_dir("three-link", &label);
+                    let mut args = vec![
+                        "emit",
+                        "--target",
+                        "glsl-es",
+                        "--glsl-flavor",
+                        flavor,
+                        "--glsl-precision",
+                        precision,
+                    ];
+                    if !flip {
+                        args.push("--glsl-no-y-flip");
+                    }
+                    if let Some(scene) = &scene {
+                        args.extend(["--scene", scene.to_str().unwrap()]);
+                    }
+                    args.extend(["--out", dir.to_str().unwrap()]);
+                    assert_success(&toon(&args));
+                    dirs.push(dir);
+                }
+            }
+        }
+    }
+    for angle in ["gl-egl", "swiftshader"] {
+        let run = Command::new("node")
+            .arg(three_dir().join("link.mjs"))
+            .args(["--angle", angle])
+            .args(&dirs)
+            .output()
+            .expect("node runs (scripts/test installs nodejs)");
+        let report = String::from_utf8_lossy(&run.stdout);
+        assert!(
+            run.status.success(),
+            "on {angle}:\n{report}{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        // Two passes per set, except where a variant has no outline.
+        assert!(report.lines().count() >= dirs.len(), "{report}");
+    }
 }
 
 #[test]

@@ -45,8 +45,14 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     }
     let scene = args.scene.load()?;
     let EngineArg::Three = args.engine;
-    let glb = toon_core::scene::glb::to_glb(&scene).context("could not write the scene as glTF")?;
-    let module = module(&scene)?;
+    let source = match &args.scene.scene {
+        Some(path) => format!("the scene `{}`", path.display()),
+        None => "the default scene".to_owned(),
+    };
+    let glb = toon_core::scene::glb::to_glb(&scene)
+        .with_context(|| format!("could not write {source} as glTF"))?;
+    let module =
+        module(&scene).with_context(|| format!("could not write the shaders of {source}"))?;
     for (name, bytes) in [
         ("scene.glb", glb.as_slice()),
         ("toon-three.js", module.as_bytes()),
