@@ -3,47 +3,37 @@
 //! is compared with the CPU simulator's frame of the same scene.
 //!
 //! WebGL 2 runs on two drivers. ANGLE over Mesa's llvmpipe (`gl-egl`) is the rasterizer
-//! the CPU simulator models, so it is held to the agreement test's thresholds: at least
-//! 99.5 % of pixels within 2/255 (rounding of the display encoding and of the
-//! interpolated varyings), at most 0.05 % off by more than 32/255 (edge pixels where
-//! a dot or the outline's edge falls differently). SwiftShader is an independent driver
+//! the CPU simulator models, so it is held to the agreement test's thresholds
+//! (`tests/src/compare.rs`, which says where they come from). SwiftShader is an independent driver
 //! with rules of its own (derivatives, rasterisation); its agreement is measured and
 //! printed, and it must render every page.
 //!
 //! Needs `chromium`, `node` and `npm ci` in `tests/three` (scripts/test does all three).
 
 mod common;
+// The agreement test's comparison and thresholds, shared with the workspace tests
+// (toon-tests depends on toon-wgpu, so toon-wgpu's tests cannot depend on it).
+#[path = "../../tests/src/compare.rs"]
+mod compare;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use common::*;
+use compare::{Agreement, FAR, WITHIN};
 use image::RgbaImage;
 
-/// The share of pixels within 2/255 and the share off by more than 32/255.
-fn agreement(a: &RgbaImage, b: &RgbaImage) -> (f64, f64) {
-    assert_eq!(a.dimensions(), b.dimensions());
-    let (mut within, mut far) = (0usize, 0usize);
-    for (p, q) in a.pixels().zip(b.pixels()) {
-        let worst = (0..3).map(|c| p.0[c].abs_diff(q.0[c])).max().unwrap();
-        within += usize::from(worst <= 2);
-        far += usize::from(worst > 32);
-    }
-    let n = (a.width() * a.height()) as f64;
-    (within as f64 / n, far as f64 / n)
-}
-
 /// Where `frame` and `reference` differ: the reference faded to a quarter where they
-/// agree within 2/255, and red, full at 32/255 or more, where they do not.
+/// agree within [`WITHIN`], and red, full at [`FAR`] or more, where they do not.
 fn difference_picture(frame: &RgbaImage, reference: &RgbaImage) -> RgbaImage {
     RgbaImage::from_fn(frame.width(), frame.height(), |x, y| {
         let (p, q) = (frame.get_pixel(x, y), reference.get_pixel(x, y));
         let worst = (0..3).map(|c| p.0[c].abs_diff(q.0[c])).max().unwrap();
-        if worst <= 2 {
+        if worst <= WITHIN {
             let faded = |c: u8| 191 + c / 4;
             image::Rgba([faded(q.0[0]), faded(q.0[1]), faded(q.0[2]), 255])
         } else {
-            let red = (128 + u32::from(worst.min(32)) * 4).min(255) as u8;
+            let red = (128 + u32::from(worst.min(FAR)) * 4).min(255) as u8;
             image::Rgba([red, 0, 0, 255])
         }
     })
@@ -115,10 +105,11 @@ fn export(scene: Option<&Path>, dir: &Path) {
     assert_success(&toon(&args));
 }
 
-/// The default scene and every scene in `scenes/` (with `scenes/effects/`).
-fn scenes() -> Vec<(String, Option<PathBuf>)> {
+/// Every scene in `scenes/` (with `scenes/effects/`); `scenes/default.toml` is the
+/// built-in default scene.
+fn scenes() -> Vec<(String, PathBuf)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes");
-    let mut scenes = vec![("default".to_owned(), None)];
+    let mut scenes = Vec::new();
     for folder in [root.clone(), root.join("effects")] {
         let mut files: Vec<PathBuf> = std::fs::read_dir(&folder)
             .unwrap()
@@ -128,7 +119,7 @@ fn scenes() -> Vec<(String, Option<PathBuf>)> {
         files.sort();
         for file in files {
             let name = file.file_stem().unwrap().to_string_lossy().into_owned();
-            scenes.push((name, Some(file)));
+            scenes.push((name, file));
         }
     }
     scenes
@@ -140,30 +131,20 @@ fn every_scene_renders_in_chromium_as_the_cpu_simulator_draws_it() {
     let mut swiftshader = Vec::new();
     for (name, scene) in scenes() {
         let dir = scratch_dir("three", &name);
-        export(scene.as_deref(), &dir);
-        let cpu = cpu_frame(scene.as_deref(), size, &dir);
-        let llvmpipe = browser_frame(&dir, "index.html", "gl-egl", size);
-        let (within, far) = agreement(&llvmpipe, &cpu);
-        println!(
-            "{name}: llvmpipe {:.3} % within 2/255, {:.4} % over 32/255",
-            within * 100.0,
-            far * 100.0
-        );
-        assert!(
-            within >= 0.995 && far <= 0.0005,
-            "{name} on llvmpipe: {within} within, {far} far"
-        );
+        export(Some(&scene), &dir);
+        let cpu = cpu_frame(Some(&scene), size, &dir);
+        let llvmpipe = Agreement::of(&browser_frame(&dir, "index.html", "gl-egl", size), &cpu);
+        println!("{name}: llvmpipe {llvmpipe}");
+        assert!(llvmpipe.passes(), "{name} on llvmpipe: {llvmpipe}");
         let swift = browser_frame(&dir, "index.html", "swiftshader", size);
-        let (within, far) = agreement(&swift, &cpu);
+        let agreement = Agreement::of(&swift, &cpu);
         let picture = dir.join("swiftshader-difference.png");
         difference_picture(&swift, &cpu).save(&picture).unwrap();
         println!(
-            "{name}: SwiftShader {:.3} % within 2/255, {:.4} % over 32/255 (where: {})",
-            within * 100.0,
-            far * 100.0,
+            "{name}: SwiftShader {agreement} (where: {})",
             picture.display()
         );
-        swiftshader.push(within);
+        swiftshader.push(agreement.within);
     }
     let worst = swiftshader.iter().copied().fold(1.0, f64::min);
     println!(
@@ -187,16 +168,9 @@ fn a_page_written_against_the_module_api_draws_the_same_frame() {
     .unwrap();
     let page = browser_frame(&dir, "independent.html", "gl-egl", size);
     let cpu = cpu_frame(Some(&scene), size, &dir);
-    let (within, far) = agreement(&page, &cpu);
-    println!(
-        "independent page: {:.3} % within 2/255, {:.4} % over 32/255",
-        within * 100.0,
-        far * 100.0
-    );
-    assert!(
-        within >= 0.995 && far <= 0.0005,
-        "{within} within, {far} far"
-    );
+    let agreement = Agreement::of(&page, &cpu);
+    println!("independent page: {agreement}");
+    assert!(agreement.passes(), "{agreement}");
 }
 
 /// Every GLSL ES file set `toon emit` writes (both flavours, both precisions, with and
@@ -229,9 +203,7 @@ fn every_glsl_es_file_set_links_in_webgl2_with_its_names() {
                     if !flip {
                         args.push("--glsl-no-y-flip");
                     }
-                    if let Some(scene) = &scene {
-                        args.extend(["--scene", scene.to_str().unwrap()]);
-                    }
+                    args.extend(["--scene", scene.to_str().unwrap()]);
                     args.extend(["--out", dir.to_str().unwrap()]);
                     assert_success(&toon(&args));
                     dirs.push(dir);

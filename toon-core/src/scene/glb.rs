@@ -56,7 +56,7 @@ pub fn to_glb(scene: &Scene) -> Result<Vec<u8>, GlbError> {
         .map_err(|e| GlbError::Variants(e.to_string()))?;
     let mut out = Writer::default();
     let mut nodes = Vec::new();
-    for (index, object) in scene.objects.iter().enumerate() {
+    for object in &scene.objects {
         let variant = variants
             .variants
             .iter()
@@ -82,7 +82,6 @@ pub fn to_glb(scene: &Scene) -> Result<Vec<u8>, GlbError> {
             "mesh": mesh,
             "matrix": object.transform.to_cols_array(),
         }));
-        debug_assert_eq!(nodes.len(), index + 1);
     }
     let camera = &scene.camera;
     let camera_to_world =

@@ -1,12 +1,13 @@
 //! `toon animate`: a scene in motion (a camera orbit, or a path file's keyed camera and
 //! objects), rendered frame by frame on the GPU or the CPU, written as numbered PNGs and
-//! an animated GIF.
+//! an animated GIF (each frame quantised to its own 256 colours, which toon's flat
+//! shading needs few of).
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use image::codecs::gif::{GifEncoder, Repeat};
-use image::{Delay, Frame, RgbaImage};
+use image::{Delay, Frame};
 use toon_core::scene::motion::{Motion, MotionPath};
 use toon_wgpu::render::{GpuRenderer, RenderOptions};
 
@@ -97,25 +98,31 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
             args.frames, scene.width, scene.height
         ),
     );
-    let mut frames = Vec::with_capacity(args.frames as usize);
-    for i in 0..args.frames {
-        let at = motion.scene_at(&scene, i, args.frames);
-        let image = match &renderer {
-            Some(renderer) => {
-                renderer
-                    .render(&at, &RenderOptions { outline: true })
-                    .with_context(|| format!("the GPU render of frame {i} failed"))?
-                    .image
-            }
-            None => render_cpu(&at, true).with_context(|| format!("frame {i}"))?,
-        };
-        write_png(&frame_path(&args.out, i), &image)?;
-        frames.push(image);
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
+    // Each frame goes to its PNG and into the GIF as it is rendered, so an animation
+    // of any length holds one frame in memory.
     let gif = args.out.join("animation.gif");
-    write_gif(&gif, frames, args.fps)?;
+    write_atomically(&gif, |out| {
+        let mut encoder = GifEncoder::new_with_speed(out, 10);
+        encoder.set_repeat(Repeat::Infinite)?;
+        let delay = Delay::from_numer_denom_ms(1000, args.fps);
+        for i in 0..args.frames {
+            let at = motion.scene_at(&scene, i, args.frames);
+            let image = match &renderer {
+                Some(renderer) => {
+                    renderer
+                        .render(&at, &RenderOptions { outline: true })
+                        .with_context(|| format!("the GPU render of frame {i} failed"))?
+                        .image
+                }
+                None => render_cpu(&at, true).with_context(|| format!("frame {i}"))?,
+            };
+            write_png(&frame_path(&args.out, i), &image)?;
+            encoder.encode_frame(Frame::from_parts(image, 0, 0, delay))?;
+            bar.inc(1);
+        }
+        Ok(())
+    })?;
+    bar.finish_and_clear();
     eprintln!(
         "rendered {} frames of {}x{} on {what}",
         args.frames, scene.width, scene.height
@@ -128,20 +135,4 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
 /// `DIR/frame-NNNN.png`.
 fn frame_path(dir: &Path, frame: u32) -> PathBuf {
     dir.join(format!("frame-{frame:04}.png"))
-}
-
-/// The frames as a looping GIF at `fps` (each frame quantised to its own 256 colours,
-/// which toon's flat shading needs few of).
-fn write_gif(path: &Path, frames: Vec<RgbaImage>, fps: u32) -> anyhow::Result<()> {
-    write_atomically(path, |out| {
-        let mut encoder = GifEncoder::new_with_speed(out, 10);
-        encoder.set_repeat(Repeat::Infinite)?;
-        let delay = Delay::from_numer_denom_ms(1000, fps);
-        encoder.encode_frames(
-            frames
-                .into_iter()
-                .map(|image| Frame::from_parts(image, 0, 0, delay)),
-        )?;
-        Ok(())
-    })
 }
