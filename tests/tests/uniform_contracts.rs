@@ -38,6 +38,7 @@ fn every_member_declares_a_range_and_to_bytes_keeps_it() {
                 min: range.lo,
                 max: range.hi,
                 nan: range.if_nan,
+                wrap: range.wrap,
             };
             for c in component {
                 assert!(

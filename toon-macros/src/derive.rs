@@ -21,32 +21,47 @@ struct Field {
     range: Option<RangeAttr>,
 }
 
-/// `#[range(LO, HI)]` or `#[range(LO, HI, nan = V)]` on a uniform member.
+/// `#[range(LO, HI)]`, `#[range(LO, HI, nan = V)]`, either with `wrap`, on a uniform
+/// member.
 struct RangeAttr {
     lo: syn::Expr,
     hi: syn::Expr,
     if_nan: Option<syn::Expr>,
+    wrap: bool,
 }
+
+/// The forms `#[range]` takes, for its error messages.
+const RANGE_FORMS: &str = "`#[range(LO, HI)]`, `#[range(LO, HI, nan = V)]` or either with `, wrap`";
 
 impl syn::parse::Parse for RangeAttr {
     fn parse(input: syn::parse::ParseStream) -> syn::Result<Self> {
         let lo: syn::Expr = input.parse()?;
         input.parse::<syn::Token![,]>()?;
         let hi: syn::Expr = input.parse()?;
-        let mut if_nan = None;
-        if input.parse::<Option<syn::Token![,]>>()?.is_some() && !input.is_empty() {
+        let (mut if_nan, mut wrap) = (None, false);
+        while input.parse::<Option<syn::Token![,]>>()?.is_some() && !input.is_empty() {
             let key: syn::Ident = input.parse()?;
-            if key != "nan" {
-                return Err(syn::Error::new(key.span(), "expected `nan = VALUE`"));
+            if key == "nan" && if_nan.is_none() {
+                input.parse::<syn::Token![=]>()?;
+                if_nan = Some(input.parse()?);
+            } else if key == "wrap" && !wrap {
+                wrap = true;
+            } else {
+                return Err(syn::Error::new(
+                    key.span(),
+                    "expected `nan = VALUE` or `wrap`, each at most once",
+                ));
             }
-            input.parse::<syn::Token![=]>()?;
-            if_nan = Some(input.parse()?);
-            input.parse::<Option<syn::Token![,]>>()?;
         }
         if !input.is_empty() {
-            return Err(input.error("expected `#[range(LO, HI)]` or `#[range(LO, HI, nan = V)]`"));
+            return Err(input.error(format!("expected {RANGE_FORMS}")));
         }
-        Ok(RangeAttr { lo, hi, if_nan })
+        Ok(RangeAttr {
+            lo,
+            hi,
+            if_nan,
+            wrap,
+        })
     }
 }
 
@@ -90,7 +105,7 @@ fn fields(cx: &Ctxt, input: &syn::DeriveInput, kind: Kind) -> Vec<Field> {
                     ),
                     Err(e) => cx.error_at(
                         e.span(),
-                        format!("{e}: write `#[range(LO, HI)]` or `#[range(LO, HI, nan = V)]` with f32 constants"),
+                        format!("{e}: write {RANGE_FORMS} with f32 constants"),
                     ),
                 }
                 continue;
@@ -158,13 +173,18 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
         .iter()
         .map(|f| match &f.range {
             None => quote! { ::core::option::Option::None },
-            Some(RangeAttr { lo, hi, if_nan }) => {
+            Some(RangeAttr {
+                lo,
+                hi,
+                if_nan,
+                wrap,
+            }) => {
                 let if_nan = match if_nan {
                     Some(v) => quote! { #v },
                     None => quote! { if (#lo) <= 0.0 && 0.0 <= (#hi) { 0.0 } else { #lo } },
                 };
                 quote! {
-                    ::core::option::Option::Some(::toon_core::ir::MemberRange { lo: #lo, hi: #hi, if_nan: #if_nan })
+                    ::core::option::Option::Some(::toon_core::ir::MemberRange { lo: #lo, hi: #hi, if_nan: #if_nan, wrap: #wrap })
                 }
             }
         })

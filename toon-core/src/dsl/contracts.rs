@@ -1,6 +1,8 @@
 //! Uniform contracts kept on the CPU: a member's declared [`MemberRange`] applied to its
-//! value with the DSL's own [`sanitize()`](super::stable::sanitize()), the function the
-//! shaders would run, so what a host uploads is what the shaders were built to assume.
+//! value with the DSL's own [`sanitize()`](super::stable::sanitize()) (or
+//! [`wrap_stable()`](super::stable::wrap_stable()) for a range declared `wrap`), the
+//! functions the shaders would run, so what a host uploads is what the shaders were
+//! built to assume.
 //! `#[derive(Uniform)]`'s `kept_in_range` calls [`KeepInRange::kept`] per member.
 
 use crate::ir::MemberRange;
@@ -8,7 +10,11 @@ use crate::ir::MemberRange;
 impl MemberRange {
     /// `x` as the host uploads it.
     pub fn keep(&self, x: f32) -> f32 {
-        super::stable::sanitize(x, self.lo, self.hi, self.if_nan)
+        if self.wrap {
+            super::stable::wrap_stable(x, self.lo, self.hi, self.if_nan)
+        } else {
+            super::stable::sanitize(x, self.lo, self.hi, self.if_nan)
+        }
     }
 }
 

@@ -32,6 +32,23 @@ pub fn sanitize(x: f32, low: f32, high: f32, if_nan: f32) -> f32 {
     min(above_low, high)
 }
 
+/// `x` brought into `[low, high]` by whole periods of `high - low`, as an angle is
+/// brought into `[-pi, pi]`; values already inside are kept as they are, and NaN and
+/// ±Inf give `if_nan`. Expects `low < high` and `low <= if_nan <= high`.
+///
+/// What a host runs on a uniform member declared `#[range(LO, HI, wrap)]`.
+#[shader]
+pub fn wrap_stable(x: f32, low: f32, high: f32, if_nan: f32) -> f32 {
+    // `fract` of a NaN or infinite number of periods is NaN, which fails the ordered
+    // test and gives `if_nan`. Rounding may put the wrapped value a step past either
+    // end; `max` and `min`, which never see NaN here, bring it back.
+    let period = high - low;
+    let turns = fract((x - low) / period);
+    let wrapped = select(if_nan, low + turns * period, turns >= 0.0);
+    let inside = x >= low && x <= high;
+    select(min(max(wrapped, low), high), x, inside)
+}
+
 /// `x` clamped to `[low, high]`, with NaN giving `low`: [`sanitize()`] with
 /// `if_nan = low`, in one `select` and a `min` (NaN and -Inf need not be told apart
 /// when both give `low`). Expects `low <= high`.
@@ -148,6 +165,24 @@ mod tests {
         assert_eq!(sanitize(-INF, 0.0, 1.0, 0.5), 0.0);
         assert_eq!(sanitize(-3.0, 0.0, 1.0, 0.5), 0.0);
         assert_eq!(sanitize(0.0, 0.0, 1.0, 0.5), 0.0);
+    }
+
+    #[test]
+    fn wrap_stable_moves_values_by_whole_periods_and_keeps_those_inside() {
+        use std::f32::consts::PI;
+        let wrap = |x| wrap_stable(x, -PI, PI, 0.0);
+        assert_eq!(wrap(0.25), 0.25);
+        assert_eq!(wrap(PI), PI);
+        assert_eq!(wrap(-PI), -PI);
+        assert!((wrap(0.25 + 2.0 * PI) - 0.25).abs() < 1e-6);
+        assert!((wrap(0.25 - 6.0 * PI) - 0.25).abs() < 1e-5);
+        for x in [NAN, INF, -INF] {
+            assert_eq!(wrap(x), 0.0, "{x}");
+        }
+        for x in [1e30, -1e30, 7.0, -7.0, f32::MAX, 3.2, -3.2] {
+            let w = wrap(x);
+            assert!((-PI..=PI).contains(&w), "{x} -> {w}");
+        }
     }
 
     #[test]

@@ -227,12 +227,17 @@ pub struct UniformMember {
 /// (`#[range]` on the member, `ir::MemberRange`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MemberContract {
-    /// The least value; smaller values and `-inf` are uploaded as this.
+    /// The least value; smaller values and `-inf` are uploaded as this (unless `wrap`).
     pub min: f32,
-    /// The greatest value; larger values and `+inf` are uploaded as this.
+    /// The greatest value; larger values and `+inf` are uploaded as this (unless `wrap`).
     pub max: f32,
-    /// What NaN is uploaded as.
+    /// What NaN is uploaded as; with `wrap`, ±inf too.
     pub nan: f32,
+    /// Whether values outside `[min, max]` are uploaded moved by whole periods
+    /// (`max - min`) into it, as angles are, rather than clamped; ±inf then upload as
+    /// `nan`. Left out of `interface.json` when false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub wrap: bool,
 }
 
 /// The bounds come from `MemberRange`s, which are compile-time constants and never NaN.
@@ -241,7 +246,11 @@ impl Eq for MemberContract {}
 impl MemberContract {
     /// `x` as the host uploads it.
     pub fn keep(&self, x: f32) -> f32 {
-        crate::dsl::stable::sanitize(x, self.min, self.max, self.nan)
+        if self.wrap {
+            crate::dsl::stable::wrap_stable(x, self.min, self.max, self.nan)
+        } else {
+            crate::dsl::stable::sanitize(x, self.min, self.max, self.nan)
+        }
     }
 }
 
@@ -724,6 +733,7 @@ pub(crate) fn reflect(
                             min: r.lo,
                             max: r.hi,
                             nan: r.if_nan,
+                            wrap: r.wrap,
                         }),
                         name,
                         offset: m.offset,
@@ -985,6 +995,7 @@ mod tests {
             min: 0.0,
             max: 1.0,
             nan: 0.5,
+            wrap: false,
         };
         let member = |name: &str, offset, size, ty: &str| UniformMember {
             name: name.into(),

@@ -206,19 +206,25 @@ pub struct MemberInfo {
 }
 
 /// A uniform member's contract, declared with `#[range(LO, HI)]` or
-/// `#[range(LO, HI, nan = V)]` on a `#[derive(Uniform)]` field: every component the
-/// host uploads lies in `[lo, hi]`. [`UniformBlock::to_bytes`] enforces it with
-/// `dsl::stable::sanitize`: values below `lo` and `-inf` become `lo`, values above `hi`
-/// and `+inf` become `hi`, NaN becomes `if_nan`. A program may leave out the guards that
-/// such values already satisfy (`ir::facts`).
+/// `#[range(LO, HI, nan = V)]` on a `#[derive(Uniform)]` field, either followed by
+/// `, wrap`: every component the host uploads lies in `[lo, hi]`.
+/// [`UniformBlock::to_bytes`] enforces it with the DSL's own guards: by default
+/// `dsl::stable::sanitize` (values below `lo` and `-inf` become `lo`, values above `hi`
+/// and `+inf` become `hi`, NaN becomes `if_nan`); with `wrap`, `dsl::stable::wrap_stable`
+/// (values outside the range move by whole periods `hi - lo` into it, as angles do, and
+/// NaN and ±inf become `if_nan`). A program may leave out the guards that such values
+/// already satisfy (`ir::facts`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MemberRange {
     /// The least value.
     pub lo: f32,
     /// The greatest value.
     pub hi: f32,
-    /// What NaN becomes (inside the range).
+    /// What NaN becomes (inside the range), and with `wrap` what ±inf become.
     pub if_nan: f32,
+    /// Whether values outside the range are brought into it by whole periods
+    /// (`hi - lo`) rather than clamped: for angles.
+    pub wrap: bool,
 }
 
 /// A declared range is written as constants in the source; NaN bounds would make every

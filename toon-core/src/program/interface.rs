@@ -1,6 +1,7 @@
 //! What the host feeds both passes: the vertex layout and the two uniform blocks.
 
 use crate::dsl::*;
+use std::f32::consts::PI;
 
 /// One vertex of a pre-processed mesh (see `toon_core::mesh`): the face normal for flat
 /// shading, and the averaged normal for the outline (the chapter carries it in the
@@ -79,8 +80,9 @@ pub struct Material {
     /// `_HtCutoff`: dots smaller than this are removed.
     #[range(0.0, MAX_PARAMETER)]
     pub ht_cutoff: f32,
-    /// `_HtPatternAngle`, radians.
-    #[range(-MAX_PARAMETER, MAX_PARAMETER)]
+    /// `_HtPatternAngle`, radians, uploaded in [-pi, pi]: other angles by whole turns,
+    /// NaN and ±inf as 0.
+    #[range(-PI, PI, nan = 0.0, wrap)]
     pub ht_pattern_angle: f32,
     /// `_MinFade`: camera distance where the halftone fade starts (NaN: far, so the
     /// pattern is kept).

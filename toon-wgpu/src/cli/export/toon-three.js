@@ -95,10 +95,22 @@ function uniformValue(type, value) {
   return v[0] ?? 0;
 }
 
-/** `x` kept in a member's declared range, as interface.json states it. */
+/**
+ * `x` kept in a member's declared range, as interface.json states it: clamped, or with
+ * `wrap` (angles) moved by whole periods `max - min` into the range, NaN and ±Infinity
+ * then giving `nan`.
+ */
 function keep(range, x) {
   if (!range) return x;
-  const one = (c) => (Number.isNaN(c) ? range.nan : Math.min(Math.max(c, range.min), range.max));
+  const clamp = (c) => Math.min(Math.max(c, range.min), range.max);
+  const wrap = (c) => {
+    if (!Number.isFinite(c)) return range.nan;
+    if (c >= range.min && c <= range.max) return c;
+    const period = range.max - range.min;
+    const turns = (c - range.min) / period;
+    return clamp(range.min + (turns - Math.floor(turns)) * period);
+  };
+  const one = (c) => (range.wrap ? wrap(c) : Number.isNaN(c) ? range.nan : clamp(c));
   if (typeof x === 'number') return one(x);
   if (x.elements) { x.elements.forEach((c, i) => { x.elements[i] = one(c); }); return x; }
   x.fromArray(x.toArray().map(one));
