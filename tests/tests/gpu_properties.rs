@@ -1804,7 +1804,9 @@ fn shading_cases() -> Vec<Box<dyn Check>> {
             inputs("camera_fade", vec![(2.0, 5.0, 15.0), (20.0, 5.0, 15.0), (10.0, 5.0, 15.0), (5.0, 5.0, 15.0), (15.0, 5.0, 15.0)],
                 (float(0.0, 100.0), float(0.0, 100.0), float(0.0, 100.0))
                     .prop_filter_map("min_fade < max_fade", |(d, a, b)| (a < b).then_some((d, a, b)).or((b < a).then_some((d, b, a))))),
-            lanewise(|&(d, min_fade, max_fade)| vec![c(1.0).sub(accuracy::smoothstep(e(min_fade), e(max_fade), e(d))).clamp(0.0, 1.0)])),
+            // The ramp `t = (d - min) / (max - min)`, then the built-in `smoothstep(0, 1,
+            // 1 - t)` (inherited from its formula), then the clamp.
+            lanewise(|&(d, min_fade, max_fade)| vec![accuracy::smoothstep(c(0.0), c(1.0), c(1.0).sub(e(d).sub(e(min_fade)).div(e(max_fade).sub(e(min_fade))))).clamp(0.0, 1.0)])),
         case!("paper::camera_fade", shading::paper::camera_fade, (dist: f32, min_fade: f32, max_fade: f32) -> f32,
             inputs("paper::camera_fade", vec![(2.0, 5.0, 15.0), (20.0, 5.0, 15.0), (10.0, 5.0, 15.0), (5.0, 5.0, 15.0), (15.0, 5.0, 15.0)],
                 (float(0.0, 100.0), float(0.0, 100.0), float(0.0, 100.0))

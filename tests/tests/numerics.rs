@@ -1338,8 +1338,9 @@ fn half_precision_overflows_lengths_and_loses_the_halftone_phase() {
         .assert_agree(true, |_| 0.0);
 
     // Which is why the GLSL ES files keep the phase at highp: every function the
-    // phase passes through (the callees of `screen_halftone`, transitively, walked
-    // here on its own) is among the pass's highp functions.
+    // phase passes through (the callees of the program's `pattern`, its form of
+    // `screen_halftone`, transitively, walked here on its own) is among the pass's
+    // highp functions.
     let module = toon_core::program::toon_module().expect("the toon pass builds");
     let by_name = |name: &str| {
         module
@@ -1348,7 +1349,7 @@ fn half_precision_overflows_lengths_and_loses_the_halftone_phase() {
             .find(|(_, f)| f.name.as_deref() == Some(name))
             .map(|(handle, _)| handle)
     };
-    let mut pending = vec![by_name("screen_halftone").expect("screen_halftone is in the pass")];
+    let mut pending = vec![by_name("pattern").expect("pattern is in the pass")];
     let mut reached = Vec::new();
     while let Some(handle) = pending.pop() {
         let function = &module.functions[handle];

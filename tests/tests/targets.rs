@@ -613,11 +613,11 @@ fn mediump_keeps_the_halftone_phase_highp() {
             })
             .unwrap_or("none")
     };
-    // The default program defines the first three; the others belong to other
+    // The default program defines these; the other highp functions belong to other
     // anti-aliasing forms (`program::numerics`).
     let toon = toon_core::program::toon_module().expect("the toon pass builds");
     let highp = toon_core::ir::highp_functions(&toon);
-    for name in ["screen_halftone", "rotate_uv", "halftone"] {
+    for name in ["pattern", "pattern_uv", "halftone", "fade_distance"] {
         assert!(highp.iter().any(|h| h == name), "{name} is kept highp");
     }
     for name in highp
@@ -627,7 +627,7 @@ fn mediump_keeps_the_halftone_phase_highp() {
     {
         assert_eq!(precision_at(name), "highp", "{name}");
     }
-    for name in ["softlight", "gamma_convert", "camera_fade", "main"] {
+    for name in ["softlight_over", "display", "camera_fade", "main"] {
         assert_eq!(precision_at(name), "mediump", "{name}");
     }
     // Everything both stages declare stays highp, so the stages link: no global

@@ -339,6 +339,37 @@ impl<'m> FnBuilder<'m> {
         Val::Expr(self.append(Expression::Compose { ty, components }, loc))
     }
 
+    /// The components of a vector constructor with a leading run `v.x, v.y, ..` that
+    /// takes every component of one vector `v` in order replaced by `v` itself:
+    /// `vec4(c.x, c.y, c.z, 1.0)` becomes `vec4(c, 1.0)`, one instruction where the
+    /// targets would otherwise extract each component and put them back.
+    pub(crate) fn whole_vector_prefix(
+        &self,
+        components: Vec<Handle<Expression>>,
+    ) -> Vec<Handle<Expression>> {
+        let Some(&first) = components.first() else {
+            return components;
+        };
+        let Expression::AccessIndex { base, index: 0 } = self.func.expressions[first] else {
+            return components;
+        };
+        let TypeInner::Vector { size, .. } = self.inner(base) else {
+            return components;
+        };
+        let n = size as usize;
+        let takes_all = n < components.len()
+            && components[..n].iter().enumerate().all(|(i, &c)| {
+                matches!(self.func.expressions[c],
+                    Expression::AccessIndex { base: b, index } if b == base && index as usize == i)
+            });
+        if !takes_all {
+            return components;
+        }
+        std::iter::once(base)
+            .chain(components[n..].iter().copied())
+            .collect()
+    }
+
     /// A struct literal `S { field: value, .. }`, fields in any order.
     pub fn compose_struct<S: ShaderStruct>(&mut self, fields: &[(&str, Val)], loc: Loc) -> Val {
         let mut ordered = Vec::with_capacity(S::MEMBERS.len());

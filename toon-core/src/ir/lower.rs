@@ -396,10 +396,11 @@ impl FnBuilder<'_> {
                         scalar: Scalar::F32,
                     },
                 );
-                let components = args
+                let components: Vec<_> = args
                     .iter()
                     .map(|&a| self.concrete(a, Some(Scalar::F32), loc))
                     .collect();
+                let components = self.whole_vector_prefix(components);
                 Val::Expr(self.append(Expression::Compose { ty, components }, loc))
             }
             Lowering::Splat(size) => {

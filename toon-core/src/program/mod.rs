@@ -2,6 +2,7 @@
 //! ready for export or for a GPU pipeline.
 
 pub mod effects;
+pub mod forms;
 pub mod interface;
 pub mod numerics;
 pub mod outline;

@@ -214,13 +214,11 @@ mod tests {
                     halftone_aa == HalftoneAa::Step,
                     "{n}"
                 );
-                assert_eq!(
-                    has("screen_halftone"),
-                    halftone_aa == HalftoneAa::Coverage,
-                    "{n}"
-                );
+                // The default anti-aliasing and curve are the program's own forms of
+                // `screen_halftone` and `gamma_convert` (`program::forms`).
+                assert_eq!(has("pattern"), halftone_aa == HalftoneAa::Coverage, "{n}");
                 assert_eq!(has("gamma_srgb"), gamma == GammaCurve::Srgb, "{n}");
-                assert_eq!(has("gamma_convert"), gamma == GammaCurve::Pow22, "{n}");
+                assert_eq!(has("display"), gamma == GammaCurve::Pow22, "{n}");
             }
         }
         // The chapter's literal forms: its own halftone (no helper of the stable one,

@@ -1,6 +1,7 @@
 //! The main ("Halftone") pass: Listing 3.2's fragment program, in the chapter's order.
 
 use super::effects::Effects;
+use super::forms;
 use super::interface::{Material, SceneUniforms, ToonVertex};
 use super::numerics::{Forms, GammaCurve, HalftoneAa, Numerics};
 use crate::dsl::*;
@@ -49,7 +50,9 @@ pub fn toon_vs(vertex: ToonVertex, #[uniform(binding = 0)] scene: SceneUniforms)
 /// without emission), and with every effect on this is the chapter's program.
 /// `numerics` picks the halftone's anti-aliasing and the display curve, or the
 /// chapter's literal functions (`shading::paper`) in place of the stable ones
-/// (`program::numerics`); only the chosen form is lowered.
+/// (`program::numerics`); only the chosen form is lowered. Where the host's contracts
+/// or a later stable step already keep a value finite, the program computes the cheaper
+/// forms of `program::forms`.
 #[shader(fragment)]
 #[allow(clippy::too_many_arguments)]
 pub fn toon_fs(
@@ -68,17 +71,15 @@ pub fn toon_fs(
     let shaded = if effects.contains(Effects::SOFT_LIGHT) {
         let n_dot_l = saturate_stable(dot(normalize(v.normal), normalize(scene.light_direction)));
         let lbtn = if effects.contains(Effects::RAMP) {
-            let ramp = if numerics.forms == Forms::Paper {
-                paper::ramp_sample(light_ramp, ramp_sampler, n_dot_l)
-            } else {
-                ramp_sample(light_ramp, ramp_sampler, n_dot_l)
-            };
-            ramp * 0.5
+            // The coordinate as given: `n_dot_l` is already in [0, 1], and the host binds
+            // `ramp_sampler` clamp-to-edge (`interface.json`), where 1 reads the last
+            // texel, so `ramp_sample`'s clamp below 1 is not needed.
+            paper::ramp_sample(light_ramp, ramp_sampler, n_dot_l) * 0.5
         } else {
             n_dot_l * 0.5
         };
         let ht_color = if effects.contains(Effects::HALFTONE) {
-            let cam_dist = length_stable(v.world_position - scene.camera_position);
+            let cam_dist = forms::fade_distance(v.world_position, scene.camera_position);
             let ht_alpha_fade = if numerics.forms == Forms::Paper {
                 paper::camera_fade(cam_dist, material.min_fade, material.max_fade)
             } else {
@@ -94,7 +95,7 @@ pub fn toon_fs(
                     dot_size,
                 )
             } else if numerics.halftone_aa == HalftoneAa::Coverage {
-                screen_halftone(
+                forms::pattern(
                     v.screen,
                     material.ht_pattern_angle,
                     material.repeat_rate,
@@ -151,7 +152,7 @@ pub fn toon_fs(
         if numerics.forms == Forms::Paper {
             paper::softlight(ht_color, diffuse)
         } else {
-            softlight(ht_color, diffuse)
+            forms::softlight_over(ht_color, diffuse)
         }
     } else {
         diffuse
@@ -166,7 +167,7 @@ pub fn toon_fs(
         if numerics.forms == Forms::Paper {
             paper::gamma_convert(result)
         } else if numerics.gamma == GammaCurve::Pow22 {
-            gamma_convert(result)
+            forms::display(result)
         } else if numerics.gamma == GammaCurve::Srgb {
             gamma_srgb(result)
         } else {

@@ -82,9 +82,11 @@ pub fn halftone(repeat_rate: f32, dot_size: f32, uv: Vec2) -> f32 {
 /// Always in [0, 0.71].
 #[shader]
 pub fn halftone_cell_distance(repeat_rate: f32, uv: Vec2) -> f32 {
-    let cells = vec2(
-        clamp_stable(abs(uv.x) * repeat_rate, 0.0, MAX_CELLS),
-        clamp_stable(abs(uv.y) * repeat_rate, 0.0, MAX_CELLS),
+    // `clamp_stable(x, 0, MAX_CELLS)` per component, as one vector `select` and `min`.
+    let scaled = abs(uv) * repeat_rate;
+    let cells = min(
+        select(Vec2::ZERO, scaled, greater_than(scaled, 0.0)),
+        Vec2::splat(MAX_CELLS),
     );
     length(fract(cells) - 0.5)
 }
@@ -256,8 +258,9 @@ pub fn outline_width(thickness: f32, scale: f32, min_offset: f32, max_offset: f3
 
 /// The chapter's camera-distance fade: 1 near the camera, 0 beyond `max_fade`.
 ///
-/// Computes `1 - smoothstep(min_fade, max_fade, dist)` with [`smoothstep_stable()`]: the
-/// curve of the chapter's `smoothstep(max_fade, min_fade, dist)` (kept as
+/// Computes `1 - smoothstep(min_fade, max_fade, dist)` as [`smoothstep_stable()`] would
+/// (a ramp kept finite, then the built-in `smoothstep` with edges 0 and 1): the curve of
+/// the chapter's `smoothstep(max_fade, min_fade, dist)` (kept as
 /// [`paper::camera_fade()`]) for `min_fade < max_fade`, with its edges in order. Always
 /// in [0, 1]:
 /// - `min_fade == max_fade` (or closer than 2^-126) is a hard cut: 1 below, 0 from the
@@ -268,8 +271,17 @@ pub fn outline_width(thickness: f32, scale: f32, min_offset: f32, max_offset: f3
 #[shader]
 pub fn camera_fade(dist: f32, min_fade: f32, max_fade: f32) -> f32 {
     // The chapter's reversed edges are defined only in WGSL; for `min_fade < max_fade`
-    // the two forms are the same curve, since `smoothstep` is symmetric.
-    saturate(1.0 - smoothstep_stable(min_fade, max_fade, dist))
+    // the two forms are the same curve, since `smoothstep` is symmetric. `t` is
+    // `smoothstep_stable`'s: the ramp, or for edges closer than the smallest normal
+    // (where a flushing GPU divides by 0) the hard step. A NaN `t` (a NaN distance or
+    // fade) and values below the smallest normal count as 0, so what reaches the
+    // built-in `smoothstep` is never NaN; its ordered edges 0 < 1 are defined on every
+    // target, and it clamps the rest. `1 - S(t)` is written `S(1 - t)`, the same curve.
+    let span = max_fade - min_fade;
+    let hard = select(0.0, 1.0, dist >= min_fade);
+    let t = select(hard, (dist - min_fade) / span, abs(span) >= MIN_NORMAL);
+    let near = select(0.0, t, t >= MIN_NORMAL);
+    saturate(smoothstep(0.0, 1.0, 1.0 - near))
 }
 
 /// Linear to display colour: `pow(c, 1 / 2.2)` per channel, in [0, 1].

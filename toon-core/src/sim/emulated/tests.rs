@@ -865,9 +865,9 @@ fn mediump_keeps_the_halftone_phase_at_binary32_and_rounds_the_rest_to_binary16(
     // here are binary32 values, as the highp varyings are), while F16 misplaces the
     // dots: at 80 cells per screen the phase needs more than 11 bits.
     let (medium, single, half_) = (
-        emulator("screen_halftone", Precision::Mediump),
-        emulator("screen_halftone", Precision::F32),
-        emulator("screen_halftone", Precision::F16),
+        emulator("pattern", Precision::Mediump),
+        emulator("pattern", Precision::F32),
+        emulator("pattern", Precision::F16),
     );
     let mut f16_off = 0;
     for _ in 0..300 {
@@ -888,7 +888,7 @@ fn mediump_keeps_the_halftone_phase_at_binary32_and_rounds_the_rest_to_binary16(
         let m = medium.run_quad(&Bindings::new(), &args).unwrap().unwrap();
         let s = single.run_quad(&Bindings::new(), &args).unwrap().unwrap();
         let h = half_.run_quad(&Bindings::new(), &args).unwrap().unwrap();
-        assert_eq!(m, s, "mediump keeps screen_halftone highp");
+        assert_eq!(m, s, "mediump keeps the halftone pattern highp");
         let (s, h) = (s.as_scalar().unwrap(), h.as_scalar().unwrap());
         f16_off += (0..4).filter(|&l| (s[l] - h[l]).abs() > 0.25).count();
     }
@@ -900,7 +900,7 @@ fn mediump_keeps_the_halftone_phase_at_binary32_and_rounds_the_rest_to_binary16(
     // A mediump function computes as F16 does: every operation rounded to binary16.
     for (f, args) in [
         (
-            "softlight",
+            "softlight_over",
             vec![
                 Value::from(Vec3::new(0.3, 0.61, 0.9)),
                 Value::from(Vec3x4 {
@@ -910,7 +910,7 @@ fn mediump_keeps_the_halftone_phase_at_binary32_and_rounds_the_rest_to_binary16(
                 }),
             ],
         ),
-        ("gamma_convert", vec![Value::from(Vec3::new(0.2, 0.5, 0.9))]),
+        ("display", vec![Value::from(Vec3::new(0.2, 0.5, 0.9))]),
         (
             "camera_fade",
             vec![
