@@ -31,7 +31,8 @@ struct RangeAttr {
 }
 
 /// The forms `#[range]` takes, for its error messages.
-const RANGE_FORMS: &str = "`#[range(LO, HI)]`, `#[range(LO, HI, nan = V)]` or either with `, wrap`";
+const RANGE_FORMS: &str =
+    "`#[range(LO, HI)]` or `#[range(LO, HI, nan = V)]`, optionally ending in `, wrap`";
 
 impl syn::parse::Parse for RangeAttr {
     fn parse(input: syn::parse::ParseStream) -> syn::Result<Self> {
@@ -105,7 +106,7 @@ fn fields(cx: &Ctxt, input: &syn::DeriveInput, kind: Kind) -> Vec<Field> {
                     ),
                     Err(e) => cx.error_at(
                         e.span(),
-                        format!("{e}: write {RANGE_FORMS} with f32 constants"),
+                        format!("{e}: write {RANGE_FORMS}, with f32 constants"),
                     ),
                 }
                 continue;

@@ -80,7 +80,9 @@ fn parse_shader_attr(attr: proc_macro2::TokenStream) -> syn::Result<(Option<ast:
 
 /// Declares a stage input/output struct: every field has `#[location(N)]` or
 /// `#[builtin(NAME)]` (and optionally `#[flat]`). Generates its lane twin `<Name>Lanes`.
-#[proc_macro_derive(ShaderIo, attributes(location, builtin, flat))]
+// `range` is accepted here only to be refused with the derive's own message (it belongs
+// on uniform members), rather than with rustc's second "cannot find attribute".
+#[proc_macro_derive(ShaderIo, attributes(location, builtin, flat, range))]
 pub fn derive_shader_io(input: TokenStream) -> TokenStream {
     match syn::parse::<syn::DeriveInput>(input) {
         Ok(input) => derive::derive(input, derive::Kind::Io).into(),
@@ -91,8 +93,9 @@ pub fn derive_shader_io(input: TokenStream) -> TokenStream {
 /// Declares a uniform block: laid out by WGSL's uniform rules (std140 for these types),
 /// with `to_bytes()` writing exactly what a host uploads. A field may declare the range
 /// its host keeps it in, `#[range(LO, HI)]` or `#[range(LO, HI, nan = V)]` (NaN becomes
-/// `V`, by default 0 when the range holds it, else `LO`): `to_bytes()` keeps every
-/// component in it, and programs leave out the guards such values already satisfy.
+/// `V`, by default 0 when the range holds it, else `LO`), either ending in `, wrap` for
+/// an angle (values outside move by whole periods into the range): `to_bytes()` keeps
+/// every component in it, and programs leave out the guards such values already satisfy.
 #[proc_macro_derive(Uniform, attributes(range))]
 pub fn derive_uniform(input: TokenStream) -> TokenStream {
     match syn::parse::<syn::DeriveInput>(input) {
