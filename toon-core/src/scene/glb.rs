@@ -24,6 +24,7 @@ use serde_json::{json, Value};
 use crate::dsl::texture::Texture2d;
 use crate::ir::{align_to, ShaderStruct, UniformBlock};
 use crate::program::interface::Material;
+use crate::program::variants::SceneVariants;
 use crate::program::{OUTLINE_PASS, TOON_PASS};
 
 use super::{Object, Scene};
@@ -41,19 +42,18 @@ pub enum GlbError {
         /// The encoder's message.
         message: String,
     },
-    /// The scene's program variants could not be built.
-    #[error("cannot build the scene's program variants: {0}")]
+    /// The variants given draw none of one of the scene's objects.
+    #[error("the scene's program variants do not draw `{0}`")]
     Variants(String),
     /// More data than a glTF buffer may hold (4 GiB).
     #[error("the scene's meshes and maps are larger than a .glb file can hold")]
     TooLarge,
 }
 
-/// `scene` as a `.glb` file's bytes (see the module docs).
-pub fn to_glb(scene: &Scene) -> Result<Vec<u8>, GlbError> {
-    let variants = scene
-        .variants()
-        .map_err(|e| GlbError::Variants(e.to_string()))?;
+/// `scene` as a `.glb` file's bytes (see the module docs), naming each material's passes
+/// after `variants`, the scene's program variants ([`Scene::variants`]), which a caller
+/// that also writes the shaders builds once for both.
+pub fn to_glb(scene: &Scene, variants: &SceneVariants) -> Result<Vec<u8>, GlbError> {
     let mut out = Writer::default();
     let mut nodes = Vec::new();
     for object in &scene.objects {
@@ -61,7 +61,7 @@ pub fn to_glb(scene: &Scene) -> Result<Vec<u8>, GlbError> {
             .variants
             .iter()
             .find(|v| v.objects.contains(&object.name))
-            .ok_or_else(|| GlbError::Variants(format!("no variant draws `{}`", object.name)))?;
+            .ok_or_else(|| GlbError::Variants(object.name.clone()))?;
         let pass = |name: &str| {
             variant
                 .passes
@@ -308,7 +308,7 @@ mod tests {
     #[test]
     fn the_default_scene_reads_back_with_its_meshes_camera_and_toon_extras() {
         let scene = Scene::default_scene();
-        let bytes = to_glb(&scene).unwrap();
+        let bytes = to_glb(&scene, &scene.variants().unwrap()).unwrap();
         let gltf = gltf::Gltf::from_slice(&bytes).expect("a valid .glb");
         let blob = gltf.blob.as_deref().expect("a BIN chunk");
         let root: Value =
@@ -363,7 +363,7 @@ mod tests {
     fn toons_gltf_loader_reads_the_exported_file() {
         let scene = Scene::default_scene();
         let path = std::env::temp_dir().join(format!("toon-glb-{}.glb", std::process::id()));
-        std::fs::write(&path, to_glb(&scene).unwrap()).unwrap();
+        std::fs::write(&path, to_glb(&scene, &scene.variants().unwrap()).unwrap()).unwrap();
         let meshes = crate::mesh::gltf::load(&path);
         let _ = std::fs::remove_file(&path);
         let meshes = meshes.unwrap();

@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context};
 use serde_json::{json, Value};
 use toon_core::export::{emit_with, EmitOptions, GlslFlavor, GlslOptions, Precision, Target};
+use toon_core::program::variants::SceneVariants;
 
 use super::common::{write_atomically, SceneArgs};
 
@@ -49,10 +50,13 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
         Some(path) => format!("the scene `{}`", path.display()),
         None => "the default scene".to_owned(),
     };
-    let glb = toon_core::scene::glb::to_glb(&scene)
+    let variants = scene
+        .variants()
+        .with_context(|| format!("could not build the program variants of {source}"))?;
+    let glb = toon_core::scene::glb::to_glb(&scene, &variants)
         .with_context(|| format!("could not write {source} as glTF"))?;
     let module =
-        module(&scene).with_context(|| format!("could not write the shaders of {source}"))?;
+        module(&variants).with_context(|| format!("could not write the shaders of {source}"))?;
     for (name, bytes) in [
         ("scene.glb", glb.as_slice()),
         ("toon-three.js", module.as_bytes()),
@@ -76,10 +80,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
 /// `toon-three.js`: the imports, `PROGRAM` (every pass of every variant the scene uses,
 /// as WebGL 2 GLSL ES without the Y flip and without the `#version` line that three.js
 /// writes itself, with the pass's part of `interface.json`), then the functions.
-fn module(scene: &toon_core::scene::Scene) -> anyhow::Result<String> {
-    let variants = scene
-        .variants()
-        .context("could not build the scene's program variants")?;
+fn module(variants: &SceneVariants) -> anyhow::Result<String> {
     let options = EmitOptions {
         glsl: GlslOptions {
             precision: Precision::Highp,
