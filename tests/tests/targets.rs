@@ -617,7 +617,13 @@ fn mediump_keeps_the_halftone_phase_highp() {
     // anti-aliasing forms (`program::numerics`).
     let toon = toon_core::program::toon_module().expect("the toon pass builds");
     let highp = toon_core::ir::highp_functions(&toon);
-    for name in ["pattern", "pattern_uv", "halftone", "fade_distance"] {
+    for name in [
+        "pattern",
+        "pattern_uv",
+        "halftone_cell_distance",
+        "fade_distance",
+        "fade",
+    ] {
         assert!(highp.iter().any(|h| h == name), "{name} is kept highp");
     }
     for name in highp
@@ -627,7 +633,7 @@ fn mediump_keeps_the_halftone_phase_highp() {
     {
         assert_eq!(precision_at(name), "highp", "{name}");
     }
-    for name in ["softlight_over", "display", "camera_fade", "main"] {
+    for name in ["softlight_over", "display", "main"] {
         assert_eq!(precision_at(name), "mediump", "{name}");
     }
     // Everything both stages declare stays highp, so the stages link: no global

@@ -37,11 +37,47 @@ pub fn pattern_uv(screen: Vec4, angle: f32) -> Vec2 {
     vec2(c * p.x - s * p.y, s * p.x + c * p.y) + 0.5
 }
 
-/// [`screen_halftone()`] on [`pattern_uv()`]: the same dots for every angle the host
-/// uploads, finite and in [0, 1] for every `screen`. Kept at full precision as a unit.
+/// The camera fade of [`camera_fade()`], `1 - smoothstep(min_fade, max_fade, dist)`, for
+/// fade distances the host keeps in [[`MIN_FADE`](super::interface::MIN_FADE), [`MAX_PARAMETER`](super::interface::MAX_PARAMETER)]: written as
+/// `smoothstep(0, 1, (max_fade - dist) / (max_fade - min_fade))`, whose ordered edges
+/// are defined on every target, and which mirrors for reversed fades as the chapter's
+/// does. In [0, 1] for every `dist`, at every precision it is exported at.
+///
+/// The contract is what makes the guards of [`camera_fade()`] unneeded: every float
+/// from [`MIN_FADE`](super::interface::MIN_FADE) (2^-20) up is a multiple of 2^-43, so the span and `max_fade -
+/// dist` are 0 or at least 2^-44 in size, never subnormal, and a GPU that flushes
+/// subnormals computes what the CPU does. A zero span (equal fades) gives ±Inf, which
+/// `smoothstep` clamps to the hard cut: 1 before the fade distance, 0 after. Left is 0 /
+/// 0, at the fade distance of equal fades, and a NaN `dist`: both give 0, through the
+/// one ordered test.
+#[shader(highp)]
+pub fn fade(dist: f32, min_fade: f32, max_fade: f32) -> f32 {
+    let far = (max_fade - dist) / (max_fade - min_fade);
+    smoothstep(0.0, 1.0, select(0.0, far, far >= 0.0))
+}
+
+/// [`screen_halftone()`] on [`pattern_uv()`] for the program's `dot_size`, `(1 - n·l) *
+/// ht_scale`, in [0, [`MAX_PARAMETER`](super::interface::MAX_PARAMETER)]: the same dots for every angle the host uploads,
+/// finite and in [0, 1] for every `screen`. Kept at full precision as a unit.
+///
+/// Three of [`halftone()`]'s guards are left out, for what the program does around it:
+/// - the cap of the radius at [`MAX_DOT_SIZE`]: a larger `dot_size` gives a radius of
+///   at most 8192 cells, whose coverage is finite, and 1 wherever the cap's was (up to
+///   the corner at 0.71 cells and half a width past it);
+/// - the test of `dot_size > 0`: the program multiplies the pattern by `step(ht_cutoff,
+///   dot_size)`, and the host keeps `ht_cutoff` at least [`MIN_CUTOFF`](super::interface::MIN_CUTOFF), so that step
+///   is 0 wherever `dot_size` is 0;
+/// - the `max` that keeps the width at least [`MIN_WIDTH`] is the length of `(ddx,
+///   ddy, MIN_WIDTH)`, which is never less. It differs from the larger of the two by
+///   under 1e-4 of the width where the width is a pixel of a cell of a few pixels or
+///   more, and by at most a factor of sqrt(2) where the derivatives cancel (a quad
+///   across a cell's edge), which moves an edge pixel's coverage by at most 0.15.
 #[shader(highp)]
 pub fn pattern(screen: Vec4, angle: f32, repeat_rate: f32, dot_size: f32) -> f32 {
-    halftone(repeat_rate, dot_size, pattern_uv(screen, angle))
+    let dist = halftone_cell_distance(repeat_rate, pattern_uv(screen, angle));
+    let width = length(vec3(ddx(dist), ddy(dist), MIN_WIDTH));
+    let coverage = saturate(0.5 - (dist - 0.5 * dot_size) / width);
+    select(0.0, coverage, repeat_rate > 0.0)
 }
 
 /// [`softlight()`] for a `blend` that is finite and within rounding of [0, 1]: the
@@ -60,11 +96,117 @@ pub fn softlight_over(blend: Vec3, base: Vec3) -> Vec3 {
 }
 
 /// [`gamma_convert()`] of a colour the program knows is finite and not negative (soft
-/// light within rounding of [0, 1] plus non-negative emission): only the clamp to 1 is
-/// kept, since `pow` of a base in [0, 1] with a positive exponent is defined on every
-/// target. A subnormal channel gives at most 5e-18, which any 8- or 16-bit target
-/// stores as 0 whether the GPU flushes it or not.
+/// light within rounding of [0, 1] plus emission of at most [`MAX_PARAMETER`](super::interface::MAX_PARAMETER) times a
+/// texel): only the clamp of the result to 1 is kept, since `pow` of a finite base that
+/// is not negative, with a positive exponent, is defined on every target (the largest
+/// sum, 16385, gives 83 before the clamp). A subnormal channel gives at most 5e-18,
+/// which any 8- or 16-bit target stores as 0 whether the GPU flushes it or not.
 #[shader]
 pub fn display(c: Vec3) -> Vec3 {
-    min(pow(min(c, Vec3::ONE), Vec3::splat(1.0 / 2.2)), Vec3::ONE)
+    min(pow(c, Vec3::splat(1.0 / 2.2)), Vec3::ONE)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::program::interface::{MAX_PARAMETER, MIN_CUTOFF, MIN_FADE};
+
+    #[test]
+    fn the_fade_is_camera_fades_curve_for_every_pair_of_fade_distances_the_host_uploads() {
+        let (nan, inf) = (f32::NAN, f32::INFINITY);
+        let distances = [
+            0.0, 1e-30, MIN_FADE, 0.5, 2.0, 5.0, 9.3, 10.0, 15.0, 1e4, inf,
+        ];
+        let fades = [
+            MIN_FADE,
+            2.0 * MIN_FADE,
+            1.0,
+            5.0,
+            10.0,
+            15.0,
+            MAX_PARAMETER,
+        ];
+        for &min_fade in &fades {
+            for &max_fade in &fades {
+                for &d in &distances {
+                    let (program, stable) = (
+                        fade(d, min_fade, max_fade),
+                        camera_fade(d, min_fade, max_fade),
+                    );
+                    // Both are smoothstep of the same ramp, one as `S(t')` of `t' = (max
+                    // - d) / span`, the other as `S(1 - t)`: a few roundings of a value
+                    // in [0, 1] apart, and no more than f32's 2^-24 each.
+                    assert!(
+                        (program - stable).abs() <= 1e-6,
+                        "d {d}, fades {min_fade}..{max_fade}: {program} against {stable}"
+                    );
+                }
+            }
+        }
+        // Equal fades cut hard, at the fade distance too; reversed fades mirror.
+        assert_eq!(fade(9.0, 10.0, 10.0), 1.0);
+        assert_eq!(fade(10.0, 10.0, 10.0), 0.0);
+        assert_eq!(fade(11.0, 10.0, 10.0), 0.0);
+        assert_eq!(fade(2.0, 15.0, 5.0), 0.0);
+        assert_eq!(fade(20.0, 15.0, 5.0), 1.0);
+        // What only a varying can bring: +Inf is far, NaN gives 0 (no dots).
+        assert_eq!(fade(inf, 5.0, 15.0), 0.0);
+        assert_eq!(fade(nan, 5.0, 15.0), 0.0);
+        assert_eq!(fade(nan, 10.0, 10.0), 0.0);
+    }
+
+    #[test]
+    fn the_pattern_draws_halftones_dots_for_the_programs_dot_sizes() {
+        // Quads a pixel wide at 1080 pixels, over a screen of cells of 13.5 pixels, with
+        // dot sizes up to the cap and past it.
+        let pixel = 2.0 / 1080.0;
+        let (mut worst, mut lanes, mut moved) = (0.0f32, 0, 0);
+        for i in 0..400 {
+            let (x, y) = ((i % 20) as f32 / 10.0 - 1.0, (i / 20) as f32 / 10.0 - 1.0);
+            let screen = Vec4x4 {
+                x: Lanes::<f32>::from([x, x + pixel, x, x + pixel]),
+                y: Lanes::<f32>::from([y, y, y + pixel, y + pixel]),
+                z: Lanes::<f32>::splat(0.5),
+                w: Lanes::<f32>::splat(1.0),
+            };
+            for dot_size in [0.1, 0.5, 0.8, 1.2, 2.0, 3.0, 100.0] {
+                let program: [f32; 4] = pattern::quad(screen, 0.7, 80.0, dot_size).into();
+                let uv = pattern_uv::quad(screen, 0.7);
+                let stable: [f32; 4] = halftone::quad(80.0, dot_size, uv).into();
+                for (p, s) in program.into_iter().zip(stable) {
+                    assert!((0.0..=1.0).contains(&p), "{p}");
+                    worst = worst.max((p - s).abs());
+                    lanes += 1;
+                    moved += usize::from((p - s).abs() > 1e-4);
+                }
+            }
+        }
+        // The width's floor as a length moves the edge's `(d - r) / width`, at most 0.5
+        // where the coverage is not clamped, by a factor of at most
+        // `1 - width / hypot(width, MIN_WIDTH)`: about (2^-10 / 0.074)^2 / 2 = 9e-5 of
+        // it at this screen's width of 0.074 cell a pixel, and at most 1 - 1/sqrt(2)
+        // where the derivatives cancel (a quad across a cell's edge, where the distance
+        // is mirrored), so by at most 0.5 * 0.293. The reordered edge adds a few ULP of
+        // 1; past the cap (dot sizes 3 and 100) both cover these cells fully.
+        assert!(
+            worst <= 0.5 * (1.0 - std::f32::consts::FRAC_1_SQRT_2),
+            "{worst}"
+        );
+        assert!(
+            moved * 100 < lanes,
+            "{moved} of {lanes} lanes moved by over 1e-4"
+        );
+        // A dot of size 0 still half-covers a cell centre in the pattern: it is the
+        // cut-off, at least MIN_CUTOFF, that removes it.
+        let centre = pattern(
+            Vec4::new(1.0 / 80.0 - 1.0, 1.0 / 80.0, 0.5, 1.0),
+            0.0,
+            80.0,
+            0.0,
+        );
+        assert!(centre > 0.0, "{centre}");
+        assert_eq!(step(MIN_CUTOFF, 0.0), 0.0);
+        // No dots at rate 0, for any dot size.
+        assert_eq!(pattern(Vec4::new(0.3, 0.2, 0.5, 1.0), 0.7, 0.0, 2.0), 0.0);
+    }
 }

@@ -28,6 +28,19 @@ pub struct ToonVertex {
 /// parameter is left out rightly at every precision it is exported at.
 pub const MAX_PARAMETER: f32 = 16384.0;
 
+/// The smallest fade distance the host uploads (2^-20 units): from it up every float is
+/// a multiple of 2^-43, so a difference of two fade distances, or of one and a camera
+/// distance, is 0 or far from the subnormals some GPUs flush, and the program's fade
+/// (`program::forms::fade`) needs no guard for them. 0 and negative distances count as
+/// this, which no picture can tell from 0.
+pub const MIN_FADE: f32 = 1.0 / 1_048_576.0;
+
+/// The smallest halftone cut-off the host uploads (2^-14, the smallest normal `mediump`
+/// float): the cut-off then removes every dot of size 0, which the program's pattern
+/// (`program::forms::pattern`) relies on. A cut-off of 0 counts as this: it differs only
+/// for dots smaller than 2^-14, which are no dots.
+pub const MIN_CUTOFF: f32 = 1.0 / 16_384.0;
+
 /// Per-frame and per-object values: transforms, camera and light (each component
 /// finite: NaN becomes 0 and ±inf the largest finite f32 of its sign).
 #[derive(Uniform, Clone, Copy, Debug, PartialEq)]
@@ -77,19 +90,20 @@ pub struct Material {
     /// `_HtScale`: dot size per unit of darkness `(1 - NdL)`; 0 draws no dots.
     #[range(0.0, MAX_PARAMETER)]
     pub ht_scale: f32,
-    /// `_HtCutoff`: dots smaller than this are removed.
-    #[range(0.0, MAX_PARAMETER)]
+    /// `_HtCutoff`: dots smaller than this are removed; at least [`MIN_CUTOFF`].
+    #[range(MIN_CUTOFF, MAX_PARAMETER)]
     pub ht_cutoff: f32,
     /// `_HtPatternAngle`, radians, uploaded in [-pi, pi]: other angles by whole turns,
     /// NaN and ±inf as 0.
     #[range(-PI, PI, nan = 0.0, wrap)]
     pub ht_pattern_angle: f32,
-    /// `_MinFade`: camera distance where the halftone fade starts (NaN: far, so the
-    /// pattern is kept).
-    #[range(0.0, MAX_PARAMETER, nan = MAX_PARAMETER)]
+    /// `_MinFade`: camera distance where the halftone fade starts, at least
+    /// [`MIN_FADE`] (NaN: far, so the pattern is kept).
+    #[range(MIN_FADE, MAX_PARAMETER, nan = MAX_PARAMETER)]
     pub min_fade: f32,
-    /// `_MaxFade`: camera distance where the halftone is gone (NaN: far).
-    #[range(0.0, MAX_PARAMETER, nan = MAX_PARAMETER)]
+    /// `_MaxFade`: camera distance where the halftone is gone, at least [`MIN_FADE`]
+    /// (NaN: far).
+    #[range(MIN_FADE, MAX_PARAMETER, nan = MAX_PARAMETER)]
     pub max_fade: f32,
 }
 

@@ -7,7 +7,6 @@ use super::numerics::{Forms, GammaCurve, HalftoneAa, Numerics};
 use crate::dsl::*;
 use crate::shading::paper;
 use crate::shading::variants::*;
-use crate::shading::*;
 
 /// What the toon vertex stage hands the fragment stage.
 #[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
@@ -83,7 +82,7 @@ pub fn toon_fs(
             let ht_alpha_fade = if numerics.forms == Forms::Paper {
                 paper::camera_fade(cam_dist, material.min_fade, material.max_fade)
             } else {
-                camera_fade(cam_dist, material.min_fade, material.max_fade)
+                forms::fade(cam_dist, material.min_fade, material.max_fade)
             };
             let dot_size = (1.0 - n_dot_l) * material.ht_scale;
             let ht_cutoff = step(material.ht_cutoff, dot_size);

@@ -911,14 +911,6 @@ fn mediump_keeps_the_halftone_phase_at_binary32_and_rounds_the_rest_to_binary16(
             ],
         ),
         ("display", vec![Value::from(Vec3::new(0.2, 0.5, 0.9))]),
-        (
-            "camera_fade",
-            vec![
-                Value::from(9.3f32),
-                Value::from(6.0f32),
-                Value::from(14.0f32),
-            ],
-        ),
     ] {
         let m = emulator(f, Precision::Mediump)
             .run_quad(&Bindings::new(), &args)
