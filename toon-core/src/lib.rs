@@ -108,6 +108,8 @@ pub mod accuracy;
 pub mod emulate;
 #[cfg(feature = "scene")]
 pub mod mesh;
+#[cfg(feature = "sim")]
+pub mod motion;
 #[cfg(feature = "scene")]
 pub mod scene;
 #[cfg(feature = "sim")]

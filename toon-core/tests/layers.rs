@@ -7,7 +7,8 @@
 //! 2. `shading` (the technique's functions) and `export` (naga IR to files).
 //! 3. `emulate`: the IR interpreter, given what it needs as parameters.
 //! 4. `program`: the toon program's entry points, interface and variants.
-//! 5. `mesh`, 6. `scene`, 7. `sim`, 8. `accuracy`: the renderer side.
+//! 5. `mesh`, 6. `scene`, 7. `sim`, 8. `accuracy` and `motion`: the renderer side and
+//!    the studies made with it.
 //!
 //! The check reads every source file under `src/` and the `crate::` paths in its code
 //! (comments aside), so it also covers test modules. Run it with
@@ -27,6 +28,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("scene", 6),
     ("sim", 7),
     ("accuracy", 8),
+    ("motion", 8),
 ];
 
 /// Files at the crate root that belong to no layer: the crate's front page and a

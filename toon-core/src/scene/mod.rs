@@ -114,7 +114,6 @@ impl Scene {
         SceneVariants::build(self.objects.iter().map(|o| (o.name.as_str(), o.effects)))
     }
 
-    /// The per-object uniform block both passes read.
     /// Clip space to clip space, shifting normalized device coordinates by the camera's
     /// [`Camera::jitter`] (the identity for no jitter): `x + tx w`, `y + ty w`, where a
     /// pixel is `2 / width` across in x and `-2 / height` in y (clip y points up).
@@ -132,6 +131,7 @@ impl Scene {
         ]
     }
 
+    /// The per-object uniform block both passes read.
     pub fn uniforms(&self, object: &Object) -> SceneUniforms {
         let aspect = self.width as f32 / self.height as f32;
         let normal_matrix = Mat3::from_mat4(object.transform).inverse().transpose();

@@ -7,6 +7,7 @@ mod common;
 mod demo;
 mod emit;
 mod export;
+mod motion;
 mod progress;
 mod render;
 mod spirv_size;
@@ -38,6 +39,7 @@ enum Command {
     Variants(variants::VariantsArgs),
     Accuracy(accuracy::AccuracyArgs),
     Animate(animate::AnimateArgs),
+    Motion(motion::MotionArgs),
     Export(export::ExportArgs),
 }
 
@@ -53,6 +55,7 @@ impl Cli {
             Command::Variants(args) => variants::run(args),
             Command::Accuracy(args) => accuracy::run(args),
             Command::Animate(args) => animate::run(args),
+            Command::Motion(args) => motion::run(args),
             Command::Export(args) => export::run(args),
         }
     }

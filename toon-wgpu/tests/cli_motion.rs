@@ -1,0 +1,68 @@
+//! `toon motion` end to end: the JSON a user reads, measured on the slide scene, and the
+//! errors it refuses with.
+
+mod common;
+
+use common::*;
+
+#[test]
+fn motion_reports_the_swim_the_width_spread_and_the_flicker_as_json() {
+    let output = toon(&[
+        "motion",
+        "--scene",
+        "../scenes/motion/slide.toml",
+        "--path",
+        "../scenes/motion/slide-path.toml",
+        "--width",
+        "480",
+        "--height",
+        "270",
+        "--frames",
+        "3",
+        "--json",
+    ]);
+    assert_success(&output);
+    let report: serde_json::Value = serde_json::from_str(&stdout(&output)).expect("JSON");
+    let screen = &report["halftone"][0];
+    assert_eq!(screen["mode"], "screen");
+    assert_eq!(screen["frame_pairs"], 2);
+    // The sphere slides 0.6 units a frame at 4.1 (its front) to 5.1 units (its centre)
+    // from the camera: at 135 / tan 20° = 371 pixels per unit at one unit, 44 to 55
+    // pixels. A pattern fixed to the screen swims by all of it.
+    let median = screen["swim_px"]["median"].as_f64().expect("a median");
+    assert!((43.0..56.0).contains(&median), "{screen}");
+    assert!(screen["swim_px"]["p95"].as_f64().unwrap() >= median);
+    let world = &report["outline"][0];
+    assert_eq!(world["mode"], "world");
+    let widths = world["width_px"].as_array().expect("widths");
+    // Six distances at each of two fields of view, all of which fit the frame.
+    assert_eq!(widths.len(), 12, "{world}");
+    // A push in object units thins with distance: ten times the distance is about a
+    // tenth of the width, and the wider field of view halves it again.
+    assert!(
+        world["widest_over_thinnest"].as_f64().unwrap() > 10.0,
+        "{world}"
+    );
+    let flicker = world["flicker"]["median"]
+        .as_f64()
+        .expect("a flicker median");
+    assert!((0.0..=1.0).contains(&flicker), "{world}");
+}
+
+#[test]
+fn motion_refuses_too_few_frames_and_a_missing_path_file() {
+    for (args, message) in [
+        (
+            &["motion", "--frames", "1"][..],
+            "--frames 1 is outside 2 to",
+        ),
+        (
+            &["motion", "--path", "no-such-path.toml"][..],
+            "could not load the path file `no-such-path.toml`",
+        ),
+    ] {
+        let output = toon(args);
+        assert!(!output.status.success(), "{args:?}");
+        assert!(stderr(&output).contains(message), "{}", stderr(&output));
+    }
+}
