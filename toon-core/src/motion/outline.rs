@@ -203,7 +203,7 @@ mod tests {
     fn a_world_width_outline_thins_with_distance_as_the_projection_says() {
         let scene = Scene::default_scene().with_resolution(640, 360).unwrap();
         let push = scene.objects[0].material.outline_max_offset;
-        let samples = widths(&scene, &[3.0, 6.0], &[40.0]).unwrap();
+        let samples = widths(&scene, &[3.5, 7.0], &[40.0]).unwrap();
         for s in &samples {
             // A push of `push` radii at distance d: the hull's silhouette radius less
             // the sphere's, each asin(r / d) projected, in pixels of the 360 rows.
