@@ -10,7 +10,7 @@ use super::Spread;
 use crate::dsl::Vec4x4;
 use crate::mesh::generate::sphere;
 use crate::scene::motion::Motion;
-use crate::scene::Scene;
+use crate::scene::{Camera, Scene};
 use crate::sim::{render_linear_with, SimError, SimOptions, ToonContext};
 
 /// What the toon pass writes in the probes: red.
@@ -57,22 +57,27 @@ pub fn widths(
     let Some(first) = scene.objects.first() else {
         return Ok(Vec::new());
     };
-    let mut probe = scene.clone();
     let mut object = first.clone();
     object.mesh = sphere(96, 48).expect("96 x 48 is within the sphere's limits");
     object.transform = Mat4::IDENTITY;
     let push = object.material.outline_max_offset;
     object.material.outline_min_offset = push;
     object.material.outline_max_offset = push;
-    probe.objects = vec![object];
+    let mut probe = Scene {
+        objects: vec![object],
+        camera: Camera {
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            ..scene.camera
+        },
+        ..*scene
+    };
     let mut samples = Vec::new();
     for &fov_degrees in fovs_degrees {
         for &distance in distances {
-            probe.camera.target = Vec3::ZERO;
             probe.camera.position = Vec3::new(0.0, 0.0, distance);
-            probe.camera.up = Vec3::Y;
             probe.camera.fov_y_degrees = fov_degrees;
-            let pixels = mask(&probe)?;
+            let pixels = mask(probe.clone())?;
             // A disc cut by the frame's edge has lost area: no width from it.
             if touches_the_border(&pixels, probe.width as usize) {
                 continue;
@@ -97,7 +102,7 @@ pub fn flicker(scene: &Scene, motion: &Motion, frames: u32) -> Result<Vec<f64>, 
     let mut shares = Vec::new();
     let mut previous: Option<Vec<Pixel>> = None;
     for frame in 0..frames {
-        let now = mask(&motion.scene_at(scene, frame, frames))?;
+        let now = mask(motion.scene_at(scene, frame, frames))?;
         if let Some(before) = &previous {
             let (mut changed, mut either) = (0usize, 0usize);
             for (a, b) in before.iter().zip(&now) {
@@ -150,8 +155,7 @@ enum Pixel {
 
 /// Each pixel of `scene` drawn with both passes, the toon pass in [`SURFACE`] and every
 /// outline in [`OUTLINE`].
-fn mask(scene: &Scene) -> Result<Vec<Pixel>, SimError> {
-    let mut probe = scene.clone();
+fn mask(mut probe: Scene) -> Result<Vec<Pixel>, SimError> {
     probe.background = Vec4::ZERO;
     for object in &mut probe.objects {
         object.material.outline_color = OUTLINE;

@@ -43,10 +43,11 @@ pub fn measure(
     options: &SimOptions,
 ) -> Result<Vec<SwimReport>, SimError> {
     let mut screen = Vec::new();
-    for frame in 0..frames.saturating_sub(1) {
-        let before = motion.scene_at(scene, frame, frames);
-        let after = motion.scene_at(scene, frame + 1, frames);
+    let mut before = motion.scene_at(scene, 0, frames);
+    for frame in 1..frames {
+        let after = motion.scene_at(scene, frame, frames);
         screen.extend(screen_swim(&before, &after, options)?);
+        before = after;
     }
     let samples = screen.len();
     Ok(vec![SwimReport {
@@ -67,17 +68,19 @@ pub fn screen_swim(
 ) -> Result<Vec<f64>, SimError> {
     let points = surface_points(after, options)?;
     let (width, height) = (after.width as f32, after.height as f32);
+    // Per object, world space at t+1 to clip space at t: back to object space, out
+    // with the object's transform at t, through frame t's camera.
+    let back: Vec<Mat4> = (after.objects.iter().zip(&before.objects))
+        .map(|(now, then)| {
+            before.uniforms(then).view_proj * then.transform * now.transform.inverse()
+        })
+        .collect();
     let mut swim = Vec::with_capacity(points.len());
     for point in points {
-        let (Some(now), Some(then)) = (
-            after.objects.get(point.object),
-            before.objects.get(point.object),
-        ) else {
+        let Some(back) = back.get(point.object) else {
             continue;
         };
-        let object_space = now.transform.inverse().transform_point3(point.world);
-        let world_then = then.transform.transform_point3(object_space);
-        let clip = before.uniforms(then).view_proj * world_then.extend(1.0);
+        let clip = *back * point.world.extend(1.0);
         // Behind frame t's camera the point had no place on screen.
         if clip.w <= f32::EPSILON {
             continue;
@@ -109,10 +112,11 @@ pub fn surface_points(scene: &Scene, options: &SimOptions) -> Result<Vec<Surface
     let models: Vec<Mat4> = probe.objects.iter().map(|o| o.transform).collect();
     let fragment = |cx: &ToonContext<'_>, v: crate::program::toon::ToonVaryingsLanes| {
         let object = models.iter().position(|m| *m == cx.uniforms.model);
+        let light = cx.uniforms.light_direction.normalize_or_zero();
         Vec4x4::from_fn(|l| {
             let world = v.world_position.lane(l);
             let tag = match object {
-                Some(i) if in_dot_region(cx, world, v.normal.lane(l)) => (i + 1) as f32,
+                Some(i) if in_dot_region(cx, light, world, v.normal.lane(l)) => (i + 1) as f32,
                 _ => 0.0,
             };
             world.extend(tag)
@@ -138,13 +142,11 @@ pub fn surface_points(scene: &Scene, options: &SimOptions) -> Result<Vec<Surface
 
 /// Whether the toon pass draws halftone dots at this point: the material has the
 /// halftone and a positive rate, the dot size `(1 - n·l) * ht_scale` reaches the
-/// cut-off, and the camera fade has not removed the pattern.
-fn in_dot_region(cx: &ToonContext<'_>, world: Vec3, normal: Vec3) -> bool {
+/// cut-off, and the camera fade has not removed the pattern. `light` is the unit
+/// direction towards the light.
+fn in_dot_region(cx: &ToonContext<'_>, light: Vec3, world: Vec3, normal: Vec3) -> bool {
     let m = &cx.material;
-    let n_dot_l = normal
-        .normalize_or_zero()
-        .dot(cx.uniforms.light_direction.normalize_or_zero())
-        .clamp(0.0, 1.0);
+    let n_dot_l = normal.normalize_or_zero().dot(light).clamp(0.0, 1.0);
     let dot_size = (1.0 - n_dot_l) * m.ht_scale;
     let distance = world.distance(cx.uniforms.camera_position);
     cx.effects.contains(Effects::HALFTONE)

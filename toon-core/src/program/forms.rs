@@ -192,6 +192,10 @@ mod tests {
             worst <= 0.5 * (1.0 - std::f32::consts::FRAC_1_SQRT_2),
             "{worst}"
         );
+        // Over 1e-4 needs a width under 50 * MIN_WIDTH = 0.049 cell, two thirds of this
+        // screen's pixel, which only quads whose derivatives partly cancel (across a
+        // cell's edge, or about its centre) have: few of the 2800 quads here, and 1 % is
+        // the bound this check keeps on them.
         assert!(
             moved * 100 < lanes,
             "{moved} of {lanes} lanes moved by over 1e-4"
