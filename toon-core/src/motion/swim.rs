@@ -13,9 +13,9 @@ use serde::Serialize;
 use super::Spread;
 use crate::dsl::Vec4x4;
 use crate::program::effects::Effects;
+use crate::program::forms::fade;
 use crate::scene::motion::Motion;
 use crate::scene::Scene;
-use crate::shading::camera_fade;
 use crate::sim::{render_linear_with, SimError, SimOptions, ToonContext};
 
 /// What one halftone anchoring mode's dots do over an animation.
@@ -142,7 +142,7 @@ pub fn surface_points(scene: &Scene, options: &SimOptions) -> Result<Vec<Surface
 
 /// Whether the toon pass draws halftone dots at this point: the material has the
 /// halftone and a positive rate, the dot size `(1 - n·l) * ht_scale` reaches the
-/// cut-off, and the camera fade has not removed the pattern. `light` is the unit
+/// cut-off, and the program's camera fade has not removed the pattern. `light` is the unit
 /// direction towards the light.
 fn in_dot_region(cx: &ToonContext<'_>, light: Vec3, world: Vec3, normal: Vec3) -> bool {
     let m = &cx.material;
@@ -153,7 +153,7 @@ fn in_dot_region(cx: &ToonContext<'_>, light: Vec3, world: Vec3, normal: Vec3) -
         && m.repeat_rate > 0.0
         && dot_size > 0.0
         && dot_size >= m.ht_cutoff
-        && camera_fade(distance, m.min_fade, m.max_fade) > 0.0
+        && fade(distance, m.min_fade, m.max_fade) > 0.0
 }
 
 #[cfg(test)]
