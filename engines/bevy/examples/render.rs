@@ -29,10 +29,13 @@ use bevy::render::render_resource::{
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
 use bevy::render::{Render, RenderApp, RenderPlugin, RenderSystems};
 use bevy::window::ExitCondition;
-use toon_bevy::{mesh_from_toon, ToonMaterial, ToonMaterial3d, ToonPlugin, ToonSceneUniforms};
+use toon_bevy::{
+    mesh_from_toon, ToonLight, ToonMaterial, ToonMaterial3d, ToonPlugin, ToonSceneUniforms,
+};
 use toon_core::scene::Scene;
 
-const USAGE: &str = "usage: render --scene FILE.toml --width W --height H --out FILE.png";
+const USAGE: &str =
+    "usage: render --scene FILE.toml --width W --height H --out FILE.png [--bevy-camera]";
 
 /// Frames in a row with no pipeline left compiling before the capture: one to queue
 /// the draws, one to specialise, one to draw with every pipeline ready.
@@ -45,6 +48,9 @@ struct Args {
     width: u32,
     height: u32,
     out: PathBuf,
+    /// Draw from Bevy's camera, transforms and `ToonLight` (what a Bevy app does)
+    /// instead of the scene's exact `Scene::uniforms`.
+    bevy_camera: bool,
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -52,6 +58,7 @@ fn parse_args() -> Result<Args, String> {
     let mut width = None;
     let mut height = None;
     let mut out = None;
+    let mut bevy_camera = false;
     let mut args = std::env::args().skip(1);
     while let Some(flag) = args.next() {
         let mut value = || {
@@ -69,6 +76,7 @@ fn parse_args() -> Result<Args, String> {
             "--width" => width = Some(size(value()?, "width")?),
             "--height" => height = Some(size(value()?, "height")?),
             "--out" => out = Some(PathBuf::from(value()?)),
+            "--bevy-camera" => bevy_camera = true,
             "-h" | "--help" => return Err(USAGE.to_owned()),
             other => return Err(format!("unknown argument `{other}`\n{USAGE}")),
         }
@@ -79,12 +87,13 @@ fn parse_args() -> Result<Args, String> {
         width: width.ok_or_else(|| missing("--width"))?,
         height: height.ok_or_else(|| missing("--height"))?,
         out: out.ok_or_else(|| missing("--out"))?,
+        bevy_camera,
     })
 }
 
 /// The scene, shared with the startup system.
 #[derive(Resource)]
-struct SceneFile(Scene);
+struct SceneFile(Scene, bool);
 
 /// Where the frame goes, and what happened: 0 running, 1 written, 2 failed.
 #[derive(Resource, Clone)]
@@ -148,7 +157,14 @@ fn main() -> ExitCode {
     )
     .add_plugins(ScheduleRunnerPlugin::run_loop(Duration::ZERO))
     .add_plugins(ToonPlugin)
-    .insert_resource(SceneFile(scene))
+    .insert_resource(ToonLight {
+        direction: Vec3::new(
+            scene.light_direction.x,
+            scene.light_direction.y,
+            scene.light_direction.z,
+        ),
+    })
+    .insert_resource(SceneFile(scene, args.bevy_camera))
     .insert_resource(Capture {
         out: args.out.clone(),
         target: Handle::default(),
@@ -183,7 +199,7 @@ fn build_world(
     mut meshes: ResMut<Assets<Mesh>>,
     mut toon_materials: ResMut<Assets<ToonMaterial>>,
 ) {
-    let scene = &scene.0;
+    let (scene, bevy_camera) = (&scene.0, scene.1);
     let size = Extent3d {
         width: scene.width,
         height: scene.height,
@@ -232,13 +248,15 @@ fn build_world(
     for object in &scene.objects {
         let mesh = meshes.add(mesh_from_toon(&object.mesh));
         let material = toon_materials.add(ToonMaterial::from_object(object, &mut images));
-        commands.spawn((
+        let mut entity = commands.spawn((
             Name::new(object.name.clone()),
             Mesh3d(mesh),
             ToonMaterial3d(material),
             Transform::from_matrix(Mat4::from_cols_array(&object.transform.to_cols_array())),
-            ToonSceneUniforms(scene.uniforms(object)),
         ));
+        if !bevy_camera {
+            entity.insert(ToonSceneUniforms(scene.uniforms(object)));
+        }
     }
 }
 
