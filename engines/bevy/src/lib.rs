@@ -31,7 +31,25 @@
 //! material for the toon pass and, when its effects include the outline, a child entity
 //! sharing its mesh with the outline pass's [`ToonDraw`]. Each pass's pipeline is
 //! specialised from toon's own pipeline state for it (`HostSetup::pipeline`): the outline
-//! culls front faces and does not write depth, the toon pass culls back faces.
+//! culls front faces and does not write depth, the toon pass culls back faces, and each
+//! blends as its state's `blend` says: `Blend::Replace` writes the colour as is,
+//! `Blend::Alpha` (the fading thin outline, `Effects::THIN_FADE`) blends colour
+//! `SrcAlpha, OneMinusSrcAlpha` and alpha `One, OneMinusSrcAlpha`. The entry points are
+//! the pass module's own (one per stage, whatever toon names them).
+//!
+//! # Draw order
+//!
+//! toon draws per object the outline, then the toon pass, which overwrites the hull
+//! wherever the object itself covers it. Bevy orders the draws of a binned phase by
+//! pipeline, not by entity, so the plugin puts the passes in two phases that Bevy's
+//! main opaque pass draws one after the other: the outline (toon's pass order 0) in
+//! `Opaque3d`, the toon pass in `AlphaMask3d` (its alpha cutoff unused). So every
+//! outline is drawn before every toon pass: each object's outline comes before its own
+//! toon pass, as in toon, but a later object's outline in front of an earlier object's
+//! surface is covered by that surface here and not in toon (only where objects overlap
+//! on screen). The blended outline stays in `Opaque3d` too: Bevy's `Transparent3d`
+//! would draw it after its toon pass, showing the hull where a concave object (the
+//! torus knot of `scenes/options.toml`) overlaps itself.
 //!
 //! # Depth
 //!
@@ -59,10 +77,11 @@ use bevy::prelude::*;
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::{
     AddressMode, AsBindGroup, AsBindGroupError, BindGroupLayout, BindGroupLayoutEntry,
-    BindingResources, BindingType, BufferBindingType, BufferInitDescriptor, BufferUsages,
-    CompareFunction, Extent3d, Face, FilterMode, MipmapFilterMode, OwnedBindingResource,
-    SamplerBindingType, SamplerDescriptor, ShaderStages, SpecializedMeshPipelineError,
-    TextureDimension, TextureFormat, TextureSampleType, TextureViewDimension, UnpreparedBindGroup,
+    BindingResources, BindingType, BlendComponent, BlendFactor, BlendOperation, BlendState,
+    BufferBindingType, BufferInitDescriptor, BufferUsages, CompareFunction, Extent3d, Face,
+    FilterMode, MipmapFilterMode, OwnedBindingResource, SamplerBindingType, SamplerDescriptor,
+    ShaderStages, SpecializedMeshPipelineError, TextureDimension, TextureFormat, TextureSampleType,
+    TextureViewDimension, UnpreparedBindGroup,
 };
 use bevy::render::renderer::RenderDevice;
 use bevy::render::texture::GpuImage;
@@ -70,7 +89,7 @@ use bevy::shader::{Shader, ShaderRef};
 
 use toon_core::dsl::texture::{AddressMode as ToonAddress, Filter as ToonFilter};
 use toon_core::dsl::{ColorSpace, Texture2d};
-use toon_core::export::{CullFace, Target};
+use toon_core::export::{Blend, CullFace, Target};
 use toon_core::ir::prune::Repack;
 use toon_core::ir::UniformBlock;
 use toon_core::program::interface::{binding_setup, bindings};
@@ -234,7 +253,9 @@ pub struct ToonMaterial3d(pub Handle<ToonMaterial>);
 /// Exact per-object uniforms (toon's matrices, WebGPU depth range) for hosts that have
 /// them, such as a toon scene file's `Scene::uniforms`: with it the entity ignores
 /// Bevy's camera, its own transform and [`ToonLight`], and draws exactly what toon's
-/// other renderers draw.
+/// other renderers draw. Its `viewport` must be the render target's size in pixels
+/// (`Scene::uniforms` of a scene at the target's resolution gives it); without this
+/// component the plugin fills it from the camera (`Camera::physical_viewport_size`).
 #[derive(Component, Clone, Copy, Debug)]
 pub struct ToonSceneUniforms(pub SceneUniforms);
 
@@ -332,10 +353,17 @@ pub struct DrawKey {
     pub effects: Effects,
     /// The pass's index in toon's program for those effects.
     pub pass: u8,
+    /// toon's draw order for the pass (`PipelineState::order`): 0 the outline, 1 the
+    /// toon pass. Order 0 draws in Bevy's `Opaque3d` phase, later orders in
+    /// `AlphaMask3d`, which Bevy's main opaque pass draws right after it.
+    pub order: u8,
     /// Faces culled: 0 none, 1 front, 2 back.
     pub cull: u8,
     /// Whether the pass writes depth.
     pub depth_write: bool,
+    /// Whether the pass blends by its alpha (toon's `Blend::Alpha`, the fading thin
+    /// outline) rather than writing its colour as is (`Blend::Replace`).
+    pub alpha_blend: bool,
 }
 
 /// One pass of one toon entity, as a Bevy material: its uniform blocks' bytes (already
@@ -496,6 +524,22 @@ impl Material for ToonDraw {
         ShaderRef::Default
     }
 
+    /// The phase that keeps toon's pass order (each object's outline before its toon
+    /// pass, which overwrites the hull where the two overlap): the first pass in
+    /// `Opaque3d`, the later in `AlphaMask3d`, drawn after `Opaque3d` in the same
+    /// render pass. (Within a phase Bevy orders draws by pipeline, not by entity.)
+    /// So every outline is drawn before every toon pass. No pass goes to `Transparent3d`,
+    /// not even the blended one (the fading outline): there it would be drawn after its
+    /// object's toon pass. The mask's cutoff is never read (toon's shaders do not
+    /// discard; `specialize` replaces Bevy's).
+    fn alpha_mode(&self) -> AlphaMode {
+        if self.key.order == 0 {
+            AlphaMode::Opaque
+        } else {
+            AlphaMode::Mask(0.5)
+        }
+    }
+
     /// toon's passes have no depth prepass of their own.
     fn enable_prepass() -> bool {
         false
@@ -523,14 +567,15 @@ impl Material for ToonDraw {
         descriptor.vertex.buffers = vec![vertex_layout];
         let shader = shader_handle(&key);
         descriptor.vertex.shader = shader.clone();
-        // Each module has one entry point per stage: wgpu's default picks it.
+        // Each module has exactly one entry point per stage, whatever toon names it
+        // (`outline_vs`, `outline_fade_vs`, `toon_vs`, ...; `build_variant` checks the
+        // count): wgpu's default picks the module's own.
         descriptor.vertex.entry_point = None;
         if let Some(fragment) = descriptor.fragment.as_mut() {
             fragment.shader = shader;
             fragment.entry_point = None;
             for target in fragment.targets.iter_mut().flatten() {
-                // toon writes its colour as is (no blending).
-                target.blend = None;
+                target.blend = pass_blend(key.alpha_blend);
             }
         }
         descriptor.primitive.cull_mode = match key.cull {
@@ -545,6 +590,24 @@ impl Material for ToonDraw {
         }
         Ok(())
     }
+}
+
+/// The colour target's blend state for a pass: none (toon's `Blend::Replace`, the colour
+/// written as is) or toon's `Blend::Alpha`: colour `SrcAlpha, OneMinusSrcAlpha`, alpha
+/// `One, OneMinusSrcAlpha`, both added, so an opaque target stays opaque.
+fn pass_blend(alpha_blend: bool) -> Option<BlendState> {
+    alpha_blend.then_some(BlendState {
+        color: BlendComponent {
+            src_factor: BlendFactor::SrcAlpha,
+            dst_factor: BlendFactor::OneMinusSrcAlpha,
+            operation: BlendOperation::Add,
+        },
+        alpha: BlendComponent {
+            src_factor: BlendFactor::One,
+            dst_factor: BlendFactor::OneMinusSrcAlpha,
+            operation: BlendOperation::Add,
+        },
+    })
 }
 
 /// One built variant: its passes' draw keys and how to lay out its uniform blocks.
@@ -641,6 +704,28 @@ fn build_variant(effects: Effects, shaders: &mut Assets<Shader>) -> Result<Varia
                 program_error(format!("pass `{}` has no pipeline state", pass.name))
             })?;
         let outline = state.cull == CullFace::Front;
+        // `specialize` leaves the entry points to wgpu's default, which needs one per
+        // stage: the names are the module's own (the fading outline's differ).
+        for stage in [
+            toon_core::naga::ShaderStage::Vertex,
+            toon_core::naga::ShaderStage::Fragment,
+        ] {
+            let names: Vec<&str> = pass
+                .module
+                .entry_points
+                .iter()
+                .filter(|e| e.stage == stage)
+                .map(|e| e.name.as_str())
+                .collect();
+            if names.len() != 1 {
+                return Err(program_error(format!(
+                    "pass `{}` has {} {stage:?} entry points ({}); toon-bevy draws one",
+                    pass.name,
+                    names.len(),
+                    names.join(", ")
+                )));
+            }
+        }
         // Both passes share one bind group and cut each block alike (as in toon-wgpu).
         if let Some(full) = full_module(outline) {
             let plan = |binding| Repack::plan(full, &pass.module, 0, binding);
@@ -663,6 +748,7 @@ fn build_variant(effects: Effects, shaders: &mut Assets<Shader>) -> Result<Varia
         let key = DrawKey {
             effects,
             pass: index as u8,
+            order: u8::try_from(state.order).unwrap_or(u8::MAX),
             cull: match state.cull {
                 CullFace::Front => 1,
                 CullFace::Back => 2,
@@ -670,6 +756,10 @@ fn build_variant(effects: Effects, shaders: &mut Assets<Shader>) -> Result<Varia
                 _ => 0,
             },
             depth_write: state.depth_write,
+            alpha_blend: match state.blend {
+                Blend::Replace => false,
+                Blend::Alpha => true,
+            },
         };
         let path = format!("toon-bevy://{}/{}", effects.key(), wgsl.name);
         let _ = shaders.insert(shader_handle(&key).id(), Shader::from_wgsl(text, path));
@@ -808,10 +898,16 @@ fn update_passes(
                 let Variants {
                     template, object, ..
                 } = &mut *variants;
-                if let Some(size) = camera.physical_target_size() {
-                    template.width = size.x.max(1);
-                    template.height = size.y.max(1);
-                }
+                // `SceneUniforms::viewport` (pixel-wide outlines, round dots): the
+                // pixels clip space spans, the render target's physical size (the
+                // camera's sub-rectangle where it sets a `Viewport`). Unknown until
+                // Bevy has seen the target: then the pass waits a frame rather than
+                // drawing with a wrong size.
+                let Some(size) = camera.physical_viewport_size() else {
+                    continue;
+                };
+                template.width = size.x.max(1);
+                template.height = size.y.max(1);
                 let position = view.translation();
                 template.camera.position = toon_vec3(position);
                 template.camera.target = toon_vec3(position + view.forward().as_vec3());
