@@ -34,6 +34,8 @@ pub fn with_member(material: Material, name: &str, x: f32) -> Material {
         "ht_pattern_angle" => m.ht_pattern_angle = x,
         "min_fade" => m.min_fade = x,
         "max_fade" => m.max_fade = x,
+        "outline_depth_offset" => m.outline_depth_offset = x,
+        "outline_fade_width" => m.outline_fade_width = x,
         other => panic!("a member this test does not know: {other}"),
     }
     m

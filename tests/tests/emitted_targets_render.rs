@@ -28,9 +28,13 @@ fn emitted_dir(label: &str) -> PathBuf {
     dir
 }
 
-/// The default scene and every scene in `scenes/`, at 640x360.
+/// The default scene and every scene in `scenes/`, at 640x360, but those with objects
+/// drawn with options (`scenes/options.toml`): the full program's files do not hold
+/// them, so the renderer refuses them (a test below checks it); `agreement.rs` draws
+/// them from the IR and `targets.rs` checks their files.
 fn scenes() -> Vec<(String, Scene)> {
-    let all = toon_tests::scenes::test_scenes();
+    let mut all = toon_tests::scenes::test_scenes();
+    all.retain(|(_, scene)| scene.objects.iter().all(|o| o.effects.options().is_empty()));
     assert!(
         all.len() >= 3,
         "the default scene and at least two test scenes"
@@ -129,6 +133,28 @@ fn an_edit_to_the_wgsl_file_shows_in_the_frame() {
         "{} magenta outline pixels",
         magenta(&edited)
     );
+}
+
+#[test]
+fn an_object_drawn_with_options_is_refused_by_the_full_programs_files() {
+    let Some(gpu) = test_gpu() else { return };
+    let dir = emitted_dir("options");
+    let shaders = ShaderSet::from_dir(&dir, ShaderFormat::Wgsl).unwrap();
+    let renderer = GpuRenderer::from_shaders(&gpu, &shaders).unwrap();
+    let path = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenes/options.toml"
+    ));
+    let scene = Scene::load(path).unwrap().with_resolution(64, 32).unwrap();
+    let err = renderer
+        .render(&scene, &RenderOptions { outline: true })
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("`round, pixels`") && err.contains("options `round, pixels`"),
+        "{err}"
+    );
+    assert!(err.contains("without --shaders"), "{err}");
 }
 
 #[test]

@@ -119,7 +119,12 @@ fn gles_host_and_cpu_simulator_agree_on_the_test_scenes() {
         };
         println!("OpenGL ES: {} ({set} files)", host.renderer());
         if cpu_images.is_empty() {
-            for (name, scene) in test_scenes() {
+            // Scenes with options need their variants' files, which this host does not
+            // draw (it refuses them: below); the wgpu renderer draws them from the IR.
+            let drawable = test_scenes()
+                .into_iter()
+                .filter(|(_, s)| s.objects.iter().all(|o| o.effects.options().is_empty()));
+            for (name, scene) in drawable {
                 let scene = scene.with_resolution(width, height).expect("resolution");
                 let cpu = render_cpu(&scene);
                 cpu_images.push((name, scene, cpu));
@@ -153,6 +158,27 @@ fn gles_host_and_cpu_simulator_agree_on_the_test_scenes() {
 /// keeps its bytes in the ranges of `interface.json` (not through `to_bytes`), and the
 /// frame it draws agrees with the CPU simulator's, which is finite and in range by
 /// `tests/uniform_contracts.rs`.
+#[test]
+fn an_object_drawn_with_options_is_refused_not_drawn_without_them() {
+    let dir = emit_default("options");
+    let Some(host) = skip_without_gles(Host::new(&dir)).unwrap_or_else(|e| panic!("{e}")) else {
+        return;
+    };
+    let path = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenes/options.toml"
+    ));
+    let scene = Scene::load(path).unwrap().with_resolution(64, 32).unwrap();
+    let err = host
+        .render(&scene, &RenderOptions { outline: true })
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("`round, pixels`") && err.contains("options `round-pixels`"),
+        "{err}"
+    );
+}
+
 #[test]
 fn hard_member_values_kept_by_the_manifest_draw_what_the_cpu_draws() {
     let dir = emit_default("hard-values");

@@ -6,7 +6,8 @@
 //!
 //! The tests run on every program in `programs()`: the hand-written fixture, which
 //! covers interface features the default program does not use (an integer attribute, a
-//! flat varying, two textures sharing a sampler), and the default program itself. A
+//! flat varying, two textures sharing a sampler), the default program itself, and two
+//! variants that hold every option beyond the chapter (`option_variants()`). A
 //! snapshot that changes on purpose is accepted with `cargo insta review`, or by
 //! rerunning with `INSTA_UPDATE=always` and reading the diff.
 
@@ -28,12 +29,35 @@ fn passes_under_test() -> Vec<PassModule> {
     toon_core::program::default_program().expect("the default program builds")
 }
 
+/// The program variants with every option beyond the chapter (`Effects::OPTIONS`):
+/// object-anchored dots with all the outline's options, and round screen dots with an
+/// outline in pixels.
+fn option_variants() -> Vec<(&'static str, Vec<PassModule>)> {
+    use toon_core::program::effects::Effects;
+    let object = Effects::ALL
+        | Effects::OBJECT
+        | Effects::PIXELS
+        | Effects::DEPTH_OFFSET
+        | Effects::THIN_FADE;
+    let round = Effects::ALL | Effects::ROUND | Effects::PIXELS;
+    [("options-object", object), ("options-round", round)]
+        .into_iter()
+        .map(|(label, effects)| {
+            let passes = toon_core::program::program_for(effects, &effects.key())
+                .unwrap_or_else(|e| panic!("{label}: {e}"));
+            (label, passes)
+        })
+        .collect()
+}
+
 /// Every program under test, with a label for messages and snapshot names.
 fn programs() -> Vec<(&'static str, Vec<PassModule>)> {
-    vec![
+    let mut programs = vec![
         ("fixture", fixture_passes()),
         ("program", passes_under_test()),
-    ]
+    ];
+    programs.extend(option_variants());
+    programs
 }
 
 /// The files of a program for every target, by name.

@@ -7,6 +7,7 @@
 
 use toon_core::export::interface::MemberContract;
 use toon_core::ir::{ShaderStruct, ShaderType, UniformBlock};
+use toon_core::program::effects::Effects;
 use toon_core::program::interface::{Material, SceneUniforms};
 use toon_core::sim::{self, SimOptions};
 use toon_tests::compare::Agreement;
@@ -71,7 +72,24 @@ fn hard_member_values_draw_a_finite_frame_that_the_gpu_agrees_with() {
     let gpu = test_gpu();
     let renderer = gpu.as_ref().map(|g| GpuRenderer::new(g).expect("renderer"));
     let mut failures = Vec::new();
-    for (member, x, scene) in hard_scenes() {
+    // Each hard scene as it is (the chapter's program), then with the options beyond
+    // the chapter on every object, so that their members' hard values reach the code
+    // that reads them: object-anchored dots with every outline option, and round dots
+    // with the world-unit outline's, by turns.
+    let with_options = hard_scenes()
+        .enumerate()
+        .map(|(i, (member, x, mut scene))| {
+            let options = if i % 2 == 0 {
+                Effects::OBJECT | Effects::PIXELS | Effects::DEPTH_OFFSET | Effects::THIN_FADE
+            } else {
+                Effects::ROUND | Effects::DEPTH_OFFSET | Effects::THIN_FADE
+            };
+            for object in &mut scene.objects {
+                object.effects = (object.effects | options).normalized();
+            }
+            (member, x, scene)
+        });
+    for (member, x, scene) in hard_scenes().chain(with_options) {
         let linear = sim::render_linear_with(&scene, &SimOptions::default(), &sim::toon_fragment)
             .expect("the simulator draws the scene");
         let bad = linear
@@ -81,7 +99,8 @@ fn hard_member_values_draw_a_finite_frame_that_the_gpu_agrees_with() {
             .count();
         if bad > 0 {
             failures.push(format!(
-                "{member} = {x}: {bad} channels of the CPU frame are NaN or outside [0, 1]"
+                "{member} = {x} ({}): {bad} channels of the CPU frame are NaN or outside [0, 1]",
+                scene.objects[0].effects
             ));
         }
         if let Some(renderer) = &renderer {
@@ -92,7 +111,10 @@ fn hard_member_values_draw_a_finite_frame_that_the_gpu_agrees_with() {
             let agreement = Agreement::of(&cpu, &frame.image);
             // The renderer's tolerances and their sources: toon_tests::compare.
             if !agreement.passes() {
-                failures.push(format!("{member} = {x}: GPU against CPU {agreement}"));
+                failures.push(format!(
+                    "{member} = {x} ({}): GPU against CPU {agreement}",
+                    scene.objects[0].effects
+                ));
             }
         }
     }

@@ -22,7 +22,7 @@ fn wgsl_of(module: &naga::Module) -> String {
 
 fn build_ir() -> (naga::Module, naga::Module) {
     let mut outline = toon_core::ir::ModuleBuilder::new();
-    program::outline::outline_vs::ir(&mut outline);
+    program::outline::outline_vs::ir(&mut outline, program::effects::Effects::ALL);
     program::outline::outline_fs::ir(&mut outline);
     let mut toon = toon_core::ir::ModuleBuilder::new();
     program::toon::toon_vs::ir(&mut toon);
@@ -42,7 +42,7 @@ fn benches(c: &mut Criterion) {
     group.bench_function("dsl_build_ir", |b| {
         b.iter(|| {
             let mut outline = toon_core::ir::ModuleBuilder::new();
-            program::outline::outline_vs::ir(&mut outline);
+            program::outline::outline_vs::ir(&mut outline, program::effects::Effects::ALL);
             program::outline::outline_fs::ir(&mut outline);
             let mut toon = toon_core::ir::ModuleBuilder::new();
             program::toon::toon_vs::ir(&mut toon);

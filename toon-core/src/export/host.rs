@@ -70,6 +70,26 @@ pub enum CullFace {
     Back,
 }
 
+/// How a pass's colour meets what is already in the target.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Blend {
+    /// The colour is written as it is (every pass of the chapter's program).
+    #[default]
+    Replace,
+    /// Blended by its alpha `a`: colour `src * a + dst * (1 - a)`, alpha
+    /// `a + dst_alpha * (1 - a)` (WebGPU's `SrcAlpha, OneMinusSrcAlpha` for colour and
+    /// `One, OneMinusSrcAlpha` for alpha), so an opaque target stays opaque.
+    Alpha,
+}
+
+impl Blend {
+    /// Whether this is [`Blend::Replace`] (left out of `interface.json`).
+    pub fn is_replace(&self) -> bool {
+        *self == Blend::Replace
+    }
+}
+
 /// The fixed-function state a pass is drawn with.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct PipelineState {
@@ -88,6 +108,9 @@ pub struct PipelineState {
     /// display (then the target must not be an sRGB format, or the curve is applied
     /// twice), `linear` when the target should encode.
     pub color_encoding: String,
+    /// How the colour is blended; absent from `interface.json` when it is written as is.
+    #[serde(default, skip_serializing_if = "Blend::is_replace")]
+    pub blend: Blend,
 }
 
 /// The manifest's spelling of a colour space.

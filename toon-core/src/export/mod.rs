@@ -36,7 +36,7 @@ use naga::valid::{Capabilities, ModuleInfo};
 use naga::ShaderStage;
 
 pub use glsl::{GlslFlavor, GlslOptions, Precision};
-pub use host::{BindingSetup, CullFace, HostSetup, PipelineState};
+pub use host::{BindingSetup, Blend, CullFace, HostSetup, PipelineState};
 pub use interface::Interface;
 
 /// The version written into every header and into `interface.json`, so a file found in

@@ -15,42 +15,170 @@ use super::interface::Material;
 use crate::dsl::Texture2d;
 
 bitflags::bitflags! {
-    /// Which of the technique's effects are on: a set, each effect one flag. A single
-    /// effect is a set of one (`Effects::HALFTONE`); a set is a feature set and the key
-    /// of a program variant.
+    /// Which of the technique's effects are on, and the options they are drawn with: a
+    /// set, each effect or option one flag. A single effect is a set of one
+    /// (`Effects::HALFTONE`); a set is a feature set and the key of a program variant.
     ///
-    /// Sets order as their keys list the effects, outline first: the flags are bits
-    /// from the most significant down, so a set with the outline sorts after every set
+    /// The options go beyond the chapter (`docs/motion.md`): how the halftone's dots are
+    /// anchored ([`Effects::ROUND`], [`Effects::OBJECT`]; neither is the chapter's
+    /// screen pattern) and how the outline's width is measured ([`Effects::PIXELS`];
+    /// without it, the chapter's world units) and biased in depth
+    /// ([`Effects::DEPTH_OFFSET`]). An option counts only with its effect on
+    /// ([`Effects::normalized`]).
+    ///
+    /// Sets order as their keys list the flags, outline first: the flags are bits from
+    /// the most significant down, so a set with the outline sorts after every set
     /// without it, and so on.
     #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-    pub struct Effects: u8 {
+    pub struct Effects: u16 {
         /// The inverted-hull outline pass.
-        const OUTLINE = 1 << 5;
+        const OUTLINE = 1 << 10;
         /// Halftone dots in the shadows, with their cutoff and camera fade.
-        const HALFTONE = 1 << 4;
+        const HALFTONE = 1 << 9;
         /// The shading layer (ramp or N·L, with the halftone) soft-lit over the albedo.
         /// Without it the albedo shows as it is, which is what soft light of a constant
         /// 0.5 layer gives.
-        const SOFT_LIGHT = 1 << 3;
+        const SOFT_LIGHT = 1 << 8;
         /// The emission map, added on top.
-        const EMISSION = 1 << 2;
+        const EMISSION = 1 << 7;
         /// The light ramp; without it the shading layer is plain N·L.
-        const RAMP = 1 << 1;
+        const RAMP = 1 << 6;
         /// The display gamma `pow(c, 1/2.2)` at the end; without it the colour is
         /// written linear (for an sRGB target that encodes by itself).
-        const GAMMA = 1 << 0;
+        const GAMMA = 1 << 5;
+        /// Halftone option: the screen pattern with round dots on any aspect ratio
+        /// (one cell size in both axes, `repeat_rate` cells per frame height), where the
+        /// chapter's normalises each axis and so stretches its dots by the aspect ratio.
+        const ROUND = 1 << 4;
+        /// Halftone option: the pattern anchored to the object: its origin is the
+        /// object's projected pivot and its scale follows the object's distance, so
+        /// that the dots move and scale with the object and stay round on screen.
+        const OBJECT = 1 << 3;
+        /// Outline option: the width in pixels on screen (the material's outline
+        /// offsets read as pixels), whatever the distance, field of view or resolution.
+        const PIXELS = 1 << 2;
+        /// Outline option: the hull pushed back along the view ray by the material's
+        /// `outline_depth_offset`.
+        const DEPTH_OFFSET = 1 << 1;
+        /// Outline option: an outline narrower on screen than the material's
+        /// `outline_fade_width` pixels is drawn that wide and blended in by its own
+        /// width over that, so that it fades out instead of flickering.
+        const THIN_FADE = 1 << 0;
     }
 }
 
-/// Each effect and its name in scene files, variant keys and file names, in key order.
-const NAMES: [(Effects, &str); 6] = [
+/// Each flag and its name in scene files, variant keys and file names, in key order.
+const NAMES: [(Effects, &str); 11] = [
     (Effects::OUTLINE, "outline"),
     (Effects::HALFTONE, "halftone"),
     (Effects::SOFT_LIGHT, "softlight"),
     (Effects::EMISSION, "emission"),
     (Effects::RAMP, "ramp"),
     (Effects::GAMMA, "gamma"),
+    (Effects::ROUND, "round"),
+    (Effects::OBJECT, "object"),
+    (Effects::PIXELS, "pixels"),
+    (Effects::DEPTH_OFFSET, "depthoffset"),
+    (Effects::THIN_FADE, "thinfade"),
 ];
+
+/// How the halftone's dots are placed: the chapter's screen pattern, or one of
+/// [`Effects`]' halftone options. Its name is the scene file's `halftone_anchor`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum HalftoneAnchor {
+    /// The chapter's: the normalized screen position, each axis on its own.
+    #[default]
+    Screen,
+    /// [`Effects::ROUND`].
+    Round,
+    /// [`Effects::OBJECT`].
+    Object,
+}
+
+impl HalftoneAnchor {
+    /// Every anchoring, in the order `toon motion` reports them.
+    pub const ALL: [HalftoneAnchor; 3] = [
+        HalftoneAnchor::Screen,
+        HalftoneAnchor::Round,
+        HalftoneAnchor::Object,
+    ];
+
+    /// Its name: `screen`, `round` or `object`.
+    pub fn name(self) -> &'static str {
+        match self {
+            HalftoneAnchor::Screen => "screen",
+            HalftoneAnchor::Round => "round",
+            HalftoneAnchor::Object => "object",
+        }
+    }
+
+    /// The anchoring named `name`; an unknown name is an error that lists them.
+    pub fn named(name: &str) -> Result<HalftoneAnchor, String> {
+        HalftoneAnchor::ALL
+            .into_iter()
+            .find(|a| a.name() == name)
+            .ok_or_else(|| {
+                format!(
+                    "unknown halftone anchor `{name}`; the anchors are: {}",
+                    HalftoneAnchor::ALL.map(HalftoneAnchor::name).join(", ")
+                )
+            })
+    }
+
+    /// Its flag (none for the chapter's).
+    pub fn flag(self) -> Effects {
+        match self {
+            HalftoneAnchor::Screen => Effects::empty(),
+            HalftoneAnchor::Round => Effects::ROUND,
+            HalftoneAnchor::Object => Effects::OBJECT,
+        }
+    }
+}
+
+/// How the outline's width is measured: the chapter's object units, or pixels
+/// ([`Effects::PIXELS`]). Its name is the scene file's `outline_width`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum OutlineWidth {
+    /// The chapter's: pushed along the averaged normals in object units.
+    #[default]
+    World,
+    /// [`Effects::PIXELS`].
+    Pixels,
+}
+
+impl OutlineWidth {
+    /// Every width mode, in the order `toon motion` reports them.
+    pub const ALL: [OutlineWidth; 2] = [OutlineWidth::World, OutlineWidth::Pixels];
+
+    /// Its name: `world` or `pixels`.
+    pub fn name(self) -> &'static str {
+        match self {
+            OutlineWidth::World => "world",
+            OutlineWidth::Pixels => "pixels",
+        }
+    }
+
+    /// The width mode named `name`; an unknown name is an error that lists them.
+    pub fn named(name: &str) -> Result<OutlineWidth, String> {
+        OutlineWidth::ALL
+            .into_iter()
+            .find(|w| w.name() == name)
+            .ok_or_else(|| {
+                format!(
+                    "unknown outline width `{name}`; the widths are: {}",
+                    OutlineWidth::ALL.map(OutlineWidth::name).join(", ")
+                )
+            })
+    }
+
+    /// Its flag (none for the chapter's).
+    pub fn flag(self) -> Effects {
+        match self {
+            OutlineWidth::World => Effects::empty(),
+            OutlineWidth::Pixels => Effects::PIXELS,
+        }
+    }
+}
 
 impl Default for Effects {
     /// Every effect on: the full program.
@@ -60,8 +188,30 @@ impl Default for Effects {
 }
 
 impl Effects {
-    /// Every effect on.
-    pub const ALL: Effects = Effects::all();
+    /// Every effect on, with the chapter's options: the full program.
+    pub const ALL: Effects = Effects::OUTLINE
+        .union(Effects::HALFTONE)
+        .union(Effects::SOFT_LIGHT)
+        .union(Effects::EMISSION)
+        .union(Effects::RAMP)
+        .union(Effects::GAMMA);
+
+    /// The halftone's options.
+    pub const HALFTONE_OPTIONS: Effects = Effects::ROUND.union(Effects::OBJECT);
+
+    /// The outline's options.
+    pub const OUTLINE_OPTIONS: Effects = Effects::PIXELS
+        .union(Effects::DEPTH_OFFSET)
+        .union(Effects::THIN_FADE);
+
+    /// Each option on its own, in key order.
+    pub const OPTIONS: [Effects; 5] = [
+        Effects::ROUND,
+        Effects::OBJECT,
+        Effects::PIXELS,
+        Effects::DEPTH_OFFSET,
+        Effects::THIN_FADE,
+    ];
 
     /// Each effect on its own, in key order.
     pub const EACH: [Effects; 6] = [
@@ -73,19 +223,71 @@ impl Effects {
         Effects::GAMMA,
     ];
 
-    /// The effect named `name` in a scene file (`outline`, `halftone`, `softlight`,
-    /// `emission`, `ramp`, `gamma`); an unknown name is an error that lists them.
+    /// The effect named `name` in a scene file's `effects` list (`outline`,
+    /// `halftone`, `softlight`, `emission`, `ramp`, `gamma`); an unknown name is an
+    /// error that lists them. Options have keys of their own (`halftone_anchor`,
+    /// `outline_width`, `outline_depth_offset`, `outline_fade_width`).
     pub fn named(name: &str) -> Result<Effects, String> {
+        Effects::EACH
+            .into_iter()
+            .find(|e| e.name() == Some(name))
+            .ok_or_else(|| {
+                format!(
+                    "unknown effect `{name}`; the effects are: {}",
+                    Effects::EACH
+                        .map(|e| e.name().unwrap_or_default())
+                        .join(", ")
+                )
+            })
+    }
+
+    /// The flag named `name` in a variant key: an effect or an option.
+    fn flag_named(name: &str) -> Result<Effects, String> {
         NAMES
             .iter()
             .find(|(_, n)| *n == name)
             .map(|&(e, _)| e)
             .ok_or_else(|| {
                 format!(
-                    "unknown effect `{name}`; the effects are: {}",
+                    "unknown effect or option `{name}`; they are: {}",
                     NAMES.map(|(_, n)| n).join(", ")
                 )
             })
+    }
+
+    /// The options in the set (none for the chapter's program).
+    pub fn options(self) -> Effects {
+        self.intersection(Effects::HALFTONE_OPTIONS | Effects::OUTLINE_OPTIONS)
+    }
+
+    /// How the set's halftone dots are anchored.
+    pub fn halftone_anchor(self) -> HalftoneAnchor {
+        if self.contains(Effects::OBJECT) {
+            HalftoneAnchor::Object
+        } else if self.contains(Effects::ROUND) {
+            HalftoneAnchor::Round
+        } else {
+            HalftoneAnchor::Screen
+        }
+    }
+
+    /// How the set's outline width is measured.
+    pub fn outline_width(self) -> OutlineWidth {
+        if self.contains(Effects::PIXELS) {
+            OutlineWidth::Pixels
+        } else {
+            OutlineWidth::World
+        }
+    }
+
+    /// The same set drawn with `anchor` (its effects unchanged).
+    pub fn with_halftone_anchor(self, anchor: HalftoneAnchor) -> Effects {
+        (self.difference(Effects::HALFTONE_OPTIONS) | anchor.flag()).normalized()
+    }
+
+    /// The same set drawn with `width` (its effects unchanged).
+    pub fn with_outline_width(self, width: OutlineWidth) -> Effects {
+        (self.difference(Effects::PIXELS) | width.flag()).normalized()
     }
 
     /// The name of a single effect; `None` for a set of none or of several.
@@ -100,10 +302,11 @@ impl Effects {
             .normalized()
     }
 
-    /// The effects that are on, each on its own, in key order.
+    /// The effects and options that are on, each on its own, in key order.
     pub fn list(self) -> Vec<Effects> {
-        Effects::EACH
+        NAMES
             .into_iter()
+            .map(|(e, _)| e)
             .filter(|&e| self.contains(e))
             .collect()
     }
@@ -114,16 +317,29 @@ impl Effects {
     }
 
     /// The halftone and the ramp only shape the shading layer, which only soft light
-    /// shows: without soft light they are off too.
+    /// shows: without soft light they are off too. An option counts only with its
+    /// effect on, and object anchoring's dots are round already, so it leaves out
+    /// [`Effects::ROUND`].
     pub fn normalized(self) -> Effects {
-        if self.contains(Effects::SOFT_LIGHT) {
+        let mut set = if self.contains(Effects::SOFT_LIGHT) {
             self
         } else {
             self.difference(Effects::HALFTONE | Effects::RAMP)
+        };
+        if !set.contains(Effects::HALFTONE) {
+            set.remove(Effects::HALFTONE_OPTIONS);
         }
+        if set.contains(Effects::OBJECT) {
+            set.remove(Effects::ROUND);
+        }
+        if !set.contains(Effects::OUTLINE) {
+            set.remove(Effects::OUTLINE_OPTIONS);
+        }
+        set
     }
 
-    /// The variant key: the effects that are on, joined by `-` (`none` when none is).
+    /// The variant key: the effects and options that are on, joined by `-` (`none`
+    /// when none is).
     pub fn key(self) -> String {
         let names: Vec<&str> = self.list().into_iter().filter_map(Effects::name).collect();
         if names.is_empty() {
@@ -145,7 +361,12 @@ impl Effects {
     ///   channel is 1 everywhere, no halftone), since soft light of 0.5 leaves the
     ///   albedo unchanged;
     /// - ramp and gamma: on (no parameter makes an 8-bit ramp equal N·L, or the gamma
-    ///   curve the identity); turn them off with the material's `effects` list.
+    ///   curve the identity); turn them off with the material's `effects` list;
+    /// - the depth offset: on when `outline_depth_offset > 0`;
+    /// - the thin outline's fade: on when `outline_fade_width > 0`.
+    ///
+    /// The other options are the material's choice (`halftone_anchor`,
+    /// `outline_width`), not its parameters'.
     pub fn of_material(material: &Material, ramp: &Texture2d, emission: &Texture2d) -> Effects {
         let halftone = material.ht_cutoff <= material.ht_scale;
         let ramp_is_neutral =
@@ -158,6 +379,8 @@ impl Effects {
             Effects::EMISSION,
             material.emission_intensity != 0.0 && !is_black(emission),
         );
+        effects.set(Effects::DEPTH_OFFSET, material.outline_depth_offset > 0.0);
+        effects.set(Effects::THIN_FADE, material.outline_fade_width > 0.0);
         effects.normalized()
     }
 }
@@ -188,7 +411,7 @@ impl FromStr for Effects {
         }
         let list = s
             .split('-')
-            .map(Effects::named)
+            .map(Effects::flag_named)
             .collect::<Result<Vec<Effects>, _>>()?;
         Ok(Effects::from_list(&list))
     }
@@ -214,6 +437,48 @@ mod tests {
             .parse::<Effects>()
             .unwrap_err()
             .contains("glow"));
+    }
+
+    #[test]
+    fn options_read_back_from_keys_and_count_only_with_their_effect() {
+        let set = Effects::ALL | Effects::OBJECT | Effects::PIXELS | Effects::DEPTH_OFFSET;
+        assert_eq!(
+            set.key(),
+            "outline-halftone-softlight-emission-ramp-gamma-object-pixels-depthoffset"
+        );
+        assert_eq!(set.key().parse::<Effects>().unwrap(), set);
+        assert_eq!(set.halftone_anchor(), HalftoneAnchor::Object);
+        assert_eq!(set.outline_width(), OutlineWidth::Pixels);
+        // Object anchoring's dots are round already.
+        assert_eq!((set | Effects::ROUND).normalized(), set);
+        // Without their effects, the options go.
+        assert_eq!(
+            set.without(Effects::HALFTONE).halftone_anchor(),
+            HalftoneAnchor::Screen
+        );
+        assert_eq!(
+            set.without(Effects::OUTLINE),
+            Effects::ALL.without(Effects::OUTLINE) | Effects::OBJECT
+        );
+        for anchor in HalftoneAnchor::ALL {
+            assert_eq!(HalftoneAnchor::named(anchor.name()), Ok(anchor));
+            assert_eq!(
+                Effects::ALL.with_halftone_anchor(anchor).halftone_anchor(),
+                anchor
+            );
+        }
+        for width in OutlineWidth::ALL {
+            assert_eq!(OutlineWidth::named(width.name()), Ok(width));
+            assert_eq!(
+                Effects::ALL.with_outline_width(width).outline_width(),
+                width
+            );
+        }
+        assert!(HalftoneAnchor::named("uv")
+            .unwrap_err()
+            .contains("screen, round, object"));
+        // Options are not effects: the `effects` list does not take them.
+        assert!(Effects::named("object").is_err());
     }
 
     #[test]

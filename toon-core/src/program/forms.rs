@@ -37,6 +37,39 @@ pub fn pattern_uv(screen: Vec4, angle: f32) -> Vec2 {
     vec2(c * p.x - s * p.y, s * p.x + c * p.y) + 0.5
 }
 
+/// The clip position `screen` with its x scaled by the aspect ratio of `viewport`
+/// (width over height, both at least 1 by the host's contract): the halftone pattern
+/// laid over it has square cells in pixels, `repeat_rate` of them per frame height,
+/// where the chapter's stretches them by the aspect ratio. Kept at full precision,
+/// as the pattern's position is.
+#[shader(highp)]
+pub fn round_screen(screen: Vec4, viewport: Vec2) -> Vec4 {
+    vec4(
+        screen.x * (viewport.x / viewport.y),
+        screen.y,
+        screen.z,
+        screen.w,
+    )
+}
+
+/// The position on the halftone pattern anchored to the object, as a clip position
+/// for [`pattern_uv()`]: the surface point's clip position less the object's pivot's
+/// (`pivot`, the clip position of the object's origin), x scaled by the aspect ratio
+/// of `viewport` as in [`round_screen()`], and w = 1.
+///
+/// A clip position is an affine function of the world position, so the difference
+/// is the same for the same point of an object that moved without turning: the dots
+/// stay on the surface under any translation of the object, exactly. The difference
+/// is the view-space offset from the pivot times the projection's scale, so on screen
+/// a cell is `1 / repeat_rate` of the frame height for a surface one unit from the
+/// camera, and shrinks as the object moves away. No depth divides it: a pivot behind
+/// the camera or at it gives the same finite pattern as any other.
+#[shader(highp)]
+pub fn object_screen(screen: Vec4, pivot: Vec4, viewport: Vec2) -> Vec4 {
+    let offset = screen.xy() - pivot.xy();
+    vec4(offset.x * (viewport.x / viewport.y), offset.y, 0.0, 1.0)
+}
+
 /// The camera fade of [`camera_fade()`], `1 - smoothstep(min_fade, max_fade, dist)`, for
 /// fade distances the host keeps in [[`MIN_FADE`](super::interface::MIN_FADE), [`MAX_PARAMETER`](super::interface::MAX_PARAMETER)]: written as
 /// `smoothstep(0, 1, (max_fade - dist) / (max_fade - min_fade))`, whose ordered edges
@@ -212,5 +245,64 @@ mod tests {
         assert_eq!(step(MIN_CUTOFF, 0.0), 0.0);
         // No dots at rate 0, for any dot size.
         assert_eq!(pattern(Vec4::new(0.3, 0.2, 0.5, 1.0), 0.7, 0.0, 2.0), 0.0);
+    }
+
+    #[test]
+    fn the_anchored_patterns_are_finite_and_in_range_in_their_hard_cases() {
+        let viewport = Vec2::new(1920.0, 1080.0);
+        let pixel = 2.0 / 1080.0;
+        let quad = |x: f32, y: f32, w: f32| Vec4x4 {
+            x: Lanes::<f32>::from([x, x + pixel, x, x + pixel]),
+            y: Lanes::<f32>::from([y, y, y + pixel, y + pixel]),
+            z: Lanes::<f32>::splat(0.5),
+            w: Lanes::<f32>::splat(w),
+        };
+        let lanes = |q: Vec4x4, f: &dyn Fn(Vec4) -> Vec4| Vec4x4::from_fn(|l| f(q.lane(l)));
+        let huge = f32::MAX;
+        // Pivots in front of the camera, at it (w = 0), behind it, and at the far ends
+        // of the floats; surface points likewise.
+        let pivots = [
+            Vec4::new(0.1, -0.2, 0.5, 4.0),
+            Vec4::new(0.3, 0.1, 0.0, 0.0),
+            Vec4::new(-2.0, 1.0, -0.5, -3.0),
+            Vec4::new(huge, -huge, huge, huge),
+        ];
+        for pivot in pivots {
+            for (x, y, w) in [
+                (0.2, 0.1, 1.0),
+                (0.0, 0.0, 0.0),
+                (-1.0, 3.0, -2.0),
+                (huge, huge, 1.0),
+            ] {
+                let screen = quad(x, y, w);
+                let object = lanes(screen, &|s| object_screen(s, pivot, viewport));
+                let round = lanes(screen, &|s| round_screen(s, viewport));
+                for laid in [object, round] {
+                    for dot_size in [0.0, 0.8, 100.0] {
+                        let p: [f32; 4] = pattern::quad(laid, 0.7, 80.0, dot_size).into();
+                        assert!(
+                            p.iter().all(|p| (0.0..=1.0).contains(p)),
+                            "{pivot} {x} {p:?}"
+                        );
+                    }
+                }
+                // Object anchoring divides by no depth: its position is w = 1 and finite
+                // wherever the difference of the two positions is.
+                let anchored = object_screen(Vec4::new(x, y, 0.5, w), pivot, viewport);
+                assert_eq!(anchored.w, 1.0);
+                if (x - pivot.x).is_finite() && (y - pivot.y).abs() < 1e30 {
+                    assert!(anchored.is_finite(), "{anchored}");
+                }
+            }
+        }
+        // Round dots: one pixel across moves the pattern as far as one pixel down.
+        let at = Vec4::new(0.25, -0.4, 0.5, 2.0);
+        let step = |d: Vec4| {
+            pattern_uv(round_screen(at + d, viewport), 0.0)
+                - pattern_uv(round_screen(at, viewport), 0.0)
+        };
+        let across = step(Vec4::new(2.0 * 2.0 / 1920.0, 0.0, 0.0, 0.0)).length();
+        let down = step(Vec4::new(0.0, 2.0 * 2.0 / 1080.0, 0.0, 0.0)).length();
+        assert!((across / down - 1.0).abs() < 1e-4, "{across} {down}");
     }
 }

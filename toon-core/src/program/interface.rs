@@ -60,7 +60,15 @@ pub struct SceneUniforms {
     /// Direction *towards* the directional light, world space.
     #[range(-MAX_FINITE, MAX_FINITE)]
     pub light_direction: Vec3,
+    /// The render target's size in pixels, width and height, each in [1,
+    /// [`MAX_VIEWPORT`]]: round halftone dots and outlines measured in pixels read it.
+    #[range(1.0, MAX_VIEWPORT)]
+    pub viewport: Vec2,
 }
+
+/// The largest render target side the host uploads in [`SceneUniforms::viewport`]
+/// (2^16 pixels, beyond every GPU's largest texture).
+pub const MAX_VIEWPORT: f32 = 65536.0;
 
 /// Every scalar and colour parameter the chapter's material lists (the maps are
 /// texture bindings).
@@ -105,6 +113,18 @@ pub struct Material {
     /// (NaN: far).
     #[range(MIN_FADE, MAX_PARAMETER, nan = MAX_PARAMETER)]
     pub max_fade: f32,
+    /// How far the outline's hull is pushed away from the camera along the view ray,
+    /// in world units, in [0, [`MAX_PARAMETER`]]: a depth bias that keeps the hull
+    /// from poking through surfaces just in front of it, without moving it on screen.
+    /// 0 is the chapter's hull. (Last, as the members beyond the chapter's are, so
+    /// that the chapter's keep their offsets.)
+    #[range(0.0, MAX_PARAMETER)]
+    pub outline_depth_offset: f32,
+    /// The width in pixels below which the outline fades out rather than flickering
+    /// (drawn this wide, its colour blended in by its own width over this), in [0,
+    /// [`MAX_PARAMETER`]]; 0 is the chapter's outline, which never fades.
+    #[range(0.0, MAX_PARAMETER)]
+    pub outline_fade_width: f32,
 }
 
 impl Default for Material {
@@ -123,6 +143,8 @@ impl Default for Material {
             ht_pattern_angle: std::f32::consts::FRAC_PI_4,
             min_fade: 6.0,
             max_fade: 14.0,
+            outline_depth_offset: 0.0,
+            outline_fade_width: 0.0,
         }
     }
 }

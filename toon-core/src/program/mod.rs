@@ -12,7 +12,7 @@ pub mod variants;
 
 use std::collections::HashMap;
 
-use crate::export::{CullFace, HostSetup, PassModule, PipelineState};
+use crate::export::{Blend, CullFace, HostSetup, PassModule, PipelineState};
 use crate::ir::{prune, IrError, ModuleBuilder};
 use effects::Effects;
 use numerics::Numerics;
@@ -46,13 +46,20 @@ pub enum ProgramError {
 
 /// The outline pass module (`outline_vs`, `outline_fs`).
 pub fn outline_module() -> Result<naga::Module, IrError> {
-    build_outline().map(|(module, _)| module)
+    build_outline(Effects::ALL).map(|(module, _)| module)
 }
 
-fn build_outline() -> Result<(naga::Module, HashMap<String, &'static str>), IrError> {
+fn build_outline(
+    effects: Effects,
+) -> Result<(naga::Module, HashMap<String, &'static str>), IrError> {
     built(|mb| {
-        outline::outline_vs::ir(mb);
-        outline::outline_fs::ir(mb);
+        if effects.contains(Effects::THIN_FADE) {
+            outline::outline_fade_vs::ir(mb, effects);
+            outline::outline_fade_fs::ir(mb);
+        } else {
+            outline::outline_vs::ir(mb, effects);
+            outline::outline_fs::ir(mb);
+        }
     })
 }
 
@@ -107,8 +114,9 @@ fn compacted(mut module: naga::Module) -> naga::Module {
 /// then the toon pass (order 1, back faces culled, depth tested and written), into an
 /// `Rgba8Unorm` target that receives display-encoded colour (`gamma_convert` is the
 /// shader's last step).
-fn pipeline_state(order: u32, cull: CullFace, depth_write: bool) -> PipelineState {
+fn pipeline_state(order: u32, cull: CullFace, depth_write: bool, blend: Blend) -> PipelineState {
     PipelineState {
+        blend,
         order,
         cull,
         depth_compare: Some("less".to_owned()),
@@ -180,14 +188,22 @@ pub fn program_with(
     let bindings = interface::binding_setup_with(numerics.ramp_sampler_state());
     let mut passes = Vec::new();
     if effects.contains(Effects::OUTLINE) {
-        let (outline, outline_paths) = build_outline().map_err(|source| ProgramError::Pass {
-            pass: OUTLINE_PASS,
-            source,
-        })?;
+        let (outline, outline_paths) =
+            build_outline(effects).map_err(|source| ProgramError::Pass {
+                pass: OUTLINE_PASS,
+                source,
+            })?;
         passes.push(PassModule {
             name: OUTLINE_PASS.into(),
             source_functions: sources(
-                &[outline::outline_vs::PATH, outline::outline_fs::PATH],
+                &if effects.contains(Effects::THIN_FADE) {
+                    [
+                        outline::outline_fade_vs::PATH,
+                        outline::outline_fade_fs::PATH,
+                    ]
+                } else {
+                    [outline::outline_vs::PATH, outline::outline_fs::PATH]
+                },
                 &outline,
                 &outline_paths,
             ),
@@ -196,7 +212,17 @@ pub fn program_with(
             highp_functions: Vec::new(),
             host: HostSetup {
                 bindings: bindings.clone(),
-                pipeline: Some(pipeline_state(0, CullFace::Front, false)),
+                // The fading outline blends its coverage in.
+                pipeline: Some(pipeline_state(
+                    0,
+                    CullFace::Front,
+                    false,
+                    if effects.contains(Effects::THIN_FADE) {
+                        Blend::Alpha
+                    } else {
+                        Blend::Replace
+                    },
+                )),
                 member_ranges: interface::member_ranges(),
             },
         });
@@ -218,10 +244,17 @@ pub fn program_with(
         variant: variant.to_owned(),
         host: HostSetup {
             bindings,
-            pipeline: Some(pipeline_state(1, CullFace::Back, true)),
+            pipeline: Some(pipeline_state(1, CullFace::Back, true, Blend::Replace)),
             member_ranges: interface::member_ranges(),
         },
     });
+    // The full program keeps its blocks whole: their layout is the types' own, what
+    // `UniformBlock::to_bytes` writes, so a host uploads those bytes as they are, and
+    // repacks them for a variant from this program's layout (`ir::prune::Repack`). Its
+    // options' members (the viewport, the depth offset) are left unread in it.
+    if effects == Effects::ALL {
+        return Ok(passes);
+    }
     // The passes share one bind group, so a uniform block has one layout for both:
     // the members either pass reads.
     let used = passes

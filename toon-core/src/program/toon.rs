@@ -86,58 +86,68 @@ pub fn toon_fs(
             };
             let dot_size = (1.0 - n_dot_l) * material.ht_scale;
             let ht_cutoff = step(material.ht_cutoff, dot_size);
+            // Where the pattern is laid: the chapter's screen position, or one of the
+            // halftone's options.
+            let dots_at = if effects.contains(Effects::OBJECT) {
+                let pivot = scene.view_proj * (scene.model * vec4(0.0, 0.0, 0.0, 1.0));
+                forms::object_screen(v.screen, pivot, scene.viewport)
+            } else if effects.contains(Effects::ROUND) {
+                forms::round_screen(v.screen, scene.viewport)
+            } else {
+                v.screen
+            };
             let pattern = if numerics.forms == Forms::Paper {
                 paper::screen_halftone(
-                    v.screen,
+                    dots_at,
                     material.ht_pattern_angle,
                     material.repeat_rate,
                     dot_size,
                 )
             } else if numerics.halftone_aa == HalftoneAa::Coverage {
                 forms::pattern(
-                    v.screen,
+                    dots_at,
                     material.ht_pattern_angle,
                     material.repeat_rate,
                     dot_size,
                 )
             } else if numerics.halftone_aa == HalftoneAa::Step {
                 screen_halftone_step(
-                    v.screen,
+                    dots_at,
                     material.ht_pattern_angle,
                     material.repeat_rate,
                     dot_size,
                 )
             } else if numerics.halftone_aa == HalftoneAa::Fwidth {
                 screen_halftone_fwidth(
-                    v.screen,
+                    dots_at,
                     material.ht_pattern_angle,
                     material.repeat_rate,
                     dot_size,
                 )
             } else if numerics.halftone_aa == HalftoneAa::Difference {
                 screen_halftone_difference(
-                    v.screen,
+                    dots_at,
                     material.ht_pattern_angle,
                     material.repeat_rate,
                     dot_size,
                 )
             } else if numerics.halftone_aa == HalftoneAa::Gradient {
                 screen_halftone_gradient(
-                    v.screen,
+                    dots_at,
                     material.ht_pattern_angle,
                     material.repeat_rate,
                     dot_size,
                 )
             } else if numerics.halftone_aa == HalftoneAa::Supersample4 {
                 screen_halftone_4x(
-                    v.screen,
+                    dots_at,
                     material.ht_pattern_angle,
                     material.repeat_rate,
                     dot_size,
                 )
             } else {
                 screen_halftone_16x(
-                    v.screen,
+                    dots_at,
                     material.ht_pattern_angle,
                     material.repeat_rate,
                     dot_size,
@@ -209,6 +219,7 @@ mod tests {
             normal_matrix: Mat3::IDENTITY,
             camera_position: Vec3::new(0.3, 1.5, 4.0),
             light_direction: Vec3::new(0.4, 0.8, 0.2),
+            viewport: Vec2::new(640.0, 360.0),
         };
         let material = Material {
             ht_pattern_angle: 0.7,

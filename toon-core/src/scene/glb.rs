@@ -13,8 +13,8 @@
 //!   also gives);
 //! - on each material: `parameters` (every member of the `Material` uniform block by its
 //!   Rust name, numbers and arrays), `maps` (each texture parameter's name, such as
-//!   `diffuse_map`, to its glTF texture index), `effects` (names, in key order), and
-//!   `passes` (the pass names of the variant the material uses, as `toon emit
+//!   `diffuse_map`, to its glTF texture index), `effects` (the names of its effects and
+//!   options, in key order), and `passes` (the pass names of the variant the material uses, as `toon emit
 //!   --scene` writes them: `{"outline": "outline.<key>" or null, "toon": "toon.<key>"}`).
 
 use std::io::Cursor;
@@ -70,9 +70,7 @@ pub fn to_glb(scene: &Scene, variants: &SceneVariants) -> Result<Vec<u8>, GlbErr
                 .map(|p| p.name.clone())
         };
         let passes = json!({ "outline": pass(OUTLINE_PASS), "toon": pass(TOON_PASS) });
-        let effects: Vec<&str> = crate::program::effects::Effects::EACH
-            .into_iter()
-            .filter(|e| object.effects.contains(*e))
+        let effects: Vec<&str> = (object.effects.list().into_iter())
             .filter_map(|e| e.name())
             .collect();
         let material = out.material(object, passes, effects)?;

@@ -141,6 +141,7 @@ impl Scene {
             normal_matrix,
             camera_position: self.camera.position,
             light_direction: self.light_direction.normalize(),
+            viewport: Vec2::new(self.width as f32, self.height as f32),
         }
     }
 }

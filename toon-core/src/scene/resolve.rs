@@ -15,7 +15,7 @@ use super::textures::{load_image, StripeAxis, TextureSpec, MAX_TEXTURE_SIDE};
 use super::{Camera, Location, Maps, Object, Scene, SceneError};
 use crate::dsl::{ColorSpace, Texture2d};
 use crate::mesh::{generate, gltf, MeshError};
-use crate::program::effects::Effects;
+use crate::program::effects::{Effects, HalftoneAnchor, OutlineWidth};
 use crate::program::interface::Material;
 
 /// Largest output side, in pixels.
@@ -114,6 +114,8 @@ struct ObjectPlan {
     maps: [MapPlan; 4],
     /// The material's `effects` list, when it has one.
     effects: Option<Effects>,
+    /// The options its `halftone_anchor` and `outline_width` choose.
+    options: Effects,
 }
 
 enum MeshPlan {
@@ -491,6 +493,28 @@ impl Cx<'_> {
                 Some(Effects::from_list(&effects))
             }
         };
+        let material_file = o.material.as_ref();
+        let mut options = Effects::empty();
+        if let Some(anchor) = material_file.and_then(|m| m.halftone_anchor.as_ref()) {
+            match HalftoneAnchor::named(anchor.get_ref()) {
+                Ok(anchor) => options |= anchor.flag(),
+                Err(why) => {
+                    return self.fail(
+                        &anchor.span(),
+                        &format!("{key}.material.halftone_anchor"),
+                        why,
+                    )
+                }
+            }
+        }
+        if let Some(width) = material_file.and_then(|m| m.outline_width.as_ref()) {
+            match OutlineWidth::named(width.get_ref()) {
+                Ok(width) => options |= width.flag(),
+                Err(why) => {
+                    return self.fail(&width.span(), &format!("{key}.material.outline_width"), why)
+                }
+            }
+        }
         Ok(ObjectPlan {
             name,
             mesh,
@@ -500,6 +524,7 @@ impl Cx<'_> {
             material,
             maps,
             effects,
+            options,
         })
     }
 
@@ -701,6 +726,20 @@ impl Cx<'_> {
             )?,
             outline_min_offset,
             outline_max_offset,
+            outline_depth_offset: self.opt_number(
+                &m.outline_depth_offset,
+                &k("outline_depth_offset"),
+                d.outline_depth_offset,
+                non_negative,
+                ">= 0",
+            )?,
+            outline_fade_width: self.opt_number(
+                &m.outline_fade_width,
+                &k("outline_fade_width"),
+                d.outline_fade_width,
+                non_negative,
+                ">= 0",
+            )?,
             repeat_rate: self.opt_number(
                 &m.repeat_rate,
                 &k("repeat_rate"),
@@ -948,9 +987,17 @@ impl Cx<'_> {
             emission: emission?,
             thickness: thickness?,
         };
-        let effects = plan
+        // The options apply to a listed set as to a derived one; the depth offset and
+        // the fade are the material's parameters', whichever way the effects come.
+        let mut effects = plan
             .effects
             .unwrap_or_else(|| Effects::of_material(&plan.material, &maps.ramp, &maps.emission));
+        effects.set(
+            Effects::DEPTH_OFFSET,
+            plan.material.outline_depth_offset > 0.0,
+        );
+        effects.set(Effects::THIN_FADE, plan.material.outline_fade_width > 0.0);
+        let effects = (effects | plan.options).normalized();
         Ok(Object {
             name: plan.name,
             mesh,

@@ -29,17 +29,23 @@ thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::new());
 }
 
-/// The feature sets `toon_fs` can be built for: the outline does not concern it, and
-/// without soft light neither do the halftone and the ramp (`Effects::normalized`).
-pub(crate) const KEYS: usize = 32;
+/// The feature sets `toon_fs` can be built for: the outline and its options do not
+/// concern it, and without soft light neither do the halftone and the ramp
+/// (`Effects::normalized`). A key is the set's bits from the halftone's last option up
+/// (`Effects::OBJECT`, the lowest bit `toon_fs` reads).
+pub(crate) const KEYS: usize = 128;
+
+/// How far a set's bits are shifted to make its key.
+const KEY_SHIFT: u32 = Effects::OBJECT.bits().trailing_zeros();
 
 fn key(effects: Effects) -> usize {
-    usize::from(effects.normalized().difference(Effects::OUTLINE).bits())
+    let set = (effects.normalized()).difference(Effects::OUTLINE | Effects::OUTLINE_OPTIONS);
+    usize::from(set.bits() >> KEY_SHIFT)
 }
 
 /// The feature set of a key (normalized, so several keys give the same set).
 pub(crate) fn effects_of(key: usize) -> Effects {
-    Effects::from_bits_truncate(key as u8).normalized()
+    Effects::from_bits_truncate((key as u16) << KEY_SHIFT).normalized()
 }
 
 /// `toon_fs`'s stage input of a quad as an emulator argument: `ToonVaryings` in member
@@ -157,6 +163,7 @@ pub fn emulated_toon_fragment_with(
                 normal_matrix: glam::Mat3::IDENTITY,
                 camera_position: glam::Vec3::ZERO,
                 light_direction: glam::Vec3::Y,
+                viewport: glam::Vec2::ONE,
             },
             material: Material::default(),
             maps: &maps,

@@ -62,6 +62,9 @@ pub struct RasterState {
     pub cull: Cull,
     /// Whether passing fragments write their depth.
     pub depth_write: bool,
+    /// Whether the colour is blended by its alpha over what the target holds
+    /// (`export::Blend::Alpha`) rather than written as it is.
+    pub blend: bool,
 }
 
 /// What a fragment stage sees of one 2x2 quad (lane 0 upper-left, 1 upper-right,
@@ -162,6 +165,7 @@ pub struct Draw<const N: usize, F> {
     rows: Vec<[i32; 2]>,
     width: u32,
     depth_write: bool,
+    blend: bool,
     fragment: F,
 }
 
@@ -183,6 +187,7 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
             triangles,
             width,
             depth_write: state.depth_write,
+            blend: state.blend,
             fragment,
         }
     }
@@ -202,7 +207,7 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
         // A band that keeps unencoded colours takes the way through quads, which stores
         // them.
         let uniform = match self.fragment.uniform_color() {
-            Some(color) if !band.keeps_linear() => Some(encode_unorm8(color)),
+            Some(color) if !band.keeps_linear() && !self.blend => Some(encode_unorm8(color)),
             _ => None,
         };
         for (&[first, last], tri) in self.rows.iter().zip(&self.triangles) {
@@ -346,6 +351,10 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
     ) {
         let QuadWrite { base, covered, z } = *write;
         let lanes = covered_lanes(covered);
+        if self.blend {
+            band.blend_quad(base, lanes, color, with_depth.then_some(z));
+            return;
+        }
         if band.keeps_linear() {
             band.write_linear_quad(base, lanes, color);
         }
@@ -717,6 +726,7 @@ mod tests {
         let state = RasterState {
             cull,
             depth_write: false,
+            blend: false,
         };
         let draws: Vec<_> = draws
             .iter()
@@ -916,6 +926,29 @@ mod tests {
     }
 
     #[test]
+    fn a_blended_draw_mixes_by_its_alpha_over_the_stored_colour_and_stays_opaque() {
+        let tri = [
+            at(1.0, 1.0, 0.5, 1.0, []),
+            at(1.0, 15.0, 0.5, 1.0, []),
+            at(15.0, 1.0, 0.5, 1.0, []),
+        ];
+        let state = RasterState {
+            cull: Cull::None,
+            depth_write: false,
+            blend: true,
+        };
+        let quarter_red = UniformStage(Vec4::new(1.0, 0.0, 0.0, 0.25));
+        let draw = Draw::new(SIZE, SIZE, &tri, &[0, 1, 2], state, quarter_red);
+        let mut t = Target::new(SIZE, SIZE, Vec4::new(0.0, 0.0, 1.0, 1.0));
+        execute(&mut t, &[&draw], 1);
+        // 0.25 * 255 = 63.75 and 0.75 * 255 = 191.25, rounded to the nearest; alpha
+        // 0.25 + 1 * 0.75.
+        assert_eq!(t.pixel(3, 3), Some([64, 0, 191, 255]));
+        // Outside the triangle the clear colour stays.
+        assert_eq!(t.pixel(14, 14), Some([0, 0, 255, 255]));
+    }
+
+    #[test]
     fn depth_test_keeps_the_nearer_fragment_in_either_order_and_the_first_on_ties() {
         let tri = |z: f32| {
             [
@@ -930,6 +963,7 @@ mod tests {
         let state = RasterState {
             cull: Cull::None,
             depth_write: true,
+            blend: false,
         };
         let i = [0, 1, 2];
         let run = |a: &[ClipVertex<0>], b: &[ClipVertex<0>]| {
@@ -947,6 +981,7 @@ mod tests {
         let no_write = RasterState {
             cull: Cull::None,
             depth_write: false,
+            blend: false,
         };
         let first = Draw::new(SIZE, SIZE, &near, &i, no_write, red);
         let second = Draw::new(SIZE, SIZE, &far, &i, state, blue);
@@ -972,6 +1007,7 @@ mod tests {
         let state = RasterState {
             cull: Cull::None,
             depth_write: true,
+            blend: false,
         };
         let draw = Draw::new(SIZE, SIZE, &v, &[0, 1, 2], state, f);
         assert_eq!(draw.triangle_count(), 2, "cut into a quadrilateral");
@@ -1076,6 +1112,7 @@ mod tests {
         let state = RasterState {
             cull: Cull::None,
             depth_write: true,
+            blend: false,
         };
         let draw = Draw::new(
             width,
@@ -1152,6 +1189,7 @@ mod tests {
             let state = RasterState {
                 cull: Cull::None,
                 depth_write,
+                blend: false,
             };
             let render = |uniform: bool| {
                 // Two draws, the second tested against what the first left.
@@ -1201,6 +1239,7 @@ mod tests {
         let state = RasterState {
             cull: Cull::None,
             depth_write: true,
+            blend: false,
         };
         let render = |threads| {
             let draw = Draw::new(SIZE * 4, SIZE * 4 + 3, &v, &indices, state, f);

@@ -233,6 +233,50 @@ impl Band<'_> {
         }
     }
 
+    /// Blends the colours of a quad's `covered` lanes (upper-left pixel at `index`) by
+    /// their alpha over what the band holds, as a GPU blends into an 8-bit target
+    /// (`export::Blend::Alpha`): colour `src * a + dst * (1 - a)` and alpha
+    /// `a + dst_a * (1 - a)`, from the stored 8-bit `dst`, then encoded; the unencoded
+    /// colours alike from the stored ones, for a band that [`Band::keeps_linear`].
+    /// Writes the depth too if given.
+    pub(crate) fn blend_quad(
+        &mut self,
+        index: usize,
+        covered: [bool; 4],
+        c: &Vec4x4,
+        depth: Option<[f32; 4]>,
+    ) {
+        let w = self.width as usize;
+        let at = [index, index + 1, index + w, index + w + 1];
+        let over = |src: Vec4, dst: Vec4| {
+            let a = src.w.clamp(0.0, 1.0);
+            let rgb = src.truncate() * a + dst.truncate() * (1.0 - a);
+            rgb.extend(a + dst.w * (1.0 - a))
+        };
+        for l in 0..4 {
+            if !covered[l] {
+                continue;
+            }
+            let i = at[l];
+            let src = Vec4::new(c.x.0[l], c.y.0[l], c.z.0[l], c.w.0[l]);
+            let stored = &self.color[i * 4..i * 4 + 4];
+            let dst = Vec4::new(
+                f32::from(stored[0]),
+                f32::from(stored[1]),
+                f32::from(stored[2]),
+                f32::from(stored[3]),
+            ) / 255.0;
+            let rgba = encode_unorm8(over(src, dst));
+            self.color[i * 4..i * 4 + 4].copy_from_slice(&rgba);
+            if !self.linear.is_empty() {
+                self.linear[i] = over(src, self.linear[i]);
+            }
+            if let Some(z) = depth {
+                self.depth[i] = z[l];
+            }
+        }
+    }
+
     /// Index of pixel `(x, y)` in this band's depth buffer (four times it in colour).
     /// The caller keeps `x < width` and `y0 <= y < y1`.
     #[inline(always)]

@@ -24,7 +24,9 @@ use crate::ir::UniformBlock;
 use crate::program::effects::Effects;
 use crate::program::interface::{bindings, Material, SceneUniforms, ToonVertex};
 use crate::program::numerics::Numerics;
-use crate::program::outline::{outline_fs, outline_vs};
+use crate::program::outline::{
+    outline_fade_fs, outline_fade_vs, outline_fs, outline_vs, OutlineVaryingsLanes,
+};
 use crate::program::toon::{toon_fs, toon_vs, ToonVaryings, ToonVaryingsLanes};
 use crate::scene::{Maps, Object, Scene};
 
@@ -375,7 +377,7 @@ where
     let material = object.material.kept_in_range();
     let mesh = &object.mesh;
     if let Pass::Outline = pass {
-        return Box::new(outline_draw(width, height, object, &uniforms, material));
+        return outline_draw(width, height, object, &uniforms, material);
     }
     let vertices: Vec<_> = mesh
         .vertices
@@ -394,6 +396,7 @@ where
     let state = RasterState {
         cull: Cull::Back,
         depth_write: true,
+        blend: false,
     };
     let stage = ToonPassStage { cx, fragment };
     Box::new(Draw::new(
@@ -512,32 +515,54 @@ fn map_in_parallel<'a, T: Sync, R: Send>(
 }
 
 /// The outline pass of one object: the hull pushed out by `outline_vs`, front faces
-/// culled, depth tested but not written, one colour.
+/// culled, depth tested but not written, one colour; with the thin outline's fade
+/// (`Effects::THIN_FADE`), `outline_fade_vs` and `outline_fade_fs`, blended.
 fn outline_draw<'a>(
     width: u32,
     height: u32,
     object: &'a Object,
     uniforms: &SceneUniforms,
     material: Material,
-) -> impl BandRaster + 'a {
+) -> BoxedDraw<'a> {
     let linear = bindings::LINEAR_SAMPLER_STATE;
-    let vertices: Vec<ClipVertex<0>> = object
-        .mesh
-        .vertices
-        .iter()
-        .map(|&v: &ToonVertex| ClipVertex {
-            position: outline_vs(v, *uniforms, material, &object.maps.thickness, &linear),
-            varyings: [],
-        })
-        .collect();
+    let thickness = &object.maps.thickness;
+    let indices = &object.mesh.indices;
+    let fade = object.effects.contains(Effects::THIN_FADE);
     let state = RasterState {
         cull: Cull::Front,
         depth_write: false,
+        blend: fade,
     };
+    if fade {
+        let vertices: Vec<ClipVertex<1>> = (object.mesh.vertices.iter())
+            .map(|&v: &ToonVertex| {
+                let out =
+                    outline_fade_vs(object.effects, v, *uniforms, material, thickness, &linear);
+                ClipVertex {
+                    position: out.clip,
+                    varyings: [out.coverage],
+                }
+            })
+            .collect();
+        let stage = move |quad: &QuadInput<1>| {
+            let v = OutlineVaryingsLanes {
+                clip: quad.position,
+                coverage: quad.varyings[0],
+            };
+            outline_fade_fs::quad(v, material)
+        };
+        return Box::new(Draw::new(width, height, &vertices, indices, state, stage));
+    }
+    let vertices: Vec<ClipVertex<0>> = (object.mesh.vertices.iter())
+        .map(|&v: &ToonVertex| ClipVertex {
+            position: outline_vs(object.effects, v, *uniforms, material, thickness, &linear),
+            varyings: [],
+        })
+        .collect();
     // `outline_fs` reads the material block only: its scalar form, run once, gives
     // every lane's colour.
     let stage = UniformStage(outline_fs(material));
-    Draw::new(width, height, &vertices, &object.mesh.indices, state, stage)
+    Box::new(Draw::new(width, height, &vertices, indices, state, stage))
 }
 
 fn check_indices(object: &Object) -> Result<(), SimError> {

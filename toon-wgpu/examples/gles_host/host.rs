@@ -253,7 +253,22 @@ impl Host {
 
     /// Draws `scene` at its resolution; rows top to bottom, as the shaders wrote them
     /// (display-encoded colour).
+    /// An object drawn with options (`halftone_anchor`, `outline_width`,
+    /// `outline_depth_offset`, `outline_fade_width`) is refused: the host draws the
+    /// full program's files, which do not hold them.
     pub fn render(&self, scene: &Scene, options: &RenderOptions) -> Result<RgbaImage, HostError> {
+        if let Some(object) = scene
+            .objects
+            .iter()
+            .find(|o| !o.effects.options().is_empty())
+        {
+            return Err(HostError::Scene(format!(
+                "object `{}` is drawn with the options `{}`, which the full program's files \
+                 this host draws do not hold",
+                object.name,
+                object.effects.options()
+            )));
+        }
         self.context.make_current()?;
         // SAFETY: the context was just made current on this thread, the one that made
         // it: a `Host` never leaves it.

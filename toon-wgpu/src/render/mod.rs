@@ -190,7 +190,22 @@ impl GpuRenderer {
                     &object.maps.ramp,
                     &object.maps.emission,
                 );
-                if object.effects == shown {
+                let options = object.effects.options();
+                if !options.is_empty() {
+                    Err(GpuError::InvalidDraw(format!(
+                        "object `{}` is drawn with the options `{}` (its material's \
+                         `halftone_anchor`, `outline_width` or `outline_depth_offset`), which \
+                         the shader files of the full program do not hold; render from the IR \
+                         (without --shaders)",
+                        object.name,
+                        options
+                            .list()
+                            .iter()
+                            .filter_map(|o| o.name())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )))
+                } else if object.effects == shown {
                     Ok(None)
                 } else {
                     Err(GpuError::InvalidDraw(format!(

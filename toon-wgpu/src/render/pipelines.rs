@@ -188,6 +188,7 @@ impl Pipelines {
                 (vertex, fragment),
                 cull,
                 write,
+                toon_core::export::Blend::Replace,
             )
         };
         // The outline is the inverted hull: its front faces are culled and it does not
@@ -352,6 +353,7 @@ impl Pipelines {
                 (&stage(vertex_entry), &stage(fragment_entry)),
                 cull,
                 depth_write,
+                state.blend,
             );
             if is_outline {
                 outline = Some(pipeline);
@@ -394,7 +396,7 @@ fn create_sampler(device: &wgpu::Device, label: &str, state: &Sampler) -> wgpu::
 
 /// One pass's pipeline: the scene's vertex buffer, counter-clockwise triangles as front
 /// faces, depth tested (`Less`) against a `Depth32Float` buffer, written into
-/// [`COLOR_FORMAT`] without blending.
+/// [`COLOR_FORMAT`], blended as the pass says.
 fn scene_pipeline(
     device: &wgpu::Device,
     layout: &wgpu::PipelineLayout,
@@ -402,7 +404,25 @@ fn scene_pipeline(
     (vertex, fragment): (&StageModule, &StageModule),
     cull_mode: Option<wgpu::Face>,
     depth_write: bool,
+    blend: toon_core::export::Blend,
 ) -> wgpu::RenderPipeline {
+    // `export::Blend::Alpha`: colour by the source alpha, alpha kept opaque over an
+    // opaque target.
+    let blend = match blend {
+        toon_core::export::Blend::Replace => None,
+        toon_core::export::Blend::Alpha => Some(wgpu::BlendState {
+            color: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::SrcAlpha,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+            alpha: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+        }),
+    };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
         layout: Some(layout),
@@ -436,7 +456,7 @@ fn scene_pipeline(
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
                 format: COLOR_FORMAT,
-                blend: None,
+                blend,
                 write_mask: wgpu::ColorWrites::ALL,
             })],
         }),

@@ -159,6 +159,17 @@ function passMaterial(pass, parameters, maps, lightDirection) {
     depthWrite: state.depth_write,
     depthFunc: DEPTH[state.depth_compare] ?? THREE.LessDepth,
   });
+  if (state.blend === 'alpha') {
+    // interface.json's `alpha` blend: colour by the source alpha, alpha kept opaque.
+    // Custom blending applies without `transparent`, which would move the pass out of
+    // the opaque list and its order (outline, then the toon pass, object by object).
+    material.blending = THREE.CustomBlending;
+    material.blendEquation = THREE.AddEquation;
+    material.blendSrc = THREE.SrcAlphaFactor;
+    material.blendDst = THREE.OneMinusSrcAlphaFactor;
+    material.blendSrcAlpha = THREE.OneFactor;
+    material.blendDstAlpha = THREE.OneMinusSrcAlphaFactor;
+  }
   material.uniformsGroups = groups;
   if (sceneBlock) {
     // The per-object block: the mesh's placement and the camera, each frame.
@@ -174,6 +185,13 @@ function passMaterial(pass, parameters, maps, lightDirection) {
           case 'normal_matrix': u.value.getNormalMatrix(object.matrixWorld); break;
           case 'camera_position': u.value.setFromMatrixPosition(camera.matrixWorld); break;
           case 'light_direction': u.value.copy(lightDirection).normalize(); break;
+          // The size of what is drawn into, in pixels: a render target's, or the canvas's.
+          case 'viewport': {
+            const target = renderer.getRenderTarget();
+            if (target) u.value.set(target.width, target.height);
+            else renderer.getDrawingBufferSize(u.value);
+            break;
+          }
           default: break;
         }
         keep(member.range, u.value);
