@@ -32,6 +32,21 @@ fn motion_reports_the_swim_the_width_spread_and_the_flicker_as_json() {
     let median = screen["swim_px"]["median"].as_f64().expect("a median");
     assert!((43.0..56.0).contains(&median), "{screen}");
     assert!(screen["swim_px"]["p95"].as_f64().unwrap() >= median);
+    // The chapter's dots are the frame's aspect ratio wide (480 / 270); round ones and
+    // the object's are round, and the object's stay on the sliding sphere.
+    let aspect = |h: &serde_json::Value| h["dot_aspect"]["median"].as_f64().unwrap();
+    assert!((aspect(screen) - 480.0 / 270.0).abs() < 1e-3, "{screen}");
+    let (round, object) = (&report["halftone"][1], &report["halftone"][2]);
+    assert_eq!(
+        (&round["mode"], &object["mode"]),
+        (&"round".into(), &"object".into())
+    );
+    assert!((aspect(round) - 1.0).abs() < 1e-3, "{round}");
+    assert!((aspect(object) - 1.0).abs() < 1e-3, "{object}");
+    let round_median = round["swim_px"]["median"].as_f64().unwrap();
+    assert!((round_median - median).abs() < 0.05 * median, "{round}");
+    let object_median = object["swim_px"]["median"].as_f64().unwrap();
+    assert!(object_median < 0.5, "{object}");
     let world = &report["outline"][0];
     assert_eq!(world["mode"], "world");
     let widths = world["width_px"].as_array().expect("widths");
@@ -47,6 +62,17 @@ fn motion_reports_the_swim_the_width_spread_and_the_flicker_as_json() {
         .as_f64()
         .expect("a flicker median");
     assert!((0.0..=1.0).contains(&flicker), "{world}");
+    // The pixel mode keeps the width the world mode has at the nearest view, within
+    // half a pixel (the disc-area estimate's own bound, toon_core::motion::outline).
+    let pixels = &report["outline"][1];
+    assert_eq!(pixels["mode"], "pixels");
+    let setting = pixels["setting"].as_f64().unwrap();
+    assert!(
+        (setting - widths[0]["width_px"].as_f64().unwrap()).abs() < 1e-3,
+        "{pixels}"
+    );
+    assert!(pixels["max_error_px"].as_f64().unwrap() < 0.5, "{pixels}");
+    assert_eq!(pixels["width_px"].as_array().unwrap().len(), 12, "{pixels}");
 }
 
 #[test]

@@ -9,8 +9,9 @@ use serde::Serialize;
 use super::Spread;
 use crate::dsl::Vec4x4;
 use crate::mesh::generate::sphere;
+use crate::program::effects::{Effects, OutlineWidth};
 use crate::scene::motion::Motion;
-use crate::scene::{Camera, Scene};
+use crate::scene::{Camera, Object, Scene};
 use crate::sim::{render_linear_with, SimError, SimOptions, ToonContext};
 
 /// What the toon pass writes in the probes: red.
@@ -21,13 +22,21 @@ const OUTLINE: Vec4 = Vec4::new(0.0, 1.0, 0.0, 1.0);
 /// One outline width mode's behaviour on screen.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct OutlineReport {
-    /// The width mode: `world`, the chapter's push along the normals in object units
-    /// (the one mode the program has).
+    /// The width mode: `world`, the chapter's push along the normals in object units;
+    /// `pixels`, a width on screen; `world-thinfade`, the chapter's with the thin
+    /// outline's fade.
     pub mode: &'static str,
+    /// The push the sphere is drawn with, in the mode's unit (object units for `world`,
+    /// pixels for `pixels`).
+    pub setting: f32,
+    /// The width in pixels below which the outline fades (`world-thinfade`), if it does.
+    pub fade_width: Option<f32>,
     /// The outline's width in pixels at each distance and field of view.
     pub width_px: Vec<WidthSample>,
     /// The widest of those over the thinnest: 1 for a width constant on screen.
     pub widest_over_thinnest: f64,
+    /// For `pixels`, the largest difference between a width and the setting, pixels.
+    pub max_error_px: Option<f64>,
     /// The share of outline pixels that change between consecutive frames of the slow
     /// orbit, over its pairs of frames; `None` when no frame has an outline.
     pub flicker: Option<Spread>,
@@ -45,24 +54,47 @@ pub struct WidthSample {
     pub width_px: f64,
 }
 
-/// The outline's width on a unit sphere with `scene`'s first material (its width
-/// fixed at the material's largest push, so that the threshold map does not vary it),
-/// seen from each of `distances` with each of `fovs_degrees`, at the scene's size. A
-/// view where the sphere does not fit in the frame gives no sample.
+/// `object` drawn in `mode` with a push of `push` in the mode's unit, fading below
+/// `fade` pixels if given: its effects' width and fade options set, and its outline
+/// offsets scaled so that the largest is `push` (the threshold map still shapes it as
+/// before).
+fn in_mode(mut object: Object, mode: OutlineWidth, push: f32, fade: Option<f32>) -> Object {
+    object.effects = object.effects.with_outline_width(mode);
+    object.effects.set(Effects::THIN_FADE, fade.is_some());
+    object.effects = object.effects.normalized();
+    object.material.outline_fade_width = fade.unwrap_or(0.0);
+    let m = &mut object.material;
+    let scale = if m.outline_max_offset > 0.0 {
+        push / m.outline_max_offset
+    } else {
+        0.0
+    };
+    m.outline_scale *= scale;
+    m.outline_min_offset *= scale;
+    m.outline_max_offset = push;
+    object
+}
+
+/// The outline's width on a unit sphere with `scene`'s first material in `mode` (fading
+/// below `fade` pixels if given), its width fixed at `push` (in the mode's unit) so
+/// that the threshold map does not vary it, seen from each of `distances` with each of
+/// `fovs_degrees`, at the scene's size. A view where the sphere does not fit in the
+/// frame gives no sample. A faded outline counts by its coverage.
 pub fn widths(
     scene: &Scene,
+    mode: OutlineWidth,
+    push: f32,
+    fade: Option<f32>,
     distances: &[f32],
     fovs_degrees: &[f32],
 ) -> Result<Vec<WidthSample>, SimError> {
     let Some(first) = scene.objects.first() else {
         return Ok(Vec::new());
     };
-    let mut object = first.clone();
+    let mut object = in_mode(first.clone(), mode, push, fade);
     object.mesh = sphere(96, 48).expect("96 x 48 is within the sphere's limits");
     object.transform = Mat4::IDENTITY;
-    let push = object.material.outline_max_offset;
     object.material.outline_min_offset = push;
-    object.material.outline_max_offset = push;
     let mut probe = Scene {
         objects: vec![object],
         camera: Camera {
@@ -84,7 +116,7 @@ pub fn widths(
             }
             let (surface, outline) = counts(&pixels);
             // Both cover discs: the sphere's silhouette and the pushed hull's.
-            let radius = |area: usize| (area as f64 / std::f64::consts::PI).sqrt();
+            let radius = |area: f64| (area / std::f64::consts::PI).sqrt();
             samples.push(WidthSample {
                 fov_degrees,
                 distance,
@@ -97,21 +129,23 @@ pub fn widths(
 
 /// The share of outline pixels that change between consecutive frames of `motion`
 /// over `frames` frames: pixels in the outline of one frame and not the other, over
-/// those in either.
+/// those in either, each pixel counted by its outline coverage (1 for an outline drawn
+/// as it is; a fading outline's own, so a pixel that goes from 0.2 to 0.3 changes by
+/// 0.1).
 pub fn flicker(scene: &Scene, motion: &Motion, frames: u32) -> Result<Vec<f64>, SimError> {
     let mut shares = Vec::new();
     let mut previous: Option<Vec<Pixel>> = None;
     for frame in 0..frames {
         let now = mask(motion.scene_at(scene, frame, frames))?;
         if let Some(before) = &previous {
-            let (mut changed, mut either) = (0usize, 0usize);
+            let (mut changed, mut either) = (0.0f64, 0.0f64);
             for (a, b) in before.iter().zip(&now) {
-                let (was, is) = (*a == Pixel::Outline, *b == Pixel::Outline);
-                changed += usize::from(was != is);
-                either += usize::from(was || is);
+                let (was, is) = (f64::from(a.outline), f64::from(b.outline));
+                changed += (was - is).abs();
+                either += was.max(is);
             }
-            if either > 0 {
-                shares.push(changed as f64 / either as f64);
+            if either > 0.0 {
+                shares.push(changed / either);
             }
         }
         previous = Some(now);
@@ -119,7 +153,18 @@ pub fn flicker(scene: &Scene, motion: &Motion, frames: u32) -> Result<Vec<f64>, 
     Ok(shares)
 }
 
-/// [`widths`] and [`flicker`] as one report of the `world` mode.
+/// The fade width the `world-thinfade` report draws with when the scene's first
+/// material has none: 2 pixels, below which an outline drawn as it is breaks up into
+/// pixels that come and go (see the world mode's flicker on `scenes/motion/far.toml`).
+pub const MEASURE_FADE_WIDTH: f32 = 2.0;
+
+/// [`widths`] and [`flicker`] for each width mode ([`OutlineWidth::ALL`]), then for
+/// `world` with the thin outline's fade (`world-thinfade`, at the first material's
+/// `outline_fade_width`, or [`MEASURE_FADE_WIDTH`] without one). The scene's first
+/// material sets the push of its own mode; the other mode's push is the same outline at
+/// the first distance and field of view: in `pixels`, the width `world` measured there;
+/// in `world`, the push that gives the material's pixels there. Every object of the
+/// flicker's orbit is drawn in each mode with its outline scaled alike.
 pub fn measure(
     scene: &Scene,
     distances: &[f32],
@@ -127,34 +172,94 @@ pub fn measure(
     orbit: &Motion,
     frames: u32,
 ) -> Result<Vec<OutlineReport>, SimError> {
-    let width_px = widths(scene, distances, fovs_degrees)?;
-    let (thinnest, widest) = width_px
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), s| {
-            (lo.min(s.width_px), hi.max(s.width_px))
+    let Some(first) = scene.objects.first() else {
+        return Ok(Vec::new());
+    };
+    let own = first.effects.outline_width();
+    let push = first.material.outline_max_offset;
+    let nearest = (
+        &distances[..distances.len().min(1)],
+        &fovs_degrees[..fovs_degrees.len().min(1)],
+    );
+    let (world_push, pixel_push) = match own {
+        OutlineWidth::World => {
+            let near = widths(scene, OutlineWidth::World, push, None, nearest.0, nearest.1)?;
+            (push, near.first().map_or(push, |s| s.width_px as f32))
+        }
+        OutlineWidth::Pixels => {
+            // A push of p radii at distance d is about p f / d pixels, f the pixels per
+            // unit at one unit (half the height over tan of half the field of view).
+            let (d, fov) = (
+                distances.first().copied().unwrap_or(1.0),
+                fovs_degrees.first().copied().unwrap_or(40.0),
+            );
+            let f = scene.height as f32 / 2.0 / (fov.to_radians() / 2.0).tan();
+            (push * d / f, push)
+        }
+    };
+    let fade_width = Some(first.material.outline_fade_width)
+        .filter(|w| *w > 0.0)
+        .unwrap_or(MEASURE_FADE_WIDTH);
+    let modes = [
+        ("world", OutlineWidth::World, world_push, None),
+        ("pixels", OutlineWidth::Pixels, pixel_push, None),
+        (
+            "world-thinfade",
+            OutlineWidth::World,
+            world_push,
+            Some(fade_width),
+        ),
+    ];
+    let mut reports = Vec::new();
+    for (name, mode, setting, fade) in modes {
+        let width_px = widths(scene, mode, setting, fade, distances, fovs_degrees)?;
+        let (thinnest, widest) = width_px
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), s| {
+                (lo.min(s.width_px), hi.max(s.width_px))
+            });
+        let max_error_px = (mode == OutlineWidth::Pixels).then(|| {
+            width_px
+                .iter()
+                .map(|s| (s.width_px - f64::from(setting)).abs())
+                .fold(0.0, f64::max)
         });
-    Ok(vec![OutlineReport {
-        mode: "world",
-        widest_over_thinnest: if thinnest > 0.0 {
-            widest / thinnest
-        } else {
-            f64::INFINITY
-        },
-        width_px,
-        flicker: Spread::of(&mut flicker(scene, orbit, frames)?),
-    }])
+        let mut in_this_mode = scene.clone();
+        in_this_mode.objects = (scene.objects.iter().cloned())
+            .map(|o| {
+                let push = o.material.outline_max_offset * setting / push.max(f32::MIN_POSITIVE);
+                in_mode(o, mode, push, fade)
+            })
+            .collect();
+        reports.push(OutlineReport {
+            mode: name,
+            setting,
+            fade_width: fade,
+            widest_over_thinnest: if thinnest > 0.0 {
+                widest / thinnest
+            } else {
+                f64::INFINITY
+            },
+            width_px,
+            max_error_px,
+            flicker: Spread::of(&mut flicker(&in_this_mode, orbit, frames)?),
+        });
+    }
+    Ok(reports)
 }
 
-/// What a probe's pixel shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Pixel {
-    Background,
-    Surface,
-    Outline,
+/// What a probe's pixel shows: the toon pass, and how much outline colour covers it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Pixel {
+    /// The sphere's own surface.
+    surface: bool,
+    /// The outline's coverage: 1 drawn as it is, its alpha where it fades, 0 for none.
+    outline: f32,
 }
 
 /// Each pixel of `scene` drawn with both passes, the toon pass in [`SURFACE`] and every
-/// outline in [`OUTLINE`].
+/// outline in [`OUTLINE`] (blended over the black background where it fades, so its
+/// green is its coverage).
 fn mask(mut probe: Scene) -> Result<Vec<Pixel>, SimError> {
     probe.background = Vec4::ZERO;
     for object in &mut probe.objects {
@@ -169,14 +274,9 @@ fn mask(mut probe: Scene) -> Result<Vec<Pixel>, SimError> {
     };
     Ok(render_linear_with(&probe, &options, &fragment)?
         .into_iter()
-        .map(|c| {
-            if c == SURFACE {
-                Pixel::Surface
-            } else if c == OUTLINE {
-                Pixel::Outline
-            } else {
-                Pixel::Background
-            }
+        .map(|c| Pixel {
+            surface: c == SURFACE,
+            outline: if c == SURFACE { 0.0 } else { c.y },
         })
         .collect())
 }
@@ -186,16 +286,14 @@ fn touches_the_border(pixels: &[Pixel], width: usize) -> bool {
     let height = pixels.len() / width.max(1);
     pixels.iter().enumerate().any(|(i, p)| {
         let (x, y) = (i % width, i / width);
-        *p != Pixel::Background && (x == 0 || y == 0 || x + 1 == width || y + 1 == height)
+        (p.surface || p.outline > 0.0) && (x == 0 || y == 0 || x + 1 == width || y + 1 == height)
     })
 }
 
-/// How many pixels show the surface, and how many the outline.
-fn counts(pixels: &[Pixel]) -> (usize, usize) {
-    pixels.iter().fold((0, 0), |(s, o), p| match p {
-        Pixel::Surface => (s + 1, o),
-        Pixel::Outline => (s, o + 1),
-        Pixel::Background => (s, o),
+/// The area the surface covers and the area the outline covers (by coverage), pixels.
+fn counts(pixels: &[Pixel]) -> (f64, f64) {
+    pixels.iter().fold((0.0, 0.0), |(s, o), p| {
+        (s + f64::from(u8::from(p.surface)), o + f64::from(p.outline))
     })
 }
 
@@ -207,7 +305,15 @@ mod tests {
     fn a_world_width_outline_thins_with_distance_as_the_projection_says() {
         let scene = Scene::default_scene().with_resolution(640, 360).unwrap();
         let push = scene.objects[0].material.outline_max_offset;
-        let samples = widths(&scene, &[3.5, 7.0], &[40.0]).unwrap();
+        let samples = widths(
+            &scene,
+            OutlineWidth::World,
+            push,
+            None,
+            &[3.5, 7.0],
+            &[40.0],
+        )
+        .unwrap();
         for s in &samples {
             // A push of `push` radii at distance d: the hull's silhouette radius less
             // the sphere's, each asin(r / d) projected, in pixels of the 360 rows.
@@ -232,7 +338,64 @@ mod tests {
             "{samples:?}"
         );
         // Closer than 1 / sin(20°) = 2.92 radii the sphere overflows a 40° frame.
-        assert!(widths(&scene, &[2.5], &[40.0]).unwrap().is_empty());
+        assert!(
+            widths(&scene, OutlineWidth::World, push, None, &[2.5], &[40.0])
+                .unwrap()
+                .is_empty()
+        );
+    }
+
+    #[test]
+    fn a_pixel_width_outline_keeps_its_width_at_every_distance_and_field_of_view() {
+        let scene = Scene::default_scene().with_resolution(640, 360).unwrap();
+        let samples = widths(
+            &scene,
+            OutlineWidth::Pixels,
+            3.0,
+            None,
+            &[3.5, 7.0, 35.0],
+            &[30.0, 60.0],
+        )
+        .unwrap();
+        // Closer than 1 / sin(15°) = 3.86 radii the sphere overflows a 30° frame.
+        assert_eq!(samples.len(), 5, "{samples:?}");
+        for s in &samples {
+            // The disc-area estimate is within half a pixel of radius (above).
+            assert!((s.width_px - 3.0).abs() < 0.5, "{s:?}");
+        }
+    }
+
+    #[test]
+    fn a_fading_outline_keeps_its_weight_and_is_drawn_no_thinner_than_its_fade_width() {
+        let scene = Scene::default_scene().with_resolution(640, 360).unwrap();
+        let push = scene.objects[0].material.outline_max_offset;
+        // Far enough for the chapter's outline to be under a pixel wide.
+        let far = [30.0];
+        let plain = widths(&scene, OutlineWidth::World, push, None, &far, &[40.0]).unwrap();
+        let faded = widths(&scene, OutlineWidth::World, push, Some(3.0), &far, &[40.0]).unwrap();
+        assert!(plain[0].width_px < 1.0, "{plain:?}");
+        // Drawn 3 pixels wide at a coverage of its own width over 3: about the same
+        // amount of outline colour (within the half pixel the disc estimate allows).
+        assert!(
+            (faded[0].width_px - plain[0].width_px).abs() < 0.5,
+            "{faded:?} {plain:?}"
+        );
+        let mut sphere = scene.clone();
+        sphere.objects.truncate(1);
+        sphere.objects[0] = in_mode(
+            sphere.objects[0].clone(),
+            OutlineWidth::World,
+            push,
+            Some(3.0),
+        );
+        sphere.camera.position = sphere.camera.target + Vec3::new(0.0, 0.0, 30.0);
+        let pixels = mask(sphere).unwrap();
+        let partial = pixels
+            .iter()
+            .filter(|p| p.outline > 0.0 && p.outline < 1.0)
+            .count();
+        let full = pixels.iter().filter(|p| p.outline >= 1.0).count();
+        assert!(partial > 50 && full == 0, "{partial} partial, {full} full");
     }
 
     #[test]

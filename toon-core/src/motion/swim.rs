@@ -2,18 +2,20 @@
 //! frames, in pixels. For each pixel of frame t+1 inside a dot region (where the
 //! halftone is drawn: a material with the halftone, a dot size at or above the cut-off,
 //! a camera fade above 0), the surface point it shows is carried back to frame t by the
-//! object's known transforms and projected with frame t's camera. The pattern's
-//! position under that point moved by the difference of the two places in the pattern's
-//! own coordinates, converted to pixels. The chapter's pattern is fixed to the screen
-//! (`screen`), so there it is how far the point moved on screen.
+//! object's known transforms. The pattern's position under that point in each frame
+//! (each anchoring mode's own, as the program computes it: `program::forms`) differs by
+//! how far the pattern slid over the surface, which the pattern's scale at the pixel
+//! turns into pixels. The chapter's pattern is fixed to the screen (`screen`), so there
+//! it is how far the point moved on screen.
 
-use glam::{Mat4, Vec2, Vec3, Vec4};
+use glam::{Mat2, Mat4, Vec2, Vec3, Vec4};
 use serde::Serialize;
 
 use super::Spread;
 use crate::dsl::Vec4x4;
-use crate::program::effects::Effects;
-use crate::program::forms::fade;
+use crate::program::effects::{Effects, HalftoneAnchor};
+use crate::program::forms::{fade, object_screen, pattern_uv, round_screen};
+use crate::program::interface::SceneUniforms;
 use crate::scene::motion::Motion;
 use crate::scene::Scene;
 use crate::sim::{render_linear_with, SimError, SimOptions, ToonContext};
@@ -21,75 +23,161 @@ use crate::sim::{render_linear_with, SimError, SimOptions, ToonContext};
 /// What one halftone anchoring mode's dots do over an animation.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SwimReport {
-    /// The anchoring mode: `screen`, the chapter's pattern fixed to the screen (the one
-    /// mode the program has).
+    /// The anchoring mode ([`HalftoneAnchor::name`]): `screen`, the chapter's pattern
+    /// fixed to the screen; `round`, the same with round dots; `object`, the pattern
+    /// anchored to the object's projected pivot.
     pub mode: &'static str,
     /// The pattern's slide over the surface between consecutive frames, in pixels, over
     /// every dot-region pixel of every pair of frames; `None` when no pixel of any
     /// frame was in a dot region.
     pub swim_px: Option<Spread>,
+    /// The dots' shape on screen: the widest over the narrowest extent of a round cell
+    /// of the pattern in pixels, over the same pixels (1 for round dots; the frame's
+    /// aspect ratio for the chapter's).
+    pub dot_aspect: Option<Spread>,
     /// How many pixel samples that is.
     pub samples: usize,
     /// Over how many pairs of consecutive frames.
     pub frame_pairs: u32,
 }
 
-/// The swim of the halftone's modes over `frames` frames of `motion` (at least 2),
-/// rendered on the CPU simulator at the scene's size with `options`' numerics.
+/// The swim of each halftone anchoring mode ([`HalftoneAnchor::ALL`]) over `frames`
+/// frames of `motion` (at least 2), rendered on the CPU simulator at the scene's size
+/// with `options`' numerics. The dot regions are the scene's own; only where the
+/// pattern lies in them differs between the modes.
 pub fn measure(
     scene: &Scene,
     motion: &Motion,
     frames: u32,
     options: &SimOptions,
 ) -> Result<Vec<SwimReport>, SimError> {
-    let mut screen = Vec::new();
+    let mut per_mode: Vec<(Vec<f64>, Vec<f64>)> =
+        vec![Default::default(); HalftoneAnchor::ALL.len()];
     let mut before = motion.scene_at(scene, 0, frames);
     for frame in 1..frames {
         let after = motion.scene_at(scene, frame, frames);
-        screen.extend(screen_swim(&before, &after, options)?);
+        let points = surface_points(&after, options)?;
+        for (anchor, (swim, aspect)) in HalftoneAnchor::ALL.into_iter().zip(&mut per_mode) {
+            for sample in slides(&before, &after, &points, anchor) {
+                swim.push(sample.swim_px);
+                aspect.push(sample.dot_aspect);
+            }
+        }
         before = after;
     }
-    let samples = screen.len();
-    Ok(vec![SwimReport {
-        mode: "screen",
-        swim_px: Spread::of(&mut screen),
-        samples,
-        frame_pairs: frames.saturating_sub(1),
-    }])
+    Ok(HalftoneAnchor::ALL
+        .into_iter()
+        .zip(per_mode)
+        .map(|(anchor, (mut swim, mut aspect))| SwimReport {
+            mode: anchor.name(),
+            samples: swim.len(),
+            swim_px: Spread::of(&mut swim),
+            dot_aspect: Spread::of(&mut aspect),
+            frame_pairs: frames.saturating_sub(1),
+        })
+        .collect())
 }
 
-/// Per dot-region pixel of `after`, how far its surface point moved on screen since
-/// `before` (the same scene one frame earlier, with the same objects): the swim of a
-/// pattern fixed to the screen.
-pub fn screen_swim(
+/// One dot-region pixel's measure under one anchoring.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slide {
+    /// How far the pattern slid over the surface point since the frame before, pixels.
+    pub swim_px: f64,
+    /// The widest over the narrowest extent of a round pattern cell there, on screen.
+    pub dot_aspect: f64,
+}
+
+/// Per dot-region pixel of `after` (`points`, from [`surface_points`]), how far the
+/// pattern laid by `anchor` slid over its surface point since `before` (the same scene
+/// one frame earlier, with the same objects). A point that was behind frame t's camera,
+/// or whose pattern has no scale there, gives no sample.
+pub fn slides(
     before: &Scene,
     after: &Scene,
-    options: &SimOptions,
-) -> Result<Vec<f64>, SimError> {
-    let points = surface_points(after, options)?;
-    let (width, height) = (after.width as f32, after.height as f32);
-    // Per object, world space at t+1 to clip space at t: back to object space, out
-    // with the object's transform at t, through frame t's camera.
-    let back: Vec<Mat4> = (after.objects.iter().zip(&before.objects))
+    points: &[SurfacePoint],
+    anchor: HalftoneAnchor,
+) -> Vec<Slide> {
+    // Per object, world space at t+1 to world space at t: back to object space, out
+    // with the object's transform at t.
+    let back: Vec<(Mat4, SceneUniforms, SceneUniforms)> = (after.objects.iter())
+        .zip(&before.objects)
         .map(|(now, then)| {
-            before.uniforms(then).view_proj * then.transform * now.transform.inverse()
+            (
+                then.transform * now.transform.inverse(),
+                before.uniforms(then),
+                after.uniforms(now),
+            )
         })
         .collect();
-    let mut swim = Vec::with_capacity(points.len());
+    let (width, height) = (after.width as f32, after.height as f32);
+    let mut out = Vec::with_capacity(points.len());
     for point in points {
-        let Some(back) = back.get(point.object) else {
+        let Some((back, then, now)) = back.get(point.object) else {
             continue;
         };
-        let clip = *back * point.world.extend(1.0);
+        let then_world = back.transform_point3(point.world);
+        let then_clip = then.view_proj * then_world.extend(1.0);
         // Behind frame t's camera the point had no place on screen.
-        if clip.w <= f32::EPSILON {
+        if then_clip.w <= f32::EPSILON {
             continue;
         }
-        let ndc = Vec2::new(clip.x, clip.y) / clip.w;
-        let then_px = Vec2::new((ndc.x * 0.5 + 0.5) * width, (0.5 - ndc.y * 0.5) * height);
-        swim.push(f64::from(point.pixel.distance(then_px)));
+        let clip = now.view_proj * point.world.extend(1.0);
+        let slid = pattern_at(anchor, now, clip) - pattern_at(anchor, then, then_clip);
+        // The pattern's scale at the pixel: its position one pixel to the right and one
+        // down, at the point's depth (clip x and y move by 2 w / size per pixel).
+        let step = |dx: f32, dy: f32| {
+            let moved = clip
+                + Vec4::new(
+                    2.0 * clip.w * dx / width,
+                    -2.0 * clip.w * dy / height,
+                    0.0,
+                    0.0,
+                );
+            pattern_at(anchor, now, moved) - pattern_at(anchor, now, clip)
+        };
+        let per_pixel = Mat2::from_cols(step(1.0, 0.0), step(0.0, 1.0));
+        let det = per_pixel.determinant();
+        if !det.is_normal() {
+            continue;
+        }
+        let swim = per_pixel.inverse() * slid;
+        out.push(Slide {
+            swim_px: f64::from(swim.length()),
+            dot_aspect: stretch(per_pixel),
+        });
     }
-    Ok(swim)
+    out
+}
+
+/// Where the pattern of `anchor` lies under the surface point at `clip` with
+/// `uniforms`, as the program computes it before the cells (`program::forms`), the
+/// pattern's rotation left out (it moves no distance).
+fn pattern_at(anchor: HalftoneAnchor, uniforms: &SceneUniforms, clip: Vec4) -> Vec2 {
+    let laid = match anchor {
+        HalftoneAnchor::Screen => clip,
+        HalftoneAnchor::Round => round_screen(clip, uniforms.viewport),
+        HalftoneAnchor::Object => {
+            let pivot = uniforms.view_proj * (uniforms.model * Vec4::W);
+            object_screen(clip, pivot, uniforms.viewport)
+        }
+    };
+    pattern_uv(laid, 0.0)
+}
+
+/// How much a round cell of the pattern is stretched on screen: the larger singular
+/// value of the pixel-to-pattern map `m` over the smaller (a circle in the pattern is
+/// an ellipse on screen whose axes are in the inverse ratio).
+fn stretch(m: Mat2) -> f64 {
+    let (a, b, c, d) = (
+        f64::from(m.x_axis.x),
+        f64::from(m.y_axis.x),
+        f64::from(m.x_axis.y),
+        f64::from(m.y_axis.y),
+    );
+    let sum = a * a + b * b + c * c + d * d;
+    let det = (a * d - b * c).abs();
+    let root = (sum * sum - 4.0 * det * det).max(0.0).sqrt();
+    ((sum + root) / (sum - root).max(f64::MIN_POSITIVE)).sqrt()
 }
 
 /// One pixel of a frame inside a dot region.
@@ -162,7 +250,7 @@ mod tests {
     use crate::scene::motion::MotionPath;
 
     #[test]
-    fn a_pattern_fixed_to_the_screen_swims_by_the_objects_own_screen_motion() {
+    fn the_screen_pattern_swims_by_the_objects_screen_motion_and_the_object_pattern_not_at_all() {
         // The default scene's near sphere moved 0.1 units along x per frame, the camera
         // still: each of its points moves by 0.1 units at its depth on screen.
         let mut scene = Scene::default_scene().with_resolution(640, 360).unwrap();
@@ -197,5 +285,22 @@ mod tests {
             "median {} against {expected} (depth {depth})",
             swim.median
         );
+        // The chapter's cells are the frame's aspect ratio wide (640 / 360), round ones
+        // round; within f32 rounding of the one-pixel steps that measure them.
+        let aspect = |r: &SwimReport| r.dot_aspect.unwrap().median;
+        assert!((aspect(screen) - 640.0 / 360.0).abs() < 1e-3, "{screen:?}");
+        let (round, object) = (&reports[1], &reports[2]);
+        assert_eq!((round.mode, object.mode), ("round", "object"));
+        assert!((aspect(round) - 1.0).abs() < 1e-3, "{round:?}");
+        assert!((aspect(object) - 1.0).abs() < 1e-3, "{object:?}");
+        // Round dots on the screen swim as the chapter's do; dots anchored to an object
+        // that only moves stay on its surface, to f32 rounding of the clip positions.
+        let r = round.swim_px.unwrap();
+        assert!(
+            (r.median - swim.median).abs() < 0.05 * swim.median,
+            "{round:?}"
+        );
+        let o = object.swim_px.unwrap();
+        assert!(o.p95 < 0.01, "{object:?}");
     }
 }

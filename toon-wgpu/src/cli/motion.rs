@@ -83,21 +83,32 @@ pub fn run(args: MotionArgs) -> anyhow::Result<()> {
         Some(s) => format!("median {:.3}{unit}, p95 {:.3}{unit}", s.median, s.p95),
         None => "no samples".to_owned(),
     };
-    println!("halftone swim between consecutive frames (pixels):");
+    println!("halftone swim between consecutive frames (pixels), per anchoring:");
     for h in &report.halftone {
         println!(
-            "  {:8} {} over {} dot-region pixels of {} frame pairs",
+            "  {:8} {} over {} dot-region pixels of {} frame pairs; dots {} times wider than tall",
             h.mode,
             spread(&h.swim_px, " px"),
             h.samples,
-            h.frame_pairs
+            h.frame_pairs,
+            h.dot_aspect
+                .map_or("-".to_owned(), |a| format!("{:.2}", a.median)),
         );
     }
-    println!("outline width on screen (pixels), a unit sphere at distance d:");
+    println!("outline width on screen (pixels), a unit sphere at distance d, per width mode:");
     for o in &report.outline {
+        let unit = if o.mode == "pixels" { "px" } else { "units" };
+        let error = o
+            .max_error_px
+            .map_or(String::new(), |e| format!(", at most {e:.3} px off it"));
+        let error = match o.fade_width {
+            Some(w) => format!("{error}, fading below {w} px"),
+            None => error,
+        };
         println!(
-            "  {:8} widest over thinnest {:.2}; flicker in a {}° orbit: {}",
+            "  {:8} push {:.3} {unit}{error}; widest over thinnest {:.2}; flicker in a {}° orbit: {}",
             o.mode,
+            o.setting,
             o.widest_over_thinnest,
             args.orbit,
             spread(&o.flicker, "")
