@@ -23,12 +23,13 @@ pub fn outline_vs(
     #[texture(binding = 5)] outline_thickness_map: &Texture2d,
     #[sampler(binding = 6)] linear_sampler: &Sampler,
 ) -> Vec4 {
-    let thickness = sample_level(outline_thickness_map, linear_sampler, vertex.uv, 0.0).x;
-    let width = outline_width(
-        thickness,
+    let width = threshold_width(
+        vertex.uv,
         material.outline_scale,
         material.outline_min_offset,
         material.outline_max_offset,
+        outline_thickness_map,
+        linear_sampler,
     );
     if effects.intersects(Effects::OUTLINE_OPTIONS) {
         let pushed = if effects.contains(Effects::PIXELS) {
@@ -38,12 +39,7 @@ pub fn outline_vs(
         };
         let placed = scene.model * vec4(pushed.x, pushed.y, pushed.z, 1.0);
         let world = if effects.contains(Effects::DEPTH_OFFSET) {
-            let back = away_from_camera(
-                placed.xyz(),
-                scene.camera_position,
-                material.outline_depth_offset,
-            );
-            placed + vec4(back.x, back.y, back.z, 0.0)
+            placed + away_from_camera(placed, scene.camera_position, material.outline_depth_offset)
         } else {
             placed
         };
@@ -62,20 +58,38 @@ pub fn outline_vs(
     }
 }
 
-/// The step of `offset` world units from `world` along the camera's ray through it,
-/// away from the camera at `camera`: nothing for a point at the camera (or within
-/// 1e-19 of it, where the ray's length squared leaves the normal floats), so that the
-/// step is finite for every finite input.
+/// The push of the threshold map at `uv` (sampled at level 0: the vertex stage has no
+/// derivatives) through the material's scale and offsets: `shading::outline_width`.
+/// (The three floats rather than the `Material` block: a block passed by value is a
+/// copy of all of it in some targets.)
+#[shader]
+pub fn threshold_width(
+    uv: Vec2,
+    scale: f32,
+    min_offset: f32,
+    max_offset: f32,
+    map: &Texture2d,
+    sampler: &Sampler,
+) -> f32 {
+    let thickness = sample_level(map, sampler, uv, 0.0).x;
+    outline_width(thickness, scale, min_offset, max_offset)
+}
+
+/// The step (a direction, `w = 0`) of `offset` world units from the point `world`
+/// along the camera's ray through it, away from the camera at `camera`: nothing for a
+/// point at the camera (or within 1e-19 of it, where the ray's length squared leaves
+/// the normal floats), so that the step is finite for every finite input.
 #[shader]
 #[allow(clippy::manual_range_contains)] // shader code has no ranges
-pub fn away_from_camera(world: Vec3, camera: Vec3, offset: f32) -> Vec3 {
-    let ray = world - camera;
+pub fn away_from_camera(world: Vec4, camera: Vec3, offset: f32) -> Vec4 {
+    let ray = world.xyz() - camera;
     let length_squared = dot(ray, ray);
-    select(
+    let step = select(
         Vec3::ZERO,
         normalize(ray) * offset,
         length_squared >= MIN_NORMAL && length_squared <= MAX_FINITE,
-    )
+    );
+    vec4(step.x, step.y, step.z, 0.0)
 }
 
 /// The clip-space step that moves the vertex at `clip` by `width` pixels on a
@@ -126,12 +140,13 @@ pub fn outline_fade_vs(
     #[texture(binding = 5)] outline_thickness_map: &Texture2d,
     #[sampler(binding = 6)] linear_sampler: &Sampler,
 ) -> OutlineVaryings {
-    let thickness = sample_level(outline_thickness_map, linear_sampler, vertex.uv, 0.0).x;
-    let width = outline_width(
-        thickness,
+    let width = threshold_width(
+        vertex.uv,
         material.outline_scale,
         material.outline_min_offset,
         material.outline_max_offset,
+        outline_thickness_map,
+        linear_sampler,
     );
     let fade_width = material.outline_fade_width;
     let p = vertex.position;
@@ -139,12 +154,7 @@ pub fn outline_fade_vs(
     let placed = scene.model * vec4(p.x, p.y, p.z, 1.0);
     if effects.contains(Effects::PIXELS) {
         let world = if effects.contains(Effects::DEPTH_OFFSET) {
-            let back = away_from_camera(
-                placed.xyz(),
-                scene.camera_position,
-                material.outline_depth_offset,
-            );
-            placed + vec4(back.x, back.y, back.z, 0.0)
+            placed + away_from_camera(placed, scene.camera_position, material.outline_depth_offset)
         } else {
             placed
         };
@@ -162,12 +172,7 @@ pub fn outline_fade_vs(
         // The depth offset's step at the pushed point moves the vertex and its push
         // alike, so the push stays a straight line in world space.
         let back = if effects.contains(Effects::DEPTH_OFFSET) {
-            let b = away_from_camera(
-                tip.xyz(),
-                scene.camera_position,
-                material.outline_depth_offset,
-            );
-            vec4(b.x, b.y, b.z, 0.0)
+            away_from_camera(tip, scene.camera_position, material.outline_depth_offset)
         } else {
             Vec4::ZERO
         };
@@ -268,9 +273,15 @@ mod tests {
         assert!(pixel_push(behind, Vec4::new(1.0, 0.0, 0.0, 0.0), viewport, 3.0).is_finite());
         // At the camera there is no ray to move along.
         let at = Vec3::new(1.0, 2.0, 3.0);
-        assert_eq!(away_from_camera(at, at, 0.5), Vec3::ZERO);
-        assert_eq!(away_from_camera(at + 1e-30, at, 0.5), Vec3::ZERO);
-        let step = away_from_camera(Vec3::new(1.0, 2.0, 7.0), at, 0.5);
-        assert!((step - Vec3::new(0.0, 0.0, 0.5)).length() < 1e-6, "{step}");
+        assert_eq!(away_from_camera(at.extend(1.0), at, 0.5), Vec4::ZERO);
+        assert_eq!(
+            away_from_camera((at + 1e-30).extend(1.0), at, 0.5),
+            Vec4::ZERO
+        );
+        let step = away_from_camera(Vec4::new(1.0, 2.0, 7.0, 1.0), at, 0.5);
+        assert!(
+            (step - Vec4::new(0.0, 0.0, 0.5, 0.0)).length() < 1e-6,
+            "{step}"
+        );
     }
 }
