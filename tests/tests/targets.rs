@@ -29,7 +29,7 @@ fn passes_under_test() -> Vec<PassModule> {
     toon_core::program::default_program().expect("the default program builds")
 }
 
-/// The program variants with every option beyond the chapter (`Effects::OPTIONS`):
+/// The program variants with every option beyond the chapter (`Effects::options`):
 /// object-anchored dots with all the outline's options, and round screen dots with an
 /// outline in pixels.
 fn option_variants() -> Vec<(&'static str, Vec<PassModule>)> {

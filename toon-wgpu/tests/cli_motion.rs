@@ -43,8 +43,10 @@ fn motion_reports_the_swim_the_width_spread_and_the_flicker_as_json() {
     );
     assert!((aspect(round) - 1.0).abs() < 1e-3, "{round}");
     assert!((aspect(object) - 1.0).abs() < 1e-3, "{object}");
+    // Round dots slide with the screen as the chapter's do: the same displacement, but
+    // for f32 rounding of the positions (1e-3 of it).
     let round_median = round["swim_px"]["median"].as_f64().unwrap();
-    assert!((round_median - median).abs() < 0.05 * median, "{round}");
+    assert!((round_median - median).abs() < 1e-3 * median, "{round}");
     let object_median = object["swim_px"]["median"].as_f64().unwrap();
     assert!(object_median < 0.5, "{object}");
     let world = &report["outline"][0];

@@ -162,8 +162,9 @@ pub const MEASURE_FADE_WIDTH: f32 = 2.0;
 /// `world` with the thin outline's fade (`world-thinfade`, at the first material's
 /// `outline_fade_width`, or [`MEASURE_FADE_WIDTH`] without one). The scene's first
 /// material sets the push of its own mode; the other mode's push is the same outline at
-/// the first distance and field of view: in `pixels`, the width `world` measured there;
-/// in `world`, the push that gives the material's pixels there. Every object of the
+/// the first view: in `pixels`, the width of `world`'s first sample (the first distance
+/// and field of view where the sphere fits); in `world`, the push that gives the
+/// material's pixels at the first distance and field of view. Every object of the
 /// flicker's orbit is drawn in each mode with its outline scaled alike.
 pub fn measure(
     scene: &Scene,
@@ -177,14 +178,23 @@ pub fn measure(
     };
     let own = first.effects.outline_width();
     let push = first.material.outline_max_offset;
-    let nearest = (
-        &distances[..distances.len().min(1)],
-        &fovs_degrees[..fovs_degrees.len().min(1)],
-    );
+    // In its own mode the material's push is `world`'s, whose widths are measured here
+    // once: their first sample (the first distance and field of view that fit) sets
+    // `pixels`.
+    let mut world_widths = None;
     let (world_push, pixel_push) = match own {
         OutlineWidth::World => {
-            let near = widths(scene, OutlineWidth::World, push, None, nearest.0, nearest.1)?;
-            (push, near.first().map_or(push, |s| s.width_px as f32))
+            let measured = widths(
+                scene,
+                OutlineWidth::World,
+                push,
+                None,
+                distances,
+                fovs_degrees,
+            )?;
+            let first = measured.first().map_or(push, |s| s.width_px as f32);
+            world_widths = Some(measured);
+            (push, first)
         }
         OutlineWidth::Pixels => {
             // A push of p radii at distance d is about p f / d pixels, f the pixels per
@@ -212,7 +222,10 @@ pub fn measure(
     ];
     let mut reports = Vec::new();
     for (name, mode, setting, fade) in modes {
-        let width_px = widths(scene, mode, setting, fade, distances, fovs_degrees)?;
+        let width_px = match (name, world_widths.take()) {
+            ("world", Some(measured)) => measured,
+            _ => widths(scene, mode, setting, fade, distances, fovs_degrees)?,
+        };
         let (thinnest, widest) = width_px
             .iter()
             .fold((f64::INFINITY, 0.0f64), |(lo, hi), s| {

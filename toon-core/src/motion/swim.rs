@@ -122,7 +122,8 @@ pub fn slides(
             continue;
         }
         let clip = now.view_proj * point.world.extend(1.0);
-        let slid = pattern_at(anchor, now, clip) - pattern_at(anchor, then, then_clip);
+        let here = pattern_at(anchor, now, clip);
+        let slid = here - pattern_at(anchor, then, then_clip);
         // The pattern's scale at the pixel: its position one pixel to the right and one
         // down, at the point's depth (clip x and y move by 2 w / size per pixel).
         let step = |dx: f32, dy: f32| {
@@ -133,7 +134,7 @@ pub fn slides(
                     0.0,
                     0.0,
                 );
-            pattern_at(anchor, now, moved) - pattern_at(anchor, now, clip)
+            pattern_at(anchor, now, moved) - here
         };
         let per_pixel = Mat2::from_cols(step(1.0, 0.0), step(0.0, 1.0));
         let det = per_pixel.determinant();
@@ -295,9 +296,11 @@ mod tests {
         assert!((aspect(object) - 1.0).abs() < 1e-3, "{object:?}");
         // Round dots on the screen swim as the chapter's do; dots anchored to an object
         // that only moves stay on its surface, to f32 rounding of the clip positions.
+        // The same screen displacement measured through a pattern scale that differs
+        // by the aspect ratio: equal but for f32 rounding of the positions (1e-3 of it).
         let r = round.swim_px.unwrap();
         assert!(
-            (r.median - swim.median).abs() < 0.05 * swim.median,
+            (r.median - swim.median).abs() < 1e-3 * swim.median,
             "{round:?}"
         );
         let o = object.swim_px.unwrap();

@@ -114,15 +114,12 @@ impl HalftoneAnchor {
 
     /// The anchoring named `name`; an unknown name is an error that lists them.
     pub fn named(name: &str) -> Result<HalftoneAnchor, String> {
-        HalftoneAnchor::ALL
-            .into_iter()
-            .find(|a| a.name() == name)
-            .ok_or_else(|| {
-                format!(
-                    "unknown halftone anchor `{name}`; the anchors are: {}",
-                    HalftoneAnchor::ALL.map(HalftoneAnchor::name).join(", ")
-                )
-            })
+        one_named(
+            &HalftoneAnchor::ALL,
+            HalftoneAnchor::name,
+            name,
+            "halftone anchor",
+        )
     }
 
     /// Its flag (none for the chapter's).
@@ -160,15 +157,12 @@ impl OutlineWidth {
 
     /// The width mode named `name`; an unknown name is an error that lists them.
     pub fn named(name: &str) -> Result<OutlineWidth, String> {
-        OutlineWidth::ALL
-            .into_iter()
-            .find(|w| w.name() == name)
-            .ok_or_else(|| {
-                format!(
-                    "unknown outline width `{name}`; the widths are: {}",
-                    OutlineWidth::ALL.map(OutlineWidth::name).join(", ")
-                )
-            })
+        one_named(
+            &OutlineWidth::ALL,
+            OutlineWidth::name,
+            name,
+            "outline width",
+        )
     }
 
     /// Its flag (none for the chapter's).
@@ -178,6 +172,26 @@ impl OutlineWidth {
             OutlineWidth::Pixels => Effects::PIXELS,
         }
     }
+}
+
+/// The one of `all` whose `name_of` is `name`; an unknown name is an error that names
+/// `what` was asked for and lists the valid names.
+fn one_named<T: Copy>(
+    all: &[T],
+    name_of: fn(T) -> &'static str,
+    name: &str,
+    what: &str,
+) -> Result<T, String> {
+    all.iter()
+        .copied()
+        .find(|&t| name_of(t) == name)
+        .ok_or_else(|| {
+            let names: Vec<&str> = all.iter().map(|&t| name_of(t)).collect();
+            format!(
+                "unknown {what} `{name}`; the valid ones are: {}",
+                names.join(", ")
+            )
+        })
 }
 
 impl Default for Effects {
@@ -203,15 +217,6 @@ impl Effects {
     pub const OUTLINE_OPTIONS: Effects = Effects::PIXELS
         .union(Effects::DEPTH_OFFSET)
         .union(Effects::THIN_FADE);
-
-    /// Each option on its own, in key order.
-    pub const OPTIONS: [Effects; 5] = [
-        Effects::ROUND,
-        Effects::OBJECT,
-        Effects::PIXELS,
-        Effects::DEPTH_OFFSET,
-        Effects::THIN_FADE,
-    ];
 
     /// Each effect on its own, in key order.
     pub const EACH: [Effects; 6] = [
@@ -379,9 +384,17 @@ impl Effects {
             Effects::EMISSION,
             material.emission_intensity != 0.0 && !is_black(emission),
         );
-        effects.set(Effects::DEPTH_OFFSET, material.outline_depth_offset > 0.0);
-        effects.set(Effects::THIN_FADE, material.outline_fade_width > 0.0);
-        effects.normalized()
+        (effects | Effects::parameter_options(material)).normalized()
+    }
+
+    /// The options a material's parameters turn on, whether its effects are derived or
+    /// listed: the depth offset where `outline_depth_offset > 0`, the thin outline's
+    /// fade where `outline_fade_width > 0`.
+    pub fn parameter_options(material: &Material) -> Effects {
+        let mut options = Effects::empty();
+        options.set(Effects::DEPTH_OFFSET, material.outline_depth_offset > 0.0);
+        options.set(Effects::THIN_FADE, material.outline_fade_width > 0.0);
+        options
     }
 }
 

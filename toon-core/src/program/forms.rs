@@ -303,6 +303,8 @@ mod tests {
         };
         let across = step(Vec4::new(2.0 * 2.0 / 1920.0, 0.0, 0.0, 0.0)).length();
         let down = step(Vec4::new(0.0, 2.0 * 2.0 / 1080.0, 0.0, 0.0)).length();
+        // Equal lengths but for f32 rounding of positions near 1 (a few 1e-7) over
+        // steps of 1e-3: within 1e-4 of each other.
         assert!((across / down - 1.0).abs() < 1e-4, "{across} {down}");
     }
 }

@@ -989,15 +989,11 @@ impl Cx<'_> {
         };
         // The options apply to a listed set as to a derived one; the depth offset and
         // the fade are the material's parameters', whichever way the effects come.
-        let mut effects = plan
+        let effects = plan
             .effects
             .unwrap_or_else(|| Effects::of_material(&plan.material, &maps.ramp, &maps.emission));
-        effects.set(
-            Effects::DEPTH_OFFSET,
-            plan.material.outline_depth_offset > 0.0,
-        );
-        effects.set(Effects::THIN_FADE, plan.material.outline_fade_width > 0.0);
-        let effects = (effects | plan.options).normalized();
+        let options = Effects::parameter_options(&plan.material) | plan.options;
+        let effects = (effects | options).normalized();
         Ok(Object {
             name: plan.name,
             mesh,
