@@ -42,6 +42,12 @@
 //! assert_eq!(frame.image.dimensions(), (160, 90));
 //! ```
 
+// The `toon` command lives in the library rather than in the binary so that it compiles
+// beside toon-core's code generation (a library needs only its dependencies' metadata),
+// leaving the binary nothing but the link: a cold `cargo build --release` ends that much
+// sooner.
+#[doc(hidden)]
+pub mod cli;
 pub mod eval;
 pub mod gpu;
 pub mod render;

@@ -1,11 +1,10 @@
-//! `toon`: the command-line tool. Each subcommand lives in `cli/`; this file only parses
-//! the command line and reports errors, with every cause, on stderr.
-
-mod cli;
+//! `toon`: the command-line tool. Each subcommand lives in the library's `cli/`; this
+//! file only parses the command line and reports errors, with every cause, on stderr.
 
 use std::process::ExitCode;
 
 use clap::Parser;
+use toon_wgpu::cli;
 
 fn main() -> ExitCode {
     give_mesa_a_runtime_dir();

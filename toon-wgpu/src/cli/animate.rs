@@ -9,7 +9,8 @@ use anyhow::{bail, Context};
 use image::codecs::gif::{GifEncoder, Repeat};
 use image::{Delay, Frame};
 use toon_core::scene::motion::{Motion, MotionPath};
-use toon_wgpu::render::{GpuRenderer, RenderOptions};
+
+use crate::render::{GpuRenderer, RenderOptions};
 
 use super::common::{render_cpu, write_atomically, write_png, BackendArg, Engine, SceneArgs};
 use super::progress;

@@ -7,8 +7,9 @@ use anyhow::Context;
 use serde::Serialize;
 use toon_core::scene::Scene;
 use toon_core::sim::{self, SimOptions};
-use toon_wgpu::gpu::Gpu;
-use toon_wgpu::render::{GpuRenderer, RenderOptions};
+
+use crate::gpu::Gpu;
+use crate::render::{GpuRenderer, RenderOptions};
 
 use super::common::SceneArgs;
 use super::progress;

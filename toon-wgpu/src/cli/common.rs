@@ -14,8 +14,9 @@ use toon_core::program::stages::{self, Stage};
 use toon_core::program::toon::ToonVaryingsLanes;
 use toon_core::scene::Scene;
 use toon_core::sim::{self, SimOptions, ToonContext, ToonFragment};
-use toon_wgpu::gpu::Gpu;
-use toon_wgpu::render::{adapter_description, GpuRenderer, RenderOptions, ShaderSet};
+
+use crate::gpu::Gpu;
+use crate::render::{adapter_description, GpuRenderer, RenderOptions, ShaderSet};
 
 /// Which scene, at which resolution.
 #[derive(Debug, Clone, clap::Args)]

@@ -1,4 +1,7 @@
-//! The command line: one file per subcommand.
+//! The `toon` command, one file per subcommand.
+//!
+//! Public only so that the binary can call [`Cli::run`]; hidden from the documentation
+//! and not part of the library's API.
 
 mod accuracy;
 mod animate;

@@ -4,8 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
-use toon_wgpu::gpu::Gpu;
-use toon_wgpu::render::{ShaderFormat, ShaderSet};
+
+use crate::gpu::Gpu;
+use crate::render::{ShaderFormat, ShaderSet};
 
 use super::common::{check_png_path, write_png, Backend, BackendArg, Engine, SceneArgs};
 use super::progress;

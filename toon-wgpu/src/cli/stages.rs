@@ -8,8 +8,9 @@ use image::RgbaImage;
 use indicatif::ProgressBar;
 use toon_core::program::stages::Stage;
 use toon_core::scene::Scene;
-use toon_wgpu::render::figure::{self, Panel};
-use toon_wgpu::render::{render_stage, stages_module};
+
+use crate::render::figure::{self, Panel};
+use crate::render::{render_stage, stages_module};
 
 use super::common::{check_png_path, render_cpu_stage, write_png, BackendArg, Engine, SceneArgs};
 use super::progress;

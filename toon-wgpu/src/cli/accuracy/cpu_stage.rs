@@ -11,8 +11,9 @@ use toon_core::program::effects::Effects;
 use toon_core::program::numerics::Numerics;
 use toon_core::sim::emulated::emulated_toon_fragment_with;
 use toon_core::sim::ToonFragment;
-use toon_wgpu::gpu::Gpu;
-use toon_wgpu::render::GpuRenderer;
+
+use crate::gpu::Gpu;
+use crate::render::GpuRenderer;
 
 /// How the CPU runs a variant's toon fragment stage.
 pub enum CpuStage {

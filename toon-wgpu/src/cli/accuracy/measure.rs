@@ -10,8 +10,9 @@ use toon_core::accuracy::{
 };
 use toon_core::scene::Scene;
 use toon_core::sim::{self, SimOptions};
-use toon_wgpu::gpu::Gpu;
-use toon_wgpu::render::{GpuRenderer, RenderOptions};
+
+use crate::gpu::Gpu;
+use crate::render::{GpuRenderer, RenderOptions};
 
 use super::super::progress;
 use super::super::spirv_size::optimized_function_instruction_count;
@@ -298,7 +299,7 @@ fn cpu_frame<'s>(
     .with_context(|| format!("the CPU render of the {} variant failed", r.variant.name))
 }
 
-fn gpu_frame(scene: &Scene, renderer: &GpuRenderer) -> anyhow::Result<toon_wgpu::render::Frame> {
+fn gpu_frame(scene: &Scene, renderer: &GpuRenderer) -> anyhow::Result<crate::render::Frame> {
     renderer
         .render(scene, &RenderOptions::default())
         .context("the GPU render failed")

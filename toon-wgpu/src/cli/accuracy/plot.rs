@@ -3,14 +3,15 @@
 //! in red.
 //!
 //! plotters draws the axes, points and lines; the labels use toon's built-in bitmap
-//! font (`toon_wgpu::render::font`), so drawing the plot needs no font files or font
+//! font (`render::font`), so drawing the plot needs no font files or font
 //! libraries on the machine.
 
 use std::ops::Range;
 
 use image::{Rgba, RgbaImage};
 use plotters::prelude::*;
-use toon_wgpu::render::font::{draw_text, text_width, GLYPH_HEIGHT};
+
+use crate::render::font::{draw_text, text_width, GLYPH_HEIGHT};
 
 use super::report::Report;
 
