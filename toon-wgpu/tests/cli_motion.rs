@@ -43,8 +43,9 @@ fn motion_reports_the_swim_the_width_spread_and_the_flicker_as_json() {
     );
     assert!((aspect(round) - 1.0).abs() < 1e-3, "{round}");
     assert!((aspect(object) - 1.0).abs() < 1e-3, "{object}");
-    // Round dots slide with the screen as the chapter's do: the same displacement, but
-    // for f32 rounding of the positions (1e-3 of it).
+    // Round dots slide with the screen as the chapter's do: the same displacement but
+    // for f32 rounding (equal medians, p95s within 3e-6 in `toon motion`); 1e-3 leaves
+    // room for another machine's libm.
     let round_median = round["swim_px"]["median"].as_f64().unwrap();
     assert!((round_median - median).abs() < 1e-3 * median, "{round}");
     let object_median = object["swim_px"]["median"].as_f64().unwrap();

@@ -222,9 +222,14 @@ pub fn measure(
     ];
     let mut reports = Vec::new();
     for (name, mode, setting, fade) in modes {
-        let width_px = match (name, world_widths.take()) {
-            ("world", Some(measured)) => measured,
-            _ => widths(scene, mode, setting, fade, distances, fovs_degrees)?,
+        let measured = if name == "world" {
+            world_widths.take()
+        } else {
+            None
+        };
+        let width_px = match measured {
+            Some(measured) => measured,
+            None => widths(scene, mode, setting, fade, distances, fovs_degrees)?,
         };
         let (thinnest, widest) = width_px
             .iter()

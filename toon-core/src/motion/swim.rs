@@ -297,7 +297,9 @@ mod tests {
         // Round dots on the screen swim as the chapter's do; dots anchored to an object
         // that only moves stay on its surface, to f32 rounding of the clip positions.
         // The same screen displacement measured through a pattern scale that differs
-        // by the aspect ratio: equal but for f32 rounding of the positions (1e-3 of it).
+        // by the aspect ratio, so the two differ only by f32 rounding: `toon motion`
+        // gives equal medians and p95s within 3e-6 of each other; 1e-3 leaves room for
+        // another machine's libm.
         let r = round.swim_px.unwrap();
         assert!(
             (r.median - swim.median).abs() < 1e-3 * swim.median,

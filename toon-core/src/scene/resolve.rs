@@ -988,12 +988,13 @@ impl Cx<'_> {
             thickness: thickness?,
         };
         // The options apply to a listed set as to a derived one; the depth offset and
-        // the fade are the material's parameters', whichever way the effects come.
-        let effects = plan
-            .effects
-            .unwrap_or_else(|| Effects::of_material(&plan.material, &maps.ramp, &maps.emission));
-        let options = Effects::parameter_options(&plan.material) | plan.options;
-        let effects = (effects | options).normalized();
+        // the fade are the material's parameters', whichever way the effects come
+        // (`of_material` includes them already).
+        let effects = match plan.effects {
+            Some(listed) => listed | Effects::parameter_options(&plan.material),
+            None => Effects::of_material(&plan.material, &maps.ramp, &maps.emission),
+        };
+        let effects = (effects | plan.options).normalized();
         Ok(Object {
             name: plan.name,
             mesh,
