@@ -158,7 +158,7 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
         return errors;
     }
     let name = &input.ident;
-    let name_str = name.to_string();
+    let name_str = syn::ext::IdentExt::unraw(name).to_string();
     let vis = &input.vis;
     let lanes = format_ident!("{}Lanes", name);
     let names: Vec<_> = fields.iter().map(|f| &f.name).collect();
@@ -166,7 +166,10 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
         .iter()
         .map(|f| format_ident!("__field_{}", f.name))
         .collect();
-    let name_strs: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+    let name_strs: Vec<String> = names
+        .iter()
+        .map(|n| syn::ext::IdentExt::unraw(n).to_string())
+        .collect();
     let tys: Vec<_> = fields.iter().map(|f| &f.ty).collect();
     let indices: Vec<usize> = (0..fields.len()).collect();
     let st = quote!(::toon_core::ir::ShaderType);

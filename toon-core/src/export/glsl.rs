@@ -26,7 +26,7 @@ use naga::back::glsl;
 use naga::{GlobalVariable, Handle, ShaderStage};
 
 use super::glsl_names::{self, Renames};
-use super::interface::stage_io;
+use super::io::{stage_io, IoSlot};
 use super::{header, stage_word, CheckedPass, ExportError};
 
 /// How the GLSL ES files are written.
@@ -245,7 +245,7 @@ fn readable_names(
     let module = pass.module();
     let ep = &module.entry_points[pass.entry_index(stage)];
     let vertex_outputs = stage_io(module, &module.entry_points[pass.vertex], true);
-    let io_name = |slot: &super::interface::IoSlot| slot.name.clone();
+    let io_name = |slot: &IoSlot| slot.name.clone();
     let declared = Declarations::parse(text);
     let mut renames = Renames::new();
     let inputs = stage_io(module, ep, false);
@@ -522,7 +522,7 @@ impl Declarations {
 /// Pairs the IR's location-bound inputs or outputs with the declarations naga wrote for
 /// them; naga declares them in the IR's order (arguments, then struct members).
 fn match_locations(
-    io: &[super::interface::IoSlot],
+    io: &[IoSlot],
     declared: &[String],
 ) -> Result<Vec<(u32, String)>, String> {
     if io.len() != declared.len() {

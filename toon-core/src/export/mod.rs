@@ -24,6 +24,7 @@ mod glsl_names;
 mod hlsl;
 pub mod host;
 pub mod interface;
+mod io;
 mod msl;
 mod spirv;
 mod wgsl;

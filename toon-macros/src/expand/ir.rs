@@ -67,7 +67,7 @@ fn stmt(s: &Stmt) -> TokenStream {
                 }
                 None => quote! { ::core::option::Option::None },
             };
-            let n = name.to_string();
+            let n = syn::ext::IdentExt::unraw(name).to_string();
             let method = if *mutable {
                 quote!(let_mut)
             } else {
@@ -108,7 +108,7 @@ fn stmt(s: &Stmt) -> TokenStream {
             let l = loc(*span);
             let s = expr(start);
             let e = expr(end);
-            let n = var.to_string();
+            let n = syn::ext::IdentExt::unraw(var).to_string();
             let b = block_stmts(body);
             quote! { {
                 let __s = #s; let __e = #e;
@@ -302,13 +302,13 @@ fn expr(e: &Expr) -> TokenStream {
         Expr::Field(base, name) => {
             let l = loc(name.span());
             let b = expr(base);
-            let n = name.to_string();
+            let n = syn::ext::IdentExt::unraw(name).to_string();
             quote! { { let __x = #b; __f.field(__x, #n, #l) } }
         }
         Expr::Swizzle(base, name) => {
             let l = loc(name.span());
             let b = expr(base);
-            let n = name.to_string();
+            let n = syn::ext::IdentExt::unraw(name).to_string();
             quote! { { let __x = #b; __f.swizzle(__x, #n, #l) } }
         }
         Expr::Call(path, args, span) => {
@@ -328,7 +328,10 @@ fn expr(e: &Expr) -> TokenStream {
         }
         Expr::Struct(path, fields, span) => {
             let l = loc(*span);
-            let names: Vec<String> = fields.iter().map(|(n, _)| n.to_string()).collect();
+            let names: Vec<String> = fields
+                .iter()
+                .map(|(n, _)| syn::ext::IdentExt::unraw(n).to_string())
+                .collect();
             let vars: Vec<_> = (0..fields.len())
                 .map(|i| quote::format_ident!("__s{}", i))
                 .collect();

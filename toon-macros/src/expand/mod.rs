@@ -39,7 +39,7 @@ fn twin_param(p: &Param, twin: quad::Twin) -> (TokenStream, TokenStream) {
 
 fn ir_param(p: &Param) -> TokenStream {
     let name = &p.name;
-    let n = name.to_string();
+    let n = syn::ext::IdentExt::unraw(name).to_string();
     let span = name.span();
     let l = quote_spanned! {span=> ::toon_core::ir::Loc::new(file!(), line!(), column!()) };
     let ty = match &p.ty {
@@ -98,7 +98,7 @@ pub fn expand(f: Function, bodies: Bodies) -> TokenStream {
     strip_param_attrs(&mut item);
     let vis = &item.vis;
     let name = &f.name;
-    let name_str = name.to_string();
+    let name_str = syn::ext::IdentExt::unraw(name).to_string();
     let highp = f.highp;
 
     // The lane twins.
