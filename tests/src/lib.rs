@@ -6,3 +6,5 @@ pub mod contracts;
 pub mod fixtures;
 pub mod quads;
 pub mod scenes;
+pub mod tools;
+pub mod user_programs;

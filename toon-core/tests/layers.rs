@@ -5,7 +5,8 @@
 //!    program.
 //! 1. `dsl`: the language, its CPU forms and lanes, lowering into `ir`.
 //! 2. `shading` (the technique's functions) and `export` (naga IR to files).
-//! 3. `emulate`: the IR interpreter, given what it needs as parameters.
+//! 3. `emulate`: the IR interpreter, given what it needs as parameters; `declare`: a
+//!    program declared as passes of entry points, built into export's pass modules.
 //! 4. `program`: the toon program's entry points, interface and variants.
 //! 5. `mesh`, 6. `scene`, 7. `sim`, 8. `accuracy` and `motion`: the renderer side and
 //!    the studies made with it.
@@ -23,6 +24,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("shading", 2),
     ("export", 2),
     ("emulate", 3),
+    ("declare", 3),
     ("program", 4),
     ("mesh", 5),
     ("scene", 6),

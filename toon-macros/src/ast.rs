@@ -38,6 +38,8 @@ pub struct Param {
     pub ty: ParamType,
     pub resource: Option<Resource>,
     pub binding: Option<IoBinding>,
+    /// `#[semantic(NAME)]` on a location-bound parameter, as `Semantic` tokens.
+    pub semantic: Option<proc_macro2::TokenStream>,
 }
 
 pub enum ParamType {
@@ -48,9 +50,16 @@ pub enum ParamType {
 }
 
 pub enum Resource {
-    Uniform { group: u32, binding: u32 },
-    Texture { group: u32, binding: u32 },
-    Sampler { group: u32, binding: u32 },
+    /// `#[uniform(binding = N)]`; `ty` is the block's type.
+    Uniform { group: u32, binding: u32, ty: Type },
+    /// `#[texture(binding = N)]` or `#[sampler(binding = N)]`, with the host set-up the
+    /// attribute declares (`color_space = ..`; `filter = .., address = ..`) as
+    /// `BindingSetup` tokens.
+    Handle {
+        group: u32,
+        binding: u32,
+        setup: Option<proc_macro2::TokenStream>,
+    },
 }
 
 pub use crate::attr::IoBinding;
@@ -281,32 +290,98 @@ pub fn parse_function(cx: &Ctxt, item: syn::ItemFn, stage: Option<Stage>, highp:
     }
 }
 
-fn parse_u32_kv(cx: &Ctxt, attr: &syn::Attribute, key: &str) -> (u32, u32) {
+/// `#[uniform(..)]`, `#[texture(..)]` or `#[sampler(..)]`: `group = N` (default 0),
+/// `binding = N`, and the host set-up a handle's attribute may declare: `color_space =
+/// srgb | linear` on a texture; `filter = nearest | linear`, `address = repeat |
+/// clamp_to_edge` (or `address_u`, `address_v` apart) on a sampler, whose unnamed parts
+/// are WebGPU's defaults (nearest, clamp to edge). Returns the group, the binding and the
+/// set-up as `BindingSetup` tokens, recording errors in `cx`.
+fn parse_resource_attr(
+    cx: &Ctxt,
+    attr: &syn::Attribute,
+    key: &str,
+) -> (u32, u32, Option<proc_macro2::TokenStream>) {
     let mut group = 0;
     let mut binding = None;
+    let mut color_space: Option<proc_macro2::TokenStream> = None;
+    let (mut filter, mut address_u, mut address_v) = (None, None, None);
+    let d = quote::quote!(::toon_core::ir::declare);
     let result = attr.parse_nested_meta(|meta| {
-        let value: syn::LitInt = meta.value()?.parse()?;
-        let value = value.base10_parse::<u32>()?;
-        if meta.path.is_ident("group") {
-            group = value;
-        } else if meta.path.is_ident("binding") {
-            binding = Some(value);
+        let word = |meta: &syn::meta::ParseNestedMeta| -> syn::Result<syn::Ident> {
+            meta.value()?.parse::<syn::Ident>()
+        };
+        if meta.path.is_ident("group") || meta.path.is_ident("binding") {
+            let value: syn::LitInt = meta.value()?.parse()?;
+            let value = value.base10_parse::<u32>()?;
+            if meta.path.is_ident("group") {
+                group = value;
+            } else {
+                binding = Some(value);
+            }
+        } else if key == "texture" && meta.path.is_ident("color_space") {
+            let space = word(&meta)?;
+            color_space = Some(match space.to_string().as_str() {
+                "srgb" => quote::quote!(#d::ColorSpace::Srgb),
+                "linear" => quote::quote!(#d::ColorSpace::Linear),
+                _ => return Err(syn::Error::new(space.span(), "expected `color_space = srgb` (colour maps, decoded to linear when sampled) or `color_space = linear` (data)")),
+            });
+        } else if key == "sampler" && meta.path.is_ident("filter") {
+            let f = word(&meta)?;
+            filter = Some(match f.to_string().as_str() {
+                "nearest" => quote::quote!(#d::Filter::Nearest),
+                "linear" => quote::quote!(#d::Filter::Linear),
+                _ => return Err(syn::Error::new(f.span(), "expected `filter = nearest` or `filter = linear`")),
+            });
+        } else if key == "sampler"
+            && (meta.path.is_ident("address") || meta.path.is_ident("address_u") || meta.path.is_ident("address_v"))
+        {
+            let which = meta.path.get_ident().map(|i| i.to_string()).unwrap_or_default();
+            let a = word(&meta)?;
+            let mode = match a.to_string().as_str() {
+                "repeat" => quote::quote!(#d::AddressMode::Repeat),
+                "clamp_to_edge" => quote::quote!(#d::AddressMode::ClampToEdge),
+                _ => return Err(syn::Error::new(a.span(), format!("expected `{which} = repeat` or `{which} = clamp_to_edge`"))),
+            };
+            if which != "address_v" {
+                address_u = Some(mode.clone());
+            }
+            if which != "address_u" {
+                address_v = Some(mode);
+            }
         } else {
-            return Err(meta.error("expected `group = N` or `binding = N`"));
+            return Err(meta.error(match key {
+                "texture" => "expected `group = N`, `binding = N` or `color_space = srgb | linear`",
+                "sampler" => "expected `group = N`, `binding = N`, `filter = nearest | linear` or `address = repeat | clamp_to_edge` (or `address_u`, `address_v`)",
+                _ => "expected `group = N` or `binding = N`",
+            }));
         }
         Ok(())
     });
     if let Err(e) = result {
         cx.error_at(e.span(), e);
     }
+    let setup = match key {
+        "texture" => {
+            color_space.map(|c| quote::quote!(#d::BindingSetup::Texture { color_space: #c }))
+        }
+        "sampler" if filter.is_some() || address_u.is_some() || address_v.is_some() => {
+            let f = filter.unwrap_or(quote::quote!(#d::Filter::Nearest));
+            let u = address_u.unwrap_or(quote::quote!(#d::AddressMode::ClampToEdge));
+            let v = address_v.unwrap_or(quote::quote!(#d::AddressMode::ClampToEdge));
+            Some(
+                quote::quote!(#d::BindingSetup::Sampler(#d::Sampler { filter: #f, address_u: #u, address_v: #v })),
+            )
+        }
+        _ => None,
+    };
     match binding {
-        Some(b) => (group, b),
+        Some(b) => (group, b, setup),
         None => {
             cx.error_spanned_by(
                 attr,
                 format!("`#[{key}]` needs `binding = N` (and optionally `group = N`)"),
             );
-            (group, 0)
+            (group, 0, setup)
         }
     }
 }
@@ -323,6 +398,7 @@ fn parse_param(cx: &Ctxt, pt: &syn::PatType, stage: Option<Stage>) -> Option<Par
     };
     let mut resource = None;
     let mut binding = None;
+    let mut semantic_attr = None;
     let mut specialize = false;
     for attr in &pt.attrs {
         let path = attr.path();
@@ -346,21 +422,42 @@ fn parse_param(cx: &Ctxt, pt: &syn::PatType, stage: Option<Stage>) -> Option<Par
                 if stage.is_none() {
                     cx.error_spanned_by(attr, "resource bindings belong on entry points (`#[shader(vertex)]` / `#[shader(fragment)]`); helper functions take the values as parameters");
                 }
-                let (group, b) = parse_u32_kv(cx, attr, &kind);
+                let (group, b, setup) = parse_resource_attr(cx, attr, &kind);
                 resource = Some(match kind.as_str() {
-                    "uniform" => Resource::Uniform { group, binding: b },
-                    "texture" => Resource::Texture { group, binding: b },
-                    _ => Resource::Sampler { group, binding: b },
+                    "uniform" => Resource::Uniform {
+                        group,
+                        binding: b,
+                        ty: (*pt.ty).clone(),
+                    },
+                    _ => Resource::Handle {
+                        group,
+                        binding: b,
+                        setup,
+                    },
                 });
             }
+            "semantic" => semantic_attr = Some(attr),
             "location" | "builtin" => binding = crate::attr::io_binding(cx, attr).or(binding),
             _ => cx.error_spanned_by(
                 attr,
                 "unknown parameter attribute: use `#[uniform(binding = N)]`, `#[texture(binding = N)]`, \
-                 `#[sampler(binding = N)]`, `#[location(N)]`, `#[builtin(NAME)]` or `#[specialize]`",
+                 `#[sampler(binding = N)]`, `#[location(N)]`, `#[builtin(NAME)]`, `#[semantic(NAME)]` \
+                 or `#[specialize]`",
             ),
         }
     }
+    let semantic = semantic_attr.and_then(|attr| {
+        if !matches!(binding, Some(IoBinding::Location(_))) || stage != Some(Stage::Vertex) {
+            cx.error_spanned_by(
+                attr,
+                "`#[semantic]` on a parameter says what a vertex input means: it goes on a \
+                 `#[location(N)]` parameter of a `#[shader(vertex)]` entry point (uniform \
+                 members take theirs in their `#[derive(Uniform)]` struct)",
+            );
+            return None;
+        }
+        crate::attr::semantic(cx, attr, &pt.ty, crate::attr::SemanticPlace::Vertex)
+    });
     if specialize {
         if resource.is_some() || binding.is_some() {
             cx.error_spanned_by(
@@ -377,6 +474,7 @@ fn parse_param(cx: &Ctxt, pt: &syn::PatType, stage: Option<Stage>) -> Option<Par
             ty: ParamType::Value((*pt.ty).clone()),
             resource,
             binding,
+            semantic,
         });
     }
     let ty = match &*pt.ty {
@@ -413,6 +511,7 @@ fn parse_param(cx: &Ctxt, pt: &syn::PatType, stage: Option<Stage>) -> Option<Par
         ty,
         resource,
         binding,
+        semantic,
     })
 }
 

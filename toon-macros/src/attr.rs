@@ -131,3 +131,232 @@ pub fn io_binding(cx: &Ctxt, attr: &syn::Attribute) -> Option<IoBinding> {
 pub fn is_io_binding(attr: &syn::Attribute) -> bool {
     attr.path().is_ident("location") || attr.path().is_ident("builtin")
 }
+
+/// The semantics the derives and entry points accept (`#[semantic(NAME)]`): each name,
+/// the variant of `toon_core::ir::declare::Semantic` it stands for, whether it names a
+/// vertex input, and the DSL types a value of that meaning may have. The same list as
+/// `Semantic::ALL` and `Semantic::wgsl_types` (a test in toon-core's `tests/semantics.rs`
+/// declares every name here and compares).
+pub const SEMANTICS: &[(&str, &str, bool, &[&str])] = &[
+    ("POSITION", "Position", true, &["Vec3", "Vec4"]),
+    ("NORMAL", "Normal", true, &["Vec3"]),
+    ("TANGENT", "Tangent", true, &["Vec4", "Vec3"]),
+    ("TEXCOORD_0", "Texcoord0", true, &["Vec2"]),
+    ("TEXCOORD_1", "Texcoord1", true, &["Vec2"]),
+    ("COLOR_0", "Color0", true, &["Vec3", "Vec4"]),
+    ("JOINTS_0", "Joints0", true, &["Vec4"]),
+    ("WEIGHTS_0", "Weights0", true, &["Vec4"]),
+    ("MODEL", "Model", false, &["Mat4"]),
+    ("VIEW", "View", false, &["Mat4"]),
+    ("PROJECTION", "Projection", false, &["Mat4"]),
+    ("MODELVIEW", "ModelView", false, &["Mat4"]),
+    (
+        "MODELVIEWPROJECTION",
+        "ModelViewProjection",
+        false,
+        &["Mat4"],
+    ),
+    ("VIEWPROJECTION", "ViewProjection", false, &["Mat4"]),
+    ("MODELINVERSE", "ModelInverse", false, &["Mat4"]),
+    ("VIEWINVERSE", "ViewInverse", false, &["Mat4"]),
+    ("PROJECTIONINVERSE", "ProjectionInverse", false, &["Mat4"]),
+    ("MODELVIEWINVERSE", "ModelViewInverse", false, &["Mat4"]),
+    (
+        "MODELVIEWPROJECTIONINVERSE",
+        "ModelViewProjectionInverse",
+        false,
+        &["Mat4"],
+    ),
+    (
+        "MODELINVERSETRANSPOSE",
+        "ModelInverseTranspose",
+        false,
+        &["Mat3"],
+    ),
+    (
+        "MODELVIEWINVERSETRANSPOSE",
+        "ModelViewInverseTranspose",
+        false,
+        &["Mat3"],
+    ),
+    ("VIEWPORT", "Viewport", false, &["Vec4"]),
+    ("VIEWPORT_SIZE", "ViewportSize", false, &["Vec2"]),
+    ("CAMERA_POSITION", "CameraPosition", false, &["Vec3"]),
+    ("LIGHT_DIRECTION", "LightDirection", false, &["Vec3"]),
+    ("LIGHT_COLOR", "LightColor", false, &["Vec3"]),
+    ("AMBIENT_COLOR", "AmbientColor", false, &["Vec3"]),
+    ("TIME", "Time", false, &["f32"]),
+];
+
+/// Where a semantic is written, which decides the names it may take.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum SemanticPlace {
+    /// A vertex input: a `ShaderIo` field or a location-bound entry parameter.
+    Vertex,
+    /// A uniform block member.
+    Uniform,
+}
+
+/// `#[semantic(NAME)]` on a field or parameter of type `ty`: the tokens of its
+/// `Semantic`, or `None` after recording an error at the offending token (an unknown
+/// name, one for the other place, or a type the semantic cannot have).
+pub fn semantic(
+    cx: &Ctxt,
+    attr: &syn::Attribute,
+    ty: &syn::Type,
+    place: SemanticPlace,
+) -> Option<TokenStream> {
+    let ident = match attr.parse_args::<syn::Ident>() {
+        Ok(ident) => ident,
+        Err(e) => {
+            cx.error_at(
+                e.span(),
+                "expected `#[semantic(NAME)]`, e.g. `#[semantic(POSITION)]` or `#[semantic(_SMOOTH_NORMAL)]`",
+            );
+            return None;
+        }
+    };
+    let name = ident.to_string();
+    let s = quote!(::toon_core::ir::declare::Semantic);
+    let names = |vertex: bool| {
+        SEMANTICS
+            .iter()
+            .filter(|e| e.2 == vertex)
+            .map(|e| e.0)
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let Some(&(_, variant, vertex, types)) = SEMANTICS.iter().find(|e| e.0 == name) else {
+        let custom = name.len() > 1
+            && name.starts_with('_')
+            && name[1..]
+                .bytes()
+                .all(|b| b.is_ascii_uppercase() || b.is_ascii_digit() || b == b'_');
+        return match (custom, place) {
+            (true, SemanticPlace::Vertex) => Some(quote!(#s::Custom(#name))),
+            (true, SemanticPlace::Uniform) => {
+                cx.error_spanned_by(
+                    &ident,
+                    format!(
+                        "`{name}` is a custom vertex attribute semantic; uniform members take one \
+                         of: {}, or none for a material parameter",
+                        names(false)
+                    ),
+                );
+                None
+            }
+            (false, _) => {
+                cx.error_spanned_by(
+                    &ident,
+                    format!(
+                        "unknown semantic `{name}`; vertex inputs take {} or a custom `_NAME` \
+                         (upper case); uniform members take {} (docs/interface.md, \"Semantics\")",
+                        names(true),
+                        names(false)
+                    ),
+                );
+                None
+            }
+        };
+    };
+    match (vertex, place) {
+        (true, SemanticPlace::Uniform) => {
+            cx.error_spanned_by(
+                &ident,
+                format!(
+                    "`{name}` is a vertex attribute semantic; put it on a vertex input, or give \
+                     this uniform member one of: {}",
+                    names(false)
+                ),
+            );
+            return None;
+        }
+        (false, SemanticPlace::Vertex) => {
+            cx.error_spanned_by(
+                &ident,
+                format!(
+                    "`{name}` is a uniform semantic; put it on a `#[derive(Uniform)]` member, or \
+                     give this vertex input one of: {}",
+                    names(true)
+                ),
+            );
+            return None;
+        }
+        _ => {}
+    }
+    // The type as written: a path whose last segment is the DSL type's name. Anything
+    // else (an alias) is checked by rustc against the same list, through the
+    // `SemanticType` trait the expansion names.
+    let written = match ty {
+        syn::Type::Path(p) if p.qself.is_none() => {
+            p.path.segments.last().map(|s| s.ident.to_string())
+        }
+        _ => None,
+    };
+    if let Some(written) = written {
+        let known_dsl_type = matches!(
+            written.as_str(),
+            "f32" | "i32" | "u32" | "bool" | "Vec2" | "Vec3" | "Vec4" | "Mat3" | "Mat4"
+        );
+        if known_dsl_type && !types.contains(&written.as_str()) {
+            cx.error_spanned_by(
+                ty,
+                format!(
+                    "`{name}` is a {}, but this is a `{written}`",
+                    types
+                        .iter()
+                        .map(|t| format!("`{t}`"))
+                        .collect::<Vec<_>>()
+                        .join(" or ")
+                ),
+            );
+            return None;
+        }
+    }
+    let variant = syn::Ident::new(variant, ident.span());
+    Some(quote!(#s::#variant))
+}
+
+/// `#[color]` (linear) or `#[color(srgb)]` / `#[color(linear)]` on a uniform member:
+/// the tokens of its `ColorSpace`, or `None` after recording an error.
+pub fn color(cx: &Ctxt, attr: &syn::Attribute, ty: &syn::Type) -> Option<TokenStream> {
+    let space = match &attr.meta {
+        syn::Meta::Path(_) => "linear".to_owned(),
+        _ => match attr.parse_args::<syn::Ident>() {
+            Ok(ident) => ident.to_string(),
+            Err(e) => {
+                cx.error_at(
+                    e.span(),
+                    "expected `#[color]`, `#[color(linear)]` or `#[color(srgb)]`",
+                );
+                return None;
+            }
+        },
+    };
+    let written = match ty {
+        syn::Type::Path(p) => p.path.segments.last().map(|s| s.ident.to_string()),
+        _ => None,
+    };
+    if matches!(
+        written.as_deref(),
+        Some("f32" | "i32" | "u32" | "bool" | "Vec2" | "Mat3" | "Mat4")
+    ) {
+        cx.error_spanned_by(
+            ty,
+            "`#[color]` goes on a `Vec3` (RGB) or `Vec4` (RGBA) member",
+        );
+        return None;
+    }
+    let c = quote!(::toon_core::ir::declare::ColorSpace);
+    match space.as_str() {
+        "linear" => Some(quote!(#c::Linear)),
+        "srgb" => Some(quote!(#c::Srgb)),
+        other => {
+            cx.error_spanned_by(
+                attr,
+                format!("unknown colour space `{other}`: use `#[color]` (linear), `#[color(linear)]` or `#[color(srgb)]`"),
+            );
+            None
+        }
+    }
+}

@@ -19,6 +19,10 @@ struct Field {
     binding: Option<IoBinding>,
     flat: bool,
     range: Option<RangeAttr>,
+    /// `#[semantic(NAME)]`, as `Semantic` tokens.
+    semantic: Option<TokenStream>,
+    /// `#[color]`, as `ColorSpace` tokens.
+    color: Option<TokenStream>,
 }
 
 /// `#[range(LO, HI)]`, `#[range(LO, HI, nan = V)]`, either with `wrap`, on a uniform
@@ -96,7 +100,30 @@ fn fields(cx: &Ctxt, input: &syn::DeriveInput, kind: Kind) -> Vec<Field> {
         let mut binding_written = false;
         let mut flat = false;
         let mut range = None;
+        let (mut semantic, mut color) = (None, None);
         for attr in &f.attrs {
+            if attr.path().is_ident("semantic") {
+                let place = match kind {
+                    Kind::Io => crate::attr::SemanticPlace::Vertex,
+                    Kind::Uniform => crate::attr::SemanticPlace::Uniform,
+                };
+                if semantic.is_some() {
+                    cx.error_spanned_by(attr, "a field has at most one `#[semantic]`");
+                }
+                semantic = crate::attr::semantic(cx, attr, &f.ty, place).or(semantic);
+                continue;
+            }
+            if attr.path().is_ident("color") {
+                if kind == Kind::Io {
+                    cx.error_spanned_by(
+                        attr,
+                        "`#[color]` marks a material parameter that is a colour: it goes on \
+                         uniform block fields only",
+                    );
+                }
+                color = crate::attr::color(cx, attr, &f.ty).or(color);
+                continue;
+            }
             if attr.path().is_ident("range") {
                 match attr.parse_args::<RangeAttr>() {
                     Ok(r) if kind == Kind::Uniform => range = Some(r),
@@ -135,6 +162,8 @@ fn fields(cx: &Ctxt, input: &syn::DeriveInput, kind: Kind) -> Vec<Field> {
             binding,
             flat,
             range,
+            semantic,
+            color,
         });
     }
     out
@@ -168,7 +197,7 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
         .collect();
     let name_strs: Vec<String> = names
         .iter()
-        .map(|n| syn::ext::IdentExt::unraw(n).to_string())
+        .map(|n| syn::ext::IdentExt::unraw(*n).to_string())
         .collect();
     let tys: Vec<_> = fields.iter().map(|f| &f.ty).collect();
     let indices: Vec<usize> = (0..fields.len()).collect();
@@ -209,6 +238,12 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
             }
         })
         .collect();
+    let option = |t: &Option<TokenStream>| match t {
+        Some(t) => quote! { ::core::option::Option::Some(#t) },
+        None => quote! { ::core::option::Option::None },
+    };
+    let semantic_tokens: Vec<TokenStream> = fields.iter().map(|f| option(&f.semantic)).collect();
+    let color_tokens: Vec<TokenStream> = fields.iter().map(|f| option(&f.color)).collect();
     let layouts = quote! { &[#(<#tys as #st>::LAYOUT),*] };
     let lane_twin = match kind {
         Kind::Io => quote! {
@@ -290,6 +325,8 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
                     wgsl: <#tys as ::toon_core::ir::UniformMember>::WGSL,
                     binding: #binding_tokens,
                     range: #range_tokens,
+                    semantic: #semantic_tokens,
+                    color: #color_tokens,
                 }),*
             ];
             const NAME: &'static str = #name_str;

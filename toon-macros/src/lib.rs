@@ -79,10 +79,12 @@ fn parse_shader_attr(attr: proc_macro2::TokenStream) -> syn::Result<(Option<ast:
 }
 
 /// Declares a stage input/output struct: every field has `#[location(N)]` or
-/// `#[builtin(NAME)]` (and optionally `#[flat]`). Generates its lane twin `<Name>Lanes`.
+/// `#[builtin(NAME)]` (and optionally `#[flat]`). A vertex input field may say what it
+/// means, `#[semantic(POSITION)]` (glTF's attribute names, or a custom `_NAME`), so a
+/// host binds it without reading the shader. Generates its lane twin `<Name>Lanes`.
 // `range` is accepted here only to be refused with the derive's own message (it belongs
 // on uniform members), rather than with rustc's second "cannot find attribute".
-#[proc_macro_derive(ShaderIo, attributes(location, builtin, flat, range))]
+#[proc_macro_derive(ShaderIo, attributes(location, builtin, flat, range, semantic, color))]
 pub fn derive_shader_io(input: TokenStream) -> TokenStream {
     match syn::parse::<syn::DeriveInput>(input) {
         Ok(input) => derive::derive(input, derive::Kind::Io).into(),
@@ -96,7 +98,11 @@ pub fn derive_shader_io(input: TokenStream) -> TokenStream {
 /// `V`, by default 0 when the range holds it, else `LO`), either ending in `, wrap` for
 /// an angle (values outside move by whole periods into the range): `to_bytes()` keeps
 /// every component in it, and programs leave out the guards such values already satisfy.
-#[proc_macro_derive(Uniform, attributes(range))]
+/// A field the host fills from its object, camera, light or clock says which with
+/// `#[semantic(NAME)]` (`MODEL`, `VIEWPROJECTION`, `LIGHT_DIRECTION`, ...; the list is in
+/// `docs/interface.md`); every other field is a material parameter, and `#[color]` (or
+/// `#[color(srgb)]`) marks one that is a colour.
+#[proc_macro_derive(Uniform, attributes(range, semantic, color))]
 pub fn derive_uniform(input: TokenStream) -> TokenStream {
     match syn::parse::<syn::DeriveInput>(input) {
         Ok(input) => derive::derive(input, derive::Kind::Uniform).into(),

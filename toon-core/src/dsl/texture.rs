@@ -18,16 +18,7 @@ use image::RgbaImage;
 use super::lanes::{F32xN, Vec2xN, Vec4xN};
 use super::math::rounding::{floor, small_integer_to_i32};
 
-/// How the 8-bit texels of a texture encode color: which GPU format it is uploaded as.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub enum ColorSpace {
-    /// sRGB-encoded color channels (`Rgba8UnormSrgb`): decoded to linear on read;
-    /// alpha is always linear.
-    #[default]
-    Srgb,
-    /// Linear channels (`Rgba8Unorm`, or float data): read as stored.
-    Linear,
-}
+pub use crate::ir::declare::{AddressMode, ColorSpace, Filter, Sampler};
 
 /// Why a texture could not be built.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -425,70 +416,6 @@ fn wrap(i: i32, size: i32) -> u32 {
 #[inline(always)]
 fn clamp_to_edge(i: i32, size: i32) -> u32 {
     i.max(0).min(size - 1) as u32
-}
-
-/// How a sampler reads between texels.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub enum Filter {
-    /// The texel that contains the coordinate.
-    #[default]
-    Nearest,
-    /// Bilinear blend of the four nearest texel centres.
-    Linear,
-}
-
-/// What a sampler reads outside [0, 1].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub enum AddressMode {
-    /// The texture tiles.
-    Repeat,
-    /// The edge texels extend outward.
-    #[default]
-    ClampToEdge,
-}
-
-/// Filtering and addressing for a texture read. The filter applies to magnification and
-/// minification alike; textures have one level, so the level a GPU would select never
-/// changes the result.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub struct Sampler {
-    /// The filter for both magnification and minification.
-    pub filter: Filter,
-    /// Addressing of the horizontal coordinate.
-    pub address_u: AddressMode,
-    /// Addressing of the vertical coordinate.
-    pub address_v: AddressMode,
-}
-
-impl Sampler {
-    /// A sampler with one addressing mode for both coordinates.
-    pub const fn new(filter: Filter, address: AddressMode) -> Self {
-        Self {
-            filter,
-            address_u: address,
-            address_v: address,
-        }
-    }
-
-    /// Nearest texel, edges extended.
-    pub const fn nearest_clamp() -> Self {
-        Self::new(Filter::Nearest, AddressMode::ClampToEdge)
-    }
-
-    /// Nearest texel, tiled.
-    pub const fn nearest_repeat() -> Self {
-        Self::new(Filter::Nearest, AddressMode::Repeat)
-    }
-
-    /// Bilinear, edges extended.
-    pub const fn linear_clamp() -> Self {
-        Self::new(Filter::Linear, AddressMode::ClampToEdge)
-    }
-
-    /// Bilinear, tiled.
-    pub const fn linear_repeat() -> Self {
-        Self::new(Filter::Linear, AddressMode::Repeat)
-    }
 }
 
 /// A texture coordinate, uniform (`Vec2`) or lanes ([`Vec2xN`]).

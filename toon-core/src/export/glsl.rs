@@ -521,10 +521,7 @@ impl Declarations {
 
 /// Pairs the IR's location-bound inputs or outputs with the declarations naga wrote for
 /// them; naga declares them in the IR's order (arguments, then struct members).
-fn match_locations(
-    io: &[IoSlot],
-    declared: &[String],
-) -> Result<Vec<(u32, String)>, String> {
+fn match_locations(io: &[IoSlot], declared: &[String]) -> Result<Vec<(u32, String)>, String> {
     if io.len() != declared.len() {
         return Err(format!(
             "the IR has {} location-bound variables but the GLSL declares {} ({})",

@@ -12,7 +12,7 @@
 
 use naga::back::hlsl;
 
-use super::interface::Resources;
+use super::resources::Resources;
 use super::{header, CheckedPass, ExportError};
 
 /// The space of the per-group sampler index buffers.

@@ -9,22 +9,56 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::dsl::texture::{AddressMode, ColorSpace, Filter, Sampler};
+use crate::ir::declare::{Declarations, Semantic, StructDecl};
 
-/// The host-side set-up of one pass. Empty (the default) for modules built without a
-/// program, e.g. a user's own module: the manifest then says `null` where it would
-/// describe the set-up.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+/// The host-side set-up of one pass: what its program declared besides the IR. A
+/// program declared with [`crate::declare::Program`] fills it from the source's
+/// attributes; it is empty (the default) for a module one wraps oneself with
+/// [`PassModule::new`](super::PassModule::new), and the manifest then says `null` where
+/// it would describe the set-up.
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct HostSetup {
     /// Per resource binding `(group, binding)`.
     pub bindings: BTreeMap<(u32, u32), BindingSetup>,
     /// How the pass is drawn.
     pub pipeline: Option<PipelineState>,
-    /// The declared range of uniform members, by (struct type name, member name): what
-    /// `UniformBlock::to_bytes` keeps each in, and a host writing its own bytes must.
-    pub member_ranges: BTreeMap<(String, String), crate::ir::MemberRange>,
+    /// What each DSL struct type declares of its members (semantics, `#[range]`
+    /// contracts, colour spaces) and, for a uniform block type with a `Default`, its
+    /// default bytes, by type name.
+    pub structs: BTreeMap<String, StructDecl>,
+    /// The semantics of location-bound entry point parameters, by (entry point,
+    /// parameter).
+    pub inputs: BTreeMap<(String, String), Semantic>,
 }
 
 impl HostSetup {
+    /// The set-up a module's source declared ([`crate::ir::ModuleBuilder::declarations`]),
+    /// drawn with `pipeline`.
+    pub fn declared(declarations: Declarations, pipeline: Option<PipelineState>) -> Self {
+        HostSetup {
+            bindings: declarations.bindings,
+            pipeline,
+            structs: declarations.structs,
+            inputs: declarations.inputs,
+        }
+    }
+
+    /// The declared range of member `member` of uniform struct `ty`, if any: what
+    /// `UniformBlock::to_bytes` keeps it in, and a host writing its own bytes must.
+    pub fn member_range(&self, ty: &str, member: &str) -> Option<crate::ir::MemberRange> {
+        self.member(ty, member)?.range
+    }
+
+    /// What member `member` of struct type `ty` declares, if the struct was declared to
+    /// the DSL.
+    pub fn member(&self, ty: &str, member: &str) -> Option<&crate::ir::declare::MemberDecl> {
+        self.structs
+            .get(ty)?
+            .members
+            .iter()
+            .find(|m| m.name == member)
+    }
+
     /// The colour space a texture binding expects, if recorded.
     pub fn color_space(&self, group: u32, binding: u32) -> Option<ColorSpace> {
         match self.bindings.get(&(group, binding)) {
@@ -42,20 +76,7 @@ impl HostSetup {
     }
 }
 
-/// The part of a binding's set-up that its WGSL type does not carry.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BindingSetup {
-    /// A sampled texture: how its texels are stored. sRGB maps must be uploaded in an
-    /// sRGB format (`Rgba8UnormSrgb`, `GL_SRGB8_ALPHA8`) so that sampling decodes them
-    /// to linear before filtering, as the shading math expects.
-    Texture {
-        /// The texels' encoding.
-        color_space: ColorSpace,
-    },
-    /// A sampler: its filter (for magnification and minification; the maps have one
-    /// level) and addressing.
-    Sampler(Sampler),
-}
+pub use crate::ir::declare::BindingSetup;
 
 /// Which faces a pass culls (its front faces are counter-clockwise on screen, WebGPU's
 /// default).

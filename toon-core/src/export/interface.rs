@@ -1,20 +1,16 @@
 //! The interface manifest (`interface.json`): what a host must bind to draw each pass,
-//! on every target, reflected from the naga module and from what the back ends wrote.
+//! on every target (`reflect` builds it from the IR, the program's declarations and
+//! what the back ends wrote).
 //! `docs/interface.md` documents every field; the types here are its schema, and they
 //! deserialize too, so a Rust host can read the file back typed.
 
 use std::collections::BTreeMap;
 
-use naga::{
-    AddressSpace, GlobalVariable, Handle, ImageClass, ImageDimension, Interpolation,
-    ResourceBinding, Sampling, ScalarKind, Type, TypeInner, VectorSize,
-};
 use serde::{Deserialize, Serialize};
 
 use super::glsl::{GlslFlavor, GlslOptions};
-use super::host::{address_name, color_space_name, filter_name, PipelineState};
-use super::io::{stage_io, IoSlot};
-use super::{CheckedPass, ExportError, PassOutputs, GENERATOR};
+use super::host::PipelineState;
+use super::GENERATOR;
 
 /// The version of the manifest's layout; it changes when a field changes meaning or
 /// goes away (new fields may appear without a change).
@@ -122,6 +118,10 @@ pub struct VertexAttribute {
     /// The WGSL type.
     #[serde(rename = "type")]
     pub ty: String,
+    /// What it means (`POSITION`, `NORMAL`, `TEXCOORD_0`, a custom `_NAME`, ...;
+    /// `docs/interface.md`, "Semantics"), if its source declares it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub semantic: Option<String>,
 }
 
 /// One varying (a location-bound vertex output).
@@ -222,6 +222,19 @@ pub struct UniformMember {
     /// host that writes its own bytes keeps each component in it as `to_bytes` does.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub range: Option<MemberContract>,
+    /// What the host fills it with (`MODEL`, `LIGHT_DIRECTION`, ...; `docs/interface.md`,
+    /// "Semantics"); absent for a material parameter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub semantic: Option<String>,
+    /// For a parameter that is a colour (`#[color]`): the space its components are in,
+    /// `linear` or `srgb`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub color_space: Option<String>,
+    /// The member's components in the block type's `Default` (column by column for a
+    /// matrix), if the type has one and they are finite: what a host starts a material
+    /// from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub default: Option<Vec<serde_json::Number>>,
 }
 
 /// What a host must do to a uniform member's components before uploading them
@@ -403,536 +416,6 @@ pub struct EntryPoints {
     pub hlsl: StagePair,
 }
 
-/// What kind of thing a host binds for a resource.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum ResourceKind {
-    UniformBuffer,
-    Texture,
-    Sampler,
-}
-
-/// One resource the pass uses, with the slot every target gives it.
-#[derive(Debug, Clone)]
-pub(crate) struct Resource {
-    pub handle: Handle<GlobalVariable>,
-    pub name: String,
-    pub binding: ResourceBinding,
-    pub kind: ResourceKind,
-    pub vertex: bool,
-    pub fragment: bool,
-    /// The index among the pass's resources of the same kind: the MSL slot, and for
-    /// textures the GL texture unit.
-    pub msl_slot: u32,
-    /// The WGSL group.
-    pub hlsl_space: u32,
-    /// The index among the group's resources of the same kind.
-    pub hlsl_register: u32,
-}
-
-/// The resources a pass uses, in `(group, binding)` order.
-pub(crate) struct Resources {
-    pub list: Vec<Resource>,
-}
-
-impl Resources {
-    /// Collects every bound global that at least one of the two entry points uses (an
-    /// unused one needs nothing from the host, and back ends leave it out), and assigns
-    /// slots: per kind, in `(group, binding)` order, counting from 0 over the pass for
-    /// MSL and GL texture units, and within the group for HLSL.
-    pub fn collect(pass: &CheckedPass<'_>) -> Result<Self, ExportError> {
-        let module = pass.module();
-        let vertex_info = pass.info.get_entry_point(pass.vertex);
-        let fragment_info = pass.info.get_entry_point(pass.fragment);
-        let mut list = Vec::new();
-        for (handle, var) in module.global_variables.iter() {
-            let Some(binding) = var.binding else { continue };
-            let vertex = !vertex_info[handle].is_empty();
-            let fragment = !fragment_info[handle].is_empty();
-            if !vertex && !fragment {
-                continue;
-            }
-            let name = global_name(module, handle);
-            let kind = match (var.space, &module.types[var.ty].inner) {
-                (AddressSpace::Uniform, _) => ResourceKind::UniformBuffer,
-                (
-                    AddressSpace::Handle,
-                    TypeInner::Image {
-                        class: ImageClass::Sampled { .. } | ImageClass::Depth { .. },
-                        ..
-                    },
-                ) => ResourceKind::Texture,
-                (AddressSpace::Handle, TypeInner::Sampler { .. }) => ResourceKind::Sampler,
-                (space, _) => {
-                    return Err(ExportError::Interface {
-                        pass: pass.name().to_owned(),
-                        message: format!(
-                            "`{name}` (address space {space:?}) is not a uniform buffer, sampled \
-                             texture or sampler, the only resources every target can bind"
-                        ),
-                    })
-                }
-            };
-            list.push(Resource {
-                handle,
-                name,
-                binding,
-                kind,
-                vertex,
-                fragment,
-                msl_slot: 0,
-                hlsl_space: binding.group,
-                hlsl_register: 0,
-            });
-        }
-        list.sort_by_key(|r| (r.binding.group, r.binding.binding));
-        // naga only rejects a shared binding within one entry point; across the two
-        // stages it would give the host two resources for one slot.
-        if let Some(pair) = list.windows(2).find(|w| w[0].binding == w[1].binding) {
-            return Err(ExportError::Interface {
-                pass: pass.name().to_owned(),
-                message: format!(
-                    "`{}` and `{}` are both bound at @group({}) @binding({}); declare one \
-                     global and use it from both stages",
-                    pair[0].name, pair[1].name, pair[0].binding.group, pair[0].binding.binding
-                ),
-            });
-        }
-        let mut per_pass: BTreeMap<u8, u32> = BTreeMap::new();
-        let mut per_group: BTreeMap<(u8, u32), u32> = BTreeMap::new();
-        for resource in &mut list {
-            let kind = resource.kind as u8;
-            let next = per_pass.entry(kind).or_default();
-            resource.msl_slot = *next;
-            *next += 1;
-            let next = per_group.entry((kind, resource.binding.group)).or_default();
-            resource.hlsl_register = *next;
-            *next += 1;
-        }
-        Ok(Resources { list })
-    }
-
-    fn of_kind(&self, kind: ResourceKind) -> impl Iterator<Item = &Resource> {
-        self.list.iter().filter(move |r| r.kind == kind)
-    }
-}
-
-fn global_name(module: &naga::Module, handle: Handle<GlobalVariable>) -> String {
-    module.global_variables[handle]
-        .name
-        .clone()
-        .unwrap_or_else(|| format!("global{}", handle.index()))
-}
-
-/// Builds the manifest entry of one pass from its IR and what the back ends wrote.
-pub(crate) fn reflect(
-    pass: &CheckedPass<'_>,
-    outputs: &PassOutputs,
-) -> Result<PassInterface, ExportError> {
-    let module = pass.module();
-    let error = |message: String| ExportError::Interface {
-        pass: pass.name().to_owned(),
-        message,
-    };
-    let vertex_ep = &module.entry_points[pass.vertex];
-    let fragment_ep = &module.entry_points[pass.fragment];
-    let glsl_name = |names: &[(u32, String)], location: u32, what: &str| {
-        names
-            .iter()
-            .find(|(l, _)| *l == location)
-            .map(|(_, n)| n.clone())
-            .ok_or_else(|| {
-                error(format!(
-                    "the GLSL {what} at location {location} is not declared"
-                ))
-            })
-    };
-
-    let mut vertex_attributes = Vec::new();
-    for slot in stage_io(module, vertex_ep, false) {
-        let format = vertex_format(&module.types[slot.ty].inner).ok_or_else(|| {
-            error(format!(
-                "vertex attribute at location {} has type {}, which no vertex format holds",
-                slot.location,
-                type_name(module, slot.ty)
-            ))
-        })?;
-        vertex_attributes.push(VertexAttribute {
-            name: io_name(&slot),
-            glsl_name: glsl_name(&outputs.glsl_vertex.inputs, slot.location, "vertex input")?,
-            location: slot.location,
-            format: format.to_owned(),
-            ty: type_name(module, slot.ty),
-        });
-    }
-
-    let vertex_outputs = stage_io(module, vertex_ep, true);
-    let mut varyings = Vec::new();
-    for slot in &vertex_outputs {
-        let name = glsl_name(&outputs.glsl_vertex.outputs, slot.location, "vertex output")?;
-        if let Some((_, fragment_name)) = outputs
-            .glsl_fragment
-            .inputs
-            .iter()
-            .find(|(l, _)| *l == slot.location)
-        {
-            if *fragment_name != name {
-                return Err(error(format!(
-                    "the GLSL stages name the varying at location {} differently (`{name}`, \
-                     `{fragment_name}`), so they would not link",
-                    slot.location
-                )));
-            }
-        }
-        varyings.push(Varying {
-            name: io_name(slot),
-            glsl_name: name,
-            location: slot.location,
-            ty: type_name(module, slot.ty),
-            interpolation: interpolation_name(slot.interpolation),
-            sampling: sampling_name(slot.sampling),
-        });
-    }
-    for input in stage_io(module, fragment_ep, false) {
-        let matching = vertex_outputs.iter().find(|o| o.location == input.location);
-        match matching {
-            None => {
-                return Err(error(format!(
-                    "the fragment stage reads location {} (`{}`), which the vertex stage does not write",
-                    input.location,
-                    io_name(&input)
-                )))
-            }
-            Some(out) if module.types[out.ty].inner != module.types[input.ty].inner => {
-                return Err(error(format!(
-                    "location {} is {} in the vertex stage but {} in the fragment stage",
-                    input.location,
-                    type_name(module, out.ty),
-                    type_name(module, input.ty)
-                )))
-            }
-            Some(out)
-                if interpolation_name(out.interpolation) != interpolation_name(input.interpolation)
-                    || sampling_name(out.sampling) != sampling_name(input.sampling) =>
-            {
-                return Err(error(format!(
-                    "location {} is interpolated differently in the two stages",
-                    input.location
-                )))
-            }
-            Some(_) => {}
-        }
-    }
-
-    let mut fragment_outputs = Vec::new();
-    for slot in stage_io(module, fragment_ep, true) {
-        fragment_outputs.push(FragmentOutput {
-            name: slot
-                .name
-                .clone()
-                .unwrap_or_else(|| format!("location{}", slot.location)),
-            glsl_name: glsl_name(
-                &outputs.glsl_fragment.outputs,
-                slot.location,
-                "fragment output",
-            )?,
-            location: slot.location,
-            ty: type_name(module, slot.ty),
-        });
-    }
-
-    let resources = &outputs.resources;
-    let stages = |r: &Resource| {
-        let mut stages = Vec::new();
-        if r.vertex {
-            stages.push("vertex".to_owned());
-        }
-        if r.fragment {
-            stages.push("fragment".to_owned());
-        }
-        stages
-    };
-    let hlsl = |r: &Resource| HlslRegister {
-        register: r.hlsl_register,
-        space: r.hlsl_space,
-    };
-    let stage_names = |find: &dyn Fn(&super::glsl::GlslStage) -> Option<String>| StageNames {
-        vertex: find(&outputs.glsl_vertex),
-        fragment: find(&outputs.glsl_fragment),
-    };
-
-    let mut uniform_blocks = Vec::new();
-    for r in resources.of_kind(ResourceKind::UniformBuffer) {
-        let var = &module.global_variables[r.handle];
-        let ty = &module.types[var.ty];
-        let members = match ty.inner {
-            TypeInner::Struct { ref members, .. } => members
-                .iter()
-                .enumerate()
-                .map(|(i, m)| {
-                    let name = m.name.clone().unwrap_or_else(|| format!("member{i}"));
-                    let range = ty.name.as_ref().and_then(|block| {
-                        pass.pass
-                            .host
-                            .member_ranges
-                            .get(&(block.clone(), name.clone()))
-                    });
-                    UniformMember {
-                        range: range.map(|r| MemberContract {
-                            min: r.lo,
-                            max: r.hi,
-                            nan: r.if_nan,
-                            wrap: r.wrap,
-                        }),
-                        name,
-                        offset: m.offset,
-                        size: module.types[m.ty].inner.size(module.to_ctx()),
-                        ty: type_name(module, m.ty),
-                    }
-                })
-                .collect(),
-            _ => vec![UniformMember {
-                name: r.name.clone(),
-                offset: 0,
-                size: ty.inner.size(module.to_ctx()),
-                ty: type_name(module, var.ty),
-                range: None,
-            }],
-        };
-        uniform_blocks.push(UniformBlock {
-            name: r.name.clone(),
-            type_name: type_name(module, var.ty),
-            glsl_name: stage_names(&|s| {
-                s.blocks
-                    .iter()
-                    .find(|(h, _)| *h == r.handle)
-                    .map(|(_, n)| n.clone())
-            }),
-            group: r.binding.group,
-            binding: r.binding.binding,
-            size: ty.inner.size(module.to_ctx()),
-            stages: stages(r),
-            msl_slot: r.msl_slot,
-            hlsl: hlsl(r),
-            members,
-        });
-    }
-
-    let mut textures = Vec::new();
-    for r in resources.of_kind(ResourceKind::Texture) {
-        let mut samplers: Vec<Handle<GlobalVariable>> =
-            [&outputs.glsl_vertex, &outputs.glsl_fragment]
-                .iter()
-                .flat_map(|s| s.textures.iter())
-                .filter(|(t, _, _)| *t == r.handle)
-                .filter_map(|(_, s, _)| *s)
-                .collect();
-        samplers.dedup();
-        if samplers.len() > 1 {
-            return Err(error(format!(
-                "`{}` is sampled with a different sampler in each stage; GLSL ES combines a \
-                 texture with one sampler",
-                r.name
-            )));
-        }
-        let TypeInner::Image {
-            dim,
-            arrayed,
-            class,
-            ..
-        } = module.types[module.global_variables[r.handle].ty].inner
-        else {
-            unreachable!("textures are images")
-        };
-        let (sample_type, multisampled) = match class {
-            ImageClass::Sampled { kind, multi } => (
-                match kind {
-                    ScalarKind::Sint => "sint",
-                    ScalarKind::Uint => "uint",
-                    _ => "float",
-                },
-                multi,
-            ),
-            ImageClass::Depth { multi } => ("depth", multi),
-            _ => unreachable!("only sampled and depth images are collected"),
-        };
-        textures.push(Texture {
-            name: r.name.clone(),
-            glsl_name: stage_names(&|s| {
-                s.textures
-                    .iter()
-                    .find(|(h, _, _)| *h == r.handle)
-                    .map(|(_, _, n)| n.clone())
-            }),
-            group: r.binding.group,
-            binding: r.binding.binding,
-            unit: r.msl_slot,
-            sampler: samplers.first().map(|&s| global_name(module, s)),
-            dimension: dimension_name(dim, arrayed).to_owned(),
-            sample_type: sample_type.to_owned(),
-            multisampled,
-            color_space: pass
-                .pass
-                .host
-                .color_space(r.binding.group, r.binding.binding)
-                .map(|c| color_space_name(c).to_owned()),
-            stages: stages(r),
-            msl_slot: r.msl_slot,
-            hlsl: hlsl(r),
-        });
-    }
-
-    let samplers = resources
-        .of_kind(ResourceKind::Sampler)
-        .map(|r| Sampler {
-            name: r.name.clone(),
-            group: r.binding.group,
-            binding: r.binding.binding,
-            comparison: matches!(
-                module.types[module.global_variables[r.handle].ty].inner,
-                TypeInner::Sampler { comparison: true }
-            ),
-            state: pass
-                .pass
-                .host
-                .sampler(r.binding.group, r.binding.binding)
-                .map(|s| SamplerState {
-                    filter: filter_name(s.filter).to_owned(),
-                    address_u: address_name(s.address_u).to_owned(),
-                    address_v: address_name(s.address_v).to_owned(),
-                }),
-            stages: stages(r),
-            msl_slot: r.msl_slot,
-            hlsl: hlsl(r),
-        })
-        .collect();
-
-    let pair = |vertex: &str, fragment: &str| StagePair {
-        vertex: vertex.to_owned(),
-        fragment: fragment.to_owned(),
-    };
-    let entry_points = EntryPoints {
-        wgsl: pair(&vertex_ep.name, &fragment_ep.name),
-        glsl: pair("main", "main"),
-        spirv: pair(&vertex_ep.name, &fragment_ep.name),
-        msl: pair(&outputs.msl.vertex_name, &outputs.msl.fragment_name),
-        hlsl: pair(&outputs.hlsl.vertex_name, &outputs.hlsl.fragment_name),
-    };
-
-    Ok(PassInterface {
-        variant: pass.pass.variant.clone(),
-        source_functions: pass.pass.source_functions.clone(),
-        vertex_attributes,
-        varyings,
-        fragment_outputs,
-        uniform_blocks,
-        textures,
-        samplers,
-        entry_points,
-        pipeline: pass.pass.host.pipeline.clone(),
-    })
-}
-
-fn io_name(slot: &IoSlot) -> String {
-    slot.name
-        .clone()
-        .unwrap_or_else(|| format!("location{}", slot.location))
-}
-
-/// WGSL's defaults where the IR leaves interpolation or sampling unset.
-fn interpolation_name(interpolation: Option<Interpolation>) -> String {
-    match interpolation {
-        None | Some(Interpolation::Perspective) => "perspective",
-        Some(Interpolation::Linear) => "linear",
-        Some(Interpolation::Flat) => "flat",
-        Some(Interpolation::PerVertex) => "per-vertex",
-    }
-    .to_owned()
-}
-
-fn sampling_name(sampling: Option<Sampling>) -> String {
-    match sampling {
-        None | Some(Sampling::Center) => "center",
-        Some(Sampling::Centroid) => "centroid",
-        Some(Sampling::Sample) => "sample",
-        Some(Sampling::First) => "first",
-        Some(Sampling::Either) => "either",
-    }
-    .to_owned()
-}
-
-fn dimension_name(dim: ImageDimension, arrayed: bool) -> &'static str {
-    match (dim, arrayed) {
-        (ImageDimension::D1, _) => "1d",
-        (ImageDimension::D2, false) => "2d",
-        (ImageDimension::D2, true) => "2d-array",
-        (ImageDimension::D3, _) => "3d",
-        (ImageDimension::Cube, false) => "cube",
-        (ImageDimension::Cube, true) => "cube-array",
-    }
-}
-
-/// The wgpu `VertexFormat` that feeds an attribute of this type without conversion.
-fn vertex_format(inner: &TypeInner) -> Option<&'static str> {
-    let (scalar, size) = match *inner {
-        TypeInner::Scalar(scalar) => (scalar, None),
-        TypeInner::Vector { size, scalar } => (scalar, Some(size)),
-        _ => return None,
-    };
-    let format = match (scalar.kind, scalar.width, size) {
-        (ScalarKind::Float, 4, None) => "float32",
-        (ScalarKind::Float, 4, Some(VectorSize::Bi)) => "float32x2",
-        (ScalarKind::Float, 4, Some(VectorSize::Tri)) => "float32x3",
-        (ScalarKind::Float, 4, Some(VectorSize::Quad)) => "float32x4",
-        (ScalarKind::Float, 2, None) => "float16",
-        (ScalarKind::Float, 2, Some(VectorSize::Bi)) => "float16x2",
-        (ScalarKind::Float, 2, Some(VectorSize::Quad)) => "float16x4",
-        (ScalarKind::Sint, 4, None) => "sint32",
-        (ScalarKind::Sint, 4, Some(VectorSize::Bi)) => "sint32x2",
-        (ScalarKind::Sint, 4, Some(VectorSize::Tri)) => "sint32x3",
-        (ScalarKind::Sint, 4, Some(VectorSize::Quad)) => "sint32x4",
-        (ScalarKind::Uint, 4, None) => "uint32",
-        (ScalarKind::Uint, 4, Some(VectorSize::Bi)) => "uint32x2",
-        (ScalarKind::Uint, 4, Some(VectorSize::Tri)) => "uint32x3",
-        (ScalarKind::Uint, 4, Some(VectorSize::Quad)) => "uint32x4",
-        _ => return None,
-    };
-    Some(format)
-}
-
-/// A type spelled as in WGSL (`vec3<f32>`, `mat4x4<f32>`, a struct's name).
-pub(crate) fn type_name(module: &naga::Module, ty: Handle<Type>) -> String {
-    let scalar = |s: naga::Scalar| match (s.kind, s.width) {
-        (ScalarKind::Float, 2) => "f16".to_owned(),
-        (ScalarKind::Float, 4) => "f32".to_owned(),
-        (ScalarKind::Float, 8) => "f64".to_owned(),
-        (ScalarKind::Sint, 4) => "i32".to_owned(),
-        (ScalarKind::Uint, 4) => "u32".to_owned(),
-        (ScalarKind::Sint, 8) => "i64".to_owned(),
-        (ScalarKind::Uint, 8) => "u64".to_owned(),
-        (ScalarKind::Bool, _) => "bool".to_owned(),
-        (kind, width) => format!("{kind:?}{}", u32::from(width) * 8).to_lowercase(),
-    };
-    let size = |s: VectorSize| s as u32;
-    let t = &module.types[ty];
-    match t.inner {
-        TypeInner::Scalar(s) => scalar(s),
-        TypeInner::Vector { size: n, scalar: s } => format!("vec{}<{}>", size(n), scalar(s)),
-        TypeInner::Matrix {
-            columns,
-            rows,
-            scalar: s,
-        } => format!("mat{}x{}<{}>", size(columns), size(rows), scalar(s)),
-        TypeInner::Array { base, size: n, .. } => match n {
-            naga::ArraySize::Constant(n) => format!("array<{}, {n}>", type_name(module, base)),
-            _ => format!("array<{}>", type_name(module, base)),
-        },
-        _ => t
-            .name
-            .clone()
-            .unwrap_or_else(|| format!("type{}", ty.index())),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -951,6 +434,9 @@ mod tests {
             size,
             ty: ty.into(),
             range: Some(contract),
+            semantic: None,
+            color_space: None,
+            default: None,
         };
         let block = UniformBlock {
             name: "b".into(),

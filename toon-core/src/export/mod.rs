@@ -26,6 +26,8 @@ pub mod host;
 pub mod interface;
 mod io;
 mod msl;
+mod reflect;
+mod resources;
 mod spirv;
 mod wgsl;
 
@@ -315,7 +317,7 @@ pub fn emit_with(
         let outputs = write_all(&checked, options)?;
         manifest
             .passes
-            .insert(pass.name.clone(), interface::reflect(&checked, &outputs)?);
+            .insert(pass.name.clone(), reflect::reflect(&checked, &outputs)?);
         for target in Target::all() {
             if targets.contains(&target) {
                 outputs.push_files(&pass.name, target, &mut files);
@@ -405,7 +407,7 @@ fn check(pass: &PassModule) -> Result<CheckedPass<'_>, ExportError> {
 
 /// Everything the back ends wrote for one pass.
 pub(crate) struct PassOutputs {
-    pub resources: interface::Resources,
+    pub resources: resources::Resources,
     pub wgsl: String,
     pub glsl_vertex: glsl::GlslStage,
     pub glsl_fragment: glsl::GlslStage,
@@ -440,7 +442,7 @@ impl PassOutputs {
 }
 
 fn write_all(pass: &CheckedPass<'_>, options: &EmitOptions) -> Result<PassOutputs, ExportError> {
-    let resources = interface::Resources::collect(pass)?;
+    let resources = resources::Resources::collect(pass)?;
     Ok(PassOutputs {
         msl: msl::write(pass, &resources)?,
         hlsl: hlsl::write(pass, &resources)?,

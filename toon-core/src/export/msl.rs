@@ -2,14 +2,14 @@
 //!
 //! Metal has no bind groups: each stage has one table of buffer slots, one of texture
 //! slots and one of sampler slots. Every uniform block, texture and sampler gets the
-//! slot [`Resources::collect`](super::interface::Resources::collect) assigns (its index
+//! slot [`Resources::collect`](super::resources::Resources::collect) assigns (its index
 //! among the pass's resources of the same kind, in `(group, binding)` order), the same
 //! in both stages, so a host binds one table with `set{Vertex,Fragment}Buffer` etc.
 //! The map is complete, so naga's `fake_missing_bindings` is off and never guesses.
 
 use naga::back::msl;
 
-use super::interface::{ResourceKind, Resources};
+use super::resources::{ResourceKind, Resources};
 use super::{header, CheckedPass, ExportError};
 
 /// The MSL file and the entry point names naga wrote (its namer may rename an entry

@@ -436,6 +436,31 @@ impl<'m> FnBuilder<'m> {
         Val::Place(self.append(Expression::GlobalVariable(global), loc))
     }
 
+    /// Records the host set-up of the texture or sampler at `(group, binding)` that the
+    /// parameter's attribute declares ([`ModuleBuilder::declare_binding`]).
+    pub fn declare_binding(
+        &mut self,
+        group: u32,
+        binding: u32,
+        setup: super::declare::BindingSetup,
+        loc: Loc,
+    ) {
+        let function = self.func.name.clone().unwrap_or_default();
+        self.mb
+            .declare_binding(group, binding, setup, &function, loc);
+    }
+
+    /// Records the meaning of this entry point's location-bound parameter `argument`.
+    pub fn declare_input(&mut self, argument: &str, semantic: super::declare::Semantic) {
+        let function = self.func.name.clone().unwrap_or_default();
+        self.mb.declare_input(&function, argument, semantic);
+    }
+
+    /// Records the default bytes of the uniform block bound at `(group, binding)`.
+    pub fn declare_uniform_default(&mut self, group: u32, binding: u32, bytes: Option<Vec<u8>>) {
+        self.mb.declare_uniform_default(group, binding, bytes);
+    }
+
     /// A texture or sampler handle at (`group`, `binding`).
     pub fn handle(&mut self, name: &str, ty: TypeFn, group: u32, binding: u32, loc: Loc) -> Val {
         let ty = ty(self.mb);

@@ -6,6 +6,7 @@
 //! each location becomes a naga span, so validation errors name Rust lines.
 
 mod calls;
+pub mod declare;
 pub mod demote_f16;
 mod error;
 pub mod facts;
@@ -47,6 +48,9 @@ pub struct ModuleBuilder {
     globals: HashMap<(u32, u32), Handle<naga::GlobalVariable>>,
     locations: Vec<Loc>,
     pub(crate) errors: Vec<IrError>,
+    /// What the Rust source declared besides the IR (semantics, ranges, colour spaces,
+    /// sampler state, defaults).
+    pub(crate) declarations: declare::Declarations,
 }
 
 impl Default for ModuleBuilder {
@@ -68,6 +72,63 @@ impl ModuleBuilder {
             globals: HashMap::new(),
             locations: Vec::new(),
             errors: Vec::new(),
+            declarations: declare::Declarations::default(),
+        }
+    }
+
+    /// What the Rust source of the functions built so far declared besides their IR:
+    /// what the manifest, the renderers and the engines read.
+    pub fn declarations(&self) -> &declare::Declarations {
+        &self.declarations
+    }
+
+    /// Records how the host sets up the texture or sampler at `(group, binding)`, as its
+    /// parameter's attribute declares it. Two entry points of one module that declare
+    /// the same binding differently are an error at the second.
+    pub fn declare_binding(
+        &mut self,
+        group: u32,
+        binding: u32,
+        setup: declare::BindingSetup,
+        function: &str,
+        loc: Loc,
+    ) {
+        match self.declarations.bindings.get(&(group, binding)) {
+            Some(known) if *known != setup => self.errors.push(IrError::Lowering {
+                function: function.to_owned(),
+                loc,
+                message: format!(
+                    "@group({group}) @binding({binding}) is declared as {setup:?} here but as \
+                     {known:?} by another entry point of the pass; declare it the same way \
+                     in both"
+                ),
+            }),
+            Some(_) => {}
+            None => {
+                self.declarations.bindings.insert((group, binding), setup);
+            }
+        }
+    }
+
+    /// Records the meaning of the location-bound parameter `argument` of `entry`.
+    pub fn declare_input(&mut self, entry: &str, argument: &str, semantic: declare::Semantic) {
+        self.declarations
+            .inputs
+            .insert((entry.to_owned(), argument.to_owned()), semantic);
+    }
+
+    /// Records the default bytes of the uniform block type bound at `(group, binding)`
+    /// (`None` where the type has no `Default`).
+    pub fn declare_uniform_default(&mut self, group: u32, binding: u32, bytes: Option<Vec<u8>>) {
+        let Some(bytes) = bytes else { return };
+        let Some(&global) = self.globals.get(&(group, binding)) else {
+            return;
+        };
+        let ty = self.module.global_variables[global].ty;
+        if let Some(name) = self.module.types[ty].name.clone() {
+            if let Some(decl) = self.declarations.structs.get_mut(&name) {
+                decl.default_bytes.get_or_insert(bytes);
+            }
         }
     }
 
@@ -292,11 +353,16 @@ impl ModuleBuilder {
     /// The finished module, after naga's validator accepted it. Errors name the Rust
     /// lines of the constructs involved.
     pub fn finish(self) -> Result<naga::Module, IrError> {
+        self.finish_declared().map(|(module, _)| module)
+    }
+
+    /// [`Self::finish`], with what the source declared besides the IR.
+    pub fn finish_declared(self) -> Result<(naga::Module, declare::Declarations), IrError> {
         if let Some(error) = self.errors.first() {
             return Err(error.clone());
         }
         self.validate()?;
-        Ok(self.module)
+        Ok((self.module, self.declarations))
     }
 
     /// Runs naga's validator over the module as built so far.

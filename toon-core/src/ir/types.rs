@@ -203,6 +203,10 @@ pub struct MemberInfo {
     pub binding: Option<naga::Binding>,
     /// The range a uniform member's host keeps it in (`#[range]`), if it declares one.
     pub range: Option<MemberRange>,
+    /// What the member means (`#[semantic(NAME)]`), if it declares it.
+    pub semantic: Option<super::declare::Semantic>,
+    /// The colour space of a uniform member that is a colour (`#[color]`).
+    pub color: Option<super::declare::ColorSpace>,
 }
 
 /// A uniform member's contract, declared with `#[range(LO, HI)]` or
@@ -313,6 +317,21 @@ pub fn struct_type(
             span,
         },
     );
+    mb.declarations
+        .structs
+        .entry(name.to_owned())
+        .or_insert_with(|| super::declare::StructDecl {
+            members: members
+                .iter()
+                .map(|m| super::declare::MemberDecl {
+                    name: m.name.to_owned(),
+                    semantic: m.semantic,
+                    range: m.range,
+                    color: m.color,
+                })
+                .collect(),
+            default_bytes: None,
+        });
     if !io {
         for (i, m) in members.iter().enumerate() {
             if let Some(range) = m.range {

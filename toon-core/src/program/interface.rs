@@ -10,16 +10,20 @@ use std::f32::consts::PI;
 pub struct ToonVertex {
     /// Object-space position.
     #[location(0)]
+    #[semantic(POSITION)]
     pub position: Vec3,
     /// The face normal (object space), identical at the three corners of a face.
     #[location(1)]
+    #[semantic(NORMAL)]
     pub normal: Vec3,
     /// Texture coordinates of the diffuse, emission and threshold maps.
     #[location(2)]
+    #[semantic(TEXCOORD_0)]
     pub uv: Vec2,
     /// The averaged normal (welded by position, angle-weighted), which the outline pass
     /// pushes along.
     #[location(3)]
+    #[semantic(_SMOOTH_NORMAL)]
     pub smooth_normal: Vec3,
 }
 
@@ -46,22 +50,28 @@ pub const MIN_CUTOFF: f32 = 1.0 / 16_384.0;
 #[derive(Uniform, Clone, Copy, Debug, PartialEq)]
 pub struct SceneUniforms {
     /// Object to world.
+    #[semantic(MODEL)]
     #[range(-MAX_FINITE, MAX_FINITE)]
     pub model: Mat4,
     /// World to clip (WebGPU/Vulkan depth range [0, 1]).
+    #[semantic(VIEWPROJECTION)]
     #[range(-MAX_FINITE, MAX_FINITE)]
     pub view_proj: Mat4,
     /// Object-to-world transform of normals (inverse transpose of the model's 3x3).
+    #[semantic(MODELINVERSETRANSPOSE)]
     #[range(-MAX_FINITE, MAX_FINITE)]
     pub normal_matrix: Mat3,
     /// Camera position in world space (for the halftone fade).
+    #[semantic(CAMERA_POSITION)]
     #[range(-MAX_FINITE, MAX_FINITE)]
     pub camera_position: Vec3,
     /// Direction *towards* the directional light, world space.
+    #[semantic(LIGHT_DIRECTION)]
     #[range(-MAX_FINITE, MAX_FINITE)]
     pub light_direction: Vec3,
     /// The render target's size in pixels, width and height, each in [1,
     /// [`MAX_VIEWPORT`]]: round halftone dots and outlines measured in pixels read it.
+    #[semantic(VIEWPORT_SIZE)]
     #[range(1.0, MAX_VIEWPORT)]
     pub viewport: Vec2,
 }
@@ -75,12 +85,14 @@ pub const MAX_VIEWPORT: f32 = 65536.0;
 #[derive(Uniform, Clone, Copy, Debug, PartialEq)]
 pub struct Material {
     /// `_HtColor`: the colour of the halftone dots, linear, in [0, 1].
+    #[color]
     #[range(0.0, 1.0)]
     pub ht_color: Vec3,
     /// `_EmissionIntensity`, in [0, [`MAX_PARAMETER`]].
     #[range(0.0, MAX_PARAMETER)]
     pub emission_intensity: f32,
     /// Outline colour (unlit), in [0, 1].
+    #[color]
     #[range(0.0, 1.0)]
     pub outline_color: Vec4,
     /// `_OutlineScale`: threshold map value → push distance (object units).
@@ -149,25 +161,9 @@ impl Default for Material {
     }
 }
 
-/// The declared range of every member of both blocks, by (block type, member), for
-/// `interface.json`.
-pub fn member_ranges() -> std::collections::BTreeMap<(String, String), crate::ir::MemberRange> {
-    use crate::ir::ShaderStruct;
-    let of = |name: &str, members: &[crate::ir::MemberInfo]| {
-        members
-            .iter()
-            .filter_map(|m| Some(((name.to_owned(), m.name.to_owned()), m.range?)))
-            .collect::<Vec<_>>()
-    };
-    of(SceneUniforms::NAME, SceneUniforms::MEMBERS)
-        .into_iter()
-        .chain(of(Material::NAME, Material::MEMBERS))
-        .collect()
-}
-
 /// Group-0 binding slots, the same in both passes.
 pub mod bindings {
-    use crate::dsl::texture::{ColorSpace, Sampler};
+    use crate::dsl::texture::Sampler;
 
     /// [`super::SceneUniforms`].
     pub const SCENE: u32 = 0;
@@ -191,39 +187,16 @@ pub mod bindings {
     /// The state of [`RAMP_SAMPLER`]: nearest, so the ramp's steps stay hard, and
     /// clamped, so `n·l = 1` does not wrap round to the dark end.
     pub const RAMP_SAMPLER_STATE: Sampler = Sampler::nearest_clamp();
-
-    /// The encoding each map binding expects: colour maps are sRGB, data maps linear.
-    pub const MAP_COLOR_SPACES: [(u32, ColorSpace); 4] = [
-        (DIFFUSE_MAP, ColorSpace::Srgb),
-        (LIGHT_RAMP, ColorSpace::Linear),
-        (EMISSION_MAP, ColorSpace::Srgb),
-        (OUTLINE_THICKNESS_MAP, ColorSpace::Linear),
-    ];
 }
 
-/// The host set-up shared by both passes' bindings (group 0): each map's encoding and
-/// each sampler's state, for `interface.json`.
+/// The host set-up of every binding of the full program (group 0): each map's encoding
+/// and each sampler's state, as the entry points' attributes declare them.
 pub fn binding_setup() -> std::collections::BTreeMap<(u32, u32), crate::export::BindingSetup> {
-    binding_setup_with(bindings::RAMP_SAMPLER_STATE)
-}
-
-/// [`binding_setup`] with another state for the ramp's sampler (binding 7), as
-/// `program::numerics::RampFilter::Linear` asks.
-pub fn binding_setup_with(
-    ramp_sampler: crate::dsl::texture::Sampler,
-) -> std::collections::BTreeMap<(u32, u32), crate::export::BindingSetup> {
-    use crate::export::BindingSetup;
-    let mut setup: std::collections::BTreeMap<_, _> = bindings::MAP_COLOR_SPACES
-        .iter()
-        .map(|&(binding, color_space)| ((0, binding), BindingSetup::Texture { color_space }))
-        .collect();
-    setup.insert(
-        (0, bindings::LINEAR_SAMPLER),
-        BindingSetup::Sampler(bindings::LINEAR_SAMPLER_STATE),
-    );
-    setup.insert(
-        (0, bindings::RAMP_SAMPLER),
-        BindingSetup::Sampler(ramp_sampler),
-    );
+    let mut setup = std::collections::BTreeMap::new();
+    // Building the full program only fails on a bug in toon, which its tests catch;
+    // the set-up is then whatever the passes that built declared.
+    for pass in super::default_program().into_iter().flatten() {
+        setup.extend(pass.host.bindings);
+    }
     setup
 }

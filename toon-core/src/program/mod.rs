@@ -10,10 +10,11 @@ pub mod stages;
 pub mod toon;
 pub mod variants;
 
-use std::collections::HashMap;
+use naga::ShaderStage;
 
-use crate::export::{Blend, CullFace, HostSetup, PassModule, PipelineState};
-use crate::ir::{prune, IrError, ModuleBuilder};
+use crate::declare::{DeclareError, Entry, Pass, Program};
+use crate::export::{Blend, CullFace, PassModule};
+use crate::ir::{prune, IrError};
 use effects::Effects;
 use numerics::Numerics;
 
@@ -33,6 +34,9 @@ pub enum ProgramError {
         /// What went wrong, with Rust locations.
         source: IrError,
     },
+    /// The declaration itself is wrong (a bug in toon, not in the program).
+    #[error("the program's declaration: {0}")]
+    Declaration(String),
     /// A pass no longer validated once its uniform blocks were cut down to the members
     /// the program reads (a bug in toon, not in the program).
     #[error("pass `{pass}` with its uniform blocks cut down: {message}")]
@@ -44,23 +48,72 @@ pub enum ProgramError {
     },
 }
 
-/// The outline pass module (`outline_vs`, `outline_fs`).
-pub fn outline_module() -> Result<naga::Module, IrError> {
-    build_outline(Effects::ALL).map(|(module, _)| module)
+/// The declaration of the program for `effects` and `numerics`: the outline pass (only
+/// when the outline is on), then the toon pass, each with the state the technique draws
+/// it with. Per object, the outline comes first (front faces culled, depth tested but
+/// not written, so the hull never hides the object's own toon pass), then the toon pass
+/// (back faces culled, depth tested and written), into an `Rgba8Unorm` target that
+/// receives display-encoded colour (`gamma_convert` is the shader's last step). The
+/// fading outline blends its coverage in. Everything else (semantics, ranges, colour
+/// spaces, sampler state) is declared in the entry points' and types' source; only the
+/// ramp's sampler follows the numerics' ramp filter here.
+pub fn declaration(effects: Effects, numerics: Numerics) -> Program {
+    let mut program = Program::new("toon");
+    if effects.contains(Effects::OUTLINE) {
+        let (vertex, fragment) = if effects.contains(Effects::THIN_FADE) {
+            (
+                Entry::new(
+                    outline::outline_fade_vs::PATH,
+                    ShaderStage::Vertex,
+                    move |mb| outline::outline_fade_vs::ir(mb, effects),
+                ),
+                outline::outline_fade_fs::entry(),
+            )
+        } else {
+            (
+                Entry::new(outline::outline_vs::PATH, ShaderStage::Vertex, move |mb| {
+                    outline::outline_vs::ir(mb, effects)
+                }),
+                outline::outline_fs::entry(),
+            )
+        };
+        let blend = if effects.contains(Effects::THIN_FADE) {
+            Blend::Alpha
+        } else {
+            Blend::Replace
+        };
+        program = program.pass(
+            Pass::new(OUTLINE_PASS, vertex, fragment)
+                .order(0)
+                .cull(CullFace::Front)
+                .depth_write(false)
+                .blend(blend),
+        );
+    }
+    program.pass(
+        Pass::new(
+            TOON_PASS,
+            toon::toon_vs::entry(),
+            Entry::new(toon::toon_fs::PATH, ShaderStage::Fragment, move |mb| {
+                toon::toon_fs::ir(mb, effects, numerics)
+            }),
+        )
+        .order(1)
+        .cull(CullFace::Back)
+        .sampler_state(
+            0,
+            interface::bindings::RAMP_SAMPLER,
+            numerics.ramp_sampler_state(),
+        ),
+    )
 }
 
-fn build_outline(
-    effects: Effects,
-) -> Result<(naga::Module, HashMap<String, &'static str>), IrError> {
-    built(|mb| {
-        if effects.contains(Effects::THIN_FADE) {
-            outline::outline_fade_vs::ir(mb, effects);
-            outline::outline_fade_fs::ir(mb);
-        } else {
-            outline::outline_vs::ir(mb, effects);
-            outline::outline_fs::ir(mb);
-        }
-    })
+/// The outline pass module (`outline_vs`, `outline_fs`).
+pub fn outline_module() -> Result<naga::Module, IrError> {
+    pass_module(
+        &declaration(Effects::ALL, Numerics::default()),
+        OUTLINE_PASS,
+    )
 }
 
 /// The toon pass module of the full program (every effect on).
@@ -78,96 +131,32 @@ pub fn toon_module_for(effects: Effects) -> Result<naga::Module, IrError> {
 /// [`toon_module_for`] with other numeric choices than the technique's
 /// (`program::numerics`): the forms `toon accuracy` measures.
 pub fn toon_module_with(effects: Effects, numerics: Numerics) -> Result<naga::Module, IrError> {
-    build_toon(effects, numerics).map(|(module, _)| module)
+    pass_module(&declaration(effects, numerics), TOON_PASS)
 }
 
-fn build_toon(
-    effects: Effects,
-    numerics: Numerics,
-) -> Result<(naga::Module, HashMap<String, &'static str>), IrError> {
-    built(|mb| {
-        toon::toon_vs::ir(mb);
-        toon::toon_fs::ir(mb, effects, numerics);
-    })
-}
-
-/// The module `add` builds, compacted, with the Rust paths of its functions.
-fn built(
-    add: impl FnOnce(&mut ModuleBuilder),
-) -> Result<(naga::Module, HashMap<String, &'static str>), IrError> {
-    let mut mb = ModuleBuilder::new();
-    add(&mut mb);
-    let paths = mb.source_paths();
-    mb.finish().map(|module| (compacted(module), paths))
-}
-
-/// `module` without the functions, globals, types and constants its entry points do not
-/// use (naga's compaction). A binding a variant does not read is thereby not declared,
-/// so hosts need not bind it.
-fn compacted(mut module: naga::Module) -> naga::Module {
-    naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
-    module
-}
-
-/// How the technique draws a pass: per object, the outline (order 0, front faces culled,
-/// depth tested but not written, so the hull never hides the object's own toon pass)
-/// then the toon pass (order 1, back faces culled, depth tested and written), into an
-/// `Rgba8Unorm` target that receives display-encoded colour (`gamma_convert` is the
-/// shader's last step).
-fn pipeline_state(order: u32, cull: CullFace, depth_write: bool, blend: Blend) -> PipelineState {
-    PipelineState {
-        blend,
-        order,
-        cull,
-        depth_compare: Some("less".to_owned()),
-        depth_write,
-        color_format: "rgba8unorm".to_owned(),
-        color_encoding: "display".to_owned(),
-    }
-}
-
-/// The Rust paths of the shader functions a pass is built from, for file headers: its
-/// entry points, then its helper functions grouped by the Rust module that defines them
-/// (`paths`, from [`ModuleBuilder::source_paths`]), each group's names in module order.
-/// Groups closer to the entry points come first: a module lists callees before their
-/// callers, so a group whose last function comes later is called from nearer the top.
-fn sources(
-    entries: &[&str],
-    module: &naga::Module,
-    paths: &HashMap<String, &'static str>,
-) -> Vec<String> {
-    let mut sources: Vec<String> = entries.iter().map(|s| s.to_string()).collect();
-    // (the defining module, its functions' names, the index of its last function)
-    let mut groups: Vec<(&str, Vec<&str>, usize)> = Vec::new();
-    let names = module
-        .functions
+/// The compacted module of the pass `name` of `program`.
+fn pass_module(program: &Program, name: &str) -> Result<naga::Module, IrError> {
+    let found = program
+        .passes()
         .iter()
-        .filter_map(|(_, f)| f.name.as_deref());
-    for (at, name) in names.enumerate() {
-        let Some(home) = paths
-            .get(name)
-            .and_then(|p| p.rsplit_once("::"))
-            .map(|(m, _)| m)
-        else {
-            sources.push(name.to_owned());
-            continue;
-        };
-        match groups.iter_mut().find(|g| g.0 == home) {
-            Some(group) => {
-                group.1.push(name);
-                group.2 = at;
-            }
-            None => groups.push((home, vec![name], at)),
-        }
+        .zip(0..)
+        .find(|(p, _)| p.name() == name);
+    let Some((pass, order)) = found else {
+        return Err(IrError::Lowering {
+            function: name.to_owned(),
+            loc: crate::ir::Loc::new(file!(), line!(), column!()),
+            message: format!("the program declares no `{name}` pass"),
+        });
+    };
+    match pass.build("default", order) {
+        Ok(built) => Ok(built.module),
+        Err(DeclareError::Ir { source, .. }) => Err(source),
+        Err(other) => Err(IrError::Lowering {
+            function: name.to_owned(),
+            loc: crate::ir::Loc::new(file!(), line!(), column!()),
+            message: other.to_string(),
+        }),
     }
-    groups.sort_by_key(|g| std::cmp::Reverse(g.2));
-    for (module_path, names, _) in groups {
-        match names.as_slice() {
-            [one] => sources.push(format!("{module_path}::{one}")),
-            many => sources.push(format!("{module_path}::{{{}}}", many.join(", "))),
-        }
-    }
-    sources
 }
 
 /// The passes of the program for `effects`: the outline pass (only when the outline is
@@ -185,69 +174,21 @@ pub fn program_with(
     numerics: Numerics,
     variant: &str,
 ) -> Result<Vec<PassModule>, ProgramError> {
-    let bindings = interface::binding_setup_with(numerics.ramp_sampler_state());
+    let declared = declaration(effects, numerics);
     let mut passes = Vec::new();
-    if effects.contains(Effects::OUTLINE) {
-        let (outline, outline_paths) =
-            build_outline(effects).map_err(|source| ProgramError::Pass {
-                pass: OUTLINE_PASS,
-                source,
-            })?;
-        passes.push(PassModule {
-            name: OUTLINE_PASS.into(),
-            source_functions: sources(
-                &if effects.contains(Effects::THIN_FADE) {
-                    [
-                        outline::outline_fade_vs::PATH,
-                        outline::outline_fade_fs::PATH,
-                    ]
+    for (pass, order) in declared.passes().iter().zip(0..) {
+        passes.push(pass.build(variant, order).map_err(|e| match e {
+            DeclareError::Ir { source, .. } => ProgramError::Pass {
+                pass: if pass.name() == OUTLINE_PASS {
+                    OUTLINE_PASS
                 } else {
-                    [outline::outline_vs::PATH, outline::outline_fs::PATH]
+                    TOON_PASS
                 },
-                &outline,
-                &outline_paths,
-            ),
-            module: outline,
-            variant: variant.to_owned(),
-            highp_functions: Vec::new(),
-            host: HostSetup {
-                bindings: bindings.clone(),
-                // The fading outline blends its coverage in.
-                pipeline: Some(pipeline_state(
-                    0,
-                    CullFace::Front,
-                    false,
-                    if effects.contains(Effects::THIN_FADE) {
-                        Blend::Alpha
-                    } else {
-                        Blend::Replace
-                    },
-                )),
-                member_ranges: interface::member_ranges(),
+                source,
             },
-        });
+            other => ProgramError::Declaration(other.to_string()),
+        })?);
     }
-    let (toon, toon_paths) =
-        build_toon(effects, numerics).map_err(|source| ProgramError::Pass {
-            pass: TOON_PASS,
-            source,
-        })?;
-    passes.push(PassModule {
-        name: TOON_PASS.into(),
-        source_functions: sources(
-            &[toon::toon_vs::PATH, toon::toon_fs::PATH],
-            &toon,
-            &toon_paths,
-        ),
-        highp_functions: crate::ir::highp_functions(&toon),
-        module: toon,
-        variant: variant.to_owned(),
-        host: HostSetup {
-            bindings,
-            pipeline: Some(pipeline_state(1, CullFace::Back, true, Blend::Replace)),
-            member_ranges: interface::member_ranges(),
-        },
-    });
     // The full program keeps its blocks whole: their layout is the types' own, what
     // `UniformBlock::to_bytes` writes, so a host uploads those bytes as they are, and
     // repacks them for a variant from this program's layout (`ir::prune::Repack`). Its

@@ -20,8 +20,8 @@ pub fn outline_vs(
     vertex: ToonVertex,
     #[uniform(binding = 0)] scene: SceneUniforms,
     #[uniform(binding = 1)] material: Material,
-    #[texture(binding = 5)] outline_thickness_map: &Texture2d,
-    #[sampler(binding = 6)] linear_sampler: &Sampler,
+    #[texture(binding = 5, color_space = linear)] outline_thickness_map: &Texture2d,
+    #[sampler(binding = 6, filter = linear, address = repeat)] linear_sampler: &Sampler,
 ) -> Vec4 {
     let width = threshold_width(
         vertex.uv,
@@ -137,8 +137,8 @@ pub fn outline_fade_vs(
     vertex: ToonVertex,
     #[uniform(binding = 0)] scene: SceneUniforms,
     #[uniform(binding = 1)] material: Material,
-    #[texture(binding = 5)] outline_thickness_map: &Texture2d,
-    #[sampler(binding = 6)] linear_sampler: &Sampler,
+    #[texture(binding = 5, color_space = linear)] outline_thickness_map: &Texture2d,
+    #[sampler(binding = 6, filter = linear, address = repeat)] linear_sampler: &Sampler,
 ) -> OutlineVaryings {
     let width = threshold_width(
         vertex.uv,

@@ -85,11 +85,11 @@ pub fn stage_albedo_fs(
     v: ToonVaryings,
     #[uniform(binding = 0)] scene: SceneUniforms,
     #[uniform(binding = 1)] material: Material,
-    #[texture(binding = 2)] diffuse_map: &Texture2d,
-    #[texture(binding = 3)] light_ramp: &Texture2d,
-    #[texture(binding = 4)] emission_map: &Texture2d,
-    #[sampler(binding = 6)] linear_sampler: &Sampler,
-    #[sampler(binding = 7)] ramp_sampler: &Sampler,
+    #[texture(binding = 2, color_space = srgb)] diffuse_map: &Texture2d,
+    #[texture(binding = 3, color_space = linear)] light_ramp: &Texture2d,
+    #[texture(binding = 4, color_space = srgb)] emission_map: &Texture2d,
+    #[sampler(binding = 6, filter = linear, address = repeat)] linear_sampler: &Sampler,
+    #[sampler(binding = 7, filter = nearest, address = clamp_to_edge)] ramp_sampler: &Sampler,
 ) -> Vec4 {
     let diffuse = sample(diffuse_map, linear_sampler, v.uv).xyz();
     let color = gamma_convert(diffuse);
@@ -104,11 +104,11 @@ pub fn stage_flat_ramp_fs(
     v: ToonVaryings,
     #[uniform(binding = 0)] scene: SceneUniforms,
     #[uniform(binding = 1)] material: Material,
-    #[texture(binding = 2)] diffuse_map: &Texture2d,
-    #[texture(binding = 3)] light_ramp: &Texture2d,
-    #[texture(binding = 4)] emission_map: &Texture2d,
-    #[sampler(binding = 6)] linear_sampler: &Sampler,
-    #[sampler(binding = 7)] ramp_sampler: &Sampler,
+    #[texture(binding = 2, color_space = srgb)] diffuse_map: &Texture2d,
+    #[texture(binding = 3, color_space = linear)] light_ramp: &Texture2d,
+    #[texture(binding = 4, color_space = srgb)] emission_map: &Texture2d,
+    #[sampler(binding = 6, filter = linear, address = repeat)] linear_sampler: &Sampler,
+    #[sampler(binding = 7, filter = nearest, address = clamp_to_edge)] ramp_sampler: &Sampler,
 ) -> Vec4 {
     let ramp = flat_ramp(v.normal, scene.light_direction, light_ramp, ramp_sampler);
     let color = gamma_convert(Vec3::splat(ramp));
@@ -122,11 +122,11 @@ pub fn stage_soft_light_fs(
     v: ToonVaryings,
     #[uniform(binding = 0)] scene: SceneUniforms,
     #[uniform(binding = 1)] material: Material,
-    #[texture(binding = 2)] diffuse_map: &Texture2d,
-    #[texture(binding = 3)] light_ramp: &Texture2d,
-    #[texture(binding = 4)] emission_map: &Texture2d,
-    #[sampler(binding = 6)] linear_sampler: &Sampler,
-    #[sampler(binding = 7)] ramp_sampler: &Sampler,
+    #[texture(binding = 2, color_space = srgb)] diffuse_map: &Texture2d,
+    #[texture(binding = 3, color_space = linear)] light_ramp: &Texture2d,
+    #[texture(binding = 4, color_space = srgb)] emission_map: &Texture2d,
+    #[sampler(binding = 6, filter = linear, address = repeat)] linear_sampler: &Sampler,
+    #[sampler(binding = 7, filter = nearest, address = clamp_to_edge)] ramp_sampler: &Sampler,
 ) -> Vec4 {
     let diffuse = sample(diffuse_map, linear_sampler, v.uv).xyz();
     let lbtn = flat_ramp(v.normal, scene.light_direction, light_ramp, ramp_sampler) * 0.5;
@@ -141,11 +141,11 @@ pub fn stage_halftone_fs(
     v: ToonVaryings,
     #[uniform(binding = 0)] scene: SceneUniforms,
     #[uniform(binding = 1)] material: Material,
-    #[texture(binding = 2)] diffuse_map: &Texture2d,
-    #[texture(binding = 3)] light_ramp: &Texture2d,
-    #[texture(binding = 4)] emission_map: &Texture2d,
-    #[sampler(binding = 6)] linear_sampler: &Sampler,
-    #[sampler(binding = 7)] ramp_sampler: &Sampler,
+    #[texture(binding = 2, color_space = srgb)] diffuse_map: &Texture2d,
+    #[texture(binding = 3, color_space = linear)] light_ramp: &Texture2d,
+    #[texture(binding = 4, color_space = srgb)] emission_map: &Texture2d,
+    #[sampler(binding = 6, filter = linear, address = repeat)] linear_sampler: &Sampler,
+    #[sampler(binding = 7, filter = nearest, address = clamp_to_edge)] ramp_sampler: &Sampler,
 ) -> Vec4 {
     let cam_dist = length(v.world_position - scene.camera_position);
     let ht_alpha_fade = camera_fade(cam_dist, material.min_fade, material.max_fade);
@@ -172,11 +172,11 @@ pub fn stage_outline_fs(
     v: ToonVaryings,
     #[uniform(binding = 0)] scene: SceneUniforms,
     #[uniform(binding = 1)] material: Material,
-    #[texture(binding = 2)] diffuse_map: &Texture2d,
-    #[texture(binding = 3)] light_ramp: &Texture2d,
-    #[texture(binding = 4)] emission_map: &Texture2d,
-    #[sampler(binding = 6)] linear_sampler: &Sampler,
-    #[sampler(binding = 7)] ramp_sampler: &Sampler,
+    #[texture(binding = 2, color_space = srgb)] diffuse_map: &Texture2d,
+    #[texture(binding = 3, color_space = linear)] light_ramp: &Texture2d,
+    #[texture(binding = 4, color_space = srgb)] emission_map: &Texture2d,
+    #[sampler(binding = 6, filter = linear, address = repeat)] linear_sampler: &Sampler,
+    #[sampler(binding = 7, filter = nearest, address = clamp_to_edge)] ramp_sampler: &Sampler,
 ) -> Vec4 {
     Vec4::ONE
 }

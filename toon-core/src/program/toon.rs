@@ -60,11 +60,11 @@ pub fn toon_fs(
     v: ToonVaryings,
     #[uniform(binding = 0)] scene: SceneUniforms,
     #[uniform(binding = 1)] material: Material,
-    #[texture(binding = 2)] diffuse_map: &Texture2d,
-    #[texture(binding = 3)] light_ramp: &Texture2d,
-    #[texture(binding = 4)] emission_map: &Texture2d,
-    #[sampler(binding = 6)] linear_sampler: &Sampler,
-    #[sampler(binding = 7)] ramp_sampler: &Sampler,
+    #[texture(binding = 2, color_space = srgb)] diffuse_map: &Texture2d,
+    #[texture(binding = 3, color_space = linear)] light_ramp: &Texture2d,
+    #[texture(binding = 4, color_space = srgb)] emission_map: &Texture2d,
+    #[sampler(binding = 6, filter = linear, address = repeat)] linear_sampler: &Sampler,
+    #[sampler(binding = 7, filter = nearest, address = clamp_to_edge)] ramp_sampler: &Sampler,
 ) -> Vec4 {
     let diffuse = sample(diffuse_map, linear_sampler, v.uv).xyz();
     let shaded = if effects.contains(Effects::SOFT_LIGHT) {

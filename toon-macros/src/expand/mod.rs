@@ -46,11 +46,33 @@ fn ir_param(p: &Param) -> TokenStream {
         ParamType::Handle(t) | ParamType::Value(t) => ir::ty_fn(t),
     };
     match &p.resource {
-        Some(Resource::Uniform { group, binding }) => {
-            quote! { let #name = __f.uniform(#n, #ty, #group, #binding, #l); }
+        Some(Resource::Uniform {
+            group,
+            binding,
+            ty: block,
+        }) => {
+            // The block type's default, where it has one (`ir::declare::DefaultsProbe`).
+            quote! {
+                let #name = __f.uniform(#n, #ty, #group, #binding, #l);
+                __f.declare_uniform_default(#group, #binding, {
+                    #[allow(unused_imports)]
+                    use ::toon_core::ir::declare::{DefaultBytes as _, NoDefaultBytes as _};
+                    (&&::toon_core::ir::declare::DefaultsProbe::<#block>::new()).default_bytes()
+                });
+            }
         }
-        Some(Resource::Texture { group, binding }) | Some(Resource::Sampler { group, binding }) => {
-            quote! { let #name = __f.handle(#n, #ty, #group, #binding, #l); }
+        Some(Resource::Handle {
+            group,
+            binding,
+            setup,
+        }) => {
+            let declare = setup
+                .as_ref()
+                .map(|setup| quote! { __f.declare_binding(#group, #binding, #setup, #l); });
+            quote! {
+                let #name = __f.handle(#n, #ty, #group, #binding, #l);
+                #declare
+            }
         }
         None => {
             let binding = match p.binding {
@@ -65,7 +87,11 @@ fn ir_param(p: &Param) -> TokenStream {
             } else {
                 quote!(param)
             };
-            quote! { let #name = __f.#method(#n, #ty, #binding, #l); }
+            let semantic = p
+                .semantic
+                .as_ref()
+                .map(|s| quote! { __f.declare_input(#n, #s); });
+            quote! { let #name = __f.#method(#n, #ty, #binding, #l); #semantic }
         }
     }
 }
@@ -200,6 +226,15 @@ pub fn expand(f: Function, bodies: Bodies) -> TokenStream {
                 Stage::Vertex => quote!(::toon_core::naga::ShaderStage::Vertex),
                 Stage::Fragment => quote!(::toon_core::naga::ShaderStage::Fragment),
             };
+            let entry = spec.is_empty().then(|| {
+                quote! {
+                    /// This entry point as a part of a program declaration
+                    /// (`toon_core::declare::Pass`).
+                    pub fn entry() -> ::toon_core::declare::Entry {
+                        ::toon_core::declare::Entry::new(Self::PATH, #stage, |__mb| Self::ir(__mb))
+                    }
+                }
+            });
             let specialized = (!spec.is_empty()).then(|| {
                 quote! {
                     /// A standalone module of this entry point built for the given
@@ -219,6 +254,7 @@ pub fn expand(f: Function, bodies: Bodies) -> TokenStream {
                         __mb.entry_point(#name_str, #stage, #build)
                     }
 
+                    #entry
                     #specialized
                 },
                 quote!(),
