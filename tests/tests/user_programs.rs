@@ -320,3 +320,32 @@ fn the_anime_manifest_holds_every_declaration_of_both_passes() {
     );
     assert!(manifest.passes["glaze"].textures.is_empty());
 }
+
+/// README's "Your own program" is the user crate's `paint.rs` (which
+/// `scripts/check-user-crate` builds and tests against the packaged crates): every line
+/// of the README's block but the last two (the calls) is in the file, in order.
+#[test]
+fn the_readmes_program_is_the_one_the_user_crate_compiles() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let section = &readme[readme.find("### Your own program").expect("the section")..];
+    let start = section.find("```rust\n").expect("a Rust block") + "```rust\n".len();
+    let block = &section[start..start + section[start..].find("```").unwrap()];
+    let file =
+        std::fs::read_to_string(root.join("tests/fixtures/user-crate/src/paint.rs")).unwrap();
+    let mut rest = file.as_str();
+    let lines: Vec<&str> = block.lines().collect();
+    let calls = lines
+        .iter()
+        .position(|l| l.starts_with("// Every target"))
+        .expect("the calls");
+    for line in lines[..calls]
+        .iter()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with("use "))
+    {
+        let at = rest
+            .find(line)
+            .unwrap_or_else(|| panic!("README's line `{line}` is not in paint.rs (in order)"));
+        rest = &rest[at + line.len()..];
+    }
+}

@@ -93,7 +93,11 @@ fn the_derives_accept_exactly_the_closed_list_with_its_types() {
         .filter_map(|m| m.semantic)
         .filter(|s| !matches!(s, Semantic::Custom(_)))
         .collect();
-    assert_eq!(declared, Semantic::ALL, "one field per semantic, in the list's order");
+    assert_eq!(
+        declared,
+        Semantic::ALL,
+        "one field per semantic, in the list's order"
+    );
     for member in AllInputs::MEMBERS.iter().chain(AllUniforms::MEMBERS) {
         let Some(semantic) = member.semantic else {
             continue;
@@ -137,7 +141,10 @@ fn the_module_builder_collects_what_the_source_declares() {
     declared_vs::ir(&mut mb);
     let declarations = mb.declarations();
     assert_eq!(
-        declarations.member("AllInputs", "smooth_normal").unwrap().semantic,
+        declarations
+            .member("AllInputs", "smooth_normal")
+            .unwrap()
+            .semantic,
         Some(Semantic::Custom("_SMOOTH_NORMAL"))
     );
     assert_eq!(
