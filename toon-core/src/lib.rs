@@ -96,6 +96,7 @@ extern crate self as toon_core;
 #[doc(hidden)]
 pub use inventory;
 
+pub mod bind;
 pub mod declare;
 pub mod dsl;
 pub mod export;

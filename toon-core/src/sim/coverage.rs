@@ -11,6 +11,7 @@
 //! are exact integers, and a pixel's depth is the same fused plane evaluation and clamp.
 
 use super::interpolate::Plane;
+use super::raster::DepthTest;
 use super::target::Band;
 
 /// Quads in a run: 64 pixels a row, eight vectors of eight depths, and a run's values
@@ -112,9 +113,16 @@ impl RunLanes {
     }
 
     /// Tests `run` against the triangle's `edges` and depth `plane` and the depths
-    /// stored in `band`, into `self`.
+    /// stored in `band` by `compare`, into `self`.
     #[inline(always)]
-    pub(super) fn test(&mut self, run: &Run, edges: &Edges, plane: &Plane, band: &Band<'_>) {
+    pub(super) fn test(
+        &mut self,
+        run: &Run,
+        edges: &Edges,
+        plane: &Plane,
+        band: &Band<'_>,
+        compare: DepthTest,
+    ) {
         let pixels = 2 * run.quads;
         self.pass = [[0; RUN_PIXELS]; 2];
         for (row, (pass, depth)) in self.pass.iter_mut().zip(&mut self.depth).enumerate() {
@@ -142,10 +150,24 @@ impl RunLanes {
                 break;
             }
             let stored = band.depth_row(run.x0 as u32, y as u32, run.columns);
-            for (((pass, &inside), &z), &stored) in
-                pass.iter_mut().zip(&inside).zip(&*depth).zip(stored)
-            {
-                *pass = inside & u8::from(z < stored);
+            let tested = pass.iter_mut().zip(&inside).zip(&*depth).zip(stored);
+            // One loop per comparison, so that each stays a vector compare.
+            match compare {
+                DepthTest::Less => {
+                    for (((pass, &inside), &z), &stored) in tested {
+                        *pass = inside & u8::from(z < stored);
+                    }
+                }
+                DepthTest::LessEqual => {
+                    for (((pass, &inside), &z), &stored) in tested {
+                        *pass = inside & u8::from(z <= stored);
+                    }
+                }
+                DepthTest::Always => {
+                    for (((pass, &inside), _), _) in tested {
+                        *pass = inside;
+                    }
+                }
             }
         }
     }

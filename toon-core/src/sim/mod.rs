@@ -54,14 +54,15 @@ mod coverage;
 mod cpu_features;
 pub mod emulated;
 pub mod interpolate;
+pub mod program;
 pub mod raster;
 pub mod target;
 pub mod toon;
 
 pub use clip::{ClipVertex, Viewport, WindowVertex};
 pub use raster::{
-    execute, render_into, render_target, BandRaster, Cull, Draw, FragmentStage, QuadInput,
-    RasterState, UniformStage,
+    execute, render_into, render_target, BandRaster, Cull, DepthTest, Draw, FragmentStage,
+    QuadInput, RasterState, UniformStage,
 };
 pub use target::{encode_unorm8, Band, Target};
 pub use toon::{

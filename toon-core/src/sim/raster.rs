@@ -55,11 +55,27 @@ pub enum Cull {
     Back,
 }
 
-/// The fixed-function state of a draw. The depth test (`Less`) is always on.
+/// The depth comparison of a draw: a fragment passes where its depth compares so with
+/// the stored one (WebGPU's `CompareFunction`s that programs use).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum DepthTest {
+    /// Nearer than what is stored (every pass of toon's program).
+    #[default]
+    Less,
+    /// Nearer or at the same depth: a pass drawn over another at its depth.
+    LessEqual,
+    /// Every fragment passes.
+    Always,
+}
+
+/// The fixed-function state of a draw. The depth test is always on; `Always` passes
+/// everything.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub struct RasterState {
     /// Face culling.
     pub cull: Cull,
+    /// The depth comparison.
+    pub depth_test: DepthTest,
     /// Whether passing fragments write their depth.
     pub depth_write: bool,
     /// Whether the colour is blended by its alpha over what the target holds
@@ -164,6 +180,7 @@ pub struct Draw<const N: usize, F> {
     /// all, and 8 bytes a triangle stay in cache where the whole triangle does not.
     rows: Vec<[i32; 2]>,
     width: u32,
+    depth_test: DepthTest,
     depth_write: bool,
     blend: bool,
     fragment: F,
@@ -186,6 +203,7 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
             rows: triangles.iter().map(|t| [t.bbox[1], t.bbox[3]]).collect(),
             triangles,
             width,
+            depth_test: state.depth_test,
             depth_write: state.depth_write,
             blend: state.blend,
             fragment,
@@ -252,7 +270,7 @@ impl<const N: usize, F: FragmentStage<N>> Draw<N, F> {
             };
             let lower_row = qy + 1 < band.y1() as i32;
             for run in Run::along(lo, hi, qy, width, lower_row) {
-                lanes.test(&run, &tri.edges, &tri.interp.z, band);
+                lanes.test(&run, &tri.edges, &tri.interp.z, band, self.depth_test);
                 if let Some(rgba) = uniform {
                     lanes.write_uniform(&run, band, rgba, self.depth_write);
                     continue;
@@ -724,6 +742,7 @@ mod tests {
             Vec4x4::splat(Vec4::ONE)
         };
         let state = RasterState {
+            depth_test: DepthTest::Less,
             cull,
             depth_write: false,
             blend: false,
@@ -933,6 +952,7 @@ mod tests {
             at(15.0, 1.0, 0.5, 1.0, []),
         ];
         let state = RasterState {
+            depth_test: DepthTest::Less,
             cull: Cull::None,
             depth_write: false,
             blend: true,
@@ -961,6 +981,7 @@ mod tests {
         let red = |_: &QuadInput<0>| Vec4x4::splat(Vec4::new(1.0, 0.0, 0.0, 1.0));
         let blue = |_: &QuadInput<0>| Vec4x4::splat(Vec4::new(0.0, 0.0, 1.0, 1.0));
         let state = RasterState {
+            depth_test: DepthTest::Less,
             cull: Cull::None,
             depth_write: true,
             blend: false,
@@ -979,6 +1000,7 @@ mod tests {
         assert_eq!(run(&near, &near).0, [255, 0, 0, 255]);
         // Without depth writes the second draw still tests against the clear value.
         let no_write = RasterState {
+            depth_test: DepthTest::Less,
             cull: Cull::None,
             depth_write: false,
             blend: false,
@@ -1005,6 +1027,7 @@ mod tests {
             c
         };
         let state = RasterState {
+            depth_test: DepthTest::Less,
             cull: Cull::None,
             depth_write: true,
             blend: false,
@@ -1110,6 +1133,7 @@ mod tests {
         let earlier = random_triangles(width, height, 60, 7);
         let indices: Vec<u32> = (0..earlier.len() as u32).collect();
         let state = RasterState {
+            depth_test: DepthTest::Less,
             cull: Cull::None,
             depth_write: true,
             blend: false,
@@ -1140,7 +1164,7 @@ mod tests {
                 for qy in (by0.max(y0) & !1..=by1.min(y1 - 1)).step_by(2) {
                     for run in Run::along(bx0 & !1, bx1, qy, width as i32, qy + 1 < y1) {
                         let x0 = run.x0;
-                        lanes.test(&run, &tri.edges, &tri.interp.z, &band);
+                        lanes.test(&run, &tri.edges, &tri.interp.z, &band, DepthTest::Less);
                         for q in 0..run.quads {
                             let mask = lanes.quad_mask(q);
                             let z = lanes.quad_depth(q);
@@ -1187,6 +1211,7 @@ mod tests {
         let colors = [Vec4::new(0.9, 0.2, 0.1, 1.0), Vec4::new(0.1, 0.5, 0.8, 0.5)];
         for depth_write in [false, true] {
             let state = RasterState {
+                depth_test: DepthTest::Less,
                 cull: Cull::None,
                 depth_write,
                 blend: false,
@@ -1237,6 +1262,7 @@ mod tests {
             c
         };
         let state = RasterState {
+            depth_test: DepthTest::Less,
             cull: Cull::None,
             depth_write: true,
             blend: false,

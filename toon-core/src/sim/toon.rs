@@ -13,7 +13,7 @@ use std::sync::{Mutex, PoisonError};
 
 use super::cpu_features;
 use super::raster::{
-    execute, render_into, BandRaster, Cull, Draw, FragmentStage, QuadInput, RasterState,
+    execute, render_into, BandRaster, Cull, DepthTest, Draw, FragmentStage, QuadInput, RasterState,
     UniformStage,
 };
 use super::target::Target;
@@ -394,6 +394,7 @@ where
         ramp_sampler: options.numerics.ramp_sampler_state(),
     };
     let state = RasterState {
+        depth_test: DepthTest::Less,
         cull: Cull::Back,
         depth_write: true,
         blend: false,
@@ -529,6 +530,7 @@ fn outline_draw<'a>(
     let indices = &object.mesh.indices;
     let fade = object.effects.contains(Effects::THIN_FADE);
     let state = RasterState {
+        depth_test: DepthTest::Less,
         cull: Cull::Front,
         depth_write: false,
         blend: fade,

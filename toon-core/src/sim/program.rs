@@ -1,0 +1,749 @@
+//! Any declared program on the CPU: its passes drawn by the same rasterizer as toon's
+//! (`clip`, `raster`, `interpolate`, `target`), with both stages run by the IR
+//! interpreter at `f32` (`emulate`) and every input bound by semantic from the
+//! program's own manifest. Nothing here names a program's types or members.
+//!
+//! Per object, the passes are drawn in their `pipeline.order`; each pass's vertex
+//! inputs come from the mesh by their `semantic` (`POSITION`, `NORMAL`, `TEXCOORD_0`,
+//! `_SMOOTH_NORMAL`), its uniform blocks from the [`Frame`] and the object's parameters
+//! (`bind::uniform_bytes`), its textures from the object's maps by name, and its
+//! samplers from the manifest's state. What the rasterizer does not reproduce is an
+//! error naming it, never a silently different picture: a varying that is not
+//! interpolated perspective-correctly, more than [`MAX_VARYINGS`] varying components, a
+//! depth comparison other than `less`, `less-equal` or `always`, a colour target other
+//! than display-encoded `rgba8unorm`.
+//!
+//! ```
+//! use toon_core::bind::Frame;
+//! use toon_core::dsl::Vec3;
+//! use toon_core::mesh::generate::sphere;
+//! use toon_core::sim::program::{ProgramObject, ProgramRenderer};
+//!
+//! let passes = toon_core::program::default_program().unwrap();
+//! let renderer = ProgramRenderer::new(&passes).unwrap();
+//! let sphere = sphere(16, 8).unwrap();
+//! let maps = toon_core::scene::Scene::default_scene().objects[0].maps.clone();
+//! let object = ProgramObject::new(&sphere)
+//!     .texture("diffuse_map", &maps.diffuse)
+//!     .texture("light_ramp", &maps.ramp)
+//!     .texture("emission_map", &maps.emission)
+//!     .texture("outline_thickness_map", &maps.thickness);
+//! let frame = Frame::looking_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 40.0, (48, 32));
+//! let image = renderer.render(&frame, [0.0, 0.0, 0.0, 1.0], &[object]).unwrap();
+//! assert_eq!(image.dimensions(), (48, 32));
+//! ```
+
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+
+use glam::{Mat4, Vec4};
+use image::RgbaImage;
+use naga::{Binding, BuiltIn, ShaderStage, TypeInner};
+
+use crate::bind::{uniform_bytes, BindError, Frame, Parameters};
+use crate::dsl::lanes::{F32xN, Vec4x4};
+use crate::dsl::texture::{AddressMode, Filter, Sampler, Texture2d};
+use crate::emulate::{Bindings, EmulateError, Emulator, Precision, Quad, Scratch};
+use crate::export::interface::{Interface, PassInterface};
+use crate::export::PassModule;
+use crate::ir::declare::Semantic;
+use crate::mesh::Mesh;
+
+use super::clip::ClipVertex;
+use super::raster::{
+    render_target, BandRaster, Cull, DepthTest, Draw, FragmentStage, QuadInput, RasterState,
+};
+
+/// The most varying components (floats) a pass may hand its fragment stage here: eight
+/// `vec4`s.
+pub const MAX_VARYINGS: usize = 32;
+
+/// Why a program cannot be drawn on the CPU.
+#[derive(Debug, thiserror::Error)]
+pub enum ProgramRenderError {
+    /// The passes did not export (their manifest is what binds them).
+    #[error(transparent)]
+    Export(#[from] crate::export::ExportError),
+    /// A stage did not compile for the interpreter.
+    #[error("pass `{pass}`, {stage} stage: {source}")]
+    Emulate {
+        /// The pass.
+        pass: String,
+        /// `vertex` or `fragment`.
+        stage: &'static str,
+        /// The interpreter's error.
+        source: EmulateError,
+    },
+    /// Something of the pass the CPU rasterizer does not reproduce.
+    #[error("pass `{pass}`: {message}")]
+    Unsupported {
+        /// The pass.
+        pass: String,
+        /// What, and what to do.
+        message: String,
+    },
+    /// An object lacks what a pass reads.
+    #[error("object {object}, pass `{pass}`: {message}")]
+    Object {
+        /// The object's index.
+        object: usize,
+        /// The pass.
+        pass: String,
+        /// What is missing.
+        message: String,
+    },
+    /// A uniform block could not be written.
+    #[error("object {object}, pass `{pass}`: {source}")]
+    Bind {
+        /// The object's index.
+        object: usize,
+        /// The pass.
+        pass: String,
+        /// Why.
+        source: BindError,
+    },
+    /// The target is empty or larger than the GPU side renders.
+    #[error("the target is {0}x{1} pixels; give each side 1 to {max}", max = super::MAX_SIZE)]
+    Size(u32, u32),
+}
+
+/// One object to draw: its mesh, where it is, its material's parameters by uniform
+/// member name and its textures by the texture's name in the manifest.
+#[derive(Clone, Debug)]
+pub struct ProgramObject<'a> {
+    /// The mesh (its attributes are fed by semantic).
+    pub mesh: &'a Mesh,
+    /// Object to world (the `MODEL` of every semantic that needs it).
+    pub model: Mat4,
+    /// Material parameters; a parameter not given takes its declared default.
+    pub parameters: Parameters,
+    /// Textures by name (`textures[].name` of the manifest).
+    pub textures: BTreeMap<String, &'a Texture2d>,
+}
+
+impl<'a> ProgramObject<'a> {
+    /// `mesh` at the origin, with every parameter at its default and no textures.
+    pub fn new(mesh: &'a Mesh) -> Self {
+        ProgramObject {
+            mesh,
+            model: Mat4::IDENTITY,
+            parameters: Parameters::new(),
+            textures: BTreeMap::new(),
+        }
+    }
+
+    /// The object placed by `model`.
+    pub fn placed(mut self, model: Mat4) -> Self {
+        self.model = model;
+        self
+    }
+
+    /// The object with parameter `name` set to `components`.
+    pub fn parameter(mut self, name: &str, components: &[f32]) -> Self {
+        self.parameters.insert(name.to_owned(), components.to_vec());
+        self
+    }
+
+    /// The object with texture `name` bound to `texture`.
+    pub fn texture(mut self, name: &str, texture: &'a Texture2d) -> Self {
+        self.textures.insert(name.to_owned(), texture);
+        self
+    }
+}
+
+/// Where each scalar component of a stage's inputs or outputs comes from or goes, in
+/// the interpreter's flat order (arguments, struct members, components).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Slot {
+    /// Component `c` of the value at location `l`.
+    Location(u32, u32),
+    /// Component `c` of `@builtin(position)`.
+    Position(u32),
+    /// `@builtin(vertex_index)`.
+    VertexIndex,
+    /// `@builtin(instance_index)`.
+    InstanceIndex,
+}
+
+/// The slots of `ep`'s arguments (`output == false`) or result, the location-bound
+/// values' interpolation checked: the CPU interpolates every varying perspective-
+/// correctly at the pixel centre.
+fn slots(module: &naga::Module, ep: &naga::EntryPoint, output: bool) -> Result<Vec<Slot>, String> {
+    let mut out = Vec::new();
+    let mut add = |binding: Option<&Binding>, ty: naga::Handle<naga::Type>| -> Result<(), String> {
+        let count = match module.types[ty].inner {
+            TypeInner::Scalar(_) => 1,
+            TypeInner::Vector { size, .. } => size as u32,
+            ref other => return Err(format!("a stage value of type {other:?}")),
+        };
+        match binding {
+            Some(&Binding::Location {
+                location,
+                interpolation,
+                sampling,
+                ..
+            }) => {
+                let perspective = matches!(interpolation, None | Some(naga::Interpolation::Perspective));
+                let center = matches!(sampling, None | Some(naga::Sampling::Center));
+                if !(perspective && center) {
+                    return Err(format!(
+                        "location {location} is interpolated {interpolation:?}, {sampling:?}; the \
+                         CPU simulator interpolates perspective-correctly at the pixel centre \
+                         only, so render this pass on the GPU"
+                    ));
+                }
+                out.extend((0..count).map(|c| Slot::Location(location, c)));
+            }
+            Some(Binding::BuiltIn(BuiltIn::Position { .. })) => {
+                out.extend((0..4).map(Slot::Position));
+            }
+            Some(Binding::BuiltIn(BuiltIn::VertexIndex)) => out.push(Slot::VertexIndex),
+            Some(Binding::BuiltIn(BuiltIn::InstanceIndex)) => out.push(Slot::InstanceIndex),
+            Some(Binding::BuiltIn(other)) => {
+                return Err(format!(
+                    "the builtin {other:?} is not fed by the CPU simulator; render this pass on the GPU"
+                ))
+            }
+            None => return Err("a stage value without a binding".to_owned()),
+        }
+        Ok(())
+    };
+    let mut visit = |binding: Option<&Binding>, ty| match module.types[ty].inner {
+        TypeInner::Struct { ref members, .. } if binding.is_none() => members
+            .iter()
+            .try_for_each(|m| add(m.binding.as_ref(), m.ty)),
+        _ => add(binding, ty),
+    };
+    if output {
+        if let Some(result) = &ep.function.result {
+            visit(result.binding.as_ref(), result.ty)?;
+        }
+    } else {
+        for arg in &ep.function.arguments {
+            visit(arg.binding.as_ref(), arg.ty)?;
+        }
+    }
+    Ok(out)
+}
+
+/// One pass compiled for the interpreter, with how its inputs are fed.
+struct CompiledPass {
+    name: String,
+    order: u32,
+    interface: PassInterface,
+    vertex: Emulator,
+    fragment: Emulator,
+    vertex_inputs: Vec<Slot>,
+    vertex_outputs: Vec<Slot>,
+    fragment_inputs: Vec<Slot>,
+    /// Where the fragment colour's four components are among the outputs.
+    color: Vec<usize>,
+    /// The varyings' locations in the order they are packed, with their sizes.
+    varyings: Vec<(u32, u32)>,
+    state: RasterState,
+}
+
+/// A program compiled once for drawing on the CPU, frame after frame.
+pub struct ProgramRenderer {
+    passes: Vec<CompiledPass>,
+    threads: usize,
+}
+
+impl ProgramRenderer {
+    /// Compiles every pass of `passes` (a declared program's, built with
+    /// `declare::Program::build`). The error names the pass and what the CPU cannot
+    /// draw of it.
+    pub fn new(passes: &[PassModule]) -> Result<Self, ProgramRenderError> {
+        let files = crate::export::emit(passes, &[])?;
+        let manifest: Interface = serde_json::from_slice(
+            &files
+                .last()
+                .expect("emit writes interface.json last")
+                .contents,
+        )
+        .expect("toon's own manifest reads back");
+        let mut compiled = Vec::new();
+        for pass in passes {
+            compiled.push(compile_pass(pass, &manifest.passes[&pass.name])?);
+        }
+        compiled.sort_by_key(|p| p.order);
+        Ok(ProgramRenderer {
+            passes: compiled,
+            threads: std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get),
+        })
+    }
+
+    /// The renderer on `threads` threads (at least one); every count gives the same
+    /// bytes.
+    pub fn with_threads(mut self, threads: usize) -> Self {
+        self.threads = threads.max(1);
+        self
+    }
+
+    /// Draws `objects` (each with every pass, in order) over a `frame.viewport`-sized
+    /// `Rgba8Unorm` target cleared to `background` (display-encoded RGBA). `frame`'s
+    /// `model` is replaced by each object's.
+    pub fn render(
+        &self,
+        frame: &Frame,
+        background: [f32; 4],
+        objects: &[ProgramObject<'_>],
+    ) -> Result<RgbaImage, ProgramRenderError> {
+        let (width, height) = frame.viewport;
+        if width == 0 || height == 0 || width > super::MAX_SIZE || height > super::MAX_SIZE {
+            return Err(ProgramRenderError::Size(width, height));
+        }
+        // Everything the draws read, made first so that the draws can borrow it.
+        let mut inputs = Vec::new();
+        for (index, object) in objects.iter().enumerate() {
+            let frame = Frame {
+                model: object.model,
+                ..*frame
+            };
+            for pass in &self.passes {
+                inputs.push(DrawInputs::new(pass, index, object, &frame)?);
+            }
+        }
+        let failure = Mutex::new(None);
+        let mut draws: Vec<Box<dyn BandRaster + '_>> = Vec::new();
+        let mut at = 0;
+        for object in objects {
+            for pass in &self.passes {
+                let draw_inputs = &inputs[at];
+                at += 1;
+                let clip = run_vertices(pass, draw_inputs, object.mesh).map_err(|source| {
+                    ProgramRenderError::Emulate {
+                        pass: pass.name.clone(),
+                        stage: "vertex",
+                        source,
+                    }
+                })?;
+                draws.push(draw_of(
+                    pass,
+                    draw_inputs,
+                    &clip,
+                    &object.mesh.indices,
+                    frame.viewport,
+                    &failure,
+                ));
+            }
+        }
+        let refs: Vec<&dyn BandRaster> = draws.iter().map(|d| d.as_ref()).collect();
+        let target = render_target(width, height, Vec4::from(background), &refs, self.threads);
+        drop(refs);
+        drop(draws);
+        if let Some((pass, source)) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            return Err(ProgramRenderError::Emulate {
+                pass,
+                stage: "fragment",
+                source,
+            });
+        }
+        Ok(target.into_image())
+    }
+}
+
+fn compile_pass(
+    pass: &PassModule,
+    interface: &PassInterface,
+) -> Result<CompiledPass, ProgramRenderError> {
+    let unsupported = |message: String| ProgramRenderError::Unsupported {
+        pass: pass.name.clone(),
+        message,
+    };
+    let module = &pass.module;
+    let entry = |stage| {
+        module
+            .entry_points
+            .iter()
+            .find(|e| e.stage == stage)
+            .expect("emit checked both stages")
+    };
+    let (vs, fs) = (entry(ShaderStage::Vertex), entry(ShaderStage::Fragment));
+    let emulator = |ep: &naga::EntryPoint, stage: &'static str| {
+        Emulator::new(module, &ep.name, Precision::F32).map_err(|source| {
+            ProgramRenderError::Emulate {
+                pass: pass.name.clone(),
+                stage,
+                source,
+            }
+        })
+    };
+    let vertex_inputs = slots(module, vs, false).map_err(unsupported)?;
+    let vertex_outputs = slots(module, vs, true).map_err(unsupported)?;
+    let fragment_inputs = slots(module, fs, false).map_err(unsupported)?;
+    let fragment_outputs = slots(module, fs, true).map_err(unsupported)?;
+    let mut varyings: Vec<(u32, u32)> = Vec::new();
+    for slot in &vertex_outputs {
+        if let Slot::Location(l, _) = *slot {
+            match varyings.iter_mut().find(|(at, _)| *at == l) {
+                Some((_, n)) => *n += 1,
+                None => varyings.push((l, 1)),
+            }
+        }
+    }
+    varyings.sort();
+    let components: u32 = varyings.iter().map(|v| v.1).sum();
+    if components as usize > MAX_VARYINGS {
+        return Err(unsupported(format!(
+            "{components} varying components; the CPU simulator draws at most {MAX_VARYINGS}"
+        )));
+    }
+    let color: Vec<usize> = (0..4)
+        .map(|c| {
+            fragment_outputs
+                .iter()
+                .position(|s| *s == Slot::Location(0, c))
+        })
+        .collect::<Option<_>>()
+        .ok_or_else(|| unsupported("the fragment stage writes no vec4 at location 0".to_owned()))?;
+    let pipeline = pass.host.pipeline.as_ref().ok_or_else(|| {
+        unsupported("no pipeline state; declare the pass with `declare::Pass`".to_owned())
+    })?;
+    if pipeline.color_format != "rgba8unorm" || pipeline.color_encoding != "display" {
+        return Err(unsupported(format!(
+            "a {} target of {} colour; the CPU simulator draws display-encoded rgba8unorm",
+            pipeline.color_format, pipeline.color_encoding
+        )));
+    }
+    let depth_test = match pipeline.depth_compare.as_deref() {
+        Some("less") => DepthTest::Less,
+        Some("less-equal") => DepthTest::LessEqual,
+        Some("always") | None => DepthTest::Always,
+        Some(other) => return Err(unsupported(format!(
+            "the depth test `{other}`; the CPU simulator draws `less`, `less-equal` and `always`"
+        ))),
+    };
+    let cull = match pipeline.cull {
+        crate::export::CullFace::None => Cull::None,
+        crate::export::CullFace::Front => Cull::Front,
+        crate::export::CullFace::Back => Cull::Back,
+    };
+    Ok(CompiledPass {
+        name: pass.name.clone(),
+        order: pipeline.order,
+        interface: interface.clone(),
+        vertex: emulator(vs, "vertex")?,
+        fragment: emulator(fs, "fragment")?,
+        vertex_inputs,
+        vertex_outputs,
+        fragment_inputs,
+        color,
+        varyings,
+        state: RasterState {
+            cull,
+            depth_test,
+            depth_write: pipeline.depth_write,
+            blend: pipeline.blend == crate::export::Blend::Alpha,
+        },
+    })
+}
+
+/// What one draw binds: its uniform blocks' bytes, its textures and samplers, and the
+/// mesh attribute behind each vertex input location.
+struct DrawInputs<'a> {
+    blocks: Vec<((u32, u32), Vec<u8>)>,
+    textures: Vec<((u32, u32), &'a Texture2d)>,
+    samplers: Vec<((u32, u32), Sampler)>,
+    attributes: BTreeMap<u32, Semantic>,
+}
+
+impl<'a> DrawInputs<'a> {
+    fn new(
+        pass: &CompiledPass,
+        index: usize,
+        object: &ProgramObject<'a>,
+        frame: &Frame,
+    ) -> Result<Self, ProgramRenderError> {
+        let object_error = |message: String| ProgramRenderError::Object {
+            object: index,
+            pass: pass.name.clone(),
+            message,
+        };
+        let iface = &pass.interface;
+        let mut blocks = Vec::new();
+        for block in &iface.uniform_blocks {
+            let bytes = uniform_bytes(block, frame, &object.parameters).map_err(|source| {
+                ProgramRenderError::Bind {
+                    object: index,
+                    pass: pass.name.clone(),
+                    source,
+                }
+            })?;
+            blocks.push(((block.group, block.binding), bytes));
+        }
+        let mut textures = Vec::new();
+        for texture in &iface.textures {
+            let Some(&bound) = object.textures.get(&texture.name) else {
+                let names: Vec<&str> = iface.textures.iter().map(|t| t.name.as_str()).collect();
+                return Err(object_error(format!(
+                    "no texture `{}` given; the pass samples: {}",
+                    texture.name,
+                    names.join(", ")
+                )));
+            };
+            textures.push(((texture.group, texture.binding), bound));
+        }
+        let mut samplers = Vec::new();
+        for sampler in &iface.samplers {
+            let state = sampler.state.as_ref().ok_or_else(|| {
+                object_error(format!(
+                    "the sampler `{}` declares no state; give its `#[sampler]` a filter and address",
+                    sampler.name
+                ))
+            })?;
+            let address = |a: &str| {
+                if a == "repeat" {
+                    AddressMode::Repeat
+                } else {
+                    AddressMode::ClampToEdge
+                }
+            };
+            let filter = if state.filter == "linear" {
+                Filter::Linear
+            } else {
+                Filter::Nearest
+            };
+            samplers.push((
+                (sampler.group, sampler.binding),
+                Sampler {
+                    filter,
+                    address_u: address(&state.address_u),
+                    address_v: address(&state.address_v),
+                },
+            ));
+        }
+        let mut attributes = BTreeMap::new();
+        for attribute in &iface.vertex_attributes {
+            let semantic = attribute
+                .semantic
+                .as_deref()
+                .and_then(Semantic::named)
+                .ok_or_else(|| {
+                    object_error(format!(
+                        "the vertex input `{}` has no semantic, so no mesh attribute feeds it; \
+                         declare one with `#[semantic(..)]`",
+                        attribute.name
+                    ))
+                })?;
+            if mesh_attribute(object.mesh, semantic, 0).is_none() {
+                return Err(object_error(format!(
+                    "the mesh has no {semantic} attribute (toon's meshes have POSITION, NORMAL, \
+                     TEXCOORD_0 and _SMOOTH_NORMAL)"
+                )));
+            }
+            attributes.insert(attribute.location, semantic);
+        }
+        Ok(DrawInputs {
+            blocks,
+            textures,
+            samplers,
+            attributes,
+        })
+    }
+
+    fn bindings(&self) -> Bindings<'_> {
+        let mut bindings = Bindings::new();
+        for ((group, binding), bytes) in &self.blocks {
+            bindings = bindings.uniform(*group, *binding, bytes);
+        }
+        for ((group, binding), texture) in &self.textures {
+            bindings = bindings.texture(*group, *binding, texture);
+        }
+        for ((group, binding), sampler) in &self.samplers {
+            bindings = bindings.sampler(*group, *binding, *sampler);
+        }
+        bindings
+    }
+}
+
+/// Component `c` of the mesh attribute of `semantic` at vertex `v`, where the mesh has
+/// it: a position's `w` is 1, a missing component of a wider type 0.
+fn mesh_attribute(mesh: &Mesh, semantic: Semantic, v: usize) -> Option<[f32; 4]> {
+    let vertex = mesh.vertices.get(v).copied().unwrap_or_default();
+    let v3 = |a: glam::Vec3, w: f32| [a.x, a.y, a.z, w];
+    match semantic {
+        Semantic::Position => Some(v3(vertex.position, 1.0)),
+        Semantic::Normal => Some(v3(vertex.normal, 0.0)),
+        Semantic::Texcoord0 => Some([vertex.uv.x, vertex.uv.y, 0.0, 0.0]),
+        Semantic::Custom("_SMOOTH_NORMAL") => Some(v3(vertex.smooth_normal, 0.0)),
+        _ => None,
+    }
+}
+
+/// The vertex stage over every vertex of `mesh`, four at a time (the interpreter's
+/// quad): clip positions and packed varyings.
+fn run_vertices(
+    pass: &CompiledPass,
+    inputs: &DrawInputs<'_>,
+    mesh: &Mesh,
+) -> Result<Vec<(Vec4, Vec<f32>)>, EmulateError> {
+    let bindings = inputs.bindings();
+    let mut scratch = Scratch::new();
+    let mut flat_in = vec![[0.0; 4]; pass.vertex_inputs.len()];
+    let mut flat_out = vec![[0.0; 4]; pass.vertex_outputs.len()];
+    let count = mesh.vertices.len();
+    let mut out = Vec::with_capacity(count);
+    for first in (0..count).step_by(4) {
+        let lanes = [first, first + 1, first + 2, first + 3].map(|v| v.min(count - 1));
+        for (slot, value) in pass.vertex_inputs.iter().zip(&mut flat_in) {
+            *value = lanes.map(|v| match *slot {
+                Slot::Location(l, c) => inputs
+                    .attributes
+                    .get(&l)
+                    .and_then(|&s| mesh_attribute(mesh, s, v))
+                    .map_or(0.0, |a| f64::from(a[c as usize])),
+                Slot::VertexIndex => v as f64,
+                Slot::InstanceIndex | Slot::Position(_) => 0.0,
+            });
+        }
+        pass.vertex
+            .run_flat(&mut scratch, &bindings, &flat_in, &mut flat_out)?;
+        for lane in 0..4.min(count - first) {
+            let mut position = [0.0f32; 4];
+            let mut varyings = vec![0.0f32; MAX_VARYINGS];
+            for (slot, value) in pass.vertex_outputs.iter().zip(&flat_out) {
+                let x = value[lane] as f32;
+                match *slot {
+                    Slot::Position(c) => position[c as usize] = x,
+                    Slot::Location(l, c) => {
+                        varyings[varying_offset(&pass.varyings, l) + c as usize] = x
+                    }
+                    _ => {}
+                }
+            }
+            out.push((Vec4::from(position), varyings));
+        }
+    }
+    Ok(out)
+}
+
+/// Where location `l`'s components start among the packed varyings.
+fn varying_offset(varyings: &[(u32, u32)], l: u32) -> usize {
+    varyings
+        .iter()
+        .take_while(|(at, _)| *at != l)
+        .map(|(_, n)| *n as usize)
+        .sum()
+}
+
+thread_local! {
+    /// Each rendering thread's interpreter memory, reused for every quad it shades.
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::new());
+}
+
+/// A pass's fragment stage run by the interpreter on each quad. The first error is
+/// kept (and the quad left transparent black) so that the render reports it.
+struct EmulatedStage<'a> {
+    pass: &'a CompiledPass,
+    bindings: Bindings<'a>,
+    failure: &'a Mutex<Option<(String, EmulateError)>>,
+}
+
+impl<const N: usize> FragmentStage<N> for EmulatedStage<'_> {
+    fn shade(&self, quad: &QuadInput<N>) -> Vec4x4 {
+        let pass = self.pass;
+        let position = [
+            quad.position.x,
+            quad.position.y,
+            quad.position.z,
+            quad.position.w,
+        ];
+        let inputs: Vec<Quad> = pass
+            .fragment_inputs
+            .iter()
+            .map(|slot| {
+                let lanes: [f32; 4] = match *slot {
+                    Slot::Position(c) => position[c as usize].0,
+                    Slot::Location(l, c) => {
+                        quad.varyings[varying_offset(&pass.varyings, l) + c as usize].0
+                    }
+                    Slot::VertexIndex | Slot::InstanceIndex => [0.0; 4],
+                };
+                lanes.map(f64::from)
+            })
+            .collect();
+        let mut outputs = vec![[0.0; 4]; pass.fragment.output_len()];
+        let run = SCRATCH.with(|scratch| {
+            pass.fragment.run_flat(
+                &mut scratch.borrow_mut(),
+                &self.bindings,
+                &inputs,
+                &mut outputs,
+            )
+        });
+        if let Err(e) = run {
+            let mut failure = self.failure.lock().unwrap_or_else(|e| e.into_inner());
+            failure.get_or_insert((pass.name.clone(), e));
+            return Vec4x4::splat(Vec4::ZERO);
+        }
+        let lane = |c: usize| F32xN(outputs[pass.color[c]].map(|x| x as f32));
+        Vec4x4 {
+            x: lane(0),
+            y: lane(1),
+            z: lane(2),
+            w: lane(3),
+        }
+    }
+}
+
+/// The draw of one pass of one object, with its varyings packed into the narrowest
+/// width the rasterizer is built for that holds them.
+fn draw_of<'a>(
+    pass: &'a CompiledPass,
+    inputs: &'a DrawInputs<'a>,
+    clip: &[(Vec4, Vec<f32>)],
+    indices: &[u32],
+    (width, height): (u32, u32),
+    failure: &'a Mutex<Option<(String, EmulateError)>>,
+) -> Box<dyn BandRaster + 'a> {
+    let stage = EmulatedStage {
+        pass,
+        bindings: inputs.bindings(),
+        failure,
+    };
+    fn packed<const N: usize>(clip: &[(Vec4, Vec<f32>)]) -> Vec<ClipVertex<N>> {
+        clip.iter()
+            .map(|(position, varyings)| ClipVertex {
+                position: *position,
+                varyings: std::array::from_fn(|i| varyings[i]),
+            })
+            .collect()
+    }
+    let components: usize = pass.varyings.iter().map(|v| v.1 as usize).sum();
+    match components {
+        0..=4 => Box::new(Draw::new(
+            width,
+            height,
+            &packed::<4>(clip),
+            indices,
+            pass.state,
+            stage,
+        )),
+        5..=8 => Box::new(Draw::new(
+            width,
+            height,
+            &packed::<8>(clip),
+            indices,
+            pass.state,
+            stage,
+        )),
+        9..=16 => Box::new(Draw::new(
+            width,
+            height,
+            &packed::<16>(clip),
+            indices,
+            pass.state,
+            stage,
+        )),
+        _ => Box::new(Draw::new(
+            width,
+            height,
+            &packed::<32>(clip),
+            indices,
+            pass.state,
+            stage,
+        )),
+    }
+}
