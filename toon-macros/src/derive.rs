@@ -168,7 +168,7 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
         .collect();
     let name_strs: Vec<String> = names
         .iter()
-        .map(|n| syn::ext::IdentExt::unraw(n).to_string())
+        .map(|n| <syn::Ident as syn::ext::IdentExt>::unraw(n).to_string())
         .collect();
     let tys: Vec<_> = fields.iter().map(|f| &f.ty).collect();
     let indices: Vec<usize> = (0..fields.len()).collect();
