@@ -19,13 +19,14 @@
 //! [`GlslOptions`] also chooses the fragment stage's default precision and the WebGL 2
 //! flavour; `docs/interface.md` says what each choice guarantees.
 
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 use std::str::FromStr;
 
 use naga::back::glsl;
 use naga::{GlobalVariable, Handle, ShaderStage};
 
-use super::glsl_names::{self, Renames};
+use super::glsl_names::{self, Renames, Slot};
 use super::io::{stage_io, IoSlot};
 use super::{header, stage_word, CheckedPass, ExportError};
 
@@ -134,22 +135,124 @@ pub(crate) struct GlslStage {
     pub outputs: Vec<(u32, String)>,
 }
 
-pub(super) fn write(
+/// Both stages of a pass as GLSL ES 3.00, with the names of what the host binds.
+///
+/// Each stage is written from its own module ([`stage_module`]), so its file holds
+/// only what that stage reaches. The host-visible names (`glsl_names`) are chosen once
+/// for the pass, from both stages' files, so that the stages link.
+pub(super) fn write_pass(
+    pass: &CheckedPass<'_>,
+    glsl_options: &GlslOptions,
+) -> Result<(GlslStage, GlslStage), ExportError> {
+    let vertex = write_naga(pass, ShaderStage::Vertex, glsl_options)?;
+    let fragment = write_naga(pass, ShaderStage::Fragment, glsl_options)?;
+    let vertex_wanted = wanted_names(pass, &vertex).map_err(|m| vertex.error(pass, m))?;
+    let fragment_wanted = wanted_names(pass, &fragment).map_err(|m| fragment.error(pass, m))?;
+    let mut wanted = BTreeMap::new();
+    let mut replaced = BTreeSet::new();
+    for want in vertex_wanted.iter().chain(&fragment_wanted) {
+        wanted.entry(want.slot).or_insert_with(|| want.name.clone());
+        replaced.insert(want.old.as_str());
+    }
+    let table = glsl_names::NameTable::new(&wanted, &[&vertex.text, &fragment.text], &replaced);
+    let vertex_renames = renames(&vertex_wanted, &table);
+    let fragment_renames = renames(&fragment_wanted, &table);
+    Ok((
+        finish(pass, vertex, &vertex_renames, glsl_options)?,
+        finish(pass, fragment, &fragment_renames, glsl_options)?,
+    ))
+}
+
+/// One stage as naga wrote it, before the names are changed.
+struct NagaStage {
+    stage: ShaderStage,
+    /// What the header and errors call the file.
+    target: String,
+    /// The module the file was written from ([`stage_module`], in GL's conventions
+    /// without the Y flip).
+    module: naga::Module,
+    text: String,
+    reflection: glsl::ReflectionInfo,
+}
+
+impl NagaStage {
+    fn error(&self, pass: &CheckedPass<'_>, message: String) -> ExportError {
+        pass.backend_error(&self.target, message)
+    }
+
+    /// The entry point, the only one of [`NagaStage::module`].
+    fn entry_point(&self) -> &naga::EntryPoint {
+        &self.module.entry_points[0]
+    }
+}
+
+/// A copy of the pass's module with only `stage`'s entry point, compacted (naga's
+/// `compact`), so that what the stage does not reach (functions, globals, types,
+/// constants) is not written: naga's GLSL and SPIR-V writers otherwise write every
+/// function that touches no other stage's global. Handles differ from the pass's
+/// module; globals are matched back by their binding. Validated, with the module's
+/// info.
+pub(super) fn stage_module(
+    pass: &CheckedPass<'_>,
+    stage: ShaderStage,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), String> {
+    let mut module = pass.module().clone();
+    let entry = module.entry_points.swap_remove(pass.entry_index(stage));
+    module.entry_points = vec![entry];
+    naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
+    let info = validate_copy(&module, "compacting the module for one stage")?;
+    Ok((module, info))
+}
+
+fn validate_copy(
+    module: &naga::Module,
+    step: &str,
+) -> Result<naga::valid::ModuleInfo, String> {
+    crate::ir::validate(module, naga::valid::Capabilities::default()).map_err(|e| {
+        format!(
+            "{step} gave a module that does not validate: {}",
+            crate::ir::describe_validation_error(&e)
+        )
+    })
+}
+
+/// The handle in the pass's module of the global at `handle` in a stage's module.
+fn pass_global(
+    pass: &CheckedPass<'_>,
+    stage_module: &naga::Module,
+    handle: Handle<GlobalVariable>,
+) -> Result<Handle<GlobalVariable>, String> {
+    let binding = stage_module.global_variables[handle].binding;
+    pass.module()
+        .global_variables
+        .iter()
+        .find(|(_, g)| binding.is_some() && g.binding == binding)
+        .map(|(h, _)| h)
+        .ok_or_else(|| {
+            format!(
+                "the stage's global `{}` has no binding shared with the pass's module",
+                stage_module.global_variables[handle]
+                    .name
+                    .as_deref()
+                    .unwrap_or("(unnamed)")
+            )
+        })
+}
+
+fn write_naga(
     pass: &CheckedPass<'_>,
     stage: ShaderStage,
     glsl_options: &GlslOptions,
-) -> Result<GlslStage, ExportError> {
+) -> Result<NagaStage, ExportError> {
     let target = target_name(stage, glsl_options);
-    // Without the Y flip the file is written from a copy of the IR in GL's window
+    let error = |m: String| pass.backend_error(&target, m);
+    let (mut module, mut info) = stage_module(pass, stage).map_err(error)?;
+    // Without the Y flip the file is written from the module in GL's window
     // conventions, and naga adjusts nothing.
-    let gl_module = match glsl_options.y_flip {
-        true => None,
-        false => Some(gl_conventions(pass, stage).map_err(|m| pass.backend_error(&target, m))?),
-    };
-    let (module, info) = match &gl_module {
-        Some((module, info)) => (module, info),
-        None => (pass.module(), &pass.info),
-    };
+    if !glsl_options.y_flip {
+        gl_conventions(&mut module, stage).map_err(error)?;
+        info = validate_copy(&module, "toon's GL-convention rewrite").map_err(error)?;
+    }
     let writer_flags = match glsl_options.y_flip {
         true => glsl::WriterFlags::ADJUST_COORDINATE_SPACE,
         false => glsl::WriterFlags::empty(),
@@ -168,21 +271,36 @@ pub(super) fn write(
         entry_point: pass.entry_name(stage).to_owned(),
         multiview: None,
     };
-    let mut body = String::new();
+    let mut text = String::new();
     let reflection = glsl::Writer::new(
-        &mut body,
-        module,
-        info,
+        &mut text,
+        &module,
+        &info,
         &options,
         &pipeline,
         naga::proc::BoundsCheckPolicies::default(),
     )
     .and_then(|mut writer| writer.write())
     .map_err(|e| pass.backend_error(&target, e))?;
+    Ok(NagaStage {
+        stage,
+        target,
+        module,
+        text,
+        reflection,
+    })
+}
 
-    let body_error = |message: String| pass.backend_error(&target, message);
-    let renames = readable_names(pass, stage, &reflection, &body).map_err(body_error)?;
-    body = glsl_names::rename(&body, &renames).map_err(body_error)?;
+/// The readable names applied to one stage's file, the rest as naga wrote it.
+fn finish(
+    pass: &CheckedPass<'_>,
+    naga_stage: NagaStage,
+    renames: &Renames,
+    glsl_options: &GlslOptions,
+) -> Result<GlslStage, ExportError> {
+    let stage = naga_stage.stage;
+    let body_error = |message: String| naga_stage.error(pass, message);
+    let mut body = glsl_names::rename(&naga_stage.text, renames).map_err(body_error)?;
     let renamed = |name: String| {
         renames
             .iter()
@@ -190,7 +308,8 @@ pub(super) fn write(
             .map_or(name, |(_, new, _)| new.clone())
     };
     if stage == ShaderStage::Fragment && glsl_options.precision == Precision::Mediump {
-        body = mediump_fragment(&body, &pass.pass.highp_functions).map_err(body_error)?;
+        let highp = written_highp_functions(pass, &naga_stage.module).map_err(body_error)?;
+        body = mediump_fragment(&body, &highp).map_err(body_error)?;
     }
     if glsl_options.flavor == GlslFlavor::Webgl2 {
         check_webgl2(&body).map_err(body_error)?;
@@ -198,30 +317,37 @@ pub(super) fn write(
 
     // `#version` must stay the first line, so the header goes right after it.
     let (version_line, rest) = body.split_once('\n').unwrap_or((body.as_str(), ""));
-    let text = format!("{version_line}\n{}{rest}", header(pass.pass, &target));
+    let text = format!(
+        "{version_line}\n{}{rest}",
+        header(pass.pass, &naga_stage.target)
+    );
 
-    let mut blocks: Vec<_> = reflection
-        .uniforms
-        .into_iter()
-        .map(|(handle, name)| (handle, renamed(name)))
-        .collect();
+    let module = &naga_stage.module;
+    let global = |handle| pass_global(pass, module, handle).map_err(body_error);
+    let mut blocks = Vec::new();
+    for (handle, name) in &naga_stage.reflection.uniforms {
+        blocks.push((global(*handle)?, renamed(name.clone())));
+    }
     blocks.sort();
-    let mut textures: Vec<_> = reflection
-        .texture_mapping
-        .into_iter()
-        .map(|(name, mapping)| (mapping.texture, mapping.sampler, renamed(name)))
-        .collect();
+    let mut textures = Vec::new();
+    for (name, mapping) in &naga_stage.reflection.texture_mapping {
+        let sampler = match mapping.sampler {
+            Some(sampler) => Some(global(sampler)?),
+            None => None,
+        };
+        textures.push((global(mapping.texture)?, sampler, renamed(name.clone())));
+    }
     textures.sort();
 
-    let ep = &pass.module().entry_points[pass.entry_index(stage)];
+    let ep = naga_stage.entry_point();
     let declared = Declarations::parse(&text);
     let interface_error = |message: String| ExportError::Interface {
         pass: pass.name().to_owned(),
-        message: format!("{target}: {message}"),
+        message: format!("{}: {message}", naga_stage.target),
     };
-    let inputs = match_locations(&stage_io(pass.module(), ep, false), &declared.inputs)
+    let inputs = match_locations(&stage_io(module, ep, false), &declared.inputs)
         .map_err(|m| interface_error(format!("inputs: {m}")))?;
-    let outputs = match_locations(&stage_io(pass.module(), ep, true), &declared.outputs)
+    let outputs = match_locations(&stage_io(module, ep, true), &declared.outputs)
         .map_err(|m| interface_error(format!("outputs: {m}")))?;
 
     Ok(GlslStage {
@@ -233,61 +359,135 @@ pub(super) fn write(
     })
 }
 
-/// The readable name of everything naga named after its slot in one stage's file (see
-/// `glsl_names`): attributes, varyings, fragment outputs, uniform blocks and their
-/// instances, and combined samplers. The error says what could not be matched.
-fn readable_names(
+/// The names naga's GLSL writer gives the fragment stage's copies of the pass's
+/// `highp_functions` (naga's namer, run on the module the file is written from with
+/// the writer's keywords and prefixes: a function built again for its arguments'
+/// facts, `ir::facts`, keeps its Rust name in the IR and is written `name_1`, a
+/// reserved or non-ASCII name as naga makes it safe). A listed name that no function of
+/// the pass has is an error (a misspelt list); one the fragment stage does not reach
+/// has nothing to keep `highp`.
+fn written_highp_functions(
     pass: &CheckedPass<'_>,
-    stage: ShaderStage,
-    reflection: &glsl::ReflectionInfo,
-    text: &str,
-) -> Result<Renames, String> {
-    let module = pass.module();
-    let ep = &module.entry_points[pass.entry_index(stage)];
-    let vertex_outputs = stage_io(module, &module.entry_points[pass.vertex], true);
+    module: &naga::Module,
+) -> Result<Vec<String>, String> {
+    let listed = &pass.pass.highp_functions;
+    let missing: Vec<String> = listed
+        .iter()
+        .filter(|h| {
+            !pass
+                .module()
+                .functions
+                .iter()
+                .any(|(_, f)| f.name.as_deref() == Some(h.as_str()))
+        })
+        .map(|m| format!("`{m}`"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(format!(
+            "the functions to keep highp are not functions of the pass: {}; list their \
+             Rust names, or leave them out of `highp_functions`",
+            missing.join(", ")
+        ));
+    }
+    let mut names = naga::FastHashMap::default();
+    naga::proc::Namer::default().reset(
+        module,
+        glsl_names::naga_keyword_set(),
+        naga::proc::KeywordSet::empty(),
+        naga::proc::CaseInsensitiveKeywordSet::empty(),
+        glsl_names::NAGA_GLSL_PREFIXES,
+        &mut names,
+    );
+    Ok(module
+        .functions
+        .iter()
+        .filter(|(_, f)| f.name.as_ref().is_some_and(|n| listed.contains(n)))
+        .map(|(h, _)| names[&naga::proc::NameKey::Function(h)].clone())
+        .collect())
+}
+
+/// A host-visible name naga wrote in one stage's file (`old`), the slot it is for, and
+/// the name the Rust source gives it (before `glsl_names` makes it safe).
+struct Wanted {
+    slot: Slot,
+    old: String,
+    name: String,
+    what: String,
+}
+
+/// One stage's renames, with the pass's names.
+fn renames(wanted: &[Wanted], table: &glsl_names::NameTable) -> Renames {
+    wanted
+        .iter()
+        .filter_map(|w| {
+            let new = table.get(w.slot)?;
+            Some((w.old.clone(), new.to_owned(), w.what.clone()))
+        })
+        .collect()
+}
+
+/// Everything naga named after its slot in one stage's file (see `glsl_names`), with
+/// the name the Rust source gives it: attributes, varyings, fragment outputs, uniform
+/// blocks and their instances, and combined samplers. The error says what could not
+/// be matched.
+fn wanted_names(pass: &CheckedPass<'_>, naga_stage: &NagaStage) -> Result<Vec<Wanted>, String> {
+    let stage = naga_stage.stage;
+    let module = &naga_stage.module;
+    let pass_module = pass.module();
+    let ep = naga_stage.entry_point();
+    let vertex_outputs = stage_io(pass_module, &pass_module.entry_points[pass.vertex], true);
     let io_name = |slot: &IoSlot| slot.name.clone();
-    let declared = Declarations::parse(text);
-    let mut renames = Renames::new();
+    let declared = Declarations::parse(&naga_stage.text);
+    let mut wanted = Vec::new();
+    let mut want = |slot, old: String, name: String, what: String| {
+        wanted.push(Wanted {
+            slot,
+            old,
+            name,
+            what,
+        })
+    };
     let inputs = stage_io(module, ep, false);
     for (location, old) in match_locations(&inputs, &declared.inputs)? {
         let slot = inputs.iter().find(|s| s.location == location);
-        let (new, what) = match stage {
-            ShaderStage::Vertex => match slot.and_then(io_name) {
-                Some(name) => (name.clone(), format!("the vertex input `{name}`")),
-                None => continue,
-            },
-            _ => match vertex_outputs
-                .iter()
-                .find(|s| s.location == location)
-                .and_then(io_name)
-            {
-                Some(name) => (format!("v_{name}"), format!("the varying `{name}`")),
-                None => continue,
-            },
-        };
-        renames.push((old, new, what));
+        match stage {
+            ShaderStage::Vertex => {
+                if let Some(name) = slot.and_then(io_name) {
+                    let what = format!("the vertex input `{name}`");
+                    want(Slot::Attribute(location), old, name, what);
+                }
+            }
+            _ => {
+                let vertex_output = vertex_outputs.iter().find(|s| s.location == location);
+                if let Some(name) = vertex_output.and_then(io_name) {
+                    let what = format!("the varying `{name}`");
+                    want(Slot::Varying(location), old, format!("v_{name}"), what);
+                }
+            }
+        }
     }
     let outputs = stage_io(module, ep, true);
     for (location, old) in match_locations(&outputs, &declared.outputs)? {
         let slot = outputs.iter().find(|s| s.location == location);
-        let (new, what) = match (stage, slot.and_then(io_name)) {
+        match (stage, slot.and_then(io_name)) {
             (ShaderStage::Vertex, Some(name)) => {
-                (format!("v_{name}"), format!("the varying `{name}`"))
+                let what = format!("the varying `{name}`");
+                want(Slot::Varying(location), old, format!("v_{name}"), what);
             }
-            (ShaderStage::Vertex, None) => continue,
-            (_, Some(name)) => (
-                format!("frag_{name}"),
-                format!("the fragment output `{name}`"),
-            ),
-            (_, None) if location == 0 => {
-                ("frag_color".to_owned(), "the fragment output".to_owned())
+            (ShaderStage::Vertex, None) => {}
+            (_, Some(name)) => {
+                let what = format!("the fragment output `{name}`");
+                want(Slot::FragmentOutput(location), old, format!("frag_{name}"), what);
             }
-            (_, None) => (
-                format!("frag_color{location}"),
-                format!("fragment output {location}"),
-            ),
-        };
-        renames.push((old, new, what));
+            (_, None) => {
+                let name = match location {
+                    0 => "frag_color".to_owned(),
+                    _ => format!("frag_color{location}"),
+                };
+                let what = format!("fragment output {location}");
+                want(Slot::FragmentOutput(location), old, name, what);
+            }
+        }
     }
     // naga names a bound global `_group_G_binding_B_{vs,fs}` in each stage's file.
     let suffix = match stage {
@@ -303,31 +503,37 @@ fn readable_names(
                 "_group_{}_binding_{}_{suffix}",
                 binding.group, binding.binding
             ),
+            (binding.group, binding.binding),
             name,
         ))
     };
-    for (&handle, block) in &reflection.uniforms {
-        if let Some((old, name)) = global_name(handle) {
-            renames.push((old, name.clone(), format!("the uniform `{name}`")));
-        }
+    // Sorted by binding, so that the names do not depend on the order of naga's maps.
+    let mut uniforms: Vec<_> = naga_stage.reflection.uniforms.iter().collect();
+    uniforms.sort_by_key(|(&handle, _)| module.global_variables[handle].binding.map(|b| (b.group, b.binding)));
+    for (&handle, block) in uniforms {
+        let Some((old, (group, binding), name)) = global_name(handle) else {
+            continue;
+        };
+        let what = format!("the uniform `{name}`");
+        want(Slot::Resource(group, binding), old, name, what);
         // `<Type>_block_<n><Stage>`: the block is named after its struct, once for both
         // stages.
         if let Some((ty, _)) = block.rsplit_once("_block_") {
-            renames.push((
-                block.clone(),
-                format!("{ty}Block"),
-                format!("the uniform block of `{ty}`"),
-            ));
+            let what = format!("the uniform block of `{ty}`");
+            want(Slot::Block(group, binding), block.clone(), format!("{ty}Block"), what);
         }
     }
-    for (combined, mapping) in &reflection.texture_mapping {
-        if let Some((old, name)) = global_name(mapping.texture) {
+    let mut textures: Vec<_> = naga_stage.reflection.texture_mapping.iter().collect();
+    textures.sort_by(|a, b| a.0.cmp(b.0));
+    for (combined, mapping) in textures {
+        if let Some((old, (group, binding), name)) = global_name(mapping.texture) {
             if old == *combined {
-                renames.push((old, name.clone(), format!("the texture `{name}`")));
+                let what = format!("the texture `{name}`");
+                want(Slot::Resource(group, binding), old, name, what);
             }
         }
     }
-    Ok(renames)
+    Ok(wanted)
 }
 
 /// What the header says the file is, e.g. `GLSL ES 3.00 fragment stage (mediump)`.
@@ -349,26 +555,15 @@ fn target_name(stage: ShaderStage, options: &GlslOptions) -> String {
     name
 }
 
-/// A copy of the pass's module in GL's window conventions for `stage` (see the module
-/// docs), validated. The error says which step failed.
-fn gl_conventions(
-    pass: &CheckedPass<'_>,
-    stage: ShaderStage,
-) -> Result<(naga::Module, naga::valid::ModuleInfo), String> {
-    let mut module = pass.module().clone();
+/// `module` (a stage's, with its one entry point) changed to GL's window conventions for
+/// `stage` (see the module docs). The error says which step failed.
+fn gl_conventions(module: &mut naga::Module, stage: ShaderStage) -> Result<(), String> {
     match stage {
-        ShaderStage::Vertex => super::gl_space::gl_depth_range(&mut module, pass.vertex)?,
-        _ => {
-            super::gl_space::negate_y_derivatives(&mut module).map_err(|e| e.to_string())?;
-        }
+        ShaderStage::Vertex => super::gl_space::gl_depth_range(module, 0),
+        _ => super::gl_space::negate_y_derivatives(module)
+            .map(|_| ())
+            .map_err(|e| e.to_string()),
     }
-    let info = crate::ir::validate(&module, naga::valid::Capabilities::default()).map_err(|e| {
-        format!(
-            "toon's GL-convention rewrite gave a module that does not validate: {}",
-            crate::ir::describe_validation_error(&e)
-        )
-    })?;
-    Ok((module, info))
 }
 
 /// The function definition that starts on `line`, if one does: naga writes each at
@@ -384,7 +579,8 @@ fn defined_function(line: &str) -> Option<&str> {
 }
 
 /// Makes `mediump` the default precision of every function of a fragment stage, except
-/// those in `highp`, which are bracketed by `precision highp float;`.
+/// those named in `highp` (as written in the file), which are bracketed by
+/// `precision highp float;`.
 ///
 /// Declarations before the first function (structs, uniform blocks, samplers, varyings)
 /// keep `highp`: GLSL ES requires uniforms to have the same precision in both stages,
@@ -392,15 +588,7 @@ fn defined_function(line: &str) -> Option<&str> {
 /// Inside a function, GLSL ES evaluates an operation at the highest precision of its
 /// operands, so a `highp` function fed `highp` varyings computes in `highp` throughout.
 fn mediump_fragment(text: &str, highp: &[String]) -> Result<String, String> {
-    // A function built again for its arguments' facts (`ir::facts`) keeps its Rust
-    // name in the IR, and naga's namer writes each further copy as `name_N`.
-    fn names_function(written: &str, name: &str) -> bool {
-        written == name
-            || written
-                .strip_prefix(name)
-                .and_then(|rest| rest.strip_prefix('_'))
-                .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
-    }
+    let names_function = |written: &str, name: &str| written == name;
     let mut out = String::with_capacity(text.len() + 256);
     let mut seen_function = false;
     let mut in_highp = false;
@@ -431,8 +619,7 @@ fn mediump_fragment(text: &str, highp: &[String]) -> Result<String, String> {
     if !missing.is_empty() {
         return Err(format!(
             "the functions to keep highp are not defined in the fragment stage under \
-             these names: {}; list the names naga writes, or leave them out of \
-             `highp_functions`",
+             these names: {}",
             missing
                 .iter()
                 .map(|m| format!("`{m}`"))

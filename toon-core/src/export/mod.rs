@@ -441,13 +441,14 @@ impl PassOutputs {
 
 fn write_all(pass: &CheckedPass<'_>, options: &EmitOptions) -> Result<PassOutputs, ExportError> {
     let resources = interface::Resources::collect(pass)?;
+    let (glsl_vertex, glsl_fragment) = glsl::write_pass(pass, &options.glsl)?;
     Ok(PassOutputs {
         msl: msl::write(pass, &resources)?,
         hlsl: hlsl::write(pass, &resources)?,
         resources,
         wgsl: wgsl::write(pass)?,
-        glsl_vertex: glsl::write(pass, ShaderStage::Vertex, &options.glsl)?,
-        glsl_fragment: glsl::write(pass, ShaderStage::Fragment, &options.glsl)?,
+        glsl_vertex,
+        glsl_fragment,
         spirv_vertex: spirv::write(pass, ShaderStage::Vertex)?,
         spirv_fragment: spirv::write(pass, ShaderStage::Fragment)?,
     })

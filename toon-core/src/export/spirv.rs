@@ -3,6 +3,10 @@
 //! Descriptor set and binding are the WGSL `@group` and `@binding`, given to the writer
 //! explicitly rather than through `fake_missing_bindings`, so an unbound resource is an
 //! error instead of a silent guess. SPIR-V 1.0 is what every Vulkan 1.0 driver accepts.
+//!
+//! Each stage is written from its own compacted module (`glsl::stage_module`), so its
+//! binary holds only the functions that stage reaches; naga's writer would otherwise
+//! write every function that touches no other stage's global.
 
 use naga::back::spv;
 use naga::ShaderStage;
@@ -11,8 +15,9 @@ use super::{stage_word, CheckedPass, ExportError};
 
 pub(super) fn write(pass: &CheckedPass<'_>, stage: ShaderStage) -> Result<Vec<u8>, ExportError> {
     let target = format!("SPIR-V {} stage", stage_word(stage));
-    let binding_map = pass
-        .module()
+    let (module, info) =
+        super::glsl::stage_module(pass, stage).map_err(|e| pass.backend_error(&target, e))?;
+    let binding_map = module
         .global_variables
         .iter()
         .filter_map(|(_, var)| var.binding)
@@ -48,7 +53,7 @@ pub(super) fn write(pass: &CheckedPass<'_>, stage: ShaderStage) -> Result<Vec<u8
         shader_stage: stage,
         entry_point: pass.entry_name(stage).to_owned(),
     };
-    let words = spv::write_vec(pass.module(), &pass.info, &options, Some(&pipeline))
+    let words = spv::write_vec(&module, &info, &options, Some(&pipeline))
         .map_err(|e| pass.backend_error(&target, e))?;
     Ok(words.iter().flat_map(|w| w.to_le_bytes()).collect())
 }

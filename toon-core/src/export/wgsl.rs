@@ -14,6 +14,21 @@ pub(super) fn write(pass: &CheckedPass<'_>) -> Result<String, ExportError> {
     )
     .map_err(|e| pass.backend_error("WGSL", e))?;
 
+    // The manifest gives the entry points' IR names as their WGSL names; naga's namer
+    // renames one that WGSL reserves (`loop`) or cannot spell (non-ASCII), and a host
+    // would then look for a function the file does not have.
+    for ep in &pass.module().entry_points {
+        if !body.contains(&format!("fn {}(", ep.name)) {
+            return Err(pass.backend_error(
+                "WGSL",
+                format!(
+                    "the entry point `{}` cannot keep its name in WGSL (a reserved word or \
+                     not ASCII), and the manifest gives that name; rename the Rust function",
+                    ep.name
+                ),
+            ));
+        }
+    }
     let text = format!("{}{body}", header(pass.pass, "WGSL"));
     let round_trip = |message: String| ExportError::WgslRoundTrip {
         pass: pass.name().to_owned(),
