@@ -204,10 +204,7 @@ pub(super) fn stage_module(
     Ok((module, info))
 }
 
-fn validate_copy(
-    module: &naga::Module,
-    step: &str,
-) -> Result<naga::valid::ModuleInfo, String> {
+fn validate_copy(module: &naga::Module, step: &str) -> Result<naga::valid::ModuleInfo, String> {
     crate::ir::validate(module, naga::valid::Capabilities::default()).map_err(|e| {
         format!(
             "{step} gave a module that does not validate: {}",
@@ -477,7 +474,12 @@ fn wanted_names(pass: &CheckedPass<'_>, naga_stage: &NagaStage) -> Result<Vec<Wa
             (ShaderStage::Vertex, None) => {}
             (_, Some(name)) => {
                 let what = format!("the fragment output `{name}`");
-                want(Slot::FragmentOutput(location), old, format!("frag_{name}"), what);
+                want(
+                    Slot::FragmentOutput(location),
+                    old,
+                    format!("frag_{name}"),
+                    what,
+                );
             }
             (_, None) => {
                 let name = match location {
@@ -509,7 +511,11 @@ fn wanted_names(pass: &CheckedPass<'_>, naga_stage: &NagaStage) -> Result<Vec<Wa
     };
     // Sorted by binding, so that the names do not depend on the order of naga's maps.
     let mut uniforms: Vec<_> = naga_stage.reflection.uniforms.iter().collect();
-    uniforms.sort_by_key(|(&handle, _)| module.global_variables[handle].binding.map(|b| (b.group, b.binding)));
+    uniforms.sort_by_key(|(&handle, _)| {
+        module.global_variables[handle]
+            .binding
+            .map(|b| (b.group, b.binding))
+    });
     for (&handle, block) in uniforms {
         let Some((old, (group, binding), name)) = global_name(handle) else {
             continue;
@@ -520,7 +526,12 @@ fn wanted_names(pass: &CheckedPass<'_>, naga_stage: &NagaStage) -> Result<Vec<Wa
         // stages.
         if let Some((ty, _)) = block.rsplit_once("_block_") {
             let what = format!("the uniform block of `{ty}`");
-            want(Slot::Block(group, binding), block.clone(), format!("{ty}Block"), what);
+            want(
+                Slot::Block(group, binding),
+                block.clone(),
+                format!("{ty}Block"),
+                what,
+            );
         }
     }
     let mut textures: Vec<_> = naga_stage.reflection.texture_mapping.iter().collect();
@@ -708,10 +719,7 @@ impl Declarations {
 
 /// Pairs the IR's location-bound inputs or outputs with the declarations naga wrote for
 /// them; naga declares them in the IR's order (arguments, then struct members).
-fn match_locations(
-    io: &[IoSlot],
-    declared: &[String],
-) -> Result<Vec<(u32, String)>, String> {
+fn match_locations(io: &[IoSlot], declared: &[String]) -> Result<Vec<(u32, String)>, String> {
     if io.len() != declared.len() {
         return Err(format!(
             "the IR has {} location-bound variables but the GLSL declares {} ({})",

@@ -91,7 +91,8 @@ pub(super) fn rename(text: &str, renames: &Renames) -> Result<String, String> {
             for (old, new, _) in renames {
                 if old != new && local.contains(old.as_str()) && local.contains(new.as_str()) {
                     let fresh = (1..)
-                        .map(|n| format!("{new}_{n}"))
+                        // No `__` (reserved) after a name ending in `_` (`input_`).
+                        .map(|n| format!("{}_{n}", new.trim_end_matches('_')))
                         .find(|f| !all.contains(f.as_str()) && !seen.contains_key(f.as_str()))
                         .expect("some numbered name is free");
                     map.insert(new.as_str(), fresh);
@@ -132,11 +133,7 @@ impl NameTable {
     /// or a global of either stage's file (`texts`, before renaming) already has it.
     /// `replaced` are naga's names that the renames remove, which do not count as
     /// taken.
-    pub fn new(
-        wanted: &BTreeMap<Slot, String>,
-        texts: &[&str],
-        replaced: &BTreeSet<&str>,
-    ) -> Self {
+    pub fn new(wanted: &BTreeMap<Slot, String>, texts: &[&str], replaced: &BTreeSet<&str>) -> Self {
         let mut taken: BTreeSet<String> = texts
             .iter()
             .flat_map(|text| global_identifiers(text))
@@ -474,6 +471,10 @@ mod tests {
             "in vec3 position;\nfloat f(float position) {\n    return position;\n}\n\
              void main() {\n    vec3 position_1 = position;\n    gl_Position = vec4(position_1, 1.0);\n}\n"
         );
+        // A local moved aside from a name ending in `_` gets no `__`.
+        let text = "in vec3 _a;\nvoid main() {\n    vec3 input_ = _a;\n}\n";
+        let out = rename(text, &renames(&[("_a", "input_")])).unwrap();
+        assert!(out.contains("vec3 input_1 = input_;"), "{out}");
         // A struct member of that name is not a collision; a struct or global is.
         let text = "struct S {\n    vec3 position;\n};\nin vec3 _a;\n";
         assert!(rename(text, &renames(&[("_a", "position")])).is_ok());
@@ -515,7 +516,10 @@ mod tests {
                 return text;
             }
         }
-        panic!("{package} {version}'s source is not under {}", registry.display())
+        panic!(
+            "{package} {version}'s source is not under {}",
+            registry.display()
+        )
     }
 
     #[test]
@@ -546,7 +550,8 @@ mod tests {
             .filter(|w| !helpers.contains(w))
             .collect();
         assert_eq!(copy, words);
-        let glsl_mod = naga_source("naga", "back/glsl/mod.rs") + &naga_source("naga-types", "glsl.rs");
+        let glsl_mod =
+            naga_source("naga", "back/glsl/mod.rs") + &naga_source("naga-types", "glsl.rs");
         for helper in helpers {
             assert!(glsl_mod.contains(&format!("\"{helper}\"")), "{helper}");
         }
@@ -579,8 +584,9 @@ mod tests {
         .collect();
         let vertex = "in vec2 _p2vs_location0;\nfloat uv(float x) {\n    return x;\n}\n";
         let fragment = "uniform Outline_block_0Fragment { Outline _group_0_binding_1_fs; };\n";
-        let replaced: BTreeSet<&str> =
-            ["_p2vs_location0", "_group_0_binding_1_fs"].into_iter().collect();
+        let replaced: BTreeSet<&str> = ["_p2vs_location0", "_group_0_binding_1_fs"]
+            .into_iter()
+            .collect();
         let table = NameTable::new(&wanted, &[vertex, fragment], &replaced);
         assert_eq!(table.get(Slot::Attribute(0)), Some("uv_1"));
         assert_eq!(table.get(Slot::Resource(0, 0)), Some("ol"));
