@@ -132,3 +132,14 @@ fn the_manifest_records_the_safe_names() {
     assert!(vertex.contains("float gr_u00f6_n("), "{vertex}");
     assert!(!vertex.contains("names_fs"), "{vertex}");
 }
+
+/// The MSL check finds a reserved word where a name is declared, and not where naga
+/// writes keywords itself.
+#[test]
+fn the_msl_check_finds_declared_reserved_words() {
+    let found =
+        common::msl_reserved_declarations("float class = 1.0;\nstruct S { int typename; };");
+    assert_eq!(found, ["float class=", "int typename;"]);
+    let clean = "using metal::uint;\nfloat4 f(float x) {\n    return float4(x);\n} else if (x) {}";
+    assert!(common::msl_reserved_declarations(clean).is_empty());
+}

@@ -9,6 +9,9 @@
 //! (its index among the group's samplers). Shader model 5.1 is the first with register
 //! spaces, which the heap needs. The map is complete, so naga's `fake_missing_bindings`
 //! is off and never guesses.
+//!
+//! naga's HLSL namer keeps names off its reserved list, which lacks Direct3D 9's
+//! sampler types; those names are written from a copy of the module renamed ([`EXTRA_RESERVED`]).
 
 use naga::back::hlsl;
 
@@ -60,12 +63,23 @@ pub(super) fn write(
             .insert(hlsl::SamplerIndexBufferKey { group }, buffer);
     }
 
+    let renamed = without_extra_reserved(pass.module());
+    let (module, info) = match &renamed {
+        Some(module) => {
+            let info =
+                crate::ir::validate(module, naga::valid::Capabilities::default()).map_err(|e| {
+                    pass.backend_error("HLSL", crate::ir::describe_validation_error(&e))
+                })?;
+            (module, std::borrow::Cow::Owned(info))
+        }
+        None => (pass.module(), std::borrow::Cow::Borrowed(&pass.info)),
+    };
     let fragment =
-        hlsl::FragmentEntryPoint::new(pass.module(), pass.entry_name(naga::ShaderStage::Fragment));
+        hlsl::FragmentEntryPoint::new(module, pass.entry_name(naga::ShaderStage::Fragment));
     let pipeline = hlsl::PipelineOptions { entry_point: None };
     let mut body = String::new();
     let info = hlsl::Writer::new(&mut body, &options, &pipeline)
-        .write(pass.module(), &pass.info, fragment.as_ref())
+        .write(module, &info, fragment.as_ref())
         .map_err(|e| pass.backend_error("HLSL", e))?;
 
     let name = |index: usize| {
@@ -78,4 +92,93 @@ pub(super) fn write(
         vertex_name: name(pass.vertex)?,
         fragment_name: name(pass.fragment)?,
     })
+}
+
+/// Words HLSL reserves that naga 30's HLSL list (`back/hlsl/keywords.rs`) lacks: the
+/// Direct3D 9 sampler types, which Microsoft's HLSL keyword list names and glslang's
+/// HLSL front end refuses as names (found by compiling each word of the other
+/// targets' lists as a struct member and a local; `tests/tests/reserved_names.rs`).
+const EXTRA_RESERVED: &[&str] = &["sampler1D", "sampler2D", "sampler3D", "samplerCUBE"];
+
+/// A copy of `module` with `gen_` before every name in [`EXTRA_RESERVED`], as naga's
+/// namer does for its reserved prefixes (a `_` after it, as for its reserved words,
+/// would not do: the namer drops a trailing `_` before it makes names unique), or
+/// `None` where no name needs it.
+fn without_extra_reserved(module: &naga::Module) -> Option<naga::Module> {
+    fn fix(name: &mut String) -> bool {
+        let hit = EXTRA_RESERVED.contains(&name.as_str());
+        if hit {
+            name.insert_str(0, "gen_");
+        }
+        hit
+    }
+    fn fix_opt(name: &mut Option<String>) -> bool {
+        name.as_mut().is_some_and(fix)
+    }
+    fn fix_function(function: &mut naga::Function) -> bool {
+        let mut changed = fix_opt(&mut function.name);
+        for a in &mut function.arguments {
+            changed |= fix_opt(&mut a.name);
+        }
+        for (_, l) in function.local_variables.iter_mut() {
+            changed |= fix_opt(&mut l.name);
+        }
+        for name in function.named_expressions.values_mut() {
+            changed |= fix(name);
+        }
+        changed
+    }
+    let mut module = module.clone();
+    let mut changed = false;
+    let handles: Vec<_> = module.types.iter().map(|(h, _)| h).collect();
+    for handle in handles {
+        let mut ty = module.types[handle].clone();
+        let mut hit = fix_opt(&mut ty.name);
+        if let naga::TypeInner::Struct {
+            ref mut members, ..
+        } = ty.inner
+        {
+            for member in members {
+                hit |= fix_opt(&mut member.name);
+            }
+        }
+        if hit {
+            // In place, so that every handle stays.
+            module.types.replace(handle, ty);
+            changed = true;
+        }
+    }
+    for (_, f) in module.functions.iter_mut() {
+        changed |= fix_function(f);
+    }
+    for ep in &mut module.entry_points {
+        changed |= fix_function(&mut ep.function);
+    }
+    for (_, g) in module.global_variables.iter_mut() {
+        changed |= fix_opt(&mut g.name);
+    }
+    for (_, c) in module.constants.iter_mut() {
+        changed |= fix_opt(&mut c.name);
+    }
+    changed.then_some(module)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn direct3d_9_sampler_types_are_renamed() {
+        let module = naga::front::wgsl::parse_str(
+            "struct S { sampler2D: f32 }\n@group(0) @binding(0) var<uniform> samplerCUBE: S;\n\
+             @fragment fn fs() -> @location(0) vec4<f32> { let sampler1D = samplerCUBE.sampler2D; \
+             return vec4<f32>(sampler1D); }",
+        )
+        .unwrap();
+        let renamed = without_extra_reserved(&module).expect("names to change");
+        let text = format!("{:?}", renamed);
+        for word in EXTRA_RESERVED.iter().filter(|w| **w != "sampler3D") {
+            assert!(text.contains(&format!("\"gen_{word}\"")), "{word}: {text}");
+        }
+    }
 }
