@@ -6,5 +6,4 @@ pub mod contracts;
 pub mod fixtures;
 pub mod quads;
 pub mod scenes;
-pub mod tools;
 pub mod user_programs;

@@ -13,7 +13,6 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use toon_core::export::interface::{Interface, PassInterface, StageNames};
 use toon_core::export::CullFace;
@@ -23,6 +22,13 @@ use toon_core::export::{
 };
 use toon_core::naga;
 use toon_tests::fixtures::fixture_passes;
+
+mod common;
+
+use common::{
+    assert_tool_ok, glsl_option_sets, manifest, run_tool, scratch_dir, text,
+    write_program as write_program_with,
+};
 
 /// The program these tests export besides the fixture: the one `toon emit` writes.
 fn passes_under_test() -> Vec<PassModule> {
@@ -69,87 +75,9 @@ fn emitted(passes: &[PassModule]) -> BTreeMap<String, Vec<u8>> {
         .collect()
 }
 
-fn text(files: &BTreeMap<String, Vec<u8>>, name: &str) -> String {
-    let bytes = files
-        .get(name)
-        .unwrap_or_else(|| panic!("`{name}` was not emitted"));
-    String::from_utf8(bytes.clone()).unwrap_or_else(|_| panic!("`{name}` is not UTF-8"))
-}
-
-fn manifest(files: &BTreeMap<String, Vec<u8>>) -> Interface {
-    serde_json::from_str(&text(files, "interface.json")).expect("interface.json reads back")
-}
-
-/// A fresh folder under the target directory for files an external tool reads.
-fn scratch_dir(label: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("targets")
-        .join(label);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// Runs an external validator; a missing tool fails the test with what to do.
-fn run_tool(tool: &str, args: &[&str], dir: &Path) -> std::process::Output {
-    Command::new(tool)
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap_or_else(|e| {
-            panic!(
-                "cannot run `{tool}` ({e}); run scripts/test, which installs it \
-                 (Debian packages glslang-tools and spirv-tools)"
-            )
-        })
-}
-
-fn assert_tool_ok(output: &std::process::Output, what: &str) {
-    assert!(
-        output.status.success(),
-        "{what} failed ({}):\n{}{}",
-        output.status,
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr)
-    );
-}
-
+/// `passes` written for every target with the default options into a fresh folder.
 fn write_program(label: &str, passes: &[PassModule]) -> (PathBuf, BTreeMap<String, Vec<u8>>) {
     write_program_with(label, passes, &EmitOptions::default())
-}
-
-fn write_program_with(
-    label: &str,
-    passes: &[PassModule],
-    options: &EmitOptions,
-) -> (PathBuf, BTreeMap<String, Vec<u8>>) {
-    let dir = scratch_dir(label);
-    let files = emit_with(passes, &Target::all(), options).unwrap();
-    write_files(&files, &dir).unwrap();
-    let by_name = files.into_iter().map(|f| (f.name, f.contents)).collect();
-    (dir, by_name)
-}
-
-/// Every combination of the GLSL ES options.
-fn glsl_option_sets() -> Vec<(String, EmitOptions)> {
-    let mut sets = Vec::new();
-    for precision in [Precision::Highp, Precision::Mediump] {
-        for flavor in [GlslFlavor::Gles, GlslFlavor::Webgl2] {
-            for y_flip in [true, false] {
-                let label = format!(
-                    "{precision}-{flavor}-{}",
-                    if y_flip { "flip" } else { "noflip" }
-                );
-                let glsl = GlslOptions {
-                    precision,
-                    flavor,
-                    y_flip,
-                };
-                sets.push((label, EmitOptions { glsl }));
-            }
-        }
-    }
-    sets
 }
 
 #[test]

@@ -1,128 +1,41 @@
 //! Two programs that are not toon's (`toon_tests::user_programs`: Gooch with a rim over a
 //! textured albedo, and an anime toon material with a glaze pass), declared through
 //! the public API with names from the targets' reserved lists:
-//! - every file `emit` writes passes its target's own validator, and the GLSL ES sets
-//!   link in WebGL 2 in Chromium with every name the manifest gives bound;
+//! - every file `emit` writes passes its target's own checker (`common`), and the GLSL
+//!   ES sets link in WebGL 2 in Chromium with every name the manifest gives bound;
 //! - `interface.json` holds everything the source declared, compared field by field
 //!   with the Rust declarations themselves (the derives' `MEMBERS`, the types'
 //!   `Default`, the passes' state).
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use toon_core::declare::Program;
-use toon_core::export::interface::{Interface, PassInterface};
-use toon_core::export::{emit_with, write_files, EmitOptions, Target};
+use toon_core::export::interface::PassInterface;
+use toon_core::export::EmitOptions;
 use toon_core::ir::{MemberInfo, ShaderStruct, UniformBlock};
-use toon_tests::tools::{assert_tool_ok, glsl_option_sets, link_in_webgl2, run_tool, scratch_dir};
 use toon_tests::user_programs::{anime, gooch};
+
+mod common;
 
 fn programs() -> Vec<Program> {
     vec![gooch::program(), anime::program()]
 }
 
-fn scratch(label: &str) -> PathBuf {
-    scratch_dir(
-        &Path::new(env!("CARGO_TARGET_TMPDIR")).join("user_programs"),
-        label,
-    )
+#[test]
+fn every_target_of_each_user_program_passes_its_checker_and_links_in_webgl2() {
+    let mut dirs = Vec::new();
+    for program in programs() {
+        let passes = program.build().expect("the program builds");
+        dirs.extend(common::check_every_target(program.name(), &passes));
+    }
+    common::assert_links_in_webgl2(&dirs);
 }
 
-/// `program` emitted for every target into a fresh folder, with its files by name.
-fn write(
-    program: &Program,
-    label: &str,
-    options: &EmitOptions,
-) -> (PathBuf, BTreeMap<String, Vec<u8>>) {
-    let dir = scratch(label);
+/// The manifest of `program` emitted with the default options.
+fn manifest_of(program: &Program, label: &str) -> toon_core::export::Interface {
     let passes = program.build().expect("the program builds");
-    let files = emit_with(&passes, &Target::all(), options).expect("the program emits");
-    write_files(&files, &dir).unwrap();
-    (
-        dir,
-        files.into_iter().map(|f| (f.name, f.contents)).collect(),
-    )
-}
-
-fn manifest(files: &BTreeMap<String, Vec<u8>>) -> Interface {
-    serde_json::from_slice(&files["interface.json"]).expect("interface.json reads back")
-}
-
-#[test]
-fn every_glsl_es_set_of_each_user_program_validates_and_links() {
-    let mut webgl2 = Vec::new();
-    for program in programs() {
-        for (set, options) in glsl_option_sets() {
-            let label = format!("{}-{set}", program.name());
-            let (dir, files) = write(&program, &label, &options);
-            for pass in program.passes() {
-                let vert = format!("{}.vert", pass.name());
-                let frag = format!("{}.frag", pass.name());
-                for file in [&vert, &frag] {
-                    assert!(files.contains_key(file.as_str()), "{label}: {file}");
-                    let out = run_tool("glslangValidator", &[file.as_str()], &dir);
-                    assert_tool_ok(&out, &format!("{label}: glslangValidator {file}"));
-                }
-                let out = run_tool("glslangValidator", &["-l", &vert, &frag], &dir);
-                assert_tool_ok(&out, &format!("{label}: glslangValidator -l {vert} {frag}"));
-            }
-            if options.glsl.flavor == toon_core::export::GlslFlavor::Webgl2 {
-                webgl2.push(dir);
-            }
-        }
-    }
-    // llvmpipe under ANGLE's GL back end, and SwiftShader: two drivers with their own
-    // compilers and linkers.
-    for angle in ["gl-egl", "swiftshader"] {
-        let report = link_in_webgl2(angle, &webgl2);
-        let passes: usize = programs().iter().map(|p| p.passes().len()).sum();
-        assert_eq!(
-            report.lines().filter(|l| !l.trim().is_empty()).count(),
-            passes * webgl2.len() / programs().len(),
-            "one line per pass and folder:\n{report}"
-        );
-    }
-}
-
-#[test]
-fn every_other_target_of_each_user_program_passes_its_validator() {
-    for program in programs() {
-        let (dir, files) = write(
-            &program,
-            &format!("{}-targets", program.name()),
-            &EmitOptions::default(),
-        );
-        let manifest = manifest(&files);
-        for pass in program.passes() {
-            let name = pass.name();
-            for stage in ["vert", "frag"] {
-                let file = format!("{name}.{stage}.spv");
-                let out = run_tool("spirv-val", &["--target-env", "vulkan1.0", &file], &dir);
-                assert_tool_ok(&out, &format!("spirv-val {file}"));
-            }
-            let wgsl = String::from_utf8(files[&format!("{name}.wgsl")].clone()).unwrap();
-            let module = toon_core::naga::front::wgsl::parse_str(&wgsl).unwrap_or_else(|e| {
-                panic!("{name}.wgsl does not parse: {}", e.emit_to_string(&wgsl))
-            });
-            toon_core::ir::validate(&module, toon_core::naga::valid::Capabilities::default())
-                .unwrap_or_else(|e| panic!("{name}.wgsl does not validate: {e:?}"));
-            // glslang's HLSL front end, one entry point at a time, by the names the
-            // manifest gives.
-            let entries = &manifest.passes[name].entry_points.hlsl;
-            let hlsl = format!("{name}.hlsl");
-            for (stage, entry) in [("vert", &entries.vertex), ("frag", &entries.fragment)] {
-                let out = run_tool(
-                    "glslangValidator",
-                    &["-D", "-S", stage, "-e", entry, &hlsl],
-                    &dir,
-                );
-                assert_tool_ok(
-                    &out,
-                    &format!("glslangValidator -D -S {stage} -e {entry} {hlsl}"),
-                );
-            }
-        }
-    }
+    let (_, files) = common::write_program(label, &passes, &EmitOptions::default());
+    common::manifest(&files)
 }
 
 /// A Rust struct declared to the DSL, as the manifest must describe it: its members'
@@ -240,8 +153,7 @@ fn check_structs(label: &str, pass: &PassInterface, io: &[Declared], blocks: &[D
 #[test]
 fn the_gooch_manifest_holds_every_declaration() {
     let program = gooch::program();
-    let (_, files) = write(&program, "gooch-manifest", &EmitOptions::default());
-    let manifest = manifest(&files);
+    let manifest = manifest_of(&program, "gooch-manifest");
     assert_eq!(manifest.passes.keys().collect::<Vec<_>>(), ["gooch"]);
     let pass = &manifest.passes["gooch"];
     check_structs(
@@ -278,8 +190,7 @@ fn the_gooch_manifest_holds_every_declaration() {
 #[test]
 fn the_anime_manifest_holds_every_declaration_of_both_passes() {
     let program = anime::program();
-    let (_, files) = write(&program, "anime-manifest", &EmitOptions::default());
-    let manifest = manifest(&files);
+    let manifest = manifest_of(&program, "anime-manifest");
     assert_eq!(
         manifest.passes.keys().collect::<Vec<_>>(),
         ["base", "glaze"]

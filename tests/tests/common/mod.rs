@@ -1,5 +1,6 @@
-//! Every emitted text of a program through its target's own checker, for the name
-//! tests (`names.rs`, `reserved_names.rs`): GLSL ES through `glslangValidator` (each
+//! Every emitted text of a program through its target's own checker, for the tests
+//! of toon's targets, names and user programs (`targets.rs`, `names.rs`,
+//! `reserved_names.rs`, `user_programs.rs`): GLSL ES through `glslangValidator` (each
 //! stage and linked, for every option set) and WebGL 2 in Chromium (`tests/three/
 //! link.mjs`), SPIR-V through `spirv-val`, WGSL back through naga, HLSL through
 //! glslang's HLSL front end, and MSL, which has no compiler here, checked for reserved
@@ -21,7 +22,7 @@ use toon_core::naga;
 /// A fresh folder under the target directory for files an external tool reads.
 pub fn scratch_dir(label: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("names")
+        .join("programs")
         .join(label);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();

@@ -411,9 +411,11 @@ fn compile_pass(
         Some("less") => DepthTest::Less,
         Some("less-equal") => DepthTest::LessEqual,
         Some("always") | None => DepthTest::Always,
-        Some(other) => return Err(unsupported(format!(
+        Some(other) => {
+            return Err(unsupported(format!(
             "the depth test `{other}`; the CPU simulator draws `less`, `less-equal` and `always`"
-        ))),
+        )))
+        }
     };
     let cull = match pipeline.cull {
         crate::export::CullFace::None => Cull::None,
