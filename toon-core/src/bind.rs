@@ -1,8 +1,9 @@
 //! Binding any program from its manifest: the values a host fills by semantic from its
-//! own object, camera, light and clock ([`Frame`]), and the bytes of a uniform block
+//! own object, camera, light and clock ([`Frame`]), the bytes of a uniform block
 //! written from them and from a material's parameters, by the member names and offsets
-//! `interface.json` gives. What every renderer and engine host does, in one place, so
-//! none of them names a program's types or members.
+//! `interface.json` gives, and the vertex data of a mesh by each attribute's semantic
+//! ([`vertex_bytes`]). What every renderer and engine host does, in one place, so none
+//! of them names a program's types or members.
 //!
 //! ```
 //! use toon_core::bind::{uniform_bytes, Frame, Parameters};
@@ -22,8 +23,10 @@ use std::collections::BTreeMap;
 
 use glam::{Mat3, Mat4, Vec3};
 
-use crate::export::interface::UniformBlock;
+use crate::export::interface::{UniformBlock, VertexAttribute};
 use crate::ir::declare::Semantic;
+use crate::ir::ShaderStruct;
+use crate::mesh::Mesh;
 
 /// What a host knows of one object in one frame: everything a uniform semantic asks
 /// for. Matrices are column-major, clip space WebGPU's (depth 0 to 1).
@@ -115,6 +118,38 @@ impl Frame {
 /// order (a colour `[r, g, b]`, a scalar `[x]`).
 pub type Parameters = BTreeMap<String, Vec<f32>>;
 
+/// The material parameters of `value` (every member without a semantic) by name, as
+/// `to_bytes` uploads them (kept in their ranges): what a host that holds the program's
+/// own parameter struct gives [`uniform_bytes`].
+pub fn parameters_of<T: ShaderStruct + crate::ir::UniformBlock>(value: &T) -> Parameters {
+    let bytes = value.to_bytes();
+    let layouts: Vec<crate::ir::Layout> = T::MEMBERS.iter().map(|m| m.layout).collect();
+    let mut parameters = Parameters::new();
+    for (index, member) in T::MEMBERS.iter().enumerate() {
+        let Some((offsets, float)) = component_offsets(member.wgsl) else {
+            continue;
+        };
+        if member.semantic.is_some() {
+            continue;
+        }
+        let base = crate::ir::member_offset(&layouts, index);
+        let components = offsets
+            .iter()
+            .map(|at| {
+                let at = (base + at) as usize;
+                let word: [u8; 4] = bytes[at..at + 4].try_into().expect("inside the block");
+                if float {
+                    f32::from_le_bytes(word)
+                } else {
+                    i32::from_le_bytes(word) as f32
+                }
+            })
+            .collect();
+        parameters.insert(member.name.to_owned(), components);
+    }
+    parameters
+}
+
 /// Why a uniform block could not be written.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum BindError {
@@ -143,14 +178,12 @@ pub enum BindError {
         /// Components given.
         given: usize,
     },
-    /// A parameter that the block does not have.
-    #[error("`{block}` has no parameter `{member}`; its parameters are: {known}")]
+    /// A parameter that no uniform block of the program has.
+    #[error("the program has no parameter `{member}`; its parameters are: {known}")]
     Unknown {
-        /// The block's type name.
-        block: String,
         /// The name given.
         member: String,
-        /// The block's parameters, comma-separated.
+        /// The program's parameters, comma-separated.
         known: String,
     },
     /// A member whose type a host cannot write from floats (a nested struct, an array).
@@ -196,29 +229,46 @@ pub fn component_offsets(ty: &str) -> Option<(Vec<u32>, bool)> {
     Some((offsets.collect(), float))
 }
 
+/// Checks that every name of `parameters` is a material parameter (a member without a
+/// semantic) of some uniform block of `passes` (a program's, from its manifest): the
+/// error names the first that is not, with the program's parameters.
+pub fn check_parameters<'a>(
+    passes: impl IntoIterator<Item = &'a crate::export::interface::PassInterface>,
+    parameters: &Parameters,
+) -> Result<(), BindError> {
+    let mut known: Vec<&str> = passes
+        .into_iter()
+        .flat_map(|p| &p.uniform_blocks)
+        .flat_map(|b| &b.members)
+        .filter(|m| m.semantic.is_none())
+        .map(|m| m.name.as_str())
+        .collect();
+    known.sort_unstable();
+    known.dedup();
+    match parameters
+        .keys()
+        .find(|k| known.binary_search(&k.as_str()).is_err())
+    {
+        Some(unknown) => Err(BindError::Unknown {
+            member: unknown.clone(),
+            known: known.join(", "),
+        }),
+        None => Ok(()),
+    }
+}
+
 /// The bytes of `block` for one draw: each member with a semantic from `frame`, each
 /// material parameter from `parameters` by name or else the manifest's default, then
 /// every member kept in its declared range ([`UniformBlock::keep_in_range`]), as the
-/// program's own `to_bytes` would. The error names a parameter that has no value, one
-/// given with the wrong number of components, or a name the block does not have.
+/// program's own `to_bytes` would. Names that are no member of this block are left to
+/// the program's other blocks ([`check_parameters`] refuses those no block has). The
+/// error names a parameter that has no value, or one given with the wrong number of
+/// components.
 pub fn uniform_bytes(
     block: &UniformBlock,
     frame: &Frame,
     parameters: &Parameters,
 ) -> Result<Vec<u8>, BindError> {
-    let known: Vec<&str> = block
-        .members
-        .iter()
-        .filter(|m| m.semantic.is_none())
-        .map(|m| m.name.as_str())
-        .collect();
-    if let Some(unknown) = parameters.keys().find(|k| !known.contains(&k.as_str())) {
-        return Err(BindError::Unknown {
-            block: block.type_name.clone(),
-            member: unknown.clone(),
-            known: known.join(", "),
-        });
-    }
     let mut bytes = vec![0u8; block.size as usize];
     for member in &block.members {
         let Some((offsets, float)) = component_offsets(&member.ty) else {
@@ -270,6 +320,113 @@ pub fn uniform_bytes(
     Ok(bytes)
 }
 
+/// Component `c` of the attribute of `semantic` of vertex `v` of `mesh`, all four of
+/// them, where toon's meshes have it (`POSITION` with `w = 1`, `NORMAL`, `TEXCOORD_0`,
+/// `_SMOOTH_NORMAL`); `None` for another semantic or a vertex past the end.
+pub fn mesh_attribute(mesh: &Mesh, semantic: Semantic, v: usize) -> Option<[f32; 4]> {
+    if !mesh_feeds(semantic) {
+        return None;
+    }
+    let vertex = mesh.vertices.get(v)?;
+    let v3 = |a: glam::Vec3, w: f32| [a.x, a.y, a.z, w];
+    match semantic {
+        Semantic::Position => Some(v3(vertex.position, 1.0)),
+        Semantic::Normal => Some(v3(vertex.normal, 0.0)),
+        Semantic::Texcoord0 => Some([vertex.uv.x, vertex.uv.y, 0.0, 0.0]),
+        Semantic::Custom("_SMOOTH_NORMAL") => Some(v3(vertex.smooth_normal, 0.0)),
+        _ => None,
+    }
+}
+
+/// Whether a mesh has an attribute of this meaning.
+pub fn mesh_feeds(semantic: Semantic) -> bool {
+    matches!(
+        semantic,
+        Semantic::Position
+            | Semantic::Normal
+            | Semantic::Texcoord0
+            | Semantic::Custom("_SMOOTH_NORMAL")
+    )
+}
+
+/// The semantics a mesh feeds ([`mesh_attribute`]), for messages.
+pub const MESH_SEMANTICS: &str = "POSITION, NORMAL, TEXCOORD_0 and _SMOOTH_NORMAL";
+
+/// Why a mesh cannot feed a pass's vertex inputs.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum VertexError {
+    /// An input without a semantic.
+    #[error(
+        "the vertex input `{0}` has no semantic, so no mesh attribute feeds it; declare one \
+         with `#[semantic(..)]`"
+    )]
+    NoSemantic(String),
+    /// A semantic the mesh has no attribute for.
+    #[error("the mesh has no {semantic} attribute for `{input}` (meshes have {MESH_SEMANTICS})")]
+    Missing {
+        /// The input.
+        input: String,
+        /// Its semantic.
+        semantic: String,
+    },
+    /// An input of a type other than `f32` vectors.
+    #[error("the vertex input `{input}` is `{format}`; meshes feed float32 inputs only")]
+    Format {
+        /// The input.
+        input: String,
+        /// Its vertex format.
+        format: String,
+    },
+}
+
+/// The vertex data of `mesh` for `attributes` (a pass's `vertex_attributes`),
+/// interleaved in their order, each as its format's floats: the bytes and the stride,
+/// with each attribute's byte offset.
+pub fn vertex_bytes(
+    mesh: &Mesh,
+    attributes: &[VertexAttribute],
+) -> Result<(Vec<u8>, u32, Vec<u32>), VertexError> {
+    let mut layout = Vec::new();
+    let mut stride = 0;
+    for attribute in attributes {
+        let semantic = attribute
+            .semantic
+            .as_deref()
+            .and_then(Semantic::named)
+            .ok_or_else(|| VertexError::NoSemantic(attribute.name.clone()))?;
+        let components = match attribute.format.as_str() {
+            "float32" => 1,
+            "float32x2" => 2,
+            "float32x3" => 3,
+            "float32x4" => 4,
+            other => {
+                return Err(VertexError::Format {
+                    input: attribute.name.clone(),
+                    format: other.to_owned(),
+                })
+            }
+        };
+        if !mesh_feeds(semantic) {
+            return Err(VertexError::Missing {
+                input: attribute.name.clone(),
+                semantic: semantic.name().to_owned(),
+            });
+        }
+        layout.push((semantic, components, stride));
+        stride += 4 * components;
+    }
+    let mut bytes = Vec::with_capacity(mesh.vertices.len() * stride as usize);
+    for v in 0..mesh.vertices.len() {
+        for &(semantic, components, _) in &layout {
+            let value = mesh_attribute(mesh, semantic, v).unwrap_or_default();
+            for x in &value[..components as usize] {
+                bytes.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+    }
+    Ok((bytes, stride, layout.iter().map(|l| l.2).collect()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -317,6 +474,14 @@ mod tests {
         let frame = Frame::looking_at(Vec3::Z, Vec3::ZERO, 40.0, (8, 8));
         let defaults = uniform_bytes(&block, &frame, &Parameters::new()).unwrap();
         assert_eq!(defaults, Material::default().to_bytes());
+        // A struct's own values round-trip through `parameters_of`.
+        let other = Material {
+            ht_color: glam::Vec3::new(0.9, 0.1, 0.4),
+            repeat_rate: 33.0,
+            ..Material::default()
+        };
+        let written = uniform_bytes(&block, &frame, &parameters_of(&other)).unwrap();
+        assert_eq!(written, other.to_bytes());
         // A value outside its range is kept in it, as `to_bytes` keeps it.
         let given = Parameters::from([("repeat_rate".to_owned(), vec![-5.0])]);
         let kept = uniform_bytes(&block, &frame, &given).unwrap();

@@ -8,9 +8,9 @@
 //! 3. `emulate`: the IR interpreter, given what it needs as parameters; `declare`: a
 //!    program declared as passes of entry points, built into export's pass modules.
 //! 4. `program`: the toon program's entry points, interface and variants.
-//! 5. `mesh`, and `bind` (a manifest's uniform blocks written from a host's frame and
-//!    parameters; its tests use toon's program), 6. `scene`, 7. `sim`, 8. `accuracy`
-//!    and `motion`: the renderer side and the studies made with it.
+//! 5. `mesh`, 6. `bind` (a manifest's vertex inputs and uniform blocks filled from a
+//!    mesh, a host's frame and parameters), 7. `scene`, 8. `sim`, 9. `accuracy` and
+//!    `motion`: the renderer side and the studies made with it.
 //!
 //! The check reads every source file under `src/` and the `crate::` paths in its code
 //! (comments aside), so it also covers test modules. Run it with
@@ -28,11 +28,11 @@ const LAYERS: &[(&str, u32)] = &[
     ("declare", 3),
     ("program", 4),
     ("mesh", 5),
-    ("bind", 5),
-    ("scene", 6),
-    ("sim", 7),
-    ("accuracy", 8),
-    ("motion", 8),
+    ("bind", 6),
+    ("scene", 7),
+    ("sim", 8),
+    ("accuracy", 9),
+    ("motion", 9),
 ];
 
 /// Files at the crate root that belong to no layer: the crate's front page and a

@@ -44,17 +44,25 @@ pub struct Camera {
 }
 
 impl Camera {
-    /// World to clip, with WebGPU/Vulkan's depth range [0, 1] and y up in clip space.
-    pub fn view_proj(&self, aspect: f32) -> Mat4 {
-        let view = glam::camera::rh::view::look_at_mat4(self.position, self.target, self.up);
-        // WebGPU's clip space: z in [0, 1], y up (glam's "directx" convention).
-        let proj = glam::camera::rh::proj::directx::perspective(
+    /// World to view.
+    pub fn view(&self) -> Mat4 {
+        glam::camera::rh::view::look_at_mat4(self.position, self.target, self.up)
+    }
+
+    /// View to clip, with WebGPU/Vulkan's depth range [0, 1] and y up in clip space
+    /// (glam's "directx" convention), without the jitter.
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        glam::camera::rh::proj::directx::perspective(
             self.fov_y_degrees.to_radians(),
             aspect,
             self.near,
             self.far,
-        );
-        proj * view
+        )
+    }
+
+    /// World to clip: [`Self::projection`] times [`Self::view`].
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        self.projection(aspect) * self.view()
     }
 }
 
@@ -129,6 +137,26 @@ impl Scene {
             2.0 * j.x / self.width as f32,
             -2.0 * j.y / self.height as f32,
         ]
+    }
+
+    /// What a host binds by semantic for `object` in this scene: its model matrix, the
+    /// camera's view and its projection with the scene's jitter (so `VIEWPROJECTION` is
+    /// [`Self::uniforms`]' `view_proj`: bit for bit without jitter, else within the
+    /// rounding of the product's other order), the light, and the target's size;
+    /// a white light and no ambient light, which scene files do not give yet.
+    pub fn frame(&self, object: &Object) -> crate::bind::Frame {
+        let aspect = self.width as f32 / self.height as f32;
+        crate::bind::Frame {
+            model: object.transform,
+            view: self.camera.view(),
+            projection: self.jitter_matrix() * self.camera.projection(aspect),
+            camera_position: self.camera.position,
+            light_direction: self.light_direction,
+            light_color: glam::Vec3::ONE,
+            ambient_color: glam::Vec3::ZERO,
+            viewport: (self.width, self.height),
+            time: 0.0,
+        }
     }
 
     /// The per-object uniform block both passes read.

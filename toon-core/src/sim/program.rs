@@ -41,7 +41,9 @@ use glam::{Mat4, Vec4};
 use image::RgbaImage;
 use naga::{Binding, BuiltIn, ShaderStage, TypeInner};
 
-use crate::bind::{uniform_bytes, BindError, Frame, Parameters};
+use crate::bind::{
+    mesh_attribute, mesh_feeds, uniform_bytes, BindError, Frame, Parameters, MESH_SEMANTICS,
+};
 use crate::dsl::lanes::{F32xN, Vec4x4};
 use crate::dsl::texture::{AddressMode, Filter, Sampler, Texture2d};
 use crate::emulate::{Bindings, EmulateError, Emulator, Precision, Quad, Scratch};
@@ -297,6 +299,20 @@ impl ProgramRenderer {
         // Everything the draws read, made first so that the draws can borrow it.
         let mut inputs = Vec::new();
         for (index, object) in objects.iter().enumerate() {
+            crate::bind::check_parameters(
+                self.passes.iter().map(|p| &p.interface),
+                &object.parameters,
+            )
+            .map_err(|source| ProgramRenderError::Bind {
+                object: index,
+                pass: self
+                    .passes
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                source,
+            })?;
             let frame = Frame {
                 model: object.model,
                 ..*frame
@@ -529,10 +545,10 @@ impl<'a> DrawInputs<'a> {
                         attribute.name
                     ))
                 })?;
-            if mesh_attribute(object.mesh, semantic, 0).is_none() {
+            if !mesh_feeds(semantic) {
                 return Err(object_error(format!(
-                    "the mesh has no {semantic} attribute (toon's meshes have POSITION, NORMAL, \
-                     TEXCOORD_0 and _SMOOTH_NORMAL)"
+                    "the mesh has no {semantic} attribute for `{}` (meshes have {MESH_SEMANTICS})",
+                    attribute.name
                 )));
             }
             attributes.insert(attribute.location, semantic);
@@ -557,20 +573,6 @@ impl<'a> DrawInputs<'a> {
             bindings = bindings.sampler(*group, *binding, *sampler);
         }
         bindings
-    }
-}
-
-/// Component `c` of the mesh attribute of `semantic` at vertex `v`, where the mesh has
-/// it: a position's `w` is 1, a missing component of a wider type 0.
-fn mesh_attribute(mesh: &Mesh, semantic: Semantic, v: usize) -> Option<[f32; 4]> {
-    let vertex = mesh.vertices.get(v).copied().unwrap_or_default();
-    let v3 = |a: glam::Vec3, w: f32| [a.x, a.y, a.z, w];
-    match semantic {
-        Semantic::Position => Some(v3(vertex.position, 1.0)),
-        Semantic::Normal => Some(v3(vertex.normal, 0.0)),
-        Semantic::Texcoord0 => Some([vertex.uv.x, vertex.uv.y, 0.0, 0.0]),
-        Semantic::Custom("_SMOOTH_NORMAL") => Some(v3(vertex.smooth_normal, 0.0)),
-        _ => None,
     }
 }
 

@@ -18,6 +18,7 @@
 pub mod figure;
 pub mod font;
 mod pipelines;
+pub mod program;
 mod shaders;
 mod upload;
 
