@@ -89,6 +89,8 @@ fn scene() -> Scene {
             jitter: glam::Vec2::ZERO,
         },
         light_direction: Vec3::new(-0.55, 0.75, 0.45),
+        light_color: Vec3::ONE,
+        ambient_color: Vec3::ZERO,
         objects: vec![Object {
             name: "sphere".into(),
             mesh: sphere(64, 32),
@@ -101,6 +103,7 @@ fn scene() -> Scene {
                 thickness,
             },
             effects: toon_core::program::effects::Effects::ALL,
+            program: None,
         }],
     }
 }

@@ -407,6 +407,43 @@ impl Program {
     }
 }
 
+/// Programs by name: what a scene file's `[object.program] name = ".."` and the `toon`
+/// command's `--program NAME` choose from. The names are the programs' own
+/// ([`Program::name`]); a later program of a name already there replaces it.
+#[derive(Debug, Clone, Default)]
+pub struct Library {
+    programs: Vec<Program>,
+}
+
+impl Library {
+    /// No programs.
+    pub fn new() -> Self {
+        Library::default()
+    }
+
+    /// The library with `program` added under its name.
+    pub fn with(mut self, program: Program) -> Self {
+        self.programs.retain(|p| p.name != program.name);
+        self.programs.push(program);
+        self
+    }
+
+    /// The program of that name.
+    pub fn get(&self, name: &str) -> Option<&Program> {
+        self.programs.iter().find(|p| p.name == name)
+    }
+
+    /// The programs' names, in the order they were added.
+    pub fn names(&self) -> Vec<&str> {
+        self.programs.iter().map(|p| p.name.as_str()).collect()
+    }
+
+    /// Every program, in the order they were added.
+    pub fn programs(&self) -> &[Program] {
+        &self.programs
+    }
+}
+
 /// Why a declared program could not be built or written.
 #[derive(Debug, thiserror::Error)]
 pub enum DeclareError {

@@ -49,6 +49,9 @@ pub(crate) struct CameraFile {
 #[serde(deny_unknown_fields)]
 pub(crate) struct LightFile {
     pub direction: Option<S<[f32; 3]>>,
+    pub color: Option<S<Vec<f32>>>,
+    pub intensity: Option<S<f32>>,
+    pub ambient: Option<S<Vec<f32>>>,
 }
 
 #[derive(Deserialize)]
@@ -60,6 +63,56 @@ pub(crate) struct ObjectFile {
     pub rotation: Option<S<[f32; 3]>>,
     pub scale: Option<S<Triple>>,
     pub material: Option<MaterialFile>,
+    pub program: Option<S<ProgramFile>>,
+}
+
+/// An object drawn by a program of the library rather than toon's: the program's name,
+/// its parameters by uniform member name, and its maps by texture name. Which keys a
+/// program takes is known only once its manifest is read, so they are checked when
+/// resolving.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ProgramFile {
+    pub name: S<String>,
+    #[serde(default)]
+    pub parameters: std::collections::BTreeMap<String, S<Numbers>>,
+    #[serde(default)]
+    pub maps: std::collections::BTreeMap<String, S<MapFile>>,
+}
+
+/// A number or an array of numbers: a parameter's components.
+pub(crate) struct Numbers(pub Vec<f32>);
+
+impl<'de> Deserialize<'de> for Numbers {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct NumbersVisitor;
+        impl<'de> Visitor<'de> for NumbersVisitor {
+            type Value = Numbers;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number or an array of numbers")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Numbers, E> {
+                Ok(Numbers(vec![v as f32]))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Numbers, E> {
+                Ok(Numbers(vec![v as f32]))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Numbers, E> {
+                Ok(Numbers(vec![v as f32]))
+            }
+            fn visit_bool<E: de::Error>(self, v: bool) -> Result<Numbers, E> {
+                Ok(Numbers(vec![f32::from(u8::from(v))]))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Numbers, A::Error> {
+                let mut out = Vec::new();
+                while let Some(x) = seq.next_element::<f32>()? {
+                    out.push(x);
+                }
+                Ok(Numbers(out))
+            }
+        }
+        deserializer.deserialize_any(NumbersVisitor)
+    }
 }
 
 /// Every generator's parameters in one table; which apply depends on `kind` (checked

@@ -95,6 +95,24 @@ pub struct Object {
     /// The effects the material uses (its `effects` list, or what its parameters can
     /// show: [`Effects::of_material`]), which pick its program variant.
     pub effects: Effects,
+    /// For an object drawn by a program of the library (`[object.program]`) rather
+    /// than toon's: that program, its parameters and its maps. `material`, `maps` and
+    /// `effects` are then unused.
+    pub program: Option<ProgramMaterial>,
+}
+
+/// What a program of the library draws an object with: the program, its material
+/// parameters by uniform member name (the ones not given take their declared
+/// defaults) and its maps by texture name, each in the colour space the program
+/// declares for it.
+#[derive(Clone, Debug)]
+pub struct ProgramMaterial {
+    /// The program.
+    pub program: crate::declare::Program,
+    /// Parameters by uniform member name.
+    pub parameters: crate::bind::Parameters,
+    /// Maps by texture name.
+    pub maps: std::collections::BTreeMap<String, Texture2d>,
 }
 
 /// One frame: resolution, background, camera, light and objects, drawn in order (each
@@ -111,6 +129,11 @@ pub struct Scene {
     pub camera: Camera,
     /// Direction *towards* the directional light, world space.
     pub light_direction: Vec3,
+    /// The light's colour times its intensity, linear (`LIGHT_COLOR`; toon's own
+    /// program does not read it).
+    pub light_color: Vec3,
+    /// The ambient light, linear (`AMBIENT_COLOR`).
+    pub ambient_color: Vec3,
     /// What is drawn, in order.
     pub objects: Vec<Object>,
 }
@@ -119,7 +142,12 @@ impl Scene {
     /// The program variants the scene needs: one per distinct feature set among its
     /// objects' materials ([`SceneVariants::build`]).
     pub fn variants(&self) -> Result<SceneVariants, crate::program::ProgramError> {
-        SceneVariants::build(self.objects.iter().map(|o| (o.name.as_str(), o.effects)))
+        SceneVariants::build(
+            self.objects
+                .iter()
+                .filter(|o| o.program.is_none())
+                .map(|o| (o.name.as_str(), o.effects)),
+        )
     }
 
     /// Clip space to clip space, shifting normalized device coordinates by the camera's
@@ -142,8 +170,7 @@ impl Scene {
     /// What a host binds by semantic for `object` in this scene: its model matrix, the
     /// camera's view and its projection with the scene's jitter (so `VIEWPROJECTION` is
     /// [`Self::uniforms`]' `view_proj`: bit for bit without jitter, else within the
-    /// rounding of the product's other order), the light, and the target's size;
-    /// a white light and no ambient light, which scene files do not give yet.
+    /// rounding of the product's other order), the light, and the target's size.
     pub fn frame(&self, object: &Object) -> crate::bind::Frame {
         let aspect = self.width as f32 / self.height as f32;
         crate::bind::Frame {
@@ -152,8 +179,8 @@ impl Scene {
             projection: self.jitter_matrix() * self.camera.projection(aspect),
             camera_position: self.camera.position,
             light_direction: self.light_direction,
-            light_color: glam::Vec3::ONE,
-            ambient_color: glam::Vec3::ZERO,
+            light_color: self.light_color,
+            ambient_color: self.ambient_color,
             viewport: (self.width, self.height),
             time: 0.0,
         }

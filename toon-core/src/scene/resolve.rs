@@ -10,10 +10,14 @@ use std::path::{Path, PathBuf};
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use super::default::*;
-use super::file::{GenerateFile, MapFile, MaterialFile, MeshFile, ObjectFile, SceneFile, S};
+use super::file::{
+    GenerateFile, MapFile, MaterialFile, MeshFile, ObjectFile, ProgramFile, SceneFile, S,
+};
 use super::textures::{load_image, StripeAxis, TextureSpec, MAX_TEXTURE_SIDE};
-use super::{Camera, Location, Maps, Object, Scene, SceneError};
+use super::{Camera, Location, Maps, Object, ProgramMaterial, Scene, SceneError};
+use crate::declare::{Library, Program};
 use crate::dsl::{ColorSpace, Texture2d};
+use crate::export::interface::Interface;
 use crate::mesh::{generate, gltf, MeshError};
 use crate::program::effects::{Effects, HalftoneAnchor, OutlineWidth};
 use crate::program::interface::Material;
@@ -31,10 +35,25 @@ impl Scene {
         source_name: &str,
         base_dir: &Path,
     ) -> Result<Scene, SceneError> {
+        Scene::from_toml_str_with(text, source_name, base_dir, &Library::new())
+    }
+
+    /// [`Scene::from_toml_str`] with the programs an `[object.program]` may name: each
+    /// such object's parameters and maps are checked against its program's manifest
+    /// (names, component counts, every texture given), and an error names the file,
+    /// line and column with the valid names.
+    pub fn from_toml_str_with(
+        text: &str,
+        source_name: &str,
+        base_dir: &Path,
+        library: &Library,
+    ) -> Result<Scene, SceneError> {
         let cx = Cx {
             file: source_name,
             text,
             base_dir,
+            library,
+            manifests: std::cell::RefCell::new(HashMap::new()),
         };
         let file: SceneFile = toml::from_str(text).map_err(|e| cx.syntax(&e))?;
         cx.scene(&file)
@@ -42,12 +61,18 @@ impl Scene {
 
     /// Reads a scene file; relative paths in it are taken from its folder.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        Scene::load_with(path, &Library::new())
+    }
+
+    /// [`Scene::load`] with the programs an `[object.program]` may name
+    /// ([`Scene::from_toml_str_with`]).
+    pub fn load_with(path: &Path, library: &Library) -> Result<Scene, SceneError> {
         let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
             path: path.to_owned(),
             source,
         })?;
         let base = path.parent().unwrap_or(Path::new(""));
-        Scene::from_toml_str(&text, &path.display().to_string(), base)
+        Scene::from_toml_str_with(&text, &path.display().to_string(), base, library)
     }
 
     /// The same scene at another output size (a command-line override), within the same
@@ -101,6 +126,17 @@ struct Cx<'a> {
     file: &'a str,
     text: &'a str,
     base_dir: &'a Path,
+    /// The programs an `[object.program]` may name.
+    library: &'a Library,
+    /// Each named program's manifest, read once.
+    manifests: std::cell::RefCell<HashMap<String, std::rc::Rc<Interface>>>,
+}
+
+/// What to build for an object of a library program, all values checked.
+struct ProgramPlan {
+    program: Program,
+    parameters: crate::bind::Parameters,
+    maps: Vec<(String, MapPlan)>,
 }
 
 /// What to build for one object, all values checked.
@@ -116,6 +152,8 @@ struct ObjectPlan {
     effects: Option<Effects>,
     /// The options its `halftone_anchor` and `outline_width` choose.
     options: Effects,
+    /// The library program that draws it instead of toon's, if any.
+    program: Option<ProgramPlan>,
 }
 
 enum MeshPlan {
@@ -354,6 +392,28 @@ impl Cx<'_> {
                 }
             },
         };
+        let light = file.light.as_ref();
+        let color = self.opt_color(
+            &light.and_then(|l| l.color.clone()),
+            "light.color",
+            false,
+            [1.0; 4],
+        )?;
+        let intensity = self.opt_number(
+            &light.and_then(|l| l.intensity.clone()),
+            "light.intensity",
+            1.0,
+            |x| x >= 0.0,
+            "at least 0",
+        )?;
+        let light_color = Vec3::new(color[0], color[1], color[2]) * intensity;
+        let ambient = self.opt_color(
+            &light.and_then(|l| l.ambient.clone()),
+            "light.ambient",
+            false,
+            [0.0, 0.0, 0.0, 1.0],
+        )?;
+        let ambient_color = Vec3::new(ambient[0], ambient[1], ambient[2]);
         let outline_color = Vec4::from_array(self.opt_color(
             &file.outline_color,
             "outline_color",
@@ -378,6 +438,8 @@ impl Cx<'_> {
             background,
             camera,
             light_direction,
+            light_color,
+            ambient_color,
             objects,
         })
     }
@@ -473,6 +535,17 @@ impl Cx<'_> {
             * Mat4::from_rotation_z(r.z)
             * Mat4::from_scale(scale);
 
+        let program =
+            match &o.program {
+                None => None,
+                Some(p) if o.material.is_some() => return self.fail(
+                    &p.span(),
+                    &format!("{key}.program"),
+                    "is given with [object.material]: an object is drawn by toon's material or \
+                     by a program, not both; remove one of the two tables",
+                ),
+                Some(p) => Some(self.program(&format!("{key}.program"), p)?),
+            };
         let (material, maps) = self.material(
             &format!("{key}.material"),
             o.material.as_ref(),
@@ -525,6 +598,161 @@ impl Cx<'_> {
             maps,
             effects,
             options,
+            program,
+        })
+    }
+
+    /// The manifest of a library program, built and read once per scene.
+    fn manifest(
+        &self,
+        program: &Program,
+        at: &Range<usize>,
+        key: &str,
+    ) -> Res<std::rc::Rc<Interface>> {
+        if let Some(known) = self.manifests.borrow().get(program.name()) {
+            return Ok(known.clone());
+        }
+        let files = program
+            .build()
+            .map_err(|e| e.to_string())
+            .and_then(|passes| crate::export::emit(&passes, &[]).map_err(|e| e.to_string()));
+        let files = match files {
+            Ok(files) => files,
+            Err(why) => {
+                return self.fail(
+                    at,
+                    key,
+                    format!(
+                        "names program `{}`, which does not build: {why}",
+                        program.name()
+                    ),
+                )
+            }
+        };
+        let manifest: Interface =
+            serde_json::from_slice(&files.last().expect("emit writes interface.json").contents)
+                .expect("toon reads its own manifest back");
+        let manifest = std::rc::Rc::new(manifest);
+        self.manifests
+            .borrow_mut()
+            .insert(program.name().to_owned(), manifest.clone());
+        Ok(manifest)
+    }
+
+    /// An `[object.program]` table checked against its program's manifest: the program
+    /// must be in the library, every parameter a member without a semantic of one of
+    /// its uniform blocks with as many numbers as the member has components, every map a
+    /// texture it samples, and every texture it samples given a map.
+    fn program(&self, key: &str, p: &S<ProgramFile>) -> Res<ProgramPlan> {
+        let file = p.get_ref();
+        let name = file.name.get_ref();
+        let Some(program) = self.library.get(name) else {
+            let known = self.library.names();
+            let message = if known.is_empty() {
+                format!(
+                    "is `{name}`, but this `toon` has no programs but toon's own (drawn with \
+                     [object.material]); a crate's own `toon` bin registers its programs \
+                     (README, \"Your own program\")"
+                )
+            } else {
+                format!(
+                    "is `{name}`, which is not a program here; the programs are: {}",
+                    known.join(", ")
+                )
+            };
+            return self.fail(&file.name.span(), &format!("{key}.name"), message);
+        };
+        let manifest = self.manifest(program, &file.name.span(), &format!("{key}.name"))?;
+        let members: Vec<&crate::export::interface::UniformMember> = manifest
+            .passes
+            .values()
+            .flat_map(|pass| &pass.uniform_blocks)
+            .flat_map(|b| &b.members)
+            .filter(|m| m.semantic.is_none())
+            .collect();
+        let mut names: Vec<&str> = members.iter().map(|m| m.name.as_str()).collect();
+        names.sort_unstable();
+        names.dedup();
+        let mut parameters = crate::bind::Parameters::new();
+        for (parameter, value) in &file.parameters {
+            let at = format!("{key}.parameters.{parameter}");
+            let Some(member) = members.iter().find(|m| m.name == *parameter) else {
+                return self.fail(
+                    &value.span(),
+                    &at,
+                    format!(
+                        "is not a parameter of program `{name}`; its parameters are: {}",
+                        names.join(", ")
+                    ),
+                );
+            };
+            let components = crate::bind::component_offsets(&member.ty).map_or(0, |(o, _)| o.len());
+            let numbers = &value.get_ref().0;
+            if numbers.len() != components {
+                return self.fail(
+                    &value.span(),
+                    &at,
+                    format!(
+                        "has {} number(s), but `{parameter}` is a {} of {components}",
+                        numbers.len(),
+                        member.ty
+                    ),
+                );
+            }
+            if let Some(x) = numbers.iter().find(|x| !x.is_finite()) {
+                return self.fail(&value.span(), &at, format!("has {x}, but must be finite"));
+            }
+            parameters.insert(parameter.clone(), numbers.clone());
+        }
+        let mut textures: Vec<(&str, ColorSpace)> = manifest
+            .passes
+            .values()
+            .flat_map(|pass| &pass.textures)
+            .map(|t| {
+                let space = match t.color_space.as_deref() {
+                    Some("srgb") => ColorSpace::Srgb,
+                    _ => ColorSpace::Linear,
+                };
+                (t.name.as_str(), space)
+            })
+            .collect();
+        textures.sort_unstable_by_key(|t| t.0);
+        textures.dedup_by_key(|t| t.0);
+        let texture_names: Vec<&str> = textures.iter().map(|t| t.0).collect();
+        let mut maps = Vec::new();
+        for (texture, value) in &file.maps {
+            let at = format!("{key}.maps.{texture}");
+            let Some(&(_, space)) = textures.iter().find(|t| t.0 == texture) else {
+                return self.fail(
+                    &value.span(),
+                    &at,
+                    format!(
+                        "is not a texture of program `{name}`; its textures are: {}",
+                        if texture_names.is_empty() {
+                            "none".to_owned()
+                        } else {
+                            texture_names.join(", ")
+                        }
+                    ),
+                );
+            };
+            maps.push((texture.clone(), self.map_plan(&at, value, space)?));
+        }
+        if let Some(missing) = texture_names.iter().find(|t| !file.maps.contains_key(**t)) {
+            return self.fail(
+                &p.span(),
+                &format!("{key}.maps"),
+                format!(
+                    "gives no map for `{missing}`; program `{name}` samples: {} (give each an \
+                     image path or a generated map)",
+                    texture_names.join(", ")
+                ),
+            );
+        }
+        Ok(ProgramPlan {
+            program: program.clone(),
+            parameters,
+            maps,
         })
     }
 
@@ -804,24 +1032,31 @@ impl Cx<'_> {
         color_space: ColorSpace,
         default: fn() -> TextureSpec,
     ) -> Res<MapPlan> {
-        let (span, source) = match v {
-            None => (0..0, MapSource::Generated(default())),
-            Some(v) => (
-                v.span(),
-                match v.get_ref() {
-                    MapFile::Path(p) => {
-                        if p.is_empty() {
-                            return self.fail(&v.span(), key, "is an empty path");
-                        }
-                        MapSource::File(self.base_dir.join(p))
-                    }
-                    MapFile::Generate(g) => MapSource::Generated(self.generated(key, g)?),
-                },
-            ),
+        match v {
+            None => Ok(MapPlan {
+                key: key.to_owned(),
+                span: 0..0,
+                color_space,
+                source: MapSource::Generated(default()),
+            }),
+            Some(v) => self.map_plan(key, v, color_space),
+        }
+    }
+
+    /// A given map: an image file, or a generated texture, checked.
+    fn map_plan(&self, key: &str, v: &S<MapFile>, color_space: ColorSpace) -> Res<MapPlan> {
+        let source = match v.get_ref() {
+            MapFile::Path(p) => {
+                if p.is_empty() {
+                    return self.fail(&v.span(), key, "is an empty path");
+                }
+                MapSource::File(self.base_dir.join(p))
+            }
+            MapFile::Generate(g) => MapSource::Generated(self.generated(key, g)?),
         };
         Ok(MapPlan {
             key: key.to_owned(),
-            span,
+            span: v.span(),
             color_space,
             source,
         })
@@ -995,6 +1230,20 @@ impl Cx<'_> {
             None => Effects::of_material(&plan.material, &maps.ramp, &maps.emission),
         };
         let effects = (effects | plan.options).normalized();
+        let program = match plan.program {
+            None => None,
+            Some(p) => {
+                let mut maps = std::collections::BTreeMap::new();
+                for (name, map) in p.maps {
+                    maps.insert(name, self.texture(map, textures)?);
+                }
+                Some(ProgramMaterial {
+                    program: p.program,
+                    parameters: p.parameters,
+                    maps,
+                })
+            }
+        };
         Ok(Object {
             name: plan.name,
             mesh,
@@ -1002,6 +1251,7 @@ impl Cx<'_> {
             material: plan.material,
             maps,
             effects,
+            program,
         })
     }
 

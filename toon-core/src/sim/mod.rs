@@ -117,6 +117,9 @@ pub enum SimError {
         /// The scene's height.
         height: u32,
     },
+    /// A scene object's program could not be drawn on the CPU (`sim::program`).
+    #[error("{0}")]
+    Program(String),
     /// A mesh index names a vertex that does not exist.
     #[error(
         "object `{object}`: index {index} is out of range for its {vertices} vertices; fix the mesh's index list"

@@ -56,6 +56,7 @@ use super::clip::ClipVertex;
 use super::raster::{
     render_target, BandRaster, Cull, DepthTest, Draw, FragmentStage, QuadInput, RasterState,
 };
+use super::target::Target;
 
 /// The most varying components (floats) a pass may hand its fragment stage here: eight
 /// `vec4`s.
@@ -122,6 +123,9 @@ pub struct ProgramObject<'a> {
     pub parameters: Parameters,
     /// Textures by name (`textures[].name` of the manifest).
     pub textures: BTreeMap<String, &'a Texture2d>,
+    /// Which of the renderer's programs draws it (its index in
+    /// [`ProgramRenderer::with_programs`]; 0 for a renderer of one program).
+    pub program: usize,
 }
 
 impl<'a> ProgramObject<'a> {
@@ -132,7 +136,14 @@ impl<'a> ProgramObject<'a> {
             model: Mat4::IDENTITY,
             parameters: Parameters::new(),
             textures: BTreeMap::new(),
+            program: 0,
         }
+    }
+
+    /// The object drawn by the renderer's program `index`.
+    pub fn drawn_by(mut self, index: usize) -> Self {
+        self.program = index;
+        self
     }
 
     /// The object placed by `model`.
@@ -246,9 +257,10 @@ struct CompiledPass {
     state: RasterState,
 }
 
-/// A program compiled once for drawing on the CPU, frame after frame.
+/// Programs compiled once for drawing on the CPU, frame after frame.
 pub struct ProgramRenderer {
-    passes: Vec<CompiledPass>,
+    /// Each program's passes, in their order.
+    programs: Vec<Vec<CompiledPass>>,
     threads: usize,
 }
 
@@ -257,21 +269,31 @@ impl ProgramRenderer {
     /// `declare::Program::build`). The error names the pass and what the CPU cannot
     /// draw of it.
     pub fn new(passes: &[PassModule]) -> Result<Self, ProgramRenderError> {
-        let files = crate::export::emit(passes, &[])?;
-        let manifest: Interface = serde_json::from_slice(
-            &files
-                .last()
-                .expect("emit writes interface.json last")
-                .contents,
-        )
-        .expect("toon's own manifest reads back");
-        let mut compiled = Vec::new();
-        for pass in passes {
-            compiled.push(compile_pass(pass, &manifest.passes[&pass.name])?);
+        Self::with_programs(&[passes])
+    }
+
+    /// Compiles several programs (each a list of passes) to draw in one frame; an
+    /// object names its program by index ([`ProgramObject::drawn_by`]).
+    pub fn with_programs(programs: &[&[PassModule]]) -> Result<Self, ProgramRenderError> {
+        let mut compiled_programs = Vec::new();
+        for passes in programs {
+            let files = crate::export::emit(passes, &[])?;
+            let manifest: Interface = serde_json::from_slice(
+                &files
+                    .last()
+                    .expect("emit writes interface.json last")
+                    .contents,
+            )
+            .expect("toon's own manifest reads back");
+            let mut compiled = Vec::new();
+            for pass in *passes {
+                compiled.push(compile_pass(pass, &manifest.passes[&pass.name])?);
+            }
+            compiled.sort_by_key(|p| p.order);
+            compiled_programs.push(compiled);
         }
-        compiled.sort_by_key(|p| p.order);
         Ok(ProgramRenderer {
-            passes: compiled,
+            programs: compiled_programs,
             threads: std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get),
         })
     }
@@ -292,6 +314,18 @@ impl ProgramRenderer {
         background: [f32; 4],
         objects: &[ProgramObject<'_>],
     ) -> Result<RgbaImage, ProgramRenderError> {
+        self.render_target(frame, background, objects)
+            .map(Target::into_image)
+    }
+
+    /// [`Self::render`], giving the target itself (its depth and, for a caller that
+    /// keeps frames, its buffers).
+    pub fn render_target(
+        &self,
+        frame: &Frame,
+        background: [f32; 4],
+        objects: &[ProgramObject<'_>],
+    ) -> Result<Target, ProgramRenderError> {
         let (width, height) = frame.viewport;
         if width == 0 || height == 0 || width > super::MAX_SIZE || height > super::MAX_SIZE {
             return Err(ProgramRenderError::Size(width, height));
@@ -299,33 +333,30 @@ impl ProgramRenderer {
         // Everything the draws read, made first so that the draws can borrow it.
         let mut inputs = Vec::new();
         for (index, object) in objects.iter().enumerate() {
-            crate::bind::check_parameters(
-                self.passes.iter().map(|p| &p.interface),
-                &object.parameters,
-            )
-            .map_err(|source| ProgramRenderError::Bind {
-                object: index,
-                pass: self
-                    .passes
-                    .iter()
-                    .map(|p| p.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                source,
-            })?;
+            let passes = self.program_of(index, object)?;
+            crate::bind::check_parameters(passes.iter().map(|p| &p.interface), &object.parameters)
+                .map_err(|source| ProgramRenderError::Bind {
+                    object: index,
+                    pass: passes
+                        .iter()
+                        .map(|p| p.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    source,
+                })?;
             let frame = Frame {
                 model: object.model,
                 ..*frame
             };
-            for pass in &self.passes {
+            for pass in passes {
                 inputs.push(DrawInputs::new(pass, index, object, &frame)?);
             }
         }
         let failure = Mutex::new(None);
         let mut draws: Vec<Box<dyn BandRaster + '_>> = Vec::new();
         let mut at = 0;
-        for object in objects {
-            for pass in &self.passes {
+        for (index, object) in objects.iter().enumerate() {
+            for pass in self.program_of(index, object)? {
                 let draw_inputs = &inputs[at];
                 at += 1;
                 let clip = run_vertices(pass, draw_inputs, object.mesh).map_err(|source| {
@@ -356,7 +387,27 @@ impl ProgramRenderer {
                 source,
             });
         }
-        Ok(target.into_image())
+        Ok(target)
+    }
+
+    /// The passes of the program that draws `object`.
+    fn program_of(
+        &self,
+        index: usize,
+        object: &ProgramObject<'_>,
+    ) -> Result<&[CompiledPass], ProgramRenderError> {
+        self.programs
+            .get(object.program)
+            .map(Vec::as_slice)
+            .ok_or_else(|| ProgramRenderError::Object {
+                object: index,
+                pass: String::new(),
+                message: format!(
+                    "names program {} of a renderer of {}",
+                    object.program,
+                    self.programs.len()
+                ),
+            })
     }
 }
 
@@ -750,4 +801,141 @@ fn draw_of<'a>(
             stage,
         )),
     }
+}
+
+/// A scene's objects for the generic renderers: the distinct programs that draw them
+/// (a library program's passes, or toon's variant for a toon material), and each object
+/// as a [`ProgramObject`] naming its program, with its parameters and maps by name.
+pub struct ScenePrograms<'s> {
+    /// Each distinct program's passes, in the order objects first use them.
+    pub programs: Vec<Vec<PassModule>>,
+    /// The scene's objects, in order.
+    pub objects: Vec<ProgramObject<'s>>,
+}
+
+impl<'s> ScenePrograms<'s> {
+    /// `scene`'s objects: those with `[object.program]` by their program, the others by
+    /// toon's program variant for their effects (without the outline pass when
+    /// `outline` is false), built with `numerics`. The error names the program that
+    /// does not build.
+    pub fn of(
+        scene: &'s crate::scene::Scene,
+        numerics: crate::program::numerics::Numerics,
+        outline: bool,
+    ) -> Result<Self, ProgramRenderError> {
+        use crate::program::effects::Effects;
+        let mut programs: Vec<Vec<PassModule>> = Vec::new();
+        let mut keys: Vec<String> = Vec::new();
+        let mut objects = Vec::new();
+        for object in &scene.objects {
+            let (key, build): (String, Box<dyn Fn() -> Result<Vec<PassModule>, String>>) =
+                match &object.program {
+                    Some(p) => (
+                        format!("program {}", p.program.name()),
+                        Box::new(|| p.program.build().map_err(|e| e.to_string())),
+                    ),
+                    None => {
+                        let mut effects = object.effects;
+                        if !outline {
+                            effects.remove(Effects::OUTLINE);
+                        }
+                        let key = effects.key();
+                        let variant = key.clone();
+                        (
+                            format!("toon {key}"),
+                            Box::new(move || {
+                                crate::program::program_with(effects, numerics, &variant)
+                                    .map_err(|e| e.to_string())
+                            }),
+                        )
+                    }
+                };
+            let index = match keys.iter().position(|k| *k == key) {
+                Some(i) => i,
+                None => {
+                    let passes = build().map_err(|message| ProgramRenderError::Unsupported {
+                        pass: key.clone(),
+                        message,
+                    })?;
+                    keys.push(key);
+                    programs.push(passes);
+                    programs.len() - 1
+                }
+            };
+            let mut drawn = ProgramObject::new(&object.mesh)
+                .placed(object.transform)
+                .drawn_by(index);
+            match &object.program {
+                Some(p) => {
+                    drawn.parameters = p.parameters.clone();
+                    drawn.textures = p.maps.iter().map(|(k, v)| (k.clone(), v)).collect();
+                }
+                None => {
+                    // toon's material by its members' names, less those a variant's
+                    // cut-down blocks no longer hold; its maps by the entry points'
+                    // texture names.
+                    let read = read_members(&programs[index]);
+                    drawn.parameters = crate::bind::parameters_of(&object.material)
+                        .into_iter()
+                        .filter(|(name, _)| read.contains(name))
+                        .collect();
+                    let maps = &object.maps;
+                    drawn = drawn
+                        .texture("diffuse_map", &maps.diffuse)
+                        .texture("light_ramp", &maps.ramp)
+                        .texture("emission_map", &maps.emission)
+                        .texture("outline_thickness_map", &maps.thickness);
+                }
+            }
+            objects.push(drawn);
+        }
+        Ok(ScenePrograms { programs, objects })
+    }
+}
+
+/// The uniform members the passes' blocks hold, by name (a variant's blocks are cut to
+/// the members its passes read).
+fn read_members(passes: &[PassModule]) -> Vec<String> {
+    let mut names = Vec::new();
+    for pass in passes {
+        for (_, var) in pass.module.global_variables.iter() {
+            if var.space != naga::AddressSpace::Uniform {
+                continue;
+            }
+            if let TypeInner::Struct { members, .. } = &pass.module.types[var.ty].inner {
+                names.extend(members.iter().filter_map(|m| m.name.clone()));
+            }
+        }
+    }
+    names
+}
+
+/// Renders `scene` through the generic path: every object by its program (toon's
+/// materials by their variants), both stages interpreted. What `sim::render` does for a
+/// scene with `[object.program]` objects.
+pub fn render_scene(
+    scene: &crate::scene::Scene,
+    options: &super::SimOptions,
+) -> Result<Target, ProgramRenderError> {
+    let set = ScenePrograms::of(scene, options.numerics, options.outline)?;
+    let programs: Vec<&[PassModule]> = set.programs.iter().map(Vec::as_slice).collect();
+    let mut renderer = ProgramRenderer::with_programs(&programs)?;
+    if let Some(threads) = options.threads {
+        renderer = renderer.with_threads(threads);
+    }
+    // The frame's object matrices are each object's own; the rest is the scene's.
+    let frame = match scene.objects.first() {
+        Some(first) => scene.frame(first),
+        None => Frame::looking_at(
+            glam::Vec3::Z,
+            glam::Vec3::ZERO,
+            40.0,
+            (scene.width, scene.height),
+        ),
+    };
+    let frame = Frame {
+        viewport: (scene.width, scene.height),
+        ..frame
+    };
+    renderer.render_target(&frame, scene.background.to_array(), &set.objects)
 }

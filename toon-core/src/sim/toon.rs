@@ -255,6 +255,12 @@ impl Renderer {
     /// Renders `scene` with the technique's own fragment stages, as [`render`] does; the
     /// frame stays in the renderer until the next call.
     pub fn render(&mut self, scene: &Scene, options: &SimOptions) -> Result<&Target, SimError> {
+        if scene.objects.iter().any(|o| o.program.is_some()) {
+            // Objects of other programs: every object through the generic path.
+            self.target = super::program::render_scene(scene, options)
+                .map_err(|e| SimError::Program(e.to_string()))?;
+            return Ok(&self.target);
+        }
         // The technique's own stage, which shades the rasterizer's batches in one call.
         self.render_generic(scene, options, &TechniqueFragment)
     }
@@ -267,6 +273,13 @@ impl Renderer {
         options: &SimOptions,
         fragment: &ToonFragment<'_>,
     ) -> Result<&Target, SimError> {
+        if let Some(object) = scene.objects.iter().find(|o| o.program.is_some()) {
+            return Err(SimError::Program(format!(
+                "object `{}` is drawn by a program of its own, which a replacement of toon's \
+                 fragment stage does not apply to; render the scene with `sim::render`",
+                object.name
+            )));
+        }
         self.render_generic(scene, options, fragment)
     }
 
@@ -650,6 +663,8 @@ mod tests {
                 jitter: glam::Vec2::ZERO,
             },
             light_direction: Vec3::new(0.3, 1.0, 0.5),
+            light_color: Vec3::ONE,
+            ambient_color: Vec3::ZERO,
             objects: vec![Object {
                 name: "cube".into(),
                 mesh: cube(),
@@ -657,6 +672,7 @@ mod tests {
                 material,
                 maps,
                 effects: crate::program::effects::Effects::ALL,
+                program: None,
             }],
         }
     }

@@ -75,6 +75,8 @@ fn scene(width: u32, height: u32) -> Scene {
             jitter: toon_core::dsl::Vec2::ZERO,
         },
         light_direction: Vec3::new(0.4, 1.0, 0.6),
+        light_color: Vec3::ONE,
+        ambient_color: Vec3::ZERO,
         objects: vec![Object {
             name: "cube".into(),
             mesh: cube(),
@@ -82,6 +84,7 @@ fn scene(width: u32, height: u32) -> Scene {
             material,
             maps: maps(),
             effects: toon_core::program::effects::Effects::ALL,
+            program: None,
         }],
     }
 }
