@@ -46,7 +46,6 @@
 // beside toon-core's code generation (a library needs only its dependencies' metadata),
 // leaving the binary nothing but the link: a cold `cargo build --release` ends that much
 // sooner.
-#[doc(hidden)]
 pub mod cli;
 pub mod eval;
 pub mod gpu;

@@ -38,7 +38,7 @@ impl SceneArgs {
     /// The scene, loaded and checked, at the requested resolution.
     pub fn load(&self) -> anyhow::Result<Scene> {
         let scene = match &self.scene {
-            Some(path) => Scene::load(path)
+            Some(path) => Scene::load_with(path, super::library::get())
                 .with_context(|| format!("could not load the scene `{}`", path.display()))?,
             None => Scene::default_scene(),
         };

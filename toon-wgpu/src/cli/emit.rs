@@ -1,5 +1,6 @@
 //! `toon emit`: writes the program's shaders and `interface.json`: the default program,
-//! or with `--scene`, one set of files per program variant the scene's materials use.
+//! a registered program (`--program NAME`), or with `--scene`, one set of files per
+//! program variant the scene's materials use.
 
 use std::path::{Path, PathBuf};
 
@@ -29,8 +30,14 @@ pub struct EmitArgs {
     /// Write the program variants this scene's materials use (file names carry the
     /// variant key, e.g. `toon.halftone-softlight-ramp-gamma.frag`, unless the scene
     /// has only one) instead of the default program.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with = "program")]
     scene: Option<PathBuf>,
+
+    /// Write the program of this name that the running `toon` registered (toon's own is
+    /// `toon`; a crate's own `toon` bin registers its programs) instead of the default
+    /// program.
+    #[arg(long, value_name = "NAME")]
+    program: Option<String>,
 
     #[command(flatten)]
     glsl: GlslArgs,
@@ -94,12 +101,29 @@ pub fn run(args: EmitArgs) -> anyhow::Result<()> {
         }
     }
 
-    let passes = match &args.scene {
-        None => toon_core::program::default_program()
+    let passes = match (&args.scene, &args.program) {
+        (_, Some(name)) => super::library::program(name)?
+            .build()
+            .with_context(|| format!("could not build the program `{name}`"))?,
+        (None, None) => toon_core::program::default_program()
             .map_err(|e| anyhow::anyhow!("could not build the default program: {e}"))?,
-        Some(path) => {
-            let scene = toon_core::scene::Scene::load(path)
+        (Some(path), None) => {
+            let scene = toon_core::scene::Scene::load_with(path, super::library::get())
                 .with_context(|| format!("could not load the scene `{}`", path.display()))?;
+            let mut programs: Vec<&str> = scene
+                .objects
+                .iter()
+                .filter_map(|o| o.program.as_ref().map(|p| p.program.name()))
+                .collect();
+            programs.dedup();
+            if !programs.is_empty() {
+                anyhow::bail!(
+                    "the scene `{}` draws objects with the programs {}, which --scene does \
+                     not emit (it writes toon's variants); emit each with --program NAME",
+                    path.display(),
+                    programs.join(", ")
+                );
+            }
             scene
                 .variants()
                 .map_err(|e| anyhow::anyhow!("could not build the scene's program variants: {e}"))?

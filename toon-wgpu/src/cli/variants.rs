@@ -19,8 +19,13 @@ use toon_core::scene::Scene;
 #[derive(Debug, clap::Args)]
 pub struct VariantsArgs {
     /// A scene file (TOML); the built-in default scene when left out.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with = "program")]
     scene: Option<PathBuf>,
+
+    /// Measure each pass of the program of this name that the running `toon`
+    /// registered, instead of a scene's variants.
+    #[arg(long, value_name = "NAME")]
+    program: Option<String>,
 }
 
 /// What one variant costs, measured on its emitted files.
@@ -37,8 +42,11 @@ pub struct VariantCost {
 }
 
 pub fn run(args: VariantsArgs) -> anyhow::Result<()> {
+    if let Some(name) = &args.program {
+        return super::program_variants::run(name);
+    }
     let scene = match &args.scene {
-        Some(path) => Scene::load(path)
+        Some(path) => Scene::load_with(path, super::library::get())
             .with_context(|| format!("could not load the scene `{}`", path.display()))?,
         None => Scene::default_scene(),
     };

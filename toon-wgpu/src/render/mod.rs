@@ -275,6 +275,24 @@ impl GpuRenderer {
     /// written afresh every frame.
     pub fn render(&self, scene: &Scene, options: &RenderOptions) -> Result<Frame, GpuError> {
         self.check_size(scene.width, scene.height)?;
+        if scene.objects.iter().any(|o| o.program.is_some()) {
+            // Objects of other programs: every object through the generic path, as the
+            // CPU simulator draws such a scene. Its pipelines are made for the frame, so
+            // the time is the whole call's.
+            if !matches!(self.programs, Programs::Variants(_)) {
+                return Err(GpuError::InvalidDraw(
+                    "the scene has objects of programs of their own, which the emitted \
+                     files of toon's program do not draw; render it from the IR"
+                        .to_owned(),
+                ));
+            }
+            let start = std::time::Instant::now();
+            let image = program::render_scene(&self.gpu, scene, options.outline)?;
+            return Ok(Frame {
+                image,
+                gpu_time: start.elapsed(),
+            });
+        }
         let mut cache = self.cache.lock().unwrap_or_else(PoisonError::into_inner);
         let result = self.render_cached(&mut cache, scene, options);
         if result.is_err() {

@@ -33,16 +33,31 @@ struct GpuPass {
     order: u32,
 }
 
-/// A declared program on the GPU, frame after frame.
+/// Declared programs on the GPU, frame after frame; each object names its program by
+/// index (`ProgramObject::drawn_by`).
 pub struct ProgramGpuRenderer<'g> {
     gpu: &'g Gpu,
-    passes: Vec<GpuPass>,
+    /// Each program's passes, in their order.
+    programs: Vec<Vec<GpuPass>>,
 }
 
 impl<'g> ProgramGpuRenderer<'g> {
     /// Prepares every pass of `passes` (a declared program's) for `gpu`. The error names
     /// a pass that does not validate or has no pipeline state.
     pub fn new(gpu: &'g Gpu, passes: &[PassModule]) -> Result<Self, GpuError> {
+        Self::with_programs(gpu, &[passes])
+    }
+
+    /// Prepares several programs (each a list of passes) to draw in one frame.
+    pub fn with_programs(gpu: &'g Gpu, programs: &[&[PassModule]]) -> Result<Self, GpuError> {
+        let mut all = Vec::new();
+        for passes in programs {
+            all.push(Self::prepare_program(passes)?);
+        }
+        Ok(ProgramGpuRenderer { gpu, programs: all })
+    }
+
+    fn prepare_program(passes: &[PassModule]) -> Result<Vec<GpuPass>, GpuError> {
         let files = toon_core::export::emit(passes, &[])
             .map_err(|e| GpuError::InvalidModule(e.to_string()))?;
         let manifest: Interface = serde_json::from_slice(
@@ -91,10 +106,7 @@ impl<'g> ProgramGpuRenderer<'g> {
             });
         }
         prepared.sort_by_key(|p| p.order);
-        Ok(ProgramGpuRenderer {
-            gpu,
-            passes: prepared,
-        })
+        Ok(prepared)
     }
 
     /// Draws `objects` (each with every pass, in order) over a `frame.viewport`-sized
@@ -114,8 +126,15 @@ impl<'g> ProgramGpuRenderer<'g> {
         // Everything each draw needs, made before the render pass borrows it.
         let mut draws = Vec::new();
         for (index, object) in objects.iter().enumerate() {
+            let passes = self.programs.get(object.program).ok_or_else(|| {
+                GpuError::InvalidDraw(format!(
+                    "object {index} names program {} of a renderer of {}",
+                    object.program,
+                    self.programs.len()
+                ))
+            })?;
             toon_core::bind::check_parameters(
-                self.passes.iter().map(|p| &p.interface),
+                passes.iter().map(|p| &p.interface),
                 &object.parameters,
             )
             .map_err(|e| GpuError::InvalidDraw(format!("object {index}: {e}")))?;
@@ -123,7 +142,7 @@ impl<'g> ProgramGpuRenderer<'g> {
                 model: object.model,
                 ..*frame
             };
-            for pass in &self.passes {
+            for pass in passes {
                 draws.push(self.prepare(pass, index, object, &frame)?);
             }
         }
@@ -364,4 +383,36 @@ fn compare_function(name: &str) -> Option<wgpu::CompareFunction> {
         "always" => wgpu::CompareFunction::Always,
         _ => return None,
     })
+}
+
+/// Renders `scene` on `gpu` through the generic path, every object by its program
+/// (toon's materials as their variants), as `sim::program::render_scene` does on the
+/// CPU.
+pub fn render_scene(
+    gpu: &Gpu,
+    scene: &toon_core::scene::Scene,
+    outline: bool,
+) -> Result<RgbaImage, GpuError> {
+    let set = toon_core::sim::program::ScenePrograms::of(
+        scene,
+        toon_core::program::numerics::Numerics::default(),
+        outline,
+    )
+    .map_err(|e| GpuError::InvalidDraw(e.to_string()))?;
+    let programs: Vec<&[PassModule]> = set.programs.iter().map(Vec::as_slice).collect();
+    let renderer = ProgramGpuRenderer::with_programs(gpu, &programs)?;
+    let frame = match scene.objects.first() {
+        Some(first) => scene.frame(first),
+        None => Frame::looking_at(
+            toon_core::dsl::Vec3::Z,
+            toon_core::dsl::Vec3::ZERO,
+            40.0,
+            (scene.width, scene.height),
+        ),
+    };
+    let frame = Frame {
+        viewport: (scene.width, scene.height),
+        ..frame
+    };
+    renderer.render(&frame, scene.background.to_array(), &set.objects)
 }
