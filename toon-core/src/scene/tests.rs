@@ -417,3 +417,90 @@ fn a_mirroring_scale_reverses_the_winding() {
     assert_eq!(&a.indices[..3], &[0, 1, 2]);
     assert_eq!(&b.indices[..3], &[0, 2, 1]);
 }
+
+/// toon's own program as a library program, the way a crate registers its own.
+fn library() -> crate::declare::Library {
+    crate::declare::Library::new().with(crate::program::declaration(
+        crate::program::effects::Effects::ALL,
+        crate::program::numerics::Numerics::default(),
+    ))
+}
+
+fn parse_with(text: &str) -> Result<Scene, SceneError> {
+    Scene::from_toml_str_with(text, "test.toml", Path::new("."), &library())
+}
+
+const PROGRAM_MAPS: &str = "maps.diffuse_map = { generate = \"solid\", color = [1.0, 0.5, 0.0] }\n\
+    maps.light_ramp = { generate = \"ramp3\", steps = [0.2, 0.55, 1.0] }\n\
+    maps.emission_map = { generate = \"solid\", color = [0.0, 0.0, 0.0] }\n\
+    maps.outline_thickness_map = { generate = \"solid\", color = [1.0, 1.0, 1.0] }\n";
+
+#[test]
+fn an_object_of_a_library_program_takes_its_parameters_and_maps_by_name() {
+    let text = format!(
+        "[light]\ncolor = [1.0, 0.5, 0.25]\nintensity = 2.0\nambient = [0.1, 0.2, 0.3]\n\
+         {ONE_SPHERE}[object.program]\nname = \"toon\"\n\
+         parameters = {{ repeat_rate = 40, ht_color = [0.1, 0.2, 0.3] }}\n{PROGRAM_MAPS}"
+    );
+    let scene = parse_with(&text).unwrap();
+    assert_eq!(
+        scene.light_color,
+        Vec3::new(2.0, 1.0, 0.5),
+        "colour times intensity"
+    );
+    assert_eq!(scene.ambient_color, Vec3::new(0.1, 0.2, 0.3));
+    let program = scene.objects[0]
+        .program
+        .as_ref()
+        .expect("drawn by the program");
+    assert_eq!(program.program.name(), "toon");
+    assert_eq!(program.parameters["repeat_rate"], [40.0]);
+    assert_eq!(program.parameters["ht_color"], [0.1, 0.2, 0.3]);
+    assert_eq!(program.maps.len(), 4);
+    // Each map in the colour space the program declares: the diffuse map sRGB, the
+    // ramp linear.
+    assert_eq!(program.maps["diffuse_map"].color_space(), ColorSpace::Srgb);
+    assert_eq!(program.maps["light_ramp"].color_space(), ColorSpace::Linear);
+}
+
+#[test]
+fn a_library_program_is_checked_against_its_manifest_at_the_value() {
+    let program = |body: &str| format!("{ONE_SPHERE}[object.program]\n{body}");
+    let cases = [
+        (
+            program("name = \"gooch\"\n"),
+            vec!["test.toml:4:8", "`gooch`", "the programs are: toon"],
+        ),
+        (
+            program(&format!("name = \"toon\"\nparameters = {{ htcolor = 1.0 }}\n{PROGRAM_MAPS}")),
+            vec!["test.toml:5:", "htcolor", "ht_color", "repeat_rate"],
+        ),
+        (
+            program(&format!("name = \"toon\"\nparameters = {{ ht_color = [1.0, 0.5] }}\n{PROGRAM_MAPS}")),
+            vec!["test.toml:5:", "2 number(s)", "vec3<f32> of 3"],
+        ),
+        (
+            program("name = \"toon\"\nmaps.diffuse_map = \"albedo.png\"\n"),
+            vec!["gives no map for `emission_map`", "light_ramp, outline_thickness_map"],
+        ),
+        (
+            program(&format!("name = \"toon\"\nmaps.albedo = \"a.png\"\n{PROGRAM_MAPS}")),
+            vec!["test.toml:5:", "`object[0].program.maps.albedo`", "diffuse_map"],
+        ),
+        (
+            format!("{ONE_SPHERE}[object.material]\nrepeat_rate = 4.0\n[object.program]\nname = \"toon\"\n"),
+            vec!["not both"],
+        ),
+    ];
+    for (text, expected) in cases {
+        let e = parse_with(&text).expect_err(&text).to_string();
+        for word in expected {
+            assert!(e.contains(word), "`{word}` missing from `{e}` for:\n{text}");
+        }
+    }
+    // Without a library, the message says how programs are registered.
+    let e = parse(&program("name = \"toon\"\n"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("registers its programs"), "{e}");
+}
