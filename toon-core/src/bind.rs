@@ -23,9 +23,12 @@ use std::collections::BTreeMap;
 
 use glam::{Mat3, Mat4, Vec3};
 
-use crate::export::interface::{UniformBlock, VertexAttribute};
+use crate::export::interface::UniformBlock;
+#[cfg(feature = "scene")]
+use crate::export::interface::VertexAttribute;
 use crate::ir::declare::Semantic;
 use crate::ir::ShaderStruct;
+#[cfg(feature = "scene")]
 use crate::mesh::Mesh;
 
 /// What a host knows of one object in one frame: everything a uniform semantic asks
@@ -320,6 +323,7 @@ pub fn uniform_bytes(
     Ok(bytes)
 }
 
+#[cfg(feature = "scene")]
 /// Component `c` of the attribute of `semantic` of vertex `v` of `mesh`, all four of
 /// them, where toon's meshes have it (`POSITION` with `w = 1`, `NORMAL`, `TEXCOORD_0`,
 /// `_SMOOTH_NORMAL`); `None` for another semantic or a vertex past the end.
@@ -352,6 +356,7 @@ pub fn mesh_feeds(semantic: Semantic) -> bool {
 /// The semantics a mesh feeds ([`mesh_attribute`]), for messages.
 pub const MESH_SEMANTICS: &str = "POSITION, NORMAL, TEXCOORD_0 and _SMOOTH_NORMAL";
 
+#[cfg(feature = "scene")]
 /// Why a mesh cannot feed a pass's vertex inputs.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum VertexError {
@@ -379,6 +384,7 @@ pub enum VertexError {
     },
 }
 
+#[cfg(feature = "scene")]
 /// The vertex data of `mesh` for `attributes` (a pass's `vertex_attributes`),
 /// interleaved in their order, each as its format's floats: the bytes and the stride,
 /// with each attribute's byte offset.
