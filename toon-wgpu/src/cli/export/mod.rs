@@ -45,6 +45,14 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
         bail!("`{}` is a file; give --out a folder", args.out.display());
     }
     let scene = args.scene.load()?;
+    if let Some(object) = scene.objects.iter().find(|o| o.program.is_some()) {
+        anyhow::bail!(
+            "object `{}` is drawn by a program of its own, and the three.js module binds \
+             toon's program only so far; export that program's shaders with `toon emit \
+             --program NAME --glsl-flavor webgl2` and bind them from its interface.json",
+            object.name
+        );
+    }
     let EngineArg::Three = args.engine;
     let source = match &args.scene.scene {
         Some(path) => format!("the scene `{}`", path.display()),
