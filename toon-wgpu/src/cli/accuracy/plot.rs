@@ -1,10 +1,16 @@
-//! `accuracy.png`: RMSE against frame time, one panel per backend, both axes
-//! logarithmic, each variant a point, the Pareto front joined by a line and the default
-//! in red.
+//! `accuracy.png`: RMSE against frame time, a row per backend. Left, every variant on
+//! logarithmic axes (emulation costs hundreds of ms, plain shading a few; the
+//! chapter's literal code errs forty times more than the rest); right, the window
+//! around the default on linear axes, where the variants that cost the same within
+//! the machine's noise stand apart. Each variant is a point, the Pareto front is
+//! joined by a line, the default is red.
 //!
-//! plotters draws the axes, points and lines; the labels use toon's built-in bitmap
-//! font (`render::font`), so drawing the plot needs no font files or font
-//! libraries on the machine.
+//! Where everything goes is `layout`, a pure function from points to boxes; plotters
+//! only rasterises circles and lines at those pixels, and the text uses toon's
+//! built-in bitmap font (`render::font`), so drawing the plot needs no font files or
+//! font libraries on the machine.
+
+mod layout;
 
 use std::ops::Range;
 
@@ -14,42 +20,63 @@ use plotters::prelude::*;
 use crate::render::font::{draw_text, text_width, GLYPH_HEIGHT};
 
 use super::report::Report;
+use layout::{
+    linear_range, log_range, text_box, Axis, MarkerKind, PanelLayout, PanelSpec, Point, Rect,
+    PANEL, TEXT_SCALE,
+};
 
-const PANEL: (u32, u32) = (640, 480);
-/// Margins inside a panel: left (y labels), right, top (title), bottom (x labels).
-const MARGIN: (i32, i32, i32, i32) = (70, 20, 56, 50);
-const TEXT_SCALE: u32 = 2;
+/// The detail panel's window: the variants within this factor of the default's time
+/// and of its error. The forms that evaluate the pattern once, the ramp filter and the
+/// exact sRGB curve fall inside (at most 1.26 times the default's RMSE and within
+/// lavapipe's noise in time, docs/benchmarks.md); 16x supersampling on the CPU, the
+/// emulated precisions and the literal code do not, and the overview shows them apart.
+const WINDOW: f64 = 1.3;
+/// The legend's strip under the panels.
+const LEGEND_HEIGHT: i32 = 36;
 
-/// One point of a panel.
-struct Point<'a> {
-    name: &'a str,
-    ms: f64,
-    rmse: f64,
-    front: bool,
-    default: bool,
-}
-
-/// Where a label goes, in figure pixels, and its text.
-type Label = (i32, i32, String);
+const INK: Rgba<u8> = Rgba([20, 20, 20, 255]);
+const GRID: RGBColor = RGBColor(225, 225, 225);
+const LEADER: RGBColor = RGBColor(140, 140, 140);
+const WINDOW_EDGE: RGBColor = RGBColor(120, 120, 120);
+const OTHER: RGBColor = RGBColor(110, 110, 110);
+/// The front and its points: a blue that stays apart from the default's red and from
+/// the grey of the rest.
+const FRONT: RGBColor = RGBColor(30, 90, 220);
+const DEFAULT: RGBColor = RGBColor(220, 30, 30);
 
 pub fn figure(report: &Report) -> anyhow::Result<RgbaImage> {
-    let cpu: Vec<Point> = report
+    let gpu_name = match &report.gpu_adapter {
+        Some(a) => format!("gpu ({})", a.split(" (").next().unwrap_or(a)),
+        None => "gpu (not measured)".to_owned(),
+    };
+    let rows = rows(report, &gpu_name.to_lowercase());
+    draw(&rows)
+}
+
+/// One backend's points and its name.
+struct Row {
+    name: String,
+    points: Vec<Point>,
+}
+
+fn rows(report: &Report, gpu_name: &str) -> Vec<Row> {
+    let cpu = report
         .variants
         .iter()
         .map(|v| Point {
-            name: &v.name,
+            name: v.name.clone(),
             ms: v.cpu_ms,
             rmse: v.rmse * 255.0,
             front: v.pareto_cpu,
             default: v.default,
         })
         .collect();
-    let gpu: Vec<Point> = report
+    let gpu = report
         .variants
         .iter()
         .filter_map(|v| {
             Some(Point {
-                name: &v.name,
+                name: v.name.clone(),
                 ms: v.gpu_ms?,
                 rmse: v.gpu_error.as_ref()?.rmse * 255.0,
                 front: v.pareto_gpu,
@@ -57,203 +84,210 @@ pub fn figure(report: &Report) -> anyhow::Result<RgbaImage> {
             })
         })
         .collect();
-    let (w, h) = (PANEL.0 * 2, PANEL.1);
+    vec![
+        Row {
+            name: "cpu simulator".to_owned(),
+            points: cpu,
+        },
+        Row {
+            name: gpu_name.to_owned(),
+            points: gpu,
+        },
+    ]
+}
+
+/// The layout of the whole figure: per row an overview and a detail panel (none for a
+/// backend without measurements), and the size of the figure.
+fn figure_layout(rows: &[Row]) -> (Vec<PanelLayout>, Vec<layout::Text>, (u32, u32)) {
+    let mut panels = Vec::new();
+    let mut notes = Vec::new();
+    for (r, row) in rows.iter().enumerate() {
+        let y0 = r as i32 * PANEL.1;
+        if row.points.is_empty() {
+            notes.push(layout::Text {
+                text: format!("{}: no measurements", row.name),
+                rect: text_box(8, y0 + 8, &format!("{}: no measurements", row.name)),
+            });
+            continue;
+        }
+        let window = window(&row.points);
+        let in_window = |p: &Point| window.0.contains(&p.ms) && window.1.contains(&p.rmse);
+        let crowd = row.points.iter().filter(|p| in_window(p)).count();
+        let overview = PanelSpec {
+            origin: (0, y0),
+            title: format!("{}: every variant", row.name),
+            x: Axis {
+                range: log_range(row.points.iter().map(|p| p.ms)),
+                log: true,
+            },
+            y: Axis {
+                range: log_range(row.points.iter().map(|p| p.rmse)),
+                log: true,
+            },
+            points: &row.points,
+            labelled: row.points.iter().map(|p| !in_window(p)).collect(),
+            window: Some((
+                window.0.clone(),
+                window.1.clone(),
+                format!("{crowd} shown at right"),
+            )),
+        };
+        let detail = PanelSpec {
+            origin: (PANEL.0, y0),
+            title: format!("{}: near the default", row.name),
+            x: Axis {
+                range: window.0.clone(),
+                log: false,
+            },
+            y: Axis {
+                range: window.1.clone(),
+                log: false,
+            },
+            points: &row.points,
+            labelled: vec![true; row.points.len()],
+            window: None,
+        };
+        panels.push(layout::panel(&overview));
+        panels.push(layout::panel(&detail));
+    }
+    // Two panels a row; a row without measurements keeps its place for its note.
+    let width = panels
+        .iter()
+        .map(|p| p.frame.right())
+        .fold(2 * PANEL.0, i32::max);
+    let height = rows.len() as i32 * PANEL.1 + LEGEND_HEIGHT;
+    (panels, notes, (width as u32, height as u32))
+}
+
+/// The detail panel's axis ranges: around the points within [`WINDOW`] of the
+/// default's time and error (the default alone where it has none, or the first point
+/// where no variant is the default).
+fn window(points: &[Point]) -> (Range<f64>, Range<f64>) {
+    let center = points.iter().find(|p| p.default).unwrap_or(&points[0]);
+    let near = |v: f64, c: f64| v >= c / WINDOW && v <= c * WINDOW;
+    let crowd: Vec<&Point> = points
+        .iter()
+        .filter(|p| near(p.ms, center.ms) && near(p.rmse, center.rmse))
+        .collect();
+    (
+        linear_range(crowd.iter().map(|p| p.ms)),
+        linear_range(crowd.iter().map(|p| p.rmse)),
+    )
+}
+
+/// The legend under the panels: what the colours and the grey box mean.
+fn legend(height: i32) -> Vec<(Option<MarkerKind>, layout::Text)> {
+    let y = height - LEGEND_HEIGHT + (LEGEND_HEIGHT - (GLYPH_HEIGHT * TEXT_SCALE) as i32) / 2;
+    let items = [
+        (Some(MarkerKind::Default), "the default"),
+        (Some(MarkerKind::Front), "on the pareto front (joined)"),
+        (Some(MarkerKind::Other), "not on it"),
+        (None, "box: the window shown at right"),
+    ];
+    let mut x = 16;
+    items
+        .into_iter()
+        .map(|(kind, text)| {
+            let start = x + 20;
+            x = start + text_width(text, TEXT_SCALE) as i32 + 32;
+            (
+                kind,
+                layout::Text {
+                    text: text.to_owned(),
+                    rect: text_box(start, y, text),
+                },
+            )
+        })
+        .collect()
+}
+
+fn draw(rows: &[Row]) -> anyhow::Result<RgbaImage> {
+    let (panels, notes, (w, h)) = figure_layout(rows);
+    let legend = legend(h as i32);
     let mut rgb = vec![255u8; (w * h * 3) as usize];
-    let mut labels = Vec::new();
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
-        let (left, right) = root.split_horizontally(PANEL.0);
-        labels.extend(panel(&left, 0, "cpu", &cpu)?);
-        let gpu_title = match &report.gpu_adapter {
-            Some(a) => format!("gpu: {}", a.split(" (").next().unwrap_or(a)),
-            None => "gpu: not measured".to_owned(),
-        };
-        labels.extend(panel(
-            &right,
-            PANEL.0 as i32,
-            &gpu_title.to_lowercase(),
-            &gpu,
-        )?);
+        for panel in &panels {
+            draw_panel(&root, panel)?;
+        }
+        for (kind, text) in &legend {
+            let (x, y) = (text.rect.x - 12, text.rect.y + text.rect.h / 2);
+            match kind {
+                Some(kind) => {
+                    let color = marker_color(*kind);
+                    root.draw(&Circle::new((x, y), kind.radius(), color.filled()))?;
+                }
+                None => root.draw(&Rectangle::new(
+                    [(x - 6, y - 6), (x + 6, y + 6)],
+                    WINDOW_EDGE.stroke_width(1),
+                ))?,
+            }
+        }
         root.present()?;
     }
     let mut image = RgbaImage::from_fn(w, h, |x, y| {
         let i = ((y * w + x) * 3) as usize;
         Rgba([rgb[i], rgb[i + 1], rgb[i + 2], 255])
     });
-    for (x, y, text) in labels {
-        let x = x.clamp(0, (w - text_width(&text, TEXT_SCALE)) as i32) as u32;
-        let y = y.clamp(0, (h - GLYPH_HEIGHT * TEXT_SCALE) as i32) as u32;
-        draw_text(&mut image, x, y, &text, TEXT_SCALE, Rgba([20, 20, 20, 255]));
+    let texts = panels
+        .iter()
+        .flat_map(PanelLayout::texts)
+        .chain(&notes)
+        .chain(legend.iter().map(|(_, t)| t));
+    for t in texts {
+        let (x, y) = (t.rect.x.max(0) as u32, t.rect.y.max(0) as u32);
+        draw_text(&mut image, x, y, &t.text, TEXT_SCALE, INK);
     }
     Ok(image)
 }
 
-/// Draws one panel into `area` (whose left edge is `x0` in the figure) and returns its
-/// labels in figure pixels.
-fn panel(
-    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
-    x0: i32,
-    title: &str,
-    points: &[Point<'_>],
-) -> anyhow::Result<Vec<Label>> {
-    let mut labels = vec![
-        (x0 + 8, 6, title.to_owned()),
-        (
-            x0 + 8,
-            26,
-            "rmse in 1/255 (log) against time (log)".to_owned(),
-        ),
-    ];
-    if points.is_empty() {
-        let middle = PANEL.1 as i32 / 2;
-        labels.push((x0 + MARGIN.0, middle, "no measurements".to_owned()));
-        return Ok(labels);
+fn marker_color(kind: MarkerKind) -> RGBColor {
+    match kind {
+        MarkerKind::Default => DEFAULT,
+        MarkerKind::Front => FRONT,
+        MarkerKind::Other => OTHER,
     }
-    // Both axes logarithmic: the variants' times span emulation (hundreds of ms) and
-    // plain shading (a few ms), and their errors differ by a few percent.
-    let x_range = log_range(points.iter().map(|p| p.ms));
-    let y_range = log_range(points.iter().map(|p| p.rmse));
-    let chart = ChartBuilder::on(area)
-        .margin_left(MARGIN.0 as u32)
-        .margin_right(MARGIN.1 as u32)
-        .margin_top(MARGIN.2 as u32)
-        .margin_bottom(MARGIN.3 as u32)
-        .build_cartesian_2d(x_range.clone().log_scale(), y_range.clone().log_scale())?;
-    let plot = chart.plotting_area();
-    let (xa, xb, ya, yb) = (x_range.start, x_range.end, y_range.start, y_range.end);
-    let grid = RGBColor(225, 225, 225);
-    // `backend_coord` gives pixels of the whole figure, this panel's offset included.
-    let at = |x: f64, y: f64| chart.backend_coord(&(x, y));
-    for t in ticks(&x_range) {
-        plot.draw(&PathElement::new(vec![(t, ya), (t, yb)], grid))?;
-        let (px, py) = at(t, ya);
-        let text = tick_text(t);
-        labels.push((px - text_width(&text, TEXT_SCALE) as i32 / 2, py + 6, text));
+}
+
+fn draw_panel(
+    root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    panel: &PanelLayout,
+) -> anyhow::Result<()> {
+    let Rect { x, y, w, h } = panel.plot;
+    let (right, bottom) = (x + w - 1, y + h - 1);
+    for (tx, _) in &panel.x_ticks {
+        root.draw(&PathElement::new(vec![(*tx, y), (*tx, bottom)], GRID))?;
     }
-    for t in ticks(&y_range) {
-        plot.draw(&PathElement::new(vec![(xa, t), (xb, t)], grid))?;
-        let (px, py) = at(xa, t);
-        let text = tick_text(t);
-        labels.push((px - text_width(&text, TEXT_SCALE) as i32 - 6, py - 8, text));
+    for (ty, _) in &panel.y_ticks {
+        root.draw(&PathElement::new(vec![(x, *ty), (right, *ty)], GRID))?;
     }
     let axis = BLACK.stroke_width(1);
-    plot.draw(&PathElement::new(vec![(xa, ya), (xb, ya)], axis))?;
-    plot.draw(&PathElement::new(vec![(xa, ya), (xa, yb)], axis))?;
-    let (px, py) = at((xa * xb).sqrt(), ya);
-    labels.push((px - 70, py + 28, "ms per frame".to_owned()));
-
-    let mut front: Vec<(f64, f64)> = points
-        .iter()
-        .filter(|p| p.front)
-        .map(|p| (p.ms, p.rmse))
-        .collect();
-    front.sort_by(|a, b| a.0.total_cmp(&b.0));
-    plot.draw(&PathElement::new(front, BLUE.stroke_width(2)))?;
-    for p in points {
-        let (style, radius) = if p.default {
-            (RED.filled(), 6)
-        } else if p.front {
-            (BLUE.filled(), 4)
-        } else {
-            (RGBColor(120, 120, 120).filled(), 4)
-        };
-        plot.draw(&Circle::new((p.ms, p.rmse), radius, style))?;
-        let (px, py) = at(p.ms, p.rmse);
-        let label = free_place(&labels, px + 8, py - 8, p.name);
-        labels.push(label);
+    root.draw(&PathElement::new(vec![(x, bottom), (right, bottom)], axis))?;
+    root.draw(&PathElement::new(vec![(x, y), (x, bottom)], axis))?;
+    if let Some((r, _)) = &panel.window {
+        root.draw(&Rectangle::new(
+            [(r.x, r.y), (r.right() - 1, r.bottom() - 1)],
+            WINDOW_EDGE.stroke_width(1),
+        ))?;
     }
-    Ok(labels)
-}
-
-/// A point's label at `(x, y)`, or the nearest place a whole line up or down from it
-/// (at most ten lines), right of the point first and then left of it, where it
-/// overlaps no label placed so far: the anti-aliasing forms cost about the same and
-/// sit in one cluster.
-fn free_place(placed: &[Label], x: i32, y: i32, text: &str) -> Label {
-    let w = text_width(text, TEXT_SCALE) as i32;
-    let h = (GLYPH_HEIGHT * TEXT_SCALE) as i32;
-    let overlaps = |x: i32, y: i32| {
-        placed.iter().any(|(x2, y2, t2)| {
-            let w2 = text_width(t2, TEXT_SCALE) as i32;
-            x < x2 + w2 && *x2 < x + w && y < y2 + h && *y2 < y + h
-        })
-    };
-    let lines = (0..=10).flat_map(|i| [i, -i]).skip(1);
-    // Left of the point: its right end 16 pixels before the point's label position.
-    let left = x - 16 - w;
-    let (x, y) = [x, left]
-        .into_iter()
-        .flat_map(|x| lines.clone().map(move |i| (x, y + i * h)))
-        .find(|&(x, y)| !overlaps(x, y))
-        .unwrap_or((x, y));
-    (x, y, text.to_owned())
-}
-
-/// A logarithmic axis range around `values` (their positive, finite ones), widened a
-/// little each way; 1..10 when there are none.
-fn log_range(values: impl Iterator<Item = f64>) -> Range<f64> {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite() && *v > 0.0)
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-    if hi <= 0.0 {
-        return 1.0..10.0;
+    let pixel = |p: (f64, f64)| (p.0.round() as i32, p.1.round() as i32);
+    for label in panel.all_labels() {
+        if let Some((a, b)) = label.leader {
+            root.draw(&PathElement::new(vec![pixel(a), pixel(b)], LEADER))?;
+        }
     }
-    // At least a factor of 1.5 across, so that a single point sits inside the range.
-    let widen = (hi / lo).powf(0.06).max(1.22);
-    lo / widen..hi * widen
-}
-
-/// Ticks at 1, 2 and 5 times powers of ten inside `range`; where fewer than two fall
-/// inside, the range's ends.
-fn ticks(range: &Range<f64>) -> Vec<f64> {
-    let first = range.start.log10().floor() as i32;
-    let last = range.end.log10().ceil() as i32;
-    let mut out: Vec<f64> = (first..=last)
-        .flat_map(|e| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(e)))
-        .filter(|t| range.contains(t))
-        .collect();
-    if out.len() < 2 {
-        out = vec![range.start, range.end];
+    for (a, b) in &panel.front {
+        root.draw(&PathElement::new(
+            vec![pixel(*a), pixel(*b)],
+            FRONT.stroke_width(2),
+        ))?;
     }
-    out
-}
-
-fn tick_text(v: f64) -> String {
-    if v >= 10.0 {
-        format!("{v:.0}")
-    } else if v >= 1.0 {
-        format!("{v:.1}")
-    } else {
-        format!("{v:.2}")
+    // The default last, so that it is never hidden under a point it shares pixels with.
+    let mut markers = panel.markers.clone();
+    markers.sort_by_key(|m| m.kind == MarkerKind::Default);
+    for m in markers {
+        let color = marker_color(m.kind);
+        root.draw(&Circle::new(m.center, m.radius, color.filled()))?;
     }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn log_ranges_and_ticks() {
-        let r = log_range([4.0, 200.0].into_iter());
-        assert!(r.start < 4.0 && r.end > 200.0, "{r:?}");
-        assert_eq!(ticks(&(3.0..250.0)), [5.0, 10.0, 20.0, 50.0, 100.0, 200.0]);
-        // A narrow range gets its ends.
-        assert_eq!(ticks(&(4.2..4.9)), [4.2, 4.9]);
-        assert_eq!(log_range([f64::NAN, -1.0].into_iter()), 1.0..10.0);
-        let one = log_range([5.0].into_iter());
-        assert!(one.contains(&5.0) && one.end / one.start > 1.4);
-        assert_eq!(tick_text(0.5), "0.50");
-        assert_eq!(tick_text(12.0), "12");
-    }
-
-    #[test]
-    fn labels_move_down_out_of_each_others_way() {
-        let first = free_place(&[], 10, 10, "aa-4x");
-        let second = free_place(std::slice::from_ref(&first), 12, 12, "aa-16x");
-        assert_eq!(second.0, 12);
-        let h = (GLYPH_HEIGHT * TEXT_SCALE) as i32;
-        assert!(second.1 >= first.1 + h || second.1 + h <= first.1);
-    }
+    Ok(())
 }
