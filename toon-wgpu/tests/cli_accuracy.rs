@@ -152,7 +152,9 @@ fn accuracy_writes_its_table_json_plot_and_pictures_with_sane_values() {
         );
     }
     let plot = image::open(dir.join("accuracy.png")).unwrap();
-    assert_eq!((plot.width(), plot.height()), (1280, 480));
+    // Two rows (CPU, GPU) of two 640x480 panels (every variant, near the default), and
+    // the legend's 36-pixel strip (`cli/accuracy/plot.rs`).
+    assert_eq!((plot.width(), plot.height()), (1280, 2 * 480 + 36));
     let reference = image::open(dir.join("reference.png")).unwrap();
     assert_eq!((reference.width(), reference.height()), (96, 54));
     // Each variant's frame and its error heat map, of the frame's size.

@@ -14,7 +14,7 @@
 
 use std::ops::Range;
 
-use crate::render::font::{text_width, GLYPH_HEIGHT};
+use crate::render::font::{text_width, ADVANCE, GLYPH_HEIGHT};
 
 /// The labels' font scale: 16-pixel letters, 12 pixels tall where the documentation
 /// shows the 1280-pixel figure in a column about 980 pixels wide.
@@ -26,6 +26,9 @@ pub const PANEL: (i32, i32) = (640, 480);
 const MARGIN: (i32, i32, i32, i32) = (70, 24, 64, 52);
 /// Free pixels kept around a label, so that it does not touch what it avoids.
 const PAD: i32 = 2;
+/// The least gap beside a label to another text: the font's space at [`TEXT_SCALE`]
+/// (its advance, 6 font pixels).
+const WORD_GAP: i32 = (ADVANCE * TEXT_SCALE) as i32;
 /// Gap between an axis and its tick labels.
 const TICK_GAP: i32 = 6;
 /// How far a label may move from its marker, pixels: past this the panel is full.
@@ -405,8 +408,17 @@ pub fn panel(spec: &PanelSpec<'_>) -> PanelLayout {
         leaders: Vec::new(),
     };
     let window = spec.window.as_ref().map(|(xs, ys, caption)| {
-        let (x0, x1) = (px(xs.start).floor() as i32, px(xs.end).ceil() as i32);
-        let (y0, y1) = (py(ys.end).floor() as i32, py(ys.start).ceil() as i32);
+        // Clamped to the plot area: a window reaching 0 has no place on a log axis.
+        let clamp_x = |v: f64| v.clamp(f64::from(plot.x), f64::from(plot.right() - 1));
+        let clamp_y = |v: f64| v.clamp(f64::from(plot.y), f64::from(plot.bottom() - 1));
+        let (x0, x1) = (
+            clamp_x(px(xs.start)).floor() as i32,
+            clamp_x(px(xs.end)).ceil() as i32,
+        );
+        let (y0, y1) = (
+            clamp_y(py(ys.end)).floor() as i32,
+            clamp_y(py(ys.start)).ceil() as i32,
+        );
         let rect = Rect {
             x: x0,
             y: y0,
@@ -573,12 +585,15 @@ impl Placer {
         if !self.area.contains(&padded) {
             return false;
         }
-        let blocked = self
-            .fixed
-            .iter()
-            .chain(&self.markers)
-            .chain(&self.placed)
-            .any(|r| r.intersects(&padded));
+        // Side by side, two texts need a space's width between them, or they read as
+        // one word.
+        let spaced = Rect {
+            x: rect.x - WORD_GAP,
+            w: rect.w + 2 * WORD_GAP,
+            ..padded
+        };
+        let blocked = self.markers.iter().any(|r| r.intersects(&padded))
+            || (self.fixed.iter().chain(&self.placed)).any(|r| r.intersects(&spaced));
         // Neither the front nor the leader lines placed so far may run under it.
         let lines = self.segments.iter().chain(&self.leaders);
         if blocked || lines.into_iter().any(|s| padded.crosses(s.0, s.1)) {
@@ -709,7 +724,7 @@ pub fn tick_text(v: f64, step: Option<f64>) -> String {
 /// A logarithmic axis range around `values` (their positive, finite ones), widened a
 /// little each way; 1..10 when there are none.
 pub fn log_range(values: impl Iterator<Item = f64>) -> Range<f64> {
-    let (lo, hi) = bounds(values);
+    let (lo, hi) = bounds(values.filter(|v| *v > 0.0));
     if hi <= 0.0 {
         return 1.0..10.0;
     }
@@ -718,10 +733,12 @@ pub fn log_range(values: impl Iterator<Item = f64>) -> Range<f64> {
     lo / widen..hi * widen
 }
 
-/// A linear axis range around `values`, widened by 8 % of its span each way (or by
-/// 5 % of the value, for a single one).
+/// A linear axis range around `values` (their finite, non-negative ones), widened by
+/// 8 % of its span each way (or by 5 % of the value, for a single one), not below 0;
+/// 0..1 when there are none or all are 0 (an error of 0, a frame equal to the
+/// reference).
 pub fn linear_range(values: impl Iterator<Item = f64>) -> Range<f64> {
-    let (lo, hi) = bounds(values);
+    let (lo, hi) = bounds(values.filter(|v| *v >= 0.0));
     if hi <= 0.0 {
         return 0.0..1.0;
     }
@@ -729,9 +746,11 @@ pub fn linear_range(values: impl Iterator<Item = f64>) -> Range<f64> {
     (lo - pad).max(0.0)..hi + pad
 }
 
+/// The smallest and largest finite value, `(inf, 0)` for none (every caller keeps only
+/// values of at least 0).
 fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
     values
-        .filter(|v| v.is_finite() && *v > 0.0)
+        .filter(|v| v.is_finite())
         .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
             (lo.min(v), hi.max(v))
         })

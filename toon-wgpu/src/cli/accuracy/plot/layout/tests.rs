@@ -42,6 +42,14 @@ fn problems(panel: &PanelLayout) -> Vec<String> {
             out.push(format!("`{}` found no free place", label.text.text));
         }
         let r = label.text.rect;
+        // On one line with another text, a space's width apart at least.
+        for t in texts.iter().filter(|t| t.rect != r) {
+            let same_line = r.y < t.rect.bottom() && t.rect.y < r.bottom();
+            let gap = (t.rect.x - r.right()).max(r.x - t.rect.right());
+            if same_line && gap < WORD_GAP {
+                out.push(format!("`{}` runs into `{}`", label.text.text, t.text));
+            }
+        }
         if let Some((_, window)) = panel.window.as_ref().map(|(w, l)| (l, w)) {
             if r.intersects(window) {
                 out.push(format!("`{}` lies in the window's box", label.text.text));
@@ -174,6 +182,27 @@ fn points_on_one_pixel_get_labels_fanned_out_around_it() {
         name: "cpu".into(),
         points,
     }]);
+}
+
+#[test]
+fn a_default_equal_to_the_reference_still_lays_out() {
+    // An error of 0 (a tiny frame can equal its reference) has no place on a log axis;
+    // the window around it then reaches 0 and is clipped to the plot area.
+    let points: Vec<Point> = (0..4)
+        .map(|i| Point {
+            name: format!("v{i}"),
+            ms: 1.0 + f64::from(i),
+            rmse: if i == 0 { 0.0 } else { f64::from(i) },
+            front: i < 2,
+            default: i == 0,
+        })
+        .collect();
+    let (panels, _, _) = figure_layout(&[Row {
+        name: "cpu".into(),
+        points,
+    }]);
+    let found: Vec<String> = panels.iter().flat_map(problems).collect();
+    assert!(found.is_empty(), "{}", found.join("\n"));
 }
 
 /// A seeded xorshift64, so that a failing set fails again.
