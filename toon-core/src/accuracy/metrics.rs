@@ -112,8 +112,9 @@ pub fn error_heat_map(
     Some(out)
 }
 
-/// The heat map's colour ramp at `t` in [0, 1], linear between five stops.
-fn heat(t: f64) -> [u8; 3] {
+/// The heat map's colour ramp at `t` in [0, 1] (the error over the full scale),
+/// linear between five stops; public so that a picture's key shows the same colours.
+pub fn heat(t: f64) -> [u8; 3] {
     const STOPS: [[f64; 3]; 5] = [
         [0.0, 0.0, 0.0],
         [0.15, 0.1, 0.7],

@@ -16,7 +16,7 @@ mod reference;
 mod variant;
 
 pub use code_size::toon_fragment_spirv;
-pub use metrics::{error_heat_map, ErrorStats, FrameError, HEAT_MAP_FULL_SCALE};
+pub use metrics::{error_heat_map, heat, ErrorStats, FrameError, HEAT_MAP_FULL_SCALE};
 pub use pareto::pareto_front;
 pub use reference::{
     halftone_inside, reference_numerics, render_reference, textureless, Reference,

@@ -17,6 +17,7 @@ use crate::render::{GpuRenderer, RenderOptions};
 use super::super::progress;
 use super::super::spirv_size::optimized_function_instruction_count;
 use super::cpu_stage::{cpu_stage, reference_stage, CpuStage};
+use super::key::draw_heat_key;
 
 /// How much to measure.
 #[derive(Clone, Copy, Debug)]
@@ -43,7 +44,8 @@ pub struct VariantResult {
     /// The CPU frame against the reference.
     pub cpu_error: FrameError,
     /// Where the CPU frame differs from the reference
-    /// (`toon_core::accuracy::error_heat_map`, full scale at 16/255).
+    /// (`toon_core::accuracy::error_heat_map`, full scale at 16/255), with its key in
+    /// the corner (`key::draw_heat_key`).
     pub heat_map: RgbaImage,
     /// The toon fragment stage's SPIR-V instructions inside functions after
     /// `spirv-opt -O` (`toon_core::accuracy::toon_fragment_spirv`), or why there is no
@@ -183,8 +185,9 @@ pub fn run(scene: &Scene, settings: &Settings) -> anyhow::Result<Measured> {
         let cpu_image = RgbaImage::from_raw(frame.width(), frame.height(), frame.color().to_vec())
             .context("a CPU frame of the wrong size")?;
         let cpu_error = error(&cpu_image, &reference)?;
-        let heat_map = error_heat_map(&cpu_image, &reference, HEAT_MAP_FULL_SCALE)
+        let mut heat_map = error_heat_map(&cpu_image, &reference, HEAT_MAP_FULL_SCALE)
             .context("a frame and the reference differ in size")?;
+        draw_heat_key(&mut heat_map, (HEAT_MAP_FULL_SCALE * 255.0).round() as u32);
         let gpu = match &r.gpu {
             Some(renderer) => Some(error(&gpu_frame(scene, renderer)?.image, &reference)?),
             None => None,

@@ -8,6 +8,7 @@
 //! draws the picture.
 
 mod cpu_stage;
+mod key;
 mod measure;
 mod plot;
 mod report;
