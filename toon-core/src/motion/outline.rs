@@ -88,6 +88,32 @@ pub fn widths(
     distances: &[f32],
     fovs_degrees: &[f32],
 ) -> Result<Vec<WidthSample>, SimError> {
+    let views = Views {
+        distances,
+        fovs_degrees,
+    };
+    widths_with(scene, mode, push, fade, &views, &mut || {})
+}
+
+/// The views of the width measure.
+struct Views<'a> {
+    distances: &'a [f32],
+    fovs_degrees: &'a [f32],
+}
+
+/// [`widths`], calling `rendered` after each view it renders.
+fn widths_with(
+    scene: &Scene,
+    mode: OutlineWidth,
+    push: f32,
+    fade: Option<f32>,
+    views: &Views<'_>,
+    rendered: &mut dyn FnMut(),
+) -> Result<Vec<WidthSample>, SimError> {
+    let Views {
+        distances,
+        fovs_degrees,
+    } = *views;
     let Some(first) = scene.objects.first() else {
         return Ok(Vec::new());
     };
@@ -110,6 +136,7 @@ pub fn widths(
             probe.camera.position = Vec3::new(0.0, 0.0, distance);
             probe.camera.fov_y_degrees = fov_degrees;
             let pixels = mask(probe.clone())?;
+            rendered();
             // A disc cut by the frame's edge has lost area: no width from it.
             if touches_the_border(&pixels, probe.width as usize) {
                 continue;
@@ -133,10 +160,21 @@ pub fn widths(
 /// as it is; a fading outline's own, so a pixel that goes from 0.2 to 0.3 changes by
 /// 0.1).
 pub fn flicker(scene: &Scene, motion: &Motion, frames: u32) -> Result<Vec<f64>, SimError> {
+    flicker_with(scene, motion, frames, &mut || {})
+}
+
+/// [`flicker`], calling `rendered` after each frame it renders.
+fn flicker_with(
+    scene: &Scene,
+    motion: &Motion,
+    frames: u32,
+    rendered: &mut dyn FnMut(),
+) -> Result<Vec<f64>, SimError> {
     let mut shares = Vec::new();
     let mut previous: Option<Vec<Pixel>> = None;
     for frame in 0..frames {
         let now = mask(motion.scene_at(scene, frame, frames))?;
+        rendered();
         if let Some(before) = &previous {
             let (mut changed, mut either) = (0.0f64, 0.0f64);
             for (a, b) in before.iter().zip(&now) {
@@ -173,6 +211,33 @@ pub fn measure(
     orbit: &Motion,
     frames: u32,
 ) -> Result<Vec<OutlineReport>, SimError> {
+    measure_with_progress(scene, distances, fovs_degrees, orbit, frames, &mut || {})
+}
+
+/// The width modes [`measure`] reports: `world`, `pixels`, `world-thinfade`.
+const MODES: u64 = 3;
+
+/// How many frames [`measure`] renders: for each of its three modes every view of the
+/// width measure (`distances` by `fovs_degrees`) and every frame of the flicker's
+/// orbit. A scene without objects renders none.
+pub fn renders(distances: &[f32], fovs_degrees: &[f32], frames: u32) -> u64 {
+    MODES * ((distances.len() * fovs_degrees.len()) as u64 + u64::from(frames))
+}
+
+/// [`measure`], calling `rendered` after each frame it renders ([`renders`] in all),
+/// so that a caller can show how far a long measure has come.
+pub fn measure_with_progress(
+    scene: &Scene,
+    distances: &[f32],
+    fovs_degrees: &[f32],
+    orbit: &Motion,
+    frames: u32,
+    rendered: &mut dyn FnMut(),
+) -> Result<Vec<OutlineReport>, SimError> {
+    let views = Views {
+        distances,
+        fovs_degrees,
+    };
     let Some(first) = scene.objects.first() else {
         return Ok(Vec::new());
     };
@@ -184,14 +249,7 @@ pub fn measure(
     let mut world_widths = None;
     let (world_push, pixel_push) = match own {
         OutlineWidth::World => {
-            let measured = widths(
-                scene,
-                OutlineWidth::World,
-                push,
-                None,
-                distances,
-                fovs_degrees,
-            )?;
+            let measured = widths_with(scene, OutlineWidth::World, push, None, &views, rendered)?;
             let first = measured.first().map_or(push, |s| s.width_px as f32);
             world_widths = Some(measured);
             (push, first)
@@ -210,7 +268,7 @@ pub fn measure(
     let fade_width = Some(first.material.outline_fade_width)
         .filter(|w| *w > 0.0)
         .unwrap_or(MEASURE_FADE_WIDTH);
-    let modes = [
+    let modes: [_; MODES as usize] = [
         ("world", OutlineWidth::World, world_push, None),
         ("pixels", OutlineWidth::Pixels, pixel_push, None),
         (
@@ -229,7 +287,7 @@ pub fn measure(
         };
         let width_px = match measured {
             Some(measured) => measured,
-            None => widths(scene, mode, setting, fade, distances, fovs_degrees)?,
+            None => widths_with(scene, mode, setting, fade, &views, rendered)?,
         };
         let (thinnest, widest) = width_px
             .iter()
@@ -260,7 +318,7 @@ pub fn measure(
             },
             width_px,
             max_error_px,
-            flicker: Spread::of(&mut flicker(&in_this_mode, orbit, frames)?),
+            flicker: Spread::of(&mut flicker_with(&in_this_mode, orbit, frames, rendered)?),
         });
     }
     Ok(reports)
@@ -414,6 +472,19 @@ mod tests {
             .count();
         let full = pixels.iter().filter(|p| p.outline >= 1.0).count();
         assert!(partial > 50 && full == 0, "{partial} partial, {full} full");
+    }
+
+    #[test]
+    fn the_measure_reports_each_frame_it_renders() {
+        let scene = Scene::default_scene().with_resolution(160, 90).unwrap();
+        let (distances, fovs, frames) = ([4.2, 10.5], [30.0], 2);
+        let mut seen = 0;
+        let orbit = Motion::Orbit { degrees: 1.0 };
+        let reports =
+            measure_with_progress(&scene, &distances, &fovs, &orbit, frames, &mut || seen += 1)
+                .unwrap();
+        assert_eq!(reports.len() as u64, MODES);
+        assert_eq!(seen, renders(&distances, &fovs, frames));
     }
 
     #[test]

@@ -51,12 +51,31 @@ pub fn measure(
     frames: u32,
     options: &SimOptions,
 ) -> Result<Vec<SwimReport>, SimError> {
+    measure_with_progress(scene, motion, frames, options, &mut || {})
+}
+
+/// How many frames [`measure`] renders over `frames` frames: one for each after the
+/// first (the first one's positions need no picture).
+pub fn renders(frames: u32) -> u64 {
+    u64::from(frames.saturating_sub(1))
+}
+
+/// [`measure`], calling `rendered` after each frame it renders ([`renders`] in all),
+/// so that a caller can show how far a long measure has come.
+pub fn measure_with_progress(
+    scene: &Scene,
+    motion: &Motion,
+    frames: u32,
+    options: &SimOptions,
+    rendered: &mut dyn FnMut(),
+) -> Result<Vec<SwimReport>, SimError> {
     let mut per_mode: Vec<(Vec<f64>, Vec<f64>)> =
         vec![Default::default(); HalftoneAnchor::ALL.len()];
     let mut before = motion.scene_at(scene, 0, frames);
     for frame in 1..frames {
         let after = motion.scene_at(scene, frame, frames);
         let points = surface_points(&after, options)?;
+        rendered();
         for (anchor, (swim, aspect)) in HalftoneAnchor::ALL.into_iter().zip(&mut per_mode) {
             for sample in slides(&before, &after, &points, anchor) {
                 swim.push(sample.swim_px);
@@ -264,7 +283,16 @@ mod tests {
             &scene,
         )
         .unwrap();
-        let reports = measure(&scene, &Motion::Path(path), frames, &SimOptions::default()).unwrap();
+        let mut renders_seen = 0;
+        let reports = measure_with_progress(
+            &scene,
+            &Motion::Path(path),
+            frames,
+            &SimOptions::default(),
+            &mut || renders_seen += 1,
+        )
+        .unwrap();
+        assert_eq!(renders_seen, renders(frames), "one call per frame rendered");
         let screen = &reports[0];
         assert_eq!((screen.mode, screen.frame_pairs), ("screen", 2));
         assert!(screen.samples > 100, "{screen:?}");

@@ -11,6 +11,7 @@ use toon_core::scene::motion::{Motion, MotionPath};
 use toon_core::sim::SimOptions;
 
 use super::common::SceneArgs;
+use super::progress;
 
 /// Measure halftone swim, outline width against distance, and outline flicker.
 #[derive(Debug, clap::Args)]
@@ -71,10 +72,39 @@ pub fn run(args: MotionArgs) -> anyhow::Result<()> {
         ),
         None => orbit.clone(),
     };
-    let report = MotionReport {
-        halftone: swim::measure(&scene, &swim_motion, args.frames, &SimOptions::default())?,
-        outline: outline::measure(&scene, &DISTANCES, &FOVS, &orbit, args.frames)?,
-    };
+    // 71 frames at 1280x720 by default, each a whole simulator render: long enough
+    // for a bar.
+    let renders = swim::renders(args.frames) + outline::renders(&DISTANCES, &FOVS, args.frames);
+    let bar = progress::bar(
+        renders,
+        format!(
+            "rendering {renders} frames of {}x{}",
+            scene.width, scene.height
+        ),
+    );
+    let mut rendered = || bar.inc(1);
+    let measured = (|| -> Result<MotionReport, toon_core::sim::SimError> {
+        Ok(MotionReport {
+            halftone: swim::measure_with_progress(
+                &scene,
+                &swim_motion,
+                args.frames,
+                &SimOptions::default(),
+                &mut rendered,
+            )?,
+            outline: outline::measure_with_progress(
+                &scene,
+                &DISTANCES,
+                &FOVS,
+                &orbit,
+                args.frames,
+                &mut rendered,
+            )?,
+        })
+    })();
+    // The bar goes before anything is printed, an error included.
+    bar.finish_and_clear();
+    let report = measured?;
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
         return Ok(());

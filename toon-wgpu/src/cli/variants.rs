@@ -3,8 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
+use super::progress;
 use super::spirv_size::optimized_function_instruction_count;
 use anyhow::Context;
+use indicatif::ProgressBar;
 use toon_core::export::{self, Target};
 use toon_core::program::effects::Effects;
 use toon_core::program::numerics::{Forms, Numerics};
@@ -46,17 +48,22 @@ pub fn run(args: VariantsArgs) -> anyhow::Result<()> {
         .variants()
         .map_err(|e| anyhow::anyhow!("could not build the scene's program variants: {e}"))?;
     let scratch = std::env::temp_dir().join(format!("toon-variants-{}", std::process::id()));
-    let mut rows = Vec::new();
+    // Each variant is emitted and its SPIR-V optimised by `spirv-opt` (about 70 ms on a
+    // 2-core machine): a scene whose materials use many effect sets takes seconds.
+    let bar = progress::bar(
+        variants.variants.len() as u64 + 1,
+        "emitting and counting variants",
+    );
+    let measured = measure_all(&variants.variants, &scratch, &bar);
+    bar.finish_and_clear();
+    let _ = std::fs::remove_dir_all(&scratch);
+    let (rows, paper) = measured?;
     let mut missing_tool = None;
-    for variant in &variants.variants {
-        let cost = measure(variant, &scratch)?;
+    for (_, cost) in &rows {
         if let Err(why) = &cost.fragment_instructions {
             missing_tool.get_or_insert_with(|| why.clone());
         }
-        rows.push((variant, cost));
     }
-    let paper = paper_instructions(&scratch)?;
-    let _ = std::fs::remove_dir_all(&scratch);
 
     println!(
         "{} variant(s) for {} object(s)",
@@ -96,6 +103,27 @@ pub fn run(args: VariantsArgs) -> anyhow::Result<()> {
         println!("(no SPIR-V instruction counts: {why})");
     }
     Ok(())
+}
+
+/// Each variant with its cost, and the chapter's literal program's instructions (as
+/// [`paper_instructions`]).
+type Measured<'a> = (Vec<(&'a Variant, VariantCost)>, Result<usize, String>);
+
+/// Every variant's cost, then the chapter's literal program's instructions, one step
+/// of `bar` each.
+fn measure_all<'a>(
+    variants: &'a [Variant],
+    scratch: &Path,
+    bar: &ProgressBar,
+) -> anyhow::Result<Measured<'a>> {
+    let mut rows = Vec::new();
+    for variant in variants {
+        rows.push((variant, measure(variant, scratch)?));
+        bar.inc(1);
+    }
+    let paper = paper_instructions(scratch)?;
+    bar.inc(1);
+    Ok((rows, paper))
 }
 
 /// The numerics of the chapter's literal program: the `shading::paper` forms.
