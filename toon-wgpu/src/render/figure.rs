@@ -27,9 +27,8 @@ pub struct Panel {
 /// Lays `panels` out row by row, `columns` to a row, each with its caption below it,
 /// on white with gutters between them.
 ///
-/// Captions are as large as the narrowest fit allows (up to 3x the font's pixels, and
-/// larger for panels taller than 360 pixels) and wrap at spaces when even the
-/// smallest size does not fit. Panels of different sizes are an error.
+/// Captions are as large as two lines of a panel's width allow (`caption_scale`) and
+/// wrap at spaces. Panels of different sizes are an error.
 pub fn compose(panels: &[Panel], columns: u32) -> Result<RgbaImage, String> {
     let Some(first) = panels.first() else {
         return Err("a figure needs at least one panel".to_string());
@@ -68,21 +67,27 @@ pub fn compose(panels: &[Panel], columns: u32) -> Result<RgbaImage, String> {
     Ok(page)
 }
 
-/// The largest font scale (1 to 3, or more for tall panels) at which every caption
-/// fits on one line of a panel's width, and 1 where none does.
+/// The largest font scale (1 up to one step per 90 pixels of panel height) at which
+/// every caption fits in at most two lines of a panel's width, and 1 where none does.
+///
+/// The README shows the stages figure (three 640-pixel panels a row, 1952 pixels) in a
+/// column about 830 pixels wide: at scale 3 its letters were 10 pixels tall there,
+/// smaller than the text around it; at 4 (13 pixels) they match it, and the longer
+/// captions take two lines.
 fn caption_scale(panels: &[Panel], width: u32, height: u32) -> u32 {
-    let largest = (height / 120).clamp(1, 3).max(height / 360);
-    let longest = panels
-        .iter()
-        .map(|p| font::text_width(&p.label, 1))
-        .max()
-        .unwrap_or(0)
-        .max(1);
-    (width / longest).clamp(1, largest)
+    let largest = (height / 90).max(1);
+    let fits = |scale: u32| {
+        panels.iter().all(|p| {
+            let lines = wrap(&p.label, width, scale);
+            lines.len() <= 2 && lines.iter().all(|l| font::text_width(l, scale) <= width)
+        })
+    };
+    (1..=largest).rev().find(|&s| fits(s)).unwrap_or(1)
 }
 
 /// `text` in lines no wider than `width` at `scale`, broken at spaces (a single word
-/// wider than that stands on its own line, clipped).
+/// wider than that stands on its own line, clipped); two lines are balanced, broken
+/// where the longer of them is shortest.
 fn wrap(text: &str, width: u32, scale: u32) -> Vec<String> {
     let mut lines: Vec<String> = Vec::new();
     let mut line = String::new();
@@ -99,6 +104,17 @@ fn wrap(text: &str, width: u32, scale: u32) -> Vec<String> {
         }
     }
     lines.push(line);
+    if lines.len() == 2 {
+        // Two lines of even length read better than a full line and a leftover word.
+        let words: Vec<&str> = text.split_whitespace().collect();
+        let best = (1..words.len())
+            .map(|i| [words[..i].join(" "), words[i..].join(" ")])
+            .filter(|pair| pair.iter().all(|l| font::text_width(l, scale) <= width))
+            .min_by_key(|pair| pair.iter().map(|l| font::text_width(l, scale)).max());
+        if let Some(pair) = best {
+            return pair.to_vec();
+        }
+    }
     lines
 }
 
@@ -145,6 +161,12 @@ mod tests {
             "{lines:?}"
         );
         assert_eq!(lines.join(" "), "(d) halftone over the flat shading");
+        // Two lines are balanced: not "(c) soft light of (b) over" and "(a)".
+        let scale4 = font::text_width("(c) soft light of (b) over", 4);
+        assert_eq!(
+            wrap("(c) soft light of (b) over (a)", scale4, 4),
+            ["(c) soft light", "of (b) over (a)"]
+        );
     }
 
     #[test]
