@@ -316,6 +316,15 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
                 )*
             }
         }
+        impl ::toon_core::ir::ReadUniform for #name {
+            fn read_uniform(__bytes: &[u8]) -> Self {
+                #name {
+                    #(#names: <#tys as ::toon_core::ir::ReadUniform>::read_uniform(
+                        &__bytes[::toon_core::ir::member_offset(#layouts, #indices) as usize..]
+                    ),)*
+                }
+            }
+        }
         impl ::toon_core::ir::ShaderStruct for #name {
             const MEMBERS: &'static [::toon_core::ir::MemberInfo] = &[
                 #(::toon_core::ir::MemberInfo {

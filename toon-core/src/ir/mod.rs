@@ -23,7 +23,7 @@ pub use function::{FnBuilder, Slot};
 pub use lower::{BinOp, Lowering, UnOp};
 pub use types::{
     align_to, member_offset, struct_layout, struct_type, Layout, MemberInfo, MemberRange,
-    ShaderType, UniformBlock, UniformMember,
+    ReadUniform, ShaderType, UniformBlock, UniformMember,
 };
 pub use value::{IntoVal, Val};
 

@@ -37,6 +37,25 @@ pub trait ShaderType {
     fn write_uniform(&self, out: &mut [u8]);
 }
 
+/// A value that can be read back from the bytes [`ShaderType::write_uniform`] writes:
+/// the DSL's scalars, vectors and matrices, and every struct declared with
+/// `#[derive(ShaderIo)]` or `#[derive(Uniform)]` (the derives implement it). Texture
+/// handles have no bytes and do not implement it. `toon_wgpu::eval` reads results
+/// back through it.
+pub trait ReadUniform: ShaderType + Sized {
+    /// The value whose `write_uniform` bytes start `bytes` (little-endian, at least
+    /// `LAYOUT.size` bytes; padding is ignored).
+    fn read_uniform(bytes: &[u8]) -> Self;
+}
+
+fn read_f32s<const N: usize>(bytes: &[u8]) -> [f32; N] {
+    core::array::from_fn(|i| f32::from_le_bytes(word_at(bytes, i * 4)))
+}
+
+fn word_at(bytes: &[u8], at: usize) -> [u8; 4] {
+    [bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]]
+}
+
 /// A value that fits a uniform block's member: a `ShaderType` plus its WGSL spelling
 /// (used in manifests and docs).
 pub trait UniformMember: ShaderType {
@@ -78,6 +97,11 @@ macro_rules! scalar_shader_type {
         impl UniformMember for $t {
             const WGSL: &'static str = $wgsl;
         }
+        impl ReadUniform for $t {
+            fn read_uniform(bytes: &[u8]) -> Self {
+                <$t>::from_le_bytes(word_at(bytes, 0))
+            }
+        }
     };
 }
 
@@ -96,6 +120,12 @@ impl ShaderType for bool {
         out[..4].copy_from_slice(&u32::from(*self).to_le_bytes());
     }
 }
+impl ReadUniform for bool {
+    /// Any non-zero word is `true`.
+    fn read_uniform(bytes: &[u8]) -> Self {
+        u32::from_le_bytes(word_at(bytes, 0)) != 0
+    }
+}
 
 macro_rules! vector_shader_type {
     ($t:ty, $size:expr, $layout:expr, $wgsl:literal) => {
@@ -110,6 +140,11 @@ macro_rules! vector_shader_type {
         }
         impl UniformMember for $t {
             const WGSL: &'static str = $wgsl;
+        }
+        impl ReadUniform for $t {
+            fn read_uniform(bytes: &[u8]) -> Self {
+                <$t>::from_array(read_f32s(bytes))
+            }
         }
     };
 }
@@ -164,6 +199,12 @@ impl ShaderType for glam::Mat3 {
 impl UniformMember for glam::Mat3 {
     const WGSL: &'static str = "mat3x3<f32>";
 }
+impl ReadUniform for glam::Mat3 {
+    fn read_uniform(bytes: &[u8]) -> Self {
+        let column = |i: usize| glam::Vec3::from_array(read_f32s(&bytes[i * 16..]));
+        glam::Mat3::from_cols(column(0), column(1), column(2))
+    }
+}
 
 impl ShaderType for glam::Mat4 {
     fn ir_type(mb: &mut ModuleBuilder) -> Handle<Type> {
@@ -186,6 +227,11 @@ impl ShaderType for glam::Mat4 {
 }
 impl UniformMember for glam::Mat4 {
     const WGSL: &'static str = "mat4x4<f32>";
+}
+impl ReadUniform for glam::Mat4 {
+    fn read_uniform(bytes: &[u8]) -> Self {
+        glam::Mat4::from_cols_array(&read_f32s(bytes))
+    }
 }
 
 /// One member of a struct declared to the DSL, as the derives describe it.
@@ -363,6 +409,28 @@ pub trait UniformBlock: ShaderType + Sized {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn round_trip<T: ReadUniform + PartialEq + core::fmt::Debug>(value: T) {
+        let mut bytes = vec![0xAB; T::LAYOUT.size as usize];
+        value.write_uniform(&mut bytes);
+        assert_eq!(T::read_uniform(&bytes), value);
+    }
+
+    #[test]
+    fn read_uniform_inverts_write_uniform() {
+        round_trip(-0.0f32);
+        round_trip(i32::MIN);
+        round_trip(u32::MAX);
+        round_trip(true);
+        round_trip(glam::Vec3::new(1.0, -2.0, f32::from_bits(1)));
+        round_trip(glam::Vec4::new(1.0, 2.0, 3.0, 4.0));
+        round_trip(glam::Mat3::from_cols_array(&[
+            1., 2., 3., 4., 5., 6., 7., 8., 9.,
+        ]));
+        round_trip(glam::Mat4::from_cols_array(&core::array::from_fn(|i| {
+            i as f32
+        })));
+    }
 
     #[test]
     fn a_float_after_a_vec3_packs_into_its_fourth_slot() {
