@@ -152,14 +152,31 @@ fn textures_and_samplers_bind_to_handle_parameters_in_order() {
 #[test]
 fn a_call_that_does_not_fit_the_signature_is_an_error_naming_it() {
     let Some(eval) = evaluator() else { return };
+    // One argument of the wrong type names its parameter.
     let err = eval
-        .run::<(f32,), f32>(echo::ir, &[(1.0,)])
+        .run::<(f32,), Vec3>(echo::ir, &[(1.0,)])
         .expect_err("wrong types");
+    assert!(
+        matches!(&err, EvalError::Parameter { function, parameter, position: 1, .. }
+            if function == "echo" && parameter == "v"),
+        "{err:?}"
+    );
+    let text = err.to_string();
+    assert!(
+        text.contains(
+            "`echo` takes its parameter `v` (argument 1) as vec3<f32>, but the call gives f32"
+        ) && text.contains("(vec3<f32>) -> vec3<f32>"),
+        "{text}"
+    );
+    // A wrong count or result type gives the whole signature.
+    let err = eval
+        .run::<(Vec3,), f32>(echo::ir, &[(Vec3::ONE,)])
+        .expect_err("wrong result");
     assert!(matches!(&err, EvalError::Signature { function, .. } if function == "echo"));
     let text = err.to_string();
     assert!(
         text.contains("`echo` has the signature (vec3<f32>) -> vec3<f32>")
-            && text.contains("called as (f32) -> f32"),
+            && text.contains("called as (vec3<f32>) -> f32"),
         "{text}"
     );
 

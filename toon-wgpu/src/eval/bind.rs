@@ -1,6 +1,7 @@
 //! The evaluation's GPU resources: the packed argument and result buffers, the
-//! textures and samplers bound to handle parameters, one bind group holding them, and
-//! reading a buffer back.
+//! textures and samplers bound to handle parameters (or an entry point's uniform
+//! blocks, textures and samplers), one bind group holding them, and reading a buffer
+//! back.
 
 use toon_core::dsl::{AddressMode, ColorSpace, Filter, Sampler, Texture2d};
 use wgpu::util::DeviceExt;
@@ -11,14 +12,16 @@ use crate::gpu::offscreen::Mapping;
 use crate::gpu::resources::{Binding, Resource};
 use crate::gpu::Gpu;
 
-/// A texture or sampler for a handle parameter, as the caller gave it.
-#[derive(Clone, Copy, Debug)]
+/// A texture or sampler for a handle parameter, or a uniform block's bytes for an
+/// entry point's `#[uniform]` binding, as the caller gave it.
+#[derive(Clone, Debug)]
 pub(crate) enum HandleArg<'a> {
     Texture(&'a Texture2d),
     Sampler(Sampler),
+    Uniform(Vec<u8>),
 }
 
-/// The handle arguments created on the device, in parameter order.
+/// The handle arguments created on the device, in binding order.
 pub(crate) struct Handles {
     resources: Vec<Resource>,
     kinds: Vec<wgpu::BindingType>,
@@ -35,6 +38,15 @@ impl Handles {
         let mut kinds = Vec::new();
         for arg in args {
             match arg {
+                HandleArg::Uniform(bytes) => {
+                    let data = Binding::Uniform(bytes.clone());
+                    resources.push(Resource::create(device, gpu.queue(), &data));
+                    kinds.push(wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    });
+                }
                 HandleArg::Texture(texture) => {
                     let data = Binding::Texture {
                         width: texture.width(),
@@ -96,14 +108,12 @@ pub(crate) const TEXTURE_INPUT: wgpu::BindingType = wgpu::BindingType::Texture {
     multisampled: false,
 };
 
-/// The layout of group 0: the arguments (`input`), the result buffer when
-/// `with_output` (the compute pass; the fragment pass writes a render target), then the
+/// The layout of group 0: the arguments (`input`), the result buffer, then the
 /// handles.
 pub(crate) fn layout(
     device: &wgpu::Device,
     visibility: wgpu::ShaderStages,
     input: wgpu::BindingType,
-    with_output: bool,
     handles: &Handles,
 ) -> wgpu::BindGroupLayout {
     let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
@@ -112,15 +122,12 @@ pub(crate) fn layout(
         ty,
         count: None,
     };
-    let mut entries = vec![entry(INPUT_BINDING, input)];
-    if with_output {
-        let output = wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only: false },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        };
-        entries.push(entry(OUTPUT_BINDING, output));
-    }
+    let output = wgpu::BindingType::Buffer {
+        ty: wgpu::BufferBindingType::Storage { read_only: false },
+        has_dynamic_offset: false,
+        min_binding_size: None,
+    };
+    let mut entries = vec![entry(INPUT_BINDING, input), entry(OUTPUT_BINDING, output)];
     for (i, ty) in handles.kinds.iter().enumerate() {
         entries.push(entry(FIRST_HANDLE_BINDING + i as u32, *ty));
     }
@@ -135,19 +142,19 @@ pub(crate) fn bind_group(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
     input: wgpu::BindingResource<'_>,
-    output: Option<&wgpu::Buffer>,
+    output: &wgpu::Buffer,
     handles: &Handles,
 ) -> wgpu::BindGroup {
-    let mut entries = vec![wgpu::BindGroupEntry {
-        binding: INPUT_BINDING,
-        resource: input,
-    }];
-    if let Some(output) = output {
-        entries.push(wgpu::BindGroupEntry {
+    let mut entries = vec![
+        wgpu::BindGroupEntry {
+            binding: INPUT_BINDING,
+            resource: input,
+        },
+        wgpu::BindGroupEntry {
             binding: OUTPUT_BINDING,
             resource: output.as_entire_binding(),
-        });
-    }
+        },
+    ];
     for (i, resource) in handles.resources.iter().enumerate() {
         entries.push(wgpu::BindGroupEntry {
             binding: FIRST_HANDLE_BINDING + i as u32,
@@ -167,6 +174,16 @@ pub(crate) fn input_buffer(device: &wgpu::Device, words: &[u32]) -> wgpu::Buffer
         label: Some("toon eval arguments"),
         contents: bytemuck::cast_slice(words),
         usage: wgpu::BufferUsages::STORAGE,
+    })
+}
+
+/// A storage buffer of `bytes` for the results, copied out after the pass.
+pub(crate) fn output_buffer(device: &wgpu::Device, bytes: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("toon eval results"),
+        size: bytes,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
     })
 }
 

@@ -40,7 +40,6 @@ pub(crate) fn run(
         device,
         wgpu::ShaderStages::COMPUTE,
         bind::STORAGE_INPUT,
-        true,
         handles,
     );
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -65,20 +64,9 @@ pub(crate) fn run(
         let scope = ErrorScope::push(device);
         let input = bind::input_buffer(device, &records[start * stride..(start + n) * stride]);
         let bytes = (n * out_words * 4) as u64;
-        let output = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("toon eval results"),
-            size: bytes,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
+        let output = bind::output_buffer(device, bytes);
         let readback = bind::readback_buffer(device, bytes);
-        let group = bind::bind_group(
-            device,
-            &layout,
-            input.as_entire_binding(),
-            Some(&output),
-            handles,
-        );
+        let group = bind::bind_group(device, &layout, input.as_entire_binding(), &output, handles);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("toon eval compute"),
         });

@@ -33,14 +33,55 @@ pub(crate) const OUTPUT_BINDING: u32 = 1;
 pub(crate) const FIRST_HANDLE_BINDING: u32 = 2;
 
 /// One parameter of the evaluated function.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Param {
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Param {
+    /// Its name in the Rust source.
+    pub(crate) name: String,
+    pub(crate) kind: ParamKind,
+    /// Its naga type in the module.
+    pub(crate) ty: Handle<naga::Type>,
+}
+
+/// What a parameter takes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) enum ParamKind {
     /// A value, packed per invocation.
     Value(ValueType),
     /// A `texture_2d<f32>`, bound once per batch.
     Texture,
     /// A filtering `sampler`, bound once per batch.
     Sampler,
+}
+
+/// A resource an entry point binds (a `#[uniform]`, `#[texture]` or `#[sampler]`
+/// parameter), at the binding it declares.
+#[derive(Clone, Debug)]
+pub(crate) struct Resource {
+    /// The parameter's name.
+    pub(crate) name: String,
+    /// The group and binding the source declares.
+    pub(crate) group: u32,
+    pub(crate) binding: u32,
+    pub(crate) kind: ResourceKind,
+}
+
+/// What a [`Resource`] is.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) enum ResourceKind {
+    /// A `var<uniform>` of this type.
+    Uniform(ValueType),
+    Texture,
+    Sampler,
+}
+
+impl ResourceKind {
+    pub(crate) fn describe(&self) -> String {
+        match self {
+            ResourceKind::Uniform(ty) => format!("a uniform block `{}`", ty.wgsl()),
+            ResourceKind::Texture => "a texture_2d<f32>".to_owned(),
+            ResourceKind::Sampler => "a sampler".to_owned(),
+        }
+    }
 }
 
 /// What the function takes and returns.
@@ -53,6 +94,9 @@ pub(crate) struct Signature {
     /// Whether the function can only run in a fragment shader (derivatives, or
     /// sampling with an implicit level).
     pub(crate) fragment_only: bool,
+    /// The entry point's resources, in the order their globals are bound from
+    /// [`FIRST_HANDLE_BINDING`] up (empty for a function).
+    pub(crate) resources: Vec<Resource>,
 }
 
 impl Signature {
@@ -60,19 +104,28 @@ impl Signature {
     pub(crate) fn values(&self) -> Vec<ValueType> {
         self.params
             .iter()
-            .filter_map(|p| match p {
-                Param::Value(t) => Some(*t),
+            .filter_map(|p| match &p.kind {
+                ParamKind::Value(t) => Some(t.clone()),
                 _ => None,
             })
             .collect()
     }
 
-    /// The texture and sampler parameters, in order.
-    pub(crate) fn handles(&self) -> Vec<Param> {
+    /// The value parameters' names, in order.
+    pub(crate) fn value_names(&self) -> Vec<&str> {
         self.params
             .iter()
-            .filter(|p| !matches!(p, Param::Value(_)))
-            .copied()
+            .filter(|p| matches!(p.kind, ParamKind::Value(_)))
+            .map(|p| p.name.as_str())
+            .collect()
+    }
+
+    /// The texture and sampler parameters, in order.
+    pub(crate) fn handles(&self) -> Vec<ParamKind> {
+        self.params
+            .iter()
+            .filter(|p| !matches!(p.kind, ParamKind::Value(_)))
+            .map(|p| p.kind.clone())
             .collect()
     }
 
@@ -84,8 +137,8 @@ impl Signature {
 
     /// The value part of the signature, as messages show it.
     pub(crate) fn describe(&self) -> String {
-        let params: Vec<String> = self.values().iter().map(|t| t.wgsl().to_owned()).collect();
-        signature(&params, self.result.wgsl())
+        let params: Vec<String> = self.values().iter().map(|t| t.wgsl()).collect();
+        signature(&params, &self.result.wgsl())
     }
 }
 
@@ -101,14 +154,6 @@ pub(crate) fn build(function: ShaderFn) -> Result<Built, EvalError> {
     let mut mb = ModuleBuilder::new();
     let handle = function(&mut mb);
     let module = mb.finish()?;
-    let info = validate(&module).map_err(|message| {
-        // The module validated in `finish`; a second validation with every capability
-        // cannot fail, but report it rather than panic.
-        EvalError::Gpu {
-            function: function_name(&module, handle),
-            source: crate::gpu::GpuError::InvalidModule(message),
-        }
-    })?;
     let name = function_name(&module, handle);
     if let Some((_, var)) = module.global_variables.iter().next() {
         let binding = var.binding.unwrap_or(naga::ResourceBinding {
@@ -122,35 +167,124 @@ pub(crate) fn build(function: ShaderFn) -> Result<Built, EvalError> {
             binding: binding.binding,
         });
     }
+    finish(module, handle, Vec::new())
+}
+
+/// Builds the entry point `build` adds into a module of its own, as a function: its
+/// stage-input bindings dropped (the harness passes those values as arguments) and its
+/// resources rebound to the harness's bindings from [`FIRST_HANDLE_BINDING`] up.
+pub(crate) fn build_entry(
+    build: impl FnOnce(&mut ModuleBuilder),
+    stage: ShaderStage,
+) -> Result<Built, EvalError> {
+    let mut mb = ModuleBuilder::new();
+    build(&mut mb);
+    let mut module = mb.finish()?;
+    let names: Vec<String> = module.entry_points.iter().map(|e| e.name.clone()).collect();
+    if names.len() != 1 {
+        return Err(EvalError::NotAnEntryPoint {
+            stage: stage_name(stage),
+            found: if names.is_empty() {
+                "no entry point".to_owned()
+            } else {
+                format!("the entry points `{}`", names.join("`, `"))
+            },
+        });
+    }
+    let entry = module.entry_points.remove(0);
+    if entry.stage != stage {
+        return Err(EvalError::WrongStage {
+            function: entry.name,
+            expected: stage_name(stage),
+            actual: stage_name(entry.stage),
+        });
+    }
+    let mut function = entry.function;
+    function.name = Some(entry.name.clone());
+    for argument in &mut function.arguments {
+        argument.binding = None;
+    }
+    if let Some(result) = &mut function.result {
+        result.binding = None;
+    }
+    let handle = module.functions.append(function, Span::UNDEFINED);
+    let mut resources = Vec::new();
+    for (global, var) in module.global_variables.iter() {
+        let name = var.name.clone().unwrap_or_default();
+        let declared = var.binding.unwrap_or(naga::ResourceBinding {
+            group: 0,
+            binding: 0,
+        });
+        let inner = &module.types[var.ty].inner;
+        let kind = match var.space {
+            AddressSpace::Uniform => match ValueType::of(&module, var.ty) {
+                Some(ty) => ResourceKind::Uniform(ty),
+                None => return Err(unsupported(&entry.name, &name, inner)),
+            },
+            AddressSpace::Handle if is_texture(inner) => ResourceKind::Texture,
+            AddressSpace::Handle if matches!(inner, TypeInner::Sampler { comparison: false }) => {
+                ResourceKind::Sampler
+            }
+            _ => return Err(unsupported(&entry.name, &name, inner)),
+        };
+        resources.push((
+            global,
+            Resource {
+                name,
+                group: declared.group,
+                binding: declared.binding,
+                kind,
+            },
+        ));
+    }
+    for (i, (global, _)) in resources.iter().enumerate() {
+        module.global_variables[*global].binding = Some(naga::ResourceBinding {
+            group: 0,
+            binding: FIRST_HANDLE_BINDING + i as u32,
+        });
+    }
+    let resources = resources.into_iter().map(|(_, r)| r).collect();
+    finish(module, handle, resources)
+}
+/// Validates `module` and reads the signature of `handle`.
+fn finish(
+    module: naga::Module,
+    handle: Handle<naga::Function>,
+    resources: Vec<Resource>,
+) -> Result<Built, EvalError> {
+    let name = function_name(&module, handle);
+    let info = validate(&module).map_err(|message| {
+        // The module validated in `finish`; a second validation with every capability
+        // (and, for an entry point, its body as a function) is not expected to fail,
+        // but report it rather than panic.
+        EvalError::Gpu {
+            function: name.clone(),
+            source: crate::gpu::GpuError::InvalidModule(message),
+        }
+    })?;
     let f = &module.functions[handle];
     let mut params = Vec::new();
     for arg in &f.arguments {
         let inner = &module.types[arg.ty].inner;
-        let param = match inner {
-            TypeInner::Image {
-                dim: naga::ImageDimension::D2,
-                arrayed: false,
-                class:
-                    naga::ImageClass::Sampled {
-                        kind: ScalarKind::Float,
-                        multi: false,
-                    },
-            } => Param::Texture,
-            TypeInner::Sampler { comparison: false } => Param::Sampler,
-            other => Param::Value(ValueType::from_naga(other).ok_or_else(|| {
-                EvalError::UnsupportedType {
-                    function: name.clone(),
-                    what: format!("parameter `{}`", arg.name.clone().unwrap_or_default()),
-                    ty: format!("{other:?}"),
-                }
-            })?),
+        let param_name = arg.name.clone().unwrap_or_default();
+        let kind = match inner {
+            inner if is_texture(inner) => ParamKind::Texture,
+            TypeInner::Sampler { comparison: false } => ParamKind::Sampler,
+            other => ParamKind::Value(
+                ValueType::of(&module, arg.ty)
+                    .ok_or_else(|| unsupported(&name, &param_name, other))?,
+            ),
         };
-        params.push(param);
+        params.push(Param {
+            name: param_name,
+            kind,
+            ty: arg.ty,
+        });
     }
     let result = match &f.result {
         Some(result) => {
             let inner = &module.types[result.ty].inner;
-            ValueType::from_naga(inner).ok_or_else(|| EvalError::UnsupportedType {
+            ValueType::of(&module, result.ty).ok_or_else(|| EvalError::UnsupportedType {
                 function: name.clone(),
                 what: "result".to_owned(),
                 ty: format!("{inner:?}"),
@@ -175,8 +309,41 @@ pub(crate) fn build(function: ShaderFn) -> Result<Built, EvalError> {
             params,
             result,
             fragment_only,
+            resources,
         },
     })
+}
+
+fn is_texture(inner: &TypeInner) -> bool {
+    matches!(
+        inner,
+        TypeInner::Image {
+            dim: naga::ImageDimension::D2,
+            arrayed: false,
+            class: naga::ImageClass::Sampled {
+                kind: ScalarKind::Float,
+                multi: false,
+            },
+        }
+    )
+}
+
+fn unsupported(function: &str, parameter: &str, inner: &TypeInner) -> EvalError {
+    EvalError::UnsupportedType {
+        function: function.to_owned(),
+        what: format!("parameter `{parameter}`"),
+        ty: format!("{inner:?}"),
+    }
+}
+
+/// `vertex`, `fragment`, `compute`, as messages name stages.
+pub(crate) fn stage_name(stage: ShaderStage) -> &'static str {
+    match stage {
+        ShaderStage::Vertex => "vertex",
+        ShaderStage::Fragment => "fragment",
+        ShaderStage::Compute => "compute",
+        _ => "other",
+    }
 }
 
 fn function_name(module: &naga::Module, handle: Handle<naga::Function>) -> String {
@@ -196,6 +363,7 @@ pub(crate) fn add_compute(built: &mut Built) {
     let sig = built.signature.clone();
     let stride_in = sig.input_stride();
     let stride_out = sig.result.words() as u32;
+    let result_ty = result_type(built);
     let module = &mut built.module;
     let input = storage_global(
         module,
@@ -243,7 +411,7 @@ pub(crate) fn add_compute(built: &mut Built) {
     };
     let result = call(&mut b, built.function, &sig, &handles, &mut load_word);
     let base = b.binary(Op::Multiply, index, lit(stride_out));
-    for (k, word) in to_words(&mut b, result, sig.result).into_iter().enumerate() {
+    for (k, word) in to_words(&mut b, result, result_ty).into_iter().enumerate() {
         let at = b.binary(Op::Add, base, lit(k as u32));
         let pointer = b.expr(Expression::Access {
             base: output_ptr,
@@ -260,8 +428,11 @@ pub(crate) fn add_compute(built: &mut Built) {
 
 /// Adds the vertex entry point (a triangle covering the target, from the vertex index)
 /// and the fragment entry point, which runs the function on the arguments of its own
-/// pixel and writes the result's words to an `Rgba32Uint` target, so they come back bit
-/// for bit.
+/// pixel and stores the result's words in a storage buffer, at the pixel's record
+/// (quad `(y / 2) * per_row + x / 2`, lane `(y % 2) * 2 + x % 2`), so they come back bit
+/// for bit whatever their size. Pixels past the last record run the function on zero
+/// words and store nothing; they are whole quads, and the call is outside the store's
+/// condition, so every quad that stores runs in uniform control flow.
 ///
 /// The arguments of the pixel at (x, y) are the texels (x * stride + k, y) of an
 /// `R32Uint` texture, k counting the record's words. They come from a texture rather
@@ -271,11 +442,19 @@ pub(crate) fn add_compute(built: &mut Built) {
 /// still read their own arguments for the derivatives to be right. llvmpipe returns 0
 /// for storage-buffer loads in helper lanes; texel loads run in every lane, as
 /// implicit-level sampling needs them to.
-pub(crate) fn add_quads(built: &mut Built) {
+pub(crate) fn add_quads(built: &mut Built, per_row: u32) {
     let sig = built.signature.clone();
     let stride = sig.input_stride() as i32;
+    let stride_out = sig.result.words() as u32;
+    let result_ty = result_type(built);
     let module = &mut built.module;
     add_vertex(module);
+    let output = storage_global(
+        module,
+        "toon_eval_output",
+        OUTPUT_BINDING,
+        StorageAccess::LOAD | StorageAccess::STORE,
+    );
     let texel_words = module.types.insert(
         naga::Type {
             name: None,
@@ -306,7 +485,6 @@ pub(crate) fn add_quads(built: &mut Built) {
     );
     let handles = handle_globals(module, built.function);
     let vec4 = vector_type(module, naga::VectorSize::Quad, naga::Scalar::F32);
-    let uvec4 = vector_type(module, naga::VectorSize::Quad, naga::Scalar::U32);
     let ivec2 = vector_type(module, naga::VectorSize::Bi, naga::Scalar::I32);
 
     let mut b = Body::new(module, FRAGMENT_ENTRY);
@@ -316,16 +494,6 @@ pub(crate) fn add_quads(built: &mut Built) {
         binding: Some(naga::Binding::BuiltIn(naga::BuiltIn::Position {
             invariant: false,
         })),
-    });
-    b.func.result = Some(naga::FunctionResult {
-        ty: uvec4,
-        binding: Some(naga::Binding::Location {
-            location: 0,
-            interpolation: None,
-            sampling: None,
-            blend_src: None,
-            per_primitive: false,
-        }),
     });
     let position = b.expr(Expression::FunctionArgument(0));
     let pixel = |b: &mut Body, axis| {
@@ -363,17 +531,62 @@ pub(crate) fn add_quads(built: &mut Built) {
         })
     };
     let result = call(&mut b, built.function, &sig, &handles, &mut load_word);
-    let mut words = to_words(&mut b, result, sig.result);
-    while words.len() < 4 {
-        words.push(u32_expr(&mut b, 0));
-    }
-    let out = b.expr(Expression::Compose {
-        ty: uvec4,
-        components: words,
+    let words = to_words(&mut b, result, result_ty);
+    // The record: ((y / 2) * per_row + x / 2) * 4 + (y % 2) * 2 + x % 2.
+    let ux = b.expr(Expression::As {
+        expr: x,
+        kind: ScalarKind::Uint,
+        convert: Some(4),
     });
-    b.push(Statement::Return { value: Some(out) });
+    let uy = b.expr(Expression::As {
+        expr: y,
+        kind: ScalarKind::Uint,
+        convert: Some(4),
+    });
+    let qx = b.binary(Op::Divide, ux, lit(2));
+    let qy = b.binary(Op::Divide, uy, lit(2));
+    let row = b.binary(Op::Multiply, qy, lit(per_row));
+    let quad = b.binary(Op::Add, row, qx);
+    let quad_first = b.binary(Op::Multiply, quad, lit(4));
+    let lx = b.binary(Op::Modulo, ux, lit(2));
+    let ly = b.binary(Op::Modulo, uy, lit(2));
+    let ly2 = b.binary(Op::Multiply, ly, lit(2));
+    let lane = b.binary(Op::Add, ly2, lx);
+    let record = b.binary(Op::Add, quad_first, lane);
+    let output_ptr = b.expr(Expression::GlobalVariable(output));
+    let length = b.expr(Expression::ArrayLength(output_ptr));
+    let count = b.binary(Op::Divide, length, lit(stride_out));
+    let inside = b.binary(Op::Less, record, count);
+    let base = b.binary(Op::Multiply, record, lit(stride_out));
+    let accept = b.nested(|b| {
+        for (k, word) in words.into_iter().enumerate() {
+            let at = b.binary(Op::Add, base, lit(k as u32));
+            let pointer = b.expr(Expression::Access {
+                base: output_ptr,
+                index: at,
+            });
+            b.push(Statement::Store {
+                pointer,
+                value: word,
+            });
+        }
+    });
+    b.push(Statement::If {
+        condition: inside,
+        accept,
+        reject: naga::Block::new(),
+    });
     let function = b.finish();
     push_entry(module, FRAGMENT_ENTRY, ShaderStage::Fragment, function);
+}
+
+/// The function's result type (the signature check found it has one).
+fn result_type(built: &Built) -> Handle<naga::Type> {
+    built.module.functions[built.function]
+        .result
+        .as_ref()
+        .expect("the signature has a result")
+        .ty
 }
 
 fn vector_type(
@@ -447,15 +660,16 @@ fn call(
     let mut handles = handles.iter();
     let mut arguments = Vec::new();
     for param in &sig.params {
-        let argument = match param {
-            Param::Value(ty) => {
-                let words: Vec<_> = (0..ty.words() as u32)
-                    .map(|k| load_word(b, offset + k))
-                    .collect();
-                offset += ty.words() as u32;
-                from_words(b, &words, *ty)
+        let argument = match &param.kind {
+            ParamKind::Value(_) => {
+                let mut next = |b: &mut Body| {
+                    let word = load_word(b, offset);
+                    offset += 1;
+                    word
+                };
+                from_words(b, param.ty, &mut next)
             }
-            Param::Texture | Param::Sampler => {
+            ParamKind::Texture | ParamKind::Sampler => {
                 let global = *handles.next().expect("one global per handle parameter");
                 b.expr(Expression::GlobalVariable(global))
             }
@@ -471,68 +685,114 @@ fn call(
     result
 }
 
-/// A value of type `ty` from its `u32` words (bitcasts; `bool` is `word != 0`).
-fn from_words(b: &mut Body, words: &[Handle<Expression>], ty: ValueType) -> Handle<Expression> {
-    let float = |b: &mut Body, word| {
-        b.expr(Expression::As {
-            expr: word,
-            kind: ScalarKind::Float,
-            convert: None,
-        })
+/// A value of the naga type `ty` from the `u32` words `next` gives in order
+/// (bitcasts; `bool` is `word != 0`; vectors by component, matrices by column, structs
+/// by member), the order [`ValueType::word_offsets`] lists them in.
+fn from_words(
+    b: &mut Body,
+    ty: Handle<naga::Type>,
+    next: &mut dyn FnMut(&mut Body) -> Handle<Expression>,
+) -> Handle<Expression> {
+    let scalar = |b: &mut Body, scalar: naga::Scalar, next: &mut dyn FnMut(&mut Body) -> _| {
+        let word = next(b);
+        match scalar.kind {
+            ScalarKind::Uint => word,
+            ScalarKind::Bool => b.binary(Op::NotEqual, word, lit(0)),
+            kind => b.expr(Expression::As {
+                expr: word,
+                kind,
+                convert: None,
+            }),
+        }
     };
-    match ty {
-        ValueType::U32 => words[0],
-        ValueType::I32 => b.expr(Expression::As {
-            expr: words[0],
-            kind: ScalarKind::Sint,
-            convert: None,
-        }),
-        ValueType::Bool => b.binary(Op::NotEqual, words[0], lit(0)),
-        ValueType::F32 => float(b, words[0]),
-        ValueType::Vec2 | ValueType::Vec3 | ValueType::Vec4 => {
-            let components = words.iter().map(|&w| float(b, w)).collect();
-            let ty = b.module.types.insert(
-                naga::Type {
-                    name: None,
-                    inner: ty.naga(),
-                },
-                Span::UNDEFINED,
-            );
+    match b.module.types[ty].inner.clone() {
+        TypeInner::Scalar(s) => scalar(b, s, next),
+        TypeInner::Vector { size, scalar: s } => {
+            let components = (0..size as u32).map(|_| scalar(b, s, next)).collect();
             b.expr(Expression::Compose { ty, components })
         }
+        TypeInner::Matrix {
+            columns,
+            rows,
+            scalar: s,
+        } => {
+            let column_ty = vector_type(b.module, rows, s);
+            let components = (0..columns as u32)
+                .map(|_| {
+                    let components = (0..rows as u32).map(|_| scalar(b, s, next)).collect();
+                    b.expr(Expression::Compose {
+                        ty: column_ty,
+                        components,
+                    })
+                })
+                .collect();
+            b.expr(Expression::Compose { ty, components })
+        }
+        TypeInner::Struct { members, .. } => {
+            let components = members.iter().map(|m| from_words(b, m.ty, next)).collect();
+            b.expr(Expression::Compose { ty, components })
+        }
+        other => unreachable!("the signature check admits no {other:?}"),
     }
 }
 
-/// The `u32` words of `value` (bitcasts; `bool` is 1 or 0).
-fn to_words(b: &mut Body, value: Handle<Expression>, ty: ValueType) -> Vec<Handle<Expression>> {
-    let bits = |b: &mut Body, scalar| {
-        b.expr(Expression::As {
-            expr: scalar,
-            kind: ScalarKind::Uint,
-            convert: None,
-        })
-    };
-    match ty {
-        ValueType::U32 => vec![value],
-        ValueType::I32 | ValueType::F32 => vec![bits(b, value)],
-        ValueType::Bool => {
+/// The `u32` words of `value`, of the naga type `ty`, in [`from_words`]'s order
+/// (bitcasts; `bool` is 1 or 0).
+fn to_words(
+    b: &mut Body,
+    value: Handle<Expression>,
+    ty: Handle<naga::Type>,
+) -> Vec<Handle<Expression>> {
+    let scalar = |b: &mut Body, value, scalar: naga::Scalar| match scalar.kind {
+        ScalarKind::Uint => value,
+        ScalarKind::Bool => {
             let accept = u32_expr(b, 1);
             let reject = u32_expr(b, 0);
-            vec![b.expr(Expression::Select {
+            b.expr(Expression::Select {
                 condition: value,
                 accept,
                 reject,
-            })]
+            })
         }
-        ValueType::Vec2 | ValueType::Vec3 | ValueType::Vec4 => (0..ty.words() as u32)
+        _ => b.expr(Expression::As {
+            expr: value,
+            kind: ScalarKind::Uint,
+            convert: None,
+        }),
+    };
+    let access = |b: &mut Body, base, index| b.expr(Expression::AccessIndex { base, index });
+    match b.module.types[ty].inner.clone() {
+        TypeInner::Scalar(s) => vec![scalar(b, value, s)],
+        TypeInner::Vector { size, scalar: s } => (0..size as u32)
             .map(|k| {
-                let component = b.expr(Expression::AccessIndex {
-                    base: value,
-                    index: k,
-                });
-                bits(b, component)
+                let component = access(b, value, k);
+                scalar(b, component, s)
             })
             .collect(),
+        TypeInner::Matrix {
+            columns,
+            rows,
+            scalar: s,
+        } => {
+            let mut words = Vec::new();
+            for c in 0..columns as u32 {
+                let column = access(b, value, c);
+                for r in 0..rows as u32 {
+                    let component = access(b, column, r);
+                    words.push(scalar(b, component, s));
+                }
+            }
+            words
+        }
+        TypeInner::Struct { members, .. } => {
+            let mut words = Vec::new();
+            for (i, m) in members.iter().enumerate() {
+                let member = access(b, value, i as u32);
+                words.extend(to_words(b, member, m.ty));
+            }
+            words
+        }
+        other => unreachable!("the signature check admits no {other:?}"),
     }
 }
 
@@ -688,6 +948,13 @@ impl<'m> Body<'m> {
 
     fn push(&mut self, statement: Statement) {
         self.block.push(statement, Span::UNDEFINED);
+    }
+
+    /// The statements `f` pushes, as a block of their own (the body of an `if`).
+    fn nested(&mut self, f: impl FnOnce(&mut Self)) -> naga::Block {
+        let outer = std::mem::take(&mut self.block);
+        f(self);
+        std::mem::replace(&mut self.block, outer)
     }
 
     fn finish(mut self) -> naga::Function {

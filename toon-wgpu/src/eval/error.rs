@@ -3,8 +3,9 @@
 
 use crate::gpu::GpuError;
 
-/// A failed [`Call`](crate::eval::Call): wrong arguments for the function's signature,
-/// a function the harness cannot drive, or a GPU failure.
+/// A failed [`Call`](crate::eval::Call) or [`EntryCall`](crate::eval::EntryCall): wrong
+/// arguments or bindings for the function's signature, a function the harness cannot
+/// drive, or a GPU failure.
 #[derive(Debug, thiserror::Error)]
 pub enum EvalError {
     /// The function does not build into a valid naga module.
@@ -24,6 +25,127 @@ pub enum EvalError {
         /// What the call asked for, in the same form.
         given: String,
     },
+    /// One argument's type differs from its parameter's.
+    #[error(
+        "`{function}` takes its parameter `{parameter}` (argument {position}) as {expected}, \
+         but the call gives {given}; its signature is {signature}"
+    )]
+    Parameter {
+        /// The function's name.
+        function: String,
+        /// The parameter's name.
+        parameter: String,
+        /// Its position among the value parameters, from 1.
+        position: usize,
+        /// Its type (a struct with its members spelled out).
+        expected: String,
+        /// The type the call gave, in the same form.
+        given: String,
+        /// The function's value parameters and result.
+        signature: String,
+    },
+    /// A record of [`Args`](crate::eval::Args) has other types than the first record.
+    #[error(
+        "argument record {record} for `{function}` has the types ({given}), but the first \
+         record has ({first}); every record of a batch takes the same types"
+    )]
+    Records {
+        /// The function's name.
+        function: String,
+        /// The record's index.
+        record: usize,
+        /// Its types.
+        given: String,
+        /// The first record's types.
+        first: String,
+    },
+    /// What was given to run as an entry point adds no entry point of that stage.
+    #[error(
+        "the {stage} evaluation takes a `#[shader({stage})]` entry point's `ir` \
+         (`my_entry::ir`, or `|mb| my_entry::ir(mb, choice)` for one with `#[specialize]` \
+         parameters), but it built {found}; a plain `#[shader]` function runs with \
+         `Evaluator::run`"
+    )]
+    NotAnEntryPoint {
+        /// `vertex` or `fragment`.
+        stage: &'static str,
+        /// What it built instead (`no entry point`, or the entry points' names).
+        found: String,
+    },
+    /// The entry point is of the other stage.
+    #[error(
+        "`{function}` is a {actual} entry point; run it with `run_{actual}`, not as a \
+         {expected} entry point"
+    )]
+    WrongStage {
+        /// The entry point's name.
+        function: String,
+        /// The stage the call asked for.
+        expected: &'static str,
+        /// The entry point's stage.
+        actual: &'static str,
+    },
+    /// The entry point binds a resource the call did not give.
+    #[error(
+        "`{function}` binds {kind} as its parameter `{parameter}` at @group({group}) \
+         @binding({binding}), and the call gave nothing there; give it with \
+         `{method}(({group}, {binding}), ..)` on the call (or `Bind::{method_name}`)"
+    )]
+    MissingBinding {
+        /// The entry point's name.
+        function: String,
+        /// The parameter's name.
+        parameter: String,
+        /// Its group.
+        group: u32,
+        /// Its binding.
+        binding: u32,
+        /// What it binds (`a uniform block `Scene``, `a texture_2d<f32>`, `a sampler`).
+        kind: String,
+        /// The call's method that gives it (`.uniform`, `.texture`, `.sampler`).
+        method: &'static str,
+        /// The same without the dot, as `Bind`'s constructor.
+        method_name: &'static str,
+    },
+    /// The call gave a resource of another kind or type than the parameter's.
+    #[error(
+        "`{function}` binds {expected} as its parameter `{parameter}` at @group({group}) \
+         @binding({binding}), but the call gave {given} there"
+    )]
+    WrongBinding {
+        /// The entry point's name.
+        function: String,
+        /// The parameter's name.
+        parameter: String,
+        /// Its group.
+        group: u32,
+        /// Its binding.
+        binding: u32,
+        /// What it binds, a uniform block's members spelled out.
+        expected: String,
+        /// What the call gave, in the same form.
+        given: String,
+    },
+    /// The call gave a resource where the entry point binds nothing, or twice at one
+    /// binding.
+    #[error(
+        "the call gives {given} at @group({group}) @binding({binding}), where `{function}` \
+         {problem}; it binds {declared}"
+    )]
+    UnknownBinding {
+        /// The entry point's name.
+        function: String,
+        /// The group.
+        group: u32,
+        /// The binding.
+        binding: u32,
+        /// What was given there.
+        given: String,
+        /// `binds nothing`, or `binds one resource, given twice`.
+        problem: &'static str,
+        /// What the entry point binds, for the message.
+        declared: String,
+    },
     /// The texture and sampler parameters do not match what was bound.
     #[error(
         "`{function}` takes {expected} as its texture and sampler parameters, in that \
@@ -40,7 +162,8 @@ pub enum EvalError {
     /// A parameter or the result has a type the harness cannot transfer.
     #[error(
         "`{function}` {what} has the type `{ty}`, which the evaluation harness cannot \
-         transfer; it passes f32, i32, u32, bool, Vec2, Vec3 and Vec4 values and \
+         transfer; it passes f32, i32, u32, bool, Vec2, Vec3, Vec4, Mat3 and Mat4 values, \
+         structs of them declared with #[derive(ShaderIo)] or #[derive(Uniform)], and \
          texture/sampler handles: wrap the function in a #[shader] function with such \
          parameters"
     )]

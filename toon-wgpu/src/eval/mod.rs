@@ -67,15 +67,17 @@ mod quads;
 pub mod values;
 
 pub use error::EvalError;
-pub use values::{GpuArgs, GpuValue, ValueType};
+pub use values::{
+    Args, Arguments, GpuArgs, GpuValue, StageInputs, StructMember, StructType, ValueType,
+};
 
 use toon_core::dsl::{Sampler, Texture2d};
-use toon_core::ir::ModuleBuilder;
-use toon_core::naga;
+use toon_core::ir::{ModuleBuilder, UniformBlock};
+use toon_core::naga::{self, ShaderStage};
 
 use crate::gpu::Gpu;
 use bind::{HandleArg, Handles};
-use entry::Param;
+use entry::{ParamKind, ResourceKind};
 
 /// A shader function as the harness takes it: its `ir` associated function, which
 /// every `#[shader]` function has (`halftone::ir`). The harness builds its own module
@@ -123,7 +125,7 @@ impl Evaluator {
     }
 
     /// `function` on each input; see [`Call::run`].
-    pub fn run<A: GpuArgs, R: GpuValue>(
+    pub fn run<A: Arguments, R: GpuValue>(
         &self,
         function: ShaderFn,
         inputs: &[A],
@@ -132,12 +134,47 @@ impl Evaluator {
     }
 
     /// `function` on each quad of four lane inputs; see [`Call::run_quads`].
-    pub fn run_quads<A: GpuArgs, R: GpuValue>(
+    pub fn run_quads<A: Arguments, R: GpuValue>(
         &self,
         function: ShaderFn,
         quads: &[[A; 4]],
     ) -> Result<Vec<[R; 4]>, EvalError> {
         self.call(function).run_quads(quads)
+    }
+
+    /// Starts a call of an entry point: `build` is its `ir` (`my_vs::ir`), or a
+    /// closure passing its `#[specialize]` choices (`|mb| my_fs::ir(mb, knobs)`). Give
+    /// its resources on the result, then run it.
+    pub fn entry<'a, T>(&self, build: impl Fn(&mut ModuleBuilder) -> T + 'a) -> EntryCall<'_, 'a> {
+        EntryCall {
+            evaluator: self,
+            build: Box::new(move |mb| {
+                build(mb);
+            }),
+            binds: Vec::new(),
+        }
+    }
+
+    /// The vertex entry point `build` adds on each vertex, with `bindings`; see
+    /// [`EntryCall::run_vertex`].
+    pub fn run_vertex<'a, T, I: StageInputs, R: GpuValue>(
+        &self,
+        build: impl Fn(&mut ModuleBuilder) -> T + 'a,
+        vertices: &[I],
+        bindings: &[Bind<'a>],
+    ) -> Result<Vec<R>, EvalError> {
+        self.entry(build).binds(bindings).run_vertex(vertices)
+    }
+
+    /// The fragment entry point `build` adds on each fragment's inputs, with
+    /// `bindings`; see [`EntryCall::run_fragment`].
+    pub fn run_fragment<'a, T, I: StageInputs, R: GpuValue>(
+        &self,
+        build: impl Fn(&mut ModuleBuilder) -> T + 'a,
+        fragments: &[I],
+        bindings: &[Bind<'a>],
+    ) -> Result<Vec<R>, EvalError> {
+        self.entry(build).binds(bindings).run_fragment(fragments)
     }
 }
 
@@ -187,27 +224,23 @@ impl<'e, 'a> Call<'e, 'a> {
     /// The function on each input, results in input order: the GPU's counterpart of
     /// calling the function itself on the CPU.
     ///
-    /// `A` is the tuple of value parameters in order (`(f32, Vec2)`, `(f32,)`), `R`
-    /// the result type. Inputs go to a compute pass; a function only fragment shaders
-    /// can run ([`EvalStage::Fragment`]) runs with each input on all four lanes of a
-    /// quad, so its derivatives are 0 as in a scalar CPU call.
-    pub fn run<A: GpuArgs, R: GpuValue>(&self, inputs: &[A]) -> Result<Vec<R>, EvalError> {
-        let mut built = self.prepare::<A, R>()?;
+    /// `A` is the tuple of value parameters in order (`(f32, Vec2)`, `(f32,)`), or
+    /// [`Args`] for any number of them; `R` the result type. Inputs go to a compute
+    /// pass; a function only fragment shaders can run ([`EvalStage::Fragment`]) runs
+    /// with each input on all four lanes of a quad, so its derivatives are 0 as in a
+    /// scalar CPU call.
+    pub fn run<A: Arguments, R: GpuValue>(&self, inputs: &[A]) -> Result<Vec<R>, EvalError> {
+        let built = self.prepare::<A, R>(inputs)?;
         if inputs.is_empty() {
             return Ok(Vec::new());
         }
+        let handles = self.handles.clone();
         if built.signature.fragment_only {
-            let records = pack(inputs.iter().flat_map(|&a| [a; 4]));
-            let words = self.run_fragment(&mut built, &records)?;
+            let records = pack(inputs.iter().flat_map(|a| [a; 4]));
+            let words = run_fragment(self.evaluator, built, &handles, &records)?;
             return Ok(unpack::<R>(&words).into_iter().step_by(4).collect());
         }
-        entry::add_compute(&mut built);
-        check_module(&built)?;
-        let records = pack(inputs.iter().copied());
-        let gpu = &self.evaluator.gpu;
-        let handles = Handles::create(gpu, &self.handles);
-        let words = compute::run(gpu, &built, &handles, &records, inputs.len())
-            .map_err(|source| gpu_error(&built, source))?;
+        let words = run_compute(self.evaluator, built, &handles, &pack(inputs), inputs.len())?;
         Ok(unpack::<R>(&words))
     }
 
@@ -217,40 +250,35 @@ impl<'e, 'a> Call<'e, 'a> {
     ///
     /// Runs in a fragment pass for every function, so derivatives (plain, fine and
     /// coarse) are the driver's lane differences.
-    pub fn run_quads<A: GpuArgs, R: GpuValue>(
+    pub fn run_quads<A: Arguments, R: GpuValue>(
         &self,
         quads: &[[A; 4]],
     ) -> Result<Vec<[R; 4]>, EvalError> {
-        let mut built = self.prepare::<A, R>()?;
+        let lanes: Vec<&A> = quads.iter().flatten().collect();
+        let built = self.prepare::<A, R>(lanes.iter().copied())?;
         if quads.is_empty() {
             return Ok(Vec::new());
         }
-        let words = self.run_fragment(&mut built, &pack(quads.iter().flatten().copied()))?;
-        let lanes: Vec<R> = unpack::<R>(&words);
-        Ok(lanes
-            .chunks_exact(4)
-            .map(|l| [l[0], l[1], l[2], l[3]])
-            .collect())
+        let words = run_fragment(self.evaluator, built, &self.handles, &pack(lanes))?;
+        Ok(quads_of(unpack::<R>(&words)))
     }
 
     /// Builds the function and checks the call against its signature.
-    fn prepare<A: GpuArgs, R: GpuValue>(&self) -> Result<entry::Built, EvalError> {
+    fn prepare<'r, A: Arguments + 'r, R: GpuValue>(
+        &self,
+        inputs: impl IntoIterator<Item = &'r A>,
+    ) -> Result<entry::Built, EvalError> {
         let built = entry::build(self.function)?;
         let sig = &built.signature;
-        if A::types() != sig.values() || R::TYPE != sig.result {
-            let given: Vec<String> = A::types().iter().map(|t| t.wgsl().to_owned()).collect();
-            return Err(EvalError::Signature {
-                function: sig.name.clone(),
-                expected: sig.describe(),
-                given: values::signature(&given, R::TYPE.wgsl()),
-            });
-        }
-        let given: Vec<Param> = self
+        let types = A::record_types(inputs).map_err(|m| records_error(sig, m))?;
+        check_types::<R>(sig, &types)?;
+        let given: Vec<ParamKind> = self
             .handles
             .iter()
-            .map(|h| match h {
-                HandleArg::Texture(_) => Param::Texture,
-                HandleArg::Sampler(_) => Param::Sampler,
+            .filter_map(|h| match h {
+                HandleArg::Texture(_) => Some(ParamKind::Texture),
+                HandleArg::Sampler(_) => Some(ParamKind::Sampler),
+                HandleArg::Uniform(_) => None,
             })
             .collect();
         if given != sig.handles() {
@@ -260,53 +288,440 @@ impl<'e, 'a> Call<'e, 'a> {
                 given: describe_handles(&given),
             });
         }
-        let max = self
-            .evaluator
-            .gpu
-            .device()
-            .limits()
-            .max_texture_dimension_2d;
-        for handle in &self.handles {
-            if let HandleArg::Texture(t) = handle {
-                if t.width() > max || t.height() > max {
-                    return Err(EvalError::TextureTooLarge {
-                        function: sig.name.clone(),
-                        width: t.width(),
-                        height: t.height(),
-                        max,
-                    });
-                }
-            }
-        }
+        check_texture_sizes(self.evaluator, sig, &self.handles)?;
         Ok(built)
     }
+}
 
-    /// Adds the fragment entry points and runs `records` (four lane records per quad).
-    fn run_fragment(
-        &self,
-        built: &mut entry::Built,
-        records: &[u32],
-    ) -> Result<Vec<u32>, EvalError> {
-        let gpu = &self.evaluator.gpu;
-        let stride = built.signature.input_stride() as usize;
-        let quad_count = records.len() / (stride * 4);
-        let max_side = gpu.device().limits().max_texture_dimension_2d;
-        let per_row = quads::quads_per_row(quad_count, stride as u32, max_side);
-        entry::add_quads(built);
-        check_module(built)?;
-        let handles = Handles::create(gpu, &self.handles);
-        quads::run(gpu, built, per_row, &handles, records, quad_count)
-            .map_err(|source| gpu_error(built, source))
+/// Where an entry point's resource is bound: `0` is binding 0 of group 0, `(1, 2)`
+/// binding 2 of group 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Slot {
+    /// The bind group (`#[uniform(group = G, ..)]`, 0 where not written).
+    pub group: u32,
+    /// The binding.
+    pub binding: u32,
+}
+
+impl From<u32> for Slot {
+    fn from(binding: u32) -> Slot {
+        Slot { group: 0, binding }
     }
+}
+
+impl From<(u32, u32)> for Slot {
+    fn from((group, binding): (u32, u32)) -> Slot {
+        Slot { group, binding }
+    }
+}
+
+/// One resource for an entry point's `#[uniform]`, `#[texture]` or `#[sampler]`
+/// parameter, at the slot it declares.
+#[derive(Clone, Debug)]
+pub struct Bind<'a> {
+    slot: Slot,
+    resource: BindResource<'a>,
+}
+
+#[derive(Clone, Debug)]
+enum BindResource<'a> {
+    Uniform { ty: ValueType, bytes: Vec<u8> },
+    Texture(&'a Texture2d),
+    Sampler(Sampler),
+}
+
+impl BindResource<'_> {
+    fn describe(&self) -> String {
+        match self {
+            BindResource::Uniform { ty, .. } => format!("a uniform block `{}`", ty.describe()),
+            BindResource::Texture(_) => "a texture".to_owned(),
+            BindResource::Sampler(_) => "a sampler".to_owned(),
+        }
+    }
+}
+
+impl<'a> Bind<'a> {
+    /// The uniform block `value` at `slot`, uploaded as a host uploads it: the bytes
+    /// [`UniformBlock::to_bytes`] gives (WGSL's uniform layout, every member with a
+    /// `#[range]` kept in it). The CPU function sees the same values when called with
+    /// `value.kept_in_range()` (or `value` itself when it is in range).
+    pub fn uniform<U: UniformBlock + 'static>(slot: impl Into<Slot>, value: &U) -> Bind<'static> {
+        Bind {
+            slot: slot.into(),
+            resource: BindResource::Uniform {
+                ty: values::value_type_of::<U>(),
+                bytes: value.to_bytes(),
+            },
+        }
+    }
+
+    /// The texture at `slot`, uploaded as [`Call::texture`] uploads it.
+    pub fn texture(slot: impl Into<Slot>, texture: &'a Texture2d) -> Bind<'a> {
+        Bind {
+            slot: slot.into(),
+            resource: BindResource::Texture(texture),
+        }
+    }
+
+    /// The sampler at `slot`, created as [`Call::sampler`] creates it.
+    pub fn sampler(slot: impl Into<Slot>, sampler: Sampler) -> Bind<'static> {
+        Bind {
+            slot: slot.into(),
+            resource: BindResource::Sampler(sampler),
+        }
+    }
+}
+
+/// One entry point with the resources it binds, ready to run over a batch of stage
+/// inputs. Made by [`Evaluator::entry`].
+pub struct EntryCall<'e, 'a> {
+    evaluator: &'e Evaluator,
+    build: Box<dyn Fn(&mut ModuleBuilder) + 'a>,
+    binds: Vec<Bind<'a>>,
+}
+
+impl std::fmt::Debug for EntryCall<'_, '_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("EntryCall")
+            .field("binds", &self.binds)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'e, 'a> EntryCall<'e, 'a> {
+    /// Gives `bind` to the parameter declared at its slot.
+    pub fn bind(mut self, bind: Bind<'a>) -> Self {
+        self.binds.push(bind);
+        self
+    }
+
+    /// Gives each of `binds`.
+    pub fn binds(mut self, binds: &[Bind<'a>]) -> Self {
+        self.binds.extend_from_slice(binds);
+        self
+    }
+
+    /// The uniform block `value` for the `#[uniform]` parameter at `slot`; see
+    /// [`Bind::uniform`].
+    pub fn uniform<U: UniformBlock + 'static>(self, slot: impl Into<Slot>, value: &U) -> Self {
+        self.bind(Bind::uniform(slot, value))
+    }
+
+    /// The texture for the `#[texture]` parameter at `slot`.
+    pub fn texture(self, slot: impl Into<Slot>, texture: &'a Texture2d) -> Self {
+        self.bind(Bind::texture(slot, texture))
+    }
+
+    /// The sampler for the `#[sampler]` parameter at `slot`.
+    pub fn sampler(self, slot: impl Into<Slot>, sampler: Sampler) -> Self {
+        self.bind(Bind::sampler(slot, sampler))
+    }
+
+    /// The vertex entry point on each vertex: its result (the `ShaderIo` output struct
+    /// with its clip position, or the `Vec4` position) per vertex, in order.
+    ///
+    /// `vertices` holds the stage inputs: one value per vertex for an entry point with
+    /// one stage-input parameter (its `ShaderIo` vertex struct), or [`Args`] with each
+    /// `#[location]` / `#[builtin]` parameter in order. Builtins are the values given
+    /// (a `vertex_index` is what the record says), as in the CPU call. The entry
+    /// point's body runs as a function in a compute pass, one invocation per vertex:
+    /// the same IR a vertex shader runs (vertex code has no derivatives and samples
+    /// with explicit levels only), with results read back bit for bit.
+    pub fn run_vertex<I: StageInputs, R: GpuValue>(
+        &self,
+        vertices: &[I],
+    ) -> Result<Vec<R>, EvalError> {
+        let (built, handles) = self.prepare::<I, R>(ShaderStage::Vertex, vertices)?;
+        if vertices.is_empty() {
+            return Ok(Vec::new());
+        }
+        let words = run_compute(
+            self.evaluator,
+            built,
+            &handles,
+            &pack_inputs(vertices.iter()),
+            vertices.len(),
+        )?;
+        Ok(unpack::<R>(&words))
+    }
+
+    /// The fragment entry point on each fragment's inputs: its result (the colour,
+    /// `Vec4`, or its output struct) per input, in order.
+    ///
+    /// `fragments` holds the stage inputs as for [`EntryCall::run_vertex`] (usually the
+    /// varyings struct); a `#[builtin(position)]` member is the value given, not the
+    /// pixel's own coordinates, as in the CPU call. It runs in a fragment shader with
+    /// each input on all four lanes of a quad, so derivatives (`ddx`, `fwidth`, the
+    /// level `sample` picks) are 0 (level 0), what the scalar CPU function computes;
+    /// [`EntryCall::run_fragment_quads`] runs 2x2 quads.
+    pub fn run_fragment<I: StageInputs, R: GpuValue>(
+        &self,
+        fragments: &[I],
+    ) -> Result<Vec<R>, EvalError> {
+        let (built, handles) = self.prepare::<I, R>(ShaderStage::Fragment, fragments)?;
+        if fragments.is_empty() {
+            return Ok(Vec::new());
+        }
+        let records = pack_inputs(fragments.iter().flat_map(|f| [f; 4]));
+        let words = run_fragment(self.evaluator, built, &handles, &records)?;
+        Ok(unpack::<R>(&words).into_iter().step_by(4).collect())
+    }
+
+    /// The fragment entry point on each 2x2 quad of inputs, in the GPU's lane order (0
+    /// upper-left, 1 upper-right, 2 lower-left, 3 lower-right): derivatives are the
+    /// lanes' differences, as in the entry point's `quad` twin.
+    pub fn run_fragment_quads<I: StageInputs, R: GpuValue>(
+        &self,
+        quads: &[[I; 4]],
+    ) -> Result<Vec<[R; 4]>, EvalError> {
+        let lanes: Vec<&I> = quads.iter().flatten().collect();
+        let (built, handles) =
+            self.prepare::<I, R>(ShaderStage::Fragment, lanes.iter().copied())?;
+        if quads.is_empty() {
+            return Ok(Vec::new());
+        }
+        let words = run_fragment(self.evaluator, built, &handles, &pack_inputs(lanes))?;
+        Ok(quads_of(unpack::<R>(&words)))
+    }
+
+    /// Builds the entry point, checks the inputs and result against its signature and
+    /// the bindings against its resources; returns the resources in binding order.
+    fn prepare<'r, I: StageInputs + 'r, R: GpuValue>(
+        &self,
+        stage: ShaderStage,
+        inputs: impl IntoIterator<Item = &'r I>,
+    ) -> Result<(entry::Built, Vec<HandleArg<'a>>), EvalError> {
+        let built = entry::build_entry(&self.build, stage)?;
+        let sig = &built.signature;
+        let types = I::record_types(inputs).map_err(|m| records_error(sig, m))?;
+        check_types::<R>(sig, &types)?;
+        let handles = match_bindings(sig, &self.binds)?;
+        check_texture_sizes(self.evaluator, sig, &handles)?;
+        Ok((built, handles))
+    }
+}
+
+fn records_error(
+    sig: &entry::Signature,
+    (record, first, given): values::RecordMismatch,
+) -> EvalError {
+    let list = |t: &[ValueType]| t.iter().map(ValueType::wgsl).collect::<Vec<_>>().join(", ");
+    EvalError::Records {
+        function: sig.name.clone(),
+        record,
+        given: list(&given),
+        first: list(&first),
+    }
+}
+
+/// `types` and `R` against the value parameters and the result: a differing parameter
+/// is named; a different count or result gives the whole signature.
+fn check_types<R: GpuValue>(sig: &entry::Signature, types: &[ValueType]) -> Result<(), EvalError> {
+    let expected = sig.values();
+    let result = R::value_type();
+    if types.len() == expected.len() {
+        let names = sig.value_names();
+        if let Some(i) = (0..types.len()).find(|&i| types[i] != expected[i]) {
+            return Err(EvalError::Parameter {
+                function: sig.name.clone(),
+                parameter: names[i].to_owned(),
+                position: i + 1,
+                expected: expected[i].describe(),
+                given: types[i].describe(),
+                signature: sig.describe(),
+            });
+        }
+        if result == sig.result {
+            return Ok(());
+        }
+    }
+    let given: Vec<String> = types.iter().map(ValueType::wgsl).collect();
+    Err(EvalError::Signature {
+        function: sig.name.clone(),
+        expected: sig.describe(),
+        given: values::signature(&given, &result.wgsl()),
+    })
+}
+
+/// The resources for the entry point's bindings, in its binding order, from the
+/// call's `binds`.
+fn match_bindings<'a>(
+    sig: &entry::Signature,
+    binds: &[Bind<'a>],
+) -> Result<Vec<HandleArg<'a>>, EvalError> {
+    let declared = || {
+        if sig.resources.is_empty() {
+            return "nothing".to_owned();
+        }
+        let list: Vec<String> = sig
+            .resources
+            .iter()
+            .map(|r| {
+                format!(
+                    "`{}` ({}) at @group({}) @binding({})",
+                    r.name,
+                    r.kind.describe(),
+                    r.group,
+                    r.binding
+                )
+            })
+            .collect();
+        list.join(", ")
+    };
+    for (i, bind) in binds.iter().enumerate() {
+        let Slot { group, binding } = bind.slot;
+        let known = sig
+            .resources
+            .iter()
+            .any(|r| (r.group, r.binding) == (group, binding));
+        let twice = binds[..i].iter().any(|b| b.slot == bind.slot);
+        if !known || twice {
+            return Err(EvalError::UnknownBinding {
+                function: sig.name.clone(),
+                group,
+                binding,
+                given: bind.resource.describe(),
+                problem: if twice {
+                    "binds one resource, and the call gives it twice"
+                } else {
+                    "binds nothing"
+                },
+                declared: declared(),
+            });
+        }
+    }
+    let mut handles = Vec::new();
+    for r in &sig.resources {
+        let slot = Slot {
+            group: r.group,
+            binding: r.binding,
+        };
+        let Some(bind) = binds.iter().find(|b| b.slot == slot) else {
+            let (method, method_name) = match r.kind {
+                ResourceKind::Uniform(_) => (".uniform", "uniform"),
+                ResourceKind::Texture => (".texture", "texture"),
+                ResourceKind::Sampler => (".sampler", "sampler"),
+            };
+            return Err(EvalError::MissingBinding {
+                function: sig.name.clone(),
+                parameter: r.name.clone(),
+                group: r.group,
+                binding: r.binding,
+                kind: r.kind.describe(),
+                method,
+                method_name,
+            });
+        };
+        let handle = match (&r.kind, &bind.resource) {
+            (ResourceKind::Uniform(expected), BindResource::Uniform { ty, bytes })
+                if ty == expected =>
+            {
+                HandleArg::Uniform(bytes.clone())
+            }
+            (ResourceKind::Texture, BindResource::Texture(t)) => HandleArg::Texture(t),
+            (ResourceKind::Sampler, BindResource::Sampler(s)) => HandleArg::Sampler(*s),
+            (expected, given) => {
+                let expected = match expected {
+                    ResourceKind::Uniform(ty) => format!("a uniform block `{}`", ty.describe()),
+                    other => other.describe(),
+                };
+                return Err(EvalError::WrongBinding {
+                    function: sig.name.clone(),
+                    parameter: r.name.clone(),
+                    group: r.group,
+                    binding: r.binding,
+                    expected,
+                    given: given.describe(),
+                });
+            }
+        };
+        handles.push(handle);
+    }
+    Ok(handles)
+}
+
+fn check_texture_sizes(
+    evaluator: &Evaluator,
+    sig: &entry::Signature,
+    handles: &[HandleArg<'_>],
+) -> Result<(), EvalError> {
+    let max = evaluator.gpu.device().limits().max_texture_dimension_2d;
+    for handle in handles {
+        if let HandleArg::Texture(t) = handle {
+            if t.width() > max || t.height() > max {
+                return Err(EvalError::TextureTooLarge {
+                    function: sig.name.clone(),
+                    width: t.width(),
+                    height: t.height(),
+                    max,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn quads_of<R: GpuValue>(lanes: Vec<R>) -> Vec<[R; 4]> {
+    lanes
+        .chunks_exact(4)
+        .map(|l| [l[0], l[1], l[2], l[3]])
+        .collect()
+}
+
+/// Adds the compute entry point and runs `records` (`count` of them).
+fn run_compute(
+    evaluator: &Evaluator,
+    mut built: entry::Built,
+    handles: &[HandleArg<'_>],
+    records: &[u32],
+    count: usize,
+) -> Result<Vec<u32>, EvalError> {
+    entry::add_compute(&mut built);
+    check_module(&built)?;
+    let gpu = &evaluator.gpu;
+    let handles = Handles::create(gpu, handles);
+    compute::run(gpu, &built, &handles, records, count).map_err(|source| gpu_error(&built, source))
+}
+
+/// Adds the fragment entry points and runs `records` (four lane records per quad).
+fn run_fragment(
+    evaluator: &Evaluator,
+    mut built: entry::Built,
+    handles: &[HandleArg<'_>],
+    records: &[u32],
+) -> Result<Vec<u32>, EvalError> {
+    let gpu = &evaluator.gpu;
+    let stride = built.signature.input_stride() as usize;
+    let quad_count = records.len() / (stride * 4);
+    let max_side = gpu.device().limits().max_texture_dimension_2d;
+    let per_row = quads::quads_per_row(quad_count, stride as u32, max_side);
+    entry::add_quads(&mut built, per_row);
+    check_module(&built)?;
+    let handles = Handles::create(gpu, handles);
+    quads::run(gpu, &built, per_row, &handles, records, quad_count)
+        .map_err(|source| gpu_error(&built, source))
 }
 
 /// Every record's words, in order; functions without value parameters get one padding
 /// word per record (a storage binding cannot be empty).
-fn pack<A: GpuArgs>(records: impl IntoIterator<Item = A>) -> Vec<u32> {
+fn pack<'r, A: Arguments + 'r>(records: impl IntoIterator<Item = &'r A>) -> Vec<u32> {
     let mut words = Vec::new();
     for record in records {
         let before = words.len();
-        record.write(&mut words);
+        record.write_record(&mut words);
+        if words.len() == before {
+            words.push(0);
+        }
+    }
+    words
+}
+
+/// [`pack`] for stage inputs.
+fn pack_inputs<'r, I: StageInputs + 'r>(records: impl IntoIterator<Item = &'r I>) -> Vec<u32> {
+    let mut words = Vec::new();
+    for record in records {
+        let before = words.len();
+        record.write_record(&mut words);
         if words.len() == before {
             words.push(0);
         }
@@ -315,7 +730,7 @@ fn pack<A: GpuArgs>(records: impl IntoIterator<Item = A>) -> Vec<u32> {
 }
 
 fn unpack<R: GpuValue>(words: &[u32]) -> Vec<R> {
-    words.chunks_exact(R::TYPE.words()).map(R::read).collect()
+    words.chunks_exact(R::words()).map(R::read).collect()
 }
 
 /// Validates the module with its generated entry points, so a mistake there comes back
@@ -333,16 +748,16 @@ fn gpu_error(built: &entry::Built, source: crate::gpu::GpuError) -> EvalError {
     }
 }
 
-fn describe_handles(handles: &[Param]) -> String {
+fn describe_handles(handles: &[ParamKind]) -> String {
     if handles.is_empty() {
         return "nothing".to_owned();
     }
     let names: Vec<&str> = handles
         .iter()
         .map(|h| match h {
-            Param::Texture => "texture_2d<f32>",
-            Param::Sampler => "sampler",
-            Param::Value(_) => "a value",
+            ParamKind::Texture => "texture_2d<f32>",
+            ParamKind::Sampler => "sampler",
+            ParamKind::Value(_) => "a value",
         })
         .collect();
     format!("({})", names.join(", "))

@@ -1,6 +1,7 @@
 //! Evaluation in a fragment pass: each 2x2 block of pixels is one quad whose four
 //! lanes run the function on the four argument records of that quad, so derivatives
-//! are the GPU's own lane differences.
+//! are the GPU's own lane differences. Results go to a storage buffer, record by
+//! record; the colour target the pass needs is never written.
 
 use std::borrow::Cow;
 
@@ -10,9 +11,8 @@ use crate::gpu::error::GpuError;
 use crate::gpu::offscreen::{ErrorScope, Mapping};
 use crate::gpu::Gpu;
 
-/// The target format: four 32-bit words per pixel, stored as written.
-const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
-const PIXEL_BYTES: u32 = 16;
+/// The colour target's format: the pass needs a target; its write mask is empty.
+const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
 
 /// Quads per row of the target for a batch of `quads` whose lane records are `stride`
 /// words: wide enough that the target is roughly square, at most 256 (512 pixels), and
@@ -49,7 +49,6 @@ pub(crate) fn run(
         device,
         wgpu::ShaderStages::FRAGMENT,
         bind::TEXTURE_INPUT,
-        false,
         handles,
     );
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -76,7 +75,7 @@ pub(crate) fn run(
             targets: &[Some(wgpu::ColorTargetState {
                 format: FORMAT,
                 blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
+                write_mask: wgpu::ColorWrites::empty(),
             })],
         }),
         multiview_mask: None,
@@ -91,7 +90,8 @@ pub(crate) fn run(
         let n = per_pass.min(quads - start);
         let rows = n.div_ceil(per_row as usize) as u32;
         let (width, height) = (2 * per_row, 2 * rows);
-        let padded_row = (width * PIXEL_BYTES).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        let bytes = (n * 4 * out_words * 4) as u64;
+        let output = bind::output_buffer(device, bytes);
         let scope = ErrorScope::push(device);
         let input = argument_texture(
             gpu,
@@ -105,7 +105,7 @@ pub(crate) fn run(
             device,
             &layout,
             wgpu::BindingResource::TextureView(&input_view),
-            None,
+            &output,
             handles,
         );
         let target = device.create_texture(&wgpu::TextureDescriptor {
@@ -119,11 +119,11 @@ pub(crate) fn run(
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
             view_formats: &[],
         });
         let view = target.create_view(&wgpu::TextureViewDescriptor::default());
-        let readback = bind::readback_buffer(device, u64::from(padded_row) * u64::from(height));
+        let readback = bind::readback_buffer(device, bytes);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("toon eval quads"),
         });
@@ -148,31 +148,11 @@ pub(crate) fn run(
             pass.set_bind_group(0, &group, &[]);
             pass.draw(0..3, 0..1);
         }
-        encoder.copy_texture_to_buffer(
-            target.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded_row),
-                    rows_per_image: Some(height),
-                },
-            },
-            target.size(),
-        );
+        encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, bytes);
         let submission = gpu.queue().submit([encoder.finish()]);
         let mapping = Mapping::request(&readback);
         scope.pop("fragment pass")?;
-        let words = bind::read_words(device, &readback, mapping, submission)?;
-        let row_words = (padded_row / 4) as usize;
-        for quad in 0..n {
-            let (qx, qy) = (quad % per_row as usize, quad / per_row as usize);
-            for lane in 0..4 {
-                let (x, y) = (2 * qx + (lane & 1), 2 * qy + (lane >> 1));
-                let at = y * row_words + x * 4;
-                results.extend_from_slice(&words[at..at + out_words]);
-            }
-        }
+        results.extend(bind::read_words(device, &readback, mapping, submission)?);
         start += n;
     }
     Ok(results)
