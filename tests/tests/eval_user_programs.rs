@@ -19,6 +19,11 @@
 //!   texture (the sRGB decode's and unorm8 conversion's difference), then carried on;
 //! - llvmpipe flushes subnormals: every bound has the smallest normal added.
 
+#![allow(
+    clippy::needless_range_loop,
+    reason = "the checks walk a vector's components, GPU, CPU and bound side by side, by index"
+)]
+
 use toon_core::dsl::*;
 use toon_tests::user_programs::{anime, gooch};
 use toon_wgpu::eval::{Bind, Evaluator};

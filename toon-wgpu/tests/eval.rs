@@ -165,7 +165,7 @@ fn a_call_that_does_not_fit_the_signature_is_an_error_naming_it() {
     assert!(
         text.contains(
             "`echo` takes its parameter `v` (argument 1) as vec3<f32>, but the call gives f32"
-        ) && text.contains("(vec3<f32>) -> vec3<f32>"),
+        ),
         "{text}"
     );
     // A wrong count or result type gives the whole signature.

@@ -3,6 +3,11 @@
 //! their uniform blocks, textures and samplers, and the errors for signatures and
 //! bindings that do not fit.
 
+#![allow(
+    clippy::needless_range_loop,
+    reason = "the checks walk a vector's components, GPU, CPU and bound side by side, by index"
+)]
+
 use toon_core::dsl::*;
 use toon_wgpu::eval::{Args, Bind, EvalError, Evaluator};
 
@@ -263,7 +268,7 @@ fn twelve_arguments_as_a_tuple_and_as_args() {
                 Vec2::new(x, -x),
                 Vec3::new(0.1, x * 0.01, 3.0),
                 n as u32,
-                -(n as i32),
+                -n,
             )
         })
         .collect();

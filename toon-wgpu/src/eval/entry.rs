@@ -5,6 +5,13 @@
 //! The entry points are plain naga IR appended to the validated module, not DSL code:
 //! they need storage buffers, `arrayLength` and bitcasts, which shader functions do not
 //! have, and they must call the function exactly as it was built.
+//!
+//! A DSL entry point is evaluated the same way: [`build_entry`] takes its function out
+//! of the module's entry points into its functions (stage-input and result bindings
+//! dropped, since the harness passes and reads those values itself) and rebinds its
+//! resource globals (uniform blocks, textures, samplers) to the harness's group 0 from
+//! [`FIRST_HANDLE_BINDING`] up, remembering the slot each declared. Its body is
+//! untouched, so what runs is what the exporters write.
 
 use toon_core::ir::ModuleBuilder;
 use toon_core::naga::{

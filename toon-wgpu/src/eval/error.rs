@@ -28,7 +28,7 @@ pub enum EvalError {
     /// One argument's type differs from its parameter's.
     #[error(
         "`{function}` takes its parameter `{parameter}` (argument {position}) as {expected}, \
-         but the call gives {given}; its signature is {signature}"
+         but the call gives {given}; give that parameter's type there"
     )]
     Parameter {
         /// The function's name.
@@ -36,13 +36,11 @@ pub enum EvalError {
         /// The parameter's name.
         parameter: String,
         /// Its position among the value parameters, from 1.
-        position: usize,
+        position: u32,
         /// Its type (a struct with its members spelled out).
         expected: String,
         /// The type the call gave, in the same form.
         given: String,
-        /// The function's value parameters and result.
-        signature: String,
     },
     /// A record of [`Args`](crate::eval::Args) has other types than the first record.
     #[error(

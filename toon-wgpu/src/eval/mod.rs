@@ -14,10 +14,42 @@
 //! - [`Call::run_quads`] evaluates 2x2 quads in a fragment pass, one input per lane in
 //!   the GPU's lane order (0 upper-left, 1 upper-right, 2 lower-left, 3 lower-right):
 //!   what the `quad` twin computes, derivatives included.
+//! - [`EntryCall::run_vertex`] runs a `#[shader(vertex)]` entry point over given
+//!   vertices and returns each vertex's outputs (its `ShaderIo` result, clip position
+//!   included); [`EntryCall::run_fragment`] runs a `#[shader(fragment)]` entry point
+//!   over given varyings and returns each colour (each input on a whole quad,
+//!   derivatives 0; [`EntryCall::run_fragment_quads`] for 2x2 quads). The entry point's
+//!   `#[uniform]`, `#[texture]` and `#[sampler]` parameters are given by the slot they
+//!   declare ([`Bind`], [`EntryCall::uniform`]..); builtins among its inputs are the
+//!   values given, as in the CPU call. An entry point with `#[specialize]` parameters
+//!   is given as `|mb| my_fs::ir(mb, choice)`.
 //!
-//! Arguments and results are transferred bit for bit (see [`values`]); a call whose
-//! types do not match the function's signature is an [`EvalError`] naming the
-//! function and its signature, never a panic or a GPU validation error.
+//! # Contract
+//!
+//! Arguments and results are transferred bit for bit (see [`values`]): every DSL value
+//! type (`f32`, `i32`, `u32`, `bool`, `Vec2`..`Vec4`, `Mat3`, `Mat4`) and every struct
+//! declared with `#[derive(ShaderIo)]` or `#[derive(Uniform)]`, as arguments or
+//! results; a struct result comes back as the Rust struct. Arguments are a tuple of up
+//! to 16 values in parameter order, or [`Args`] for any number. A uniform block bound
+//! to an entry point is uploaded with `to_bytes()`, as a host uploads it (members kept
+//! in their `#[range]`); a `Uniform` struct passed as a function *argument* arrives as
+//! given. Textures are uploaded as the renderer uploads maps and samplers created with
+//! the [`Sampler`]'s filter and address modes, so the CPU function called with the
+//! same `Texture2d` and `Sampler` is the comparison. A vertex entry point's body runs in
+//! a compute pass (the same IR; vertex code has no derivatives), a fragment entry
+//! point's in a fragment shader.
+//!
+//! # Bad input
+//!
+//! A call that does not fit the function is an [`EvalError`], never a panic or a GPU
+//! validation error: an argument of the wrong type names the parameter
+//! ([`EvalError::Parameter`]), a wrong count or result the signature
+//! ([`EvalError::Signature`]); a type the harness cannot transfer names the parameter
+//! ([`EvalError::UnsupportedType`]); a missing, wrong or unknown binding names the
+//! parameter, its slot and the call that gives it ([`EvalError::MissingBinding`],
+//! [`EvalError::WrongBinding`], [`EvalError::UnknownBinding`]); a plain function given
+//! as an entry point, or one of the other stage, says what to call instead
+//! ([`EvalError::NotAnEntryPoint`], [`EvalError::WrongStage`]).
 //!
 //! ```
 //! use toon_core::dsl::*;
@@ -55,6 +87,81 @@
 //! // A wrong argument tuple is an error that names the signature.
 //! let wrong = eval.run::<(f32, f32), f32>(outline_width::ir, &[(1.0, 2.0)]);
 //! assert!(wrong.unwrap_err().to_string().contains("(f32, f32, f32, f32) -> f32"));
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! A user's own stage functions, against their CPU forms:
+//!
+//! ```
+//! use toon_core::dsl::*;
+//! use toon_wgpu::eval::{Args, Bind, EvalError, Evaluator};
+//!
+//! #[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
+//! pub struct Vertex {
+//!     #[location(0)] pub position: Vec3,
+//!     #[location(1)] pub uv: Vec2,
+//! }
+//!
+//! #[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
+//! pub struct Varyings {
+//!     #[builtin(position)] pub clip: Vec4,
+//!     #[location(0)] pub uv: Vec2,
+//! }
+//!
+//! #[derive(Uniform, Clone, Copy, Debug, PartialEq)]
+//! pub struct Scene { pub offset: Vec4, pub tint: Vec4 }
+//!
+//! #[shader(vertex)]
+//! pub fn my_vs(v: Vertex, #[uniform(binding = 0)] scene: Scene) -> Varyings {
+//!     Varyings { clip: vec4(v.position.x, v.position.y, v.position.z, 1.0) + scene.offset, uv: v.uv }
+//! }
+//!
+//! #[shader(fragment)]
+//! pub fn my_fs(
+//!     v: Varyings,
+//!     #[uniform(binding = 0)] scene: Scene,
+//!     #[texture(binding = 1)] albedo: &Texture2d,
+//!     #[sampler(binding = 2)] nearest: &Sampler,
+//! ) -> Vec4 {
+//!     sample(albedo, nearest, v.uv) * scene.tint
+//! }
+//!
+//! #[shader]
+//! pub fn weigh(v: Varyings, scene: Scene, w: f32) -> Vec4 {
+//!     v.clip * w + scene.offset
+//! }
+//!
+//! # fn main() -> Result<(), EvalError> {
+//! let Some(gpu) = toon_wgpu::test_gpu() else { return Ok(()) };
+//! let eval = Evaluator::new(gpu);
+//! let scene = Scene { offset: Vec4::new(0.5, 0.0, 0.0, 0.0), tint: Vec4::new(1.0, 0.5, 0.25, 1.0) };
+//! let vertices = [Vertex { position: Vec3::new(1.0, 2.0, 0.5), uv: Vec2::new(0.75, 0.5) }];
+//!
+//! // A vertex entry point over vertices, with its uniform block: additions only, so
+//! // each output is the CPU's exactly.
+//! let out: Vec<Varyings> = eval.run_vertex(my_vs::ir, &vertices, &[Bind::uniform(0, &scene)])?;
+//! assert_eq!(out[0], my_vs(vertices[0], scene));
+//!
+//! // A fragment entry point over varyings, with a uniform block, a texture and a sampler.
+//! let albedo = Texture2d::from_fn(2, 1, ColorSpace::Linear, |x, _| [255 * x as u8, 0, 0, 255]).unwrap();
+//! let colours: Vec<Vec4> = eval
+//!     .entry(my_fs::ir)
+//!     .uniform(0, &scene)
+//!     .texture(1, &albedo)
+//!     .sampler(2, Sampler::nearest_clamp())
+//!     .run_fragment(&out)?;
+//! assert_eq!(colours[0], my_fs(out[0], scene, &albedo, &Sampler::nearest_clamp()));
+//! assert_eq!(colours[0], Vec4::new(1.0, 0.0, 0.0, 1.0));
+//!
+//! // A function with struct parameters; Args takes any number of arguments.
+//! let tuple: Vec<Vec4> = eval.run(weigh::ir, &[(out[0], scene, 2.0f32)])?;
+//! let args: Vec<Vec4> = eval.run(weigh::ir, &[Args::new().with(out[0]).with(scene).with(2.0f32)])?;
+//! assert_eq!(tuple, args);
+//!
+//! // A binding the call forgot is an error naming the parameter.
+//! let missing = eval.entry(my_vs::ir).run_vertex::<Vertex, Varyings>(&vertices);
+//! assert!(missing.unwrap_err().to_string().contains("parameter `scene` at @group(0) @binding(0)"));
 //! # Ok(())
 //! # }
 //! ```
@@ -525,10 +632,9 @@ fn check_types<R: GpuValue>(sig: &entry::Signature, types: &[ValueType]) -> Resu
             return Err(EvalError::Parameter {
                 function: sig.name.clone(),
                 parameter: names[i].to_owned(),
-                position: i + 1,
+                position: i as u32 + 1,
                 expected: expected[i].describe(),
                 given: types[i].describe(),
-                signature: sig.describe(),
             });
         }
         if result == sig.result {
