@@ -803,6 +803,9 @@ fn draw_of<'a>(
     }
 }
 
+/// Builds one program's passes, or says why it cannot.
+type BuildPasses<'a> = Box<dyn Fn() -> Result<Vec<PassModule>, String> + 'a>;
+
 /// A scene's objects for the generic renderers: the distinct programs that draw them
 /// (a library program's passes, or toon's variant for a toon material), and each object
 /// as a [`ProgramObject`] naming its program, with its parameters and maps by name.
@@ -828,28 +831,27 @@ impl<'s> ScenePrograms<'s> {
         let mut keys: Vec<String> = Vec::new();
         let mut objects = Vec::new();
         for object in &scene.objects {
-            let (key, build): (String, Box<dyn Fn() -> Result<Vec<PassModule>, String>>) =
-                match &object.program {
-                    Some(p) => (
-                        format!("program {}", p.program.name()),
-                        Box::new(|| p.program.build().map_err(|e| e.to_string())),
-                    ),
-                    None => {
-                        let mut effects = object.effects;
-                        if !outline {
-                            effects.remove(Effects::OUTLINE);
-                        }
-                        let key = effects.key();
-                        let variant = key.clone();
-                        (
-                            format!("toon {key}"),
-                            Box::new(move || {
-                                crate::program::program_with(effects, numerics, &variant)
-                                    .map_err(|e| e.to_string())
-                            }),
-                        )
+            let (key, build): (String, BuildPasses<'_>) = match &object.program {
+                Some(p) => (
+                    format!("program {}", p.program.name()),
+                    Box::new(|| p.program.build().map_err(|e| e.to_string())),
+                ),
+                None => {
+                    let mut effects = object.effects;
+                    if !outline {
+                        effects.remove(Effects::OUTLINE);
                     }
-                };
+                    let key = effects.key();
+                    let variant = key.clone();
+                    (
+                        format!("toon {key}"),
+                        Box::new(move || {
+                            crate::program::program_with(effects, numerics, &variant)
+                                .map_err(|e| e.to_string())
+                        }),
+                    )
+                }
+            };
             let index = match keys.iter().position(|k| *k == key) {
                 Some(i) => i,
                 None => {

@@ -15,7 +15,7 @@ pub(super) fn set(library: Library) {
     let _ = LIBRARY.set(library);
 }
 
-/// The registered programs (none before [`set`]).
+/// The registered programs (none before [`super::main`] registers them).
 pub fn get() -> &'static Library {
     LIBRARY.get_or_init(Library::new)
 }
