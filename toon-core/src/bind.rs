@@ -505,10 +505,16 @@ mod tests {
                 ..
             })
         ));
+        // A name no block of the program has is refused for the whole program (a block
+        // leaves names of its program's other blocks alone).
         let unknown = Parameters::from([("htcolor".to_owned(), vec![1.0])]);
-        let err = uniform_bytes(&block, &frame, &unknown)
+        let err = check_parameters(manifest.passes.values(), &unknown)
             .unwrap_err()
             .to_string();
-        assert!(err.contains("ht_color"), "lists the parameters: {err}");
+        assert!(
+            err.contains("`htcolor`") && err.contains("ht_color"),
+            "{err}"
+        );
+        assert!(check_parameters(manifest.passes.values(), &given).is_ok());
     }
 }
