@@ -32,11 +32,7 @@ pub fn run(name: &str) -> anyhow::Result<()> {
             &[Target::GlslEs, Target::Spirv],
         )
         .with_context(|| format!("could not export the pass `{}`", pass.name()))?;
-        let glsl_lines: usize = files
-            .iter()
-            .filter(|f| f.name.ends_with(".vert") || f.name.ends_with(".frag"))
-            .map(|f| String::from_utf8_lossy(&f.contents).lines().count())
-            .sum();
+        let glsl_lines = super::variants::glsl_lines(&files);
         let fragment = files
             .iter()
             .find(|f| f.name == format!("{}.frag.spv", built.name))

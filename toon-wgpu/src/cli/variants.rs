@@ -170,11 +170,7 @@ pub fn measure(variant: &Variant, scratch: &Path) -> anyhow::Result<VariantCost>
         .iter()
         .find(|p| p.pass_name() == toon_core::program::TOON_PASS)
         .expect("every variant has a toon pass");
-    let glsl_lines = files
-        .iter()
-        .filter(|f| f.name.ends_with(".vert") || f.name.ends_with(".frag"))
-        .map(|f| String::from_utf8_lossy(&f.contents).lines().count())
-        .sum();
+    let glsl_lines = glsl_lines(&files);
     let fragment = files
         .iter()
         .find(|f| f.name == format!("{}.frag.spv", toon.name))
@@ -191,4 +187,13 @@ pub fn measure(variant: &Variant, scratch: &Path) -> anyhow::Result<VariantCost>
         glsl_lines,
         toon_bindings,
     })
+}
+
+/// Lines of GLSL ES in all of `files`' `.vert` and `.frag` files.
+pub fn glsl_lines(files: &[export::EmittedFile]) -> usize {
+    files
+        .iter()
+        .filter(|f| f.name.ends_with(".vert") || f.name.ends_with(".frag"))
+        .map(|f| String::from_utf8_lossy(&f.contents).lines().count())
+        .sum()
 }

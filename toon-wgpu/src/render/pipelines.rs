@@ -406,23 +406,7 @@ fn scene_pipeline(
     depth_write: bool,
     blend: toon_core::export::Blend,
 ) -> wgpu::RenderPipeline {
-    // `export::Blend::Alpha`: colour by the source alpha, alpha kept opaque over an
-    // opaque target.
-    let blend = match blend {
-        toon_core::export::Blend::Replace => None,
-        toon_core::export::Blend::Alpha => Some(wgpu::BlendState {
-            color: wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::SrcAlpha,
-                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                operation: wgpu::BlendOperation::Add,
-            },
-            alpha: wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::One,
-                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                operation: wgpu::BlendOperation::Add,
-            },
-        }),
-    };
+    let blend = blend_state(blend);
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
         layout: Some(layout),
@@ -571,6 +555,26 @@ fn cull_face(cull: toon_core::export::CullFace) -> Option<wgpu::Face> {
         toon_core::export::CullFace::Front => Some(wgpu::Face::Front),
         toon_core::export::CullFace::Back => Some(wgpu::Face::Back),
         toon_core::export::CullFace::None => None,
+    }
+}
+
+/// wgpu's blending for a pass's `export::Blend`: none for `Replace`; for `Alpha`, colour
+/// by the source alpha and alpha kept opaque over an opaque target.
+pub(crate) fn blend_state(blend: toon_core::export::Blend) -> Option<wgpu::BlendState> {
+    match blend {
+        toon_core::export::Blend::Replace => None,
+        toon_core::export::Blend::Alpha => Some(wgpu::BlendState {
+            color: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::SrcAlpha,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+            alpha: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+        }),
     }
 }
 

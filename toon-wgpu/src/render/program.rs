@@ -12,7 +12,7 @@ use std::borrow::Cow;
 use image::RgbaImage;
 use toon_core::bind::{uniform_bytes, vertex_bytes, Frame};
 use toon_core::export::interface::{Interface, PassInterface};
-use toon_core::export::{Blend, CullFace, PassModule};
+use toon_core::export::{CullFace, PassModule};
 use toon_core::naga;
 use toon_core::sim::program::ProgramObject;
 use wgpu::util::DeviceExt;
@@ -296,18 +296,7 @@ impl<'g> ProgramGpuRenderer<'g> {
                 CullFace::Front => Some(wgpu::Face::Front),
                 CullFace::Back => Some(wgpu::Face::Back),
             },
-            blend: (pipeline_state.blend == Blend::Alpha).then_some(wgpu::BlendState {
-                color: wgpu::BlendComponent {
-                    src_factor: wgpu::BlendFactor::SrcAlpha,
-                    dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                    operation: wgpu::BlendOperation::Add,
-                },
-                alpha: wgpu::BlendComponent {
-                    src_factor: wgpu::BlendFactor::One,
-                    dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                    operation: wgpu::BlendOperation::Add,
-                },
-            }),
+            blend: super::pipelines::blend_state(pipeline_state.blend),
             depth: Some(DepthTest {
                 write: pipeline_state.depth_write,
                 compare: depth_compare.unwrap_or(wgpu::CompareFunction::Always),
