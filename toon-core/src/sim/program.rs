@@ -177,6 +177,9 @@ enum Slot {
     VertexIndex,
     /// `@builtin(instance_index)`.
     InstanceIndex,
+    /// Component `i` of the packed varyings: a varying's `Location` once the pass's
+    /// packing is known, so the rasterizer's loops index it directly.
+    Varying(usize),
 }
 
 /// The slots of `ep`'s arguments (`output == false`) or result, the location-bound
@@ -251,7 +254,7 @@ struct CompiledPass {
     vertex_outputs: Vec<Slot>,
     fragment_inputs: Vec<Slot>,
     /// Where the fragment colour's four components are among the outputs.
-    color: Vec<usize>,
+    color: [usize; 4],
     /// The varyings' locations in the order they are packed, with their sizes.
     varyings: Vec<(u32, u32)>,
     state: RasterState,
@@ -457,14 +460,30 @@ fn compile_pass(
             "{components} varying components; the CPU simulator draws at most {MAX_VARYINGS}"
         )));
     }
-    let color: Vec<usize> = (0..4)
-        .map(|c| {
-            fragment_outputs
-                .iter()
-                .position(|s| *s == Slot::Location(0, c))
-        })
-        .collect::<Option<_>>()
-        .ok_or_else(|| unsupported("the fragment stage writes no vec4 at location 0".to_owned()))?;
+    let packed = |slots: Vec<Slot>| -> Vec<Slot> {
+        slots
+            .into_iter()
+            .map(|slot| match slot {
+                Slot::Location(l, c) => Slot::Varying(varying_offset(&varyings, l) + c as usize),
+                other => other,
+            })
+            .collect()
+    };
+    let vertex_outputs = packed(vertex_outputs);
+    let fragment_inputs = packed(fragment_inputs);
+    let at = |c| {
+        fragment_outputs
+            .iter()
+            .position(|s| *s == Slot::Location(0, c))
+    };
+    let color = match [at(0), at(1), at(2), at(3)] {
+        [Some(r), Some(g), Some(b), Some(a)] => [r, g, b, a],
+        _ => {
+            return Err(unsupported(
+                "the fragment stage writes no vec4 at location 0".to_owned(),
+            ))
+        }
+    };
     let pipeline = pass.host.pipeline.as_ref().ok_or_else(|| {
         unsupported("no pipeline state; declare the pass with `declare::Pass`".to_owned())
     })?;
@@ -650,7 +669,7 @@ fn run_vertices(
                     .and_then(|&s| mesh_attribute(mesh, s, v))
                     .map_or(0.0, |a| f64::from(a[c as usize])),
                 Slot::VertexIndex => v as f64,
-                Slot::InstanceIndex | Slot::Position(_) => 0.0,
+                Slot::InstanceIndex | Slot::Position(_) | Slot::Varying(_) => 0.0,
             });
         }
         pass.vertex
@@ -662,9 +681,7 @@ fn run_vertices(
                 let x = value[lane] as f32;
                 match *slot {
                     Slot::Position(c) => position[c as usize] = x,
-                    Slot::Location(l, c) => {
-                        varyings[varying_offset(&pass.varyings, l) + c as usize] = x
-                    }
+                    Slot::Varying(i) => varyings[i] = x,
                     _ => {}
                 }
             }
@@ -684,8 +701,10 @@ fn varying_offset(varyings: &[(u32, u32)], l: u32) -> usize {
 }
 
 thread_local! {
-    /// Each rendering thread's interpreter memory, reused for every quad it shades.
-    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::new());
+    /// Each rendering thread's interpreter memory and its quads' flat inputs and
+    /// outputs, reused for every quad it shades.
+    static SCRATCH: RefCell<(Scratch, Vec<Quad>, Vec<Quad>)> =
+        RefCell::new((Scratch::new(), Vec::new(), Vec::new()));
 }
 
 /// A pass's fragment stage run by the interpreter on each quad. The first error is
@@ -705,41 +724,32 @@ impl<const N: usize> FragmentStage<N> for EmulatedStage<'_> {
             quad.position.z,
             quad.position.w,
         ];
-        let inputs: Vec<Quad> = pass
-            .fragment_inputs
-            .iter()
-            .map(|slot| {
+        let run = SCRATCH.with(|scratch| {
+            let (scratch, inputs, outputs) = &mut *scratch.borrow_mut();
+            inputs.clear();
+            inputs.extend(pass.fragment_inputs.iter().map(|slot| {
                 let lanes: [f32; 4] = match *slot {
                     Slot::Position(c) => position[c as usize].0,
-                    Slot::Location(l, c) => {
-                        quad.varyings[varying_offset(&pass.varyings, l) + c as usize].0
-                    }
-                    Slot::VertexIndex | Slot::InstanceIndex => [0.0; 4],
+                    Slot::Varying(i) => quad.varyings[i].0,
+                    _ => [0.0; 4],
                 };
                 lanes.map(f64::from)
-            })
-            .collect();
-        let mut outputs = vec![[0.0; 4]; pass.fragment.output_len()];
-        let run = SCRATCH.with(|scratch| {
-            pass.fragment.run_flat(
-                &mut scratch.borrow_mut(),
-                &self.bindings,
-                &inputs,
-                &mut outputs,
-            )
+            }));
+            outputs.resize(pass.fragment.output_len(), [0.0; 4]);
+            pass.fragment
+                .run_flat(scratch, &self.bindings, inputs, outputs)
+                .map(|()| pass.color.map(|at| F32xN(outputs[at].map(|x| x as f32))))
         });
-        if let Err(e) = run {
-            let mut failure = self.failure.lock().unwrap_or_else(|e| e.into_inner());
-            failure.get_or_insert((pass.name.clone(), e));
-            return Vec4x4::splat(Vec4::ZERO);
-        }
-        let lane = |c: usize| F32xN(outputs[pass.color[c]].map(|x| x as f32));
-        Vec4x4 {
-            x: lane(0),
-            y: lane(1),
-            z: lane(2),
-            w: lane(3),
-        }
+        let color = match run {
+            Ok(color) => color,
+            Err(e) => {
+                let mut failure = self.failure.lock().unwrap_or_else(|e| e.into_inner());
+                failure.get_or_insert((pass.name.clone(), e));
+                return Vec4x4::splat(Vec4::ZERO);
+            }
+        };
+        let [x, y, z, w] = color;
+        Vec4x4 { x, y, z, w }
     }
 }
 

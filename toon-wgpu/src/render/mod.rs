@@ -360,36 +360,16 @@ impl GpuRenderer {
         });
         {
             let background = scene.background;
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("toon scene pass"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &target.color_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: f64::from(background.x),
-                            g: f64::from(background.y),
-                            b: f64::from(background.z),
-                            a: f64::from(background.w),
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: target.depth_view.as_ref().map(|view| {
-                    wgpu::RenderPassDepthStencilAttachment {
-                        view,
-                        depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(1.0),
-                            store: wgpu::StoreOp::Discard,
-                        }),
-                        stencil_ops: None,
-                    }
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let mut pass = target.begin_frame(
+                &mut encoder,
+                "toon scene pass",
+                wgpu::Color {
+                    r: f64::from(background.x),
+                    g: f64::from(background.y),
+                    b: f64::from(background.z),
+                    a: f64::from(background.w),
+                },
+            );
             for ((object, uploaded), variant) in
                 scene.objects.iter().zip(&cache.objects).zip(&variants)
             {

@@ -151,31 +151,11 @@ impl<'g> ProgramGpuRenderer<'g> {
         });
         {
             let [r, g, b, a] = background.map(f64::from);
-            let mut render = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("toon program passes"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &target.color_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: target.depth_view.as_ref().map(|view| {
-                    wgpu::RenderPassDepthStencilAttachment {
-                        view,
-                        depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(1.0),
-                            store: wgpu::StoreOp::Discard,
-                        }),
-                        stencil_ops: None,
-                    }
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let mut render = target.begin_frame(
+                &mut encoder,
+                "toon program passes",
+                wgpu::Color { r, g, b, a },
+            );
             for draw in &draws {
                 render.set_pipeline(&draw.pipeline);
                 for (group, bind_group) in draw.groups.iter().enumerate() {
