@@ -66,6 +66,20 @@ impl E {
             self.v.abs() * o.e + o.v.abs() * self.e + self.e * o.e,
         )
     }
+    /// `self / o`: WGSL allows the GPU 2.5 ULP for a divisor in the normal range, the
+    /// CPU rounds correctly (0.5 ULP); the operands' bounds carried through the
+    /// quotient (for `|o.e| < |o.v|`, which every divisor here meets by far).
+    fn div(self, o: E) -> E {
+        let r = self.v / o.v;
+        assert!(
+            o.e < o.v.abs() / 2.0,
+            "the division bound needs a divisor away from 0"
+        );
+        E {
+            v: r,
+            e: (self.e + r.abs() * o.e) / (o.v.abs() - o.e) + 3.0 * ulp(r),
+        }
+    }
     fn saturate(self) -> E {
         E {
             v: self.v.clamp(0.0, 1.0),
@@ -109,6 +123,25 @@ impl E {
 fn ulp(x: f64) -> f64 {
     let x = (x.abs() as f32).max(f32::MIN_POSITIVE);
     f64::from(f32::from_bits(x.to_bits() + 1) - x)
+}
+
+/// `mix(a, b, t)` as `a * (1 - t) + b * t`, plus what a driver's other form
+/// (`a + t * (b - a)`) may differ by: both are within a few roundings of the exact value,
+/// each rounding at most 2u of the largest magnitude involved, four on the two sides.
+fn mix_e(a: E, b: E, t: E) -> E {
+    let m = a.mul(exact(1.0).sub(t)).add(b.mul(t));
+    E {
+        v: m.v,
+        e: m.e + 8.0 * U * (a.v.abs() + b.v.abs()),
+    }
+}
+
+/// `smoothstep_stable(low, high, x)` for `low < high` apart by far more than their
+/// bounds: `t = saturate((x - low) / (high - low))` (saturating moves no value
+/// further from another), then `t * t * (3 - 2t)`.
+fn smoothstep_e(low: E, high: E, x: E) -> E {
+    let t = x.sub(low).div(high.sub(low)).saturate();
+    t.mul(t).mul(exact(3.0).sub(exact(2.0).mul(t))).saturate()
 }
 
 fn vec3e(v: Vec3) -> [E; 3] {
@@ -451,4 +484,84 @@ fn glaze_fragment_stage_matches_its_cpu_form() {
     }
     // The sphere shows both its face (alpha near 0) and its grazing rim.
     assert!(grazing > 100 && grazing < varyings.len() - 100, "{grazing}");
+}
+
+#[test]
+fn anime_fragment_stage_matches_its_cpu_form() {
+    let Some(eval) = evaluator() else { return };
+    let scene = anime_scene();
+    let paint = anime::Anime::default().kept_in_range();
+    // One colour everywhere, as for gooch: filtering and coordinates cannot matter.
+    let matcap =
+        Texture2d::from_fn(4, 4, ColorSpace::Srgb, |_, _| [90, 160, 220, 255]).expect("texture");
+    let sampler = Sampler::linear_clamp();
+    let varyings: Vec<anime::AnimeVaryings> = sphere(3000)
+        .into_iter()
+        .map(|(p, n, _)| {
+            anime::anime_vs(
+                anime::AnimeVertex {
+                    layout: p,
+                    uniform: n,
+                },
+                scene,
+            )
+        })
+        .collect();
+    let uvs: Vec<Vec2> = varyings
+        .iter()
+        .map(|v| {
+            let m = v.invariant.normalize();
+            Vec2::new(m.x * 0.5 + 0.5, 0.5 - m.y * 0.5)
+        })
+        .collect();
+    let tex = texture_difference(&eval, &matcap, sampler, &uvs);
+    assert!(tex.iter().all(|d| *d < 0.5 / 255.0), "{tex:?}");
+    let gpu: Vec<Vec4> = eval
+        .entry(anime::anime_fs::ir)
+        .uniform(0, &scene)
+        .uniform(1, &paint)
+        .texture(2, &matcap)
+        .sampler(3, sampler)
+        .run_fragment(&varyings)
+        .expect("anime_fs runs");
+    let (mut lit_side, mut shade_side) = (0, 0);
+    let texel = matcap.sample(&sampler, Vec2::splat(0.5));
+    let half = exact(0.5);
+    for (v, g) in varyings.iter().zip(&gpu) {
+        let c = anime::anime_fs(*v, scene, paint, &matcap, &sampler);
+        let n = normalize(vec3e(v.centroid));
+        let l = normalize(vec3e(scene.discard));
+        // union(n·l, buffer, switch): the edges from the uniforms, then the curve.
+        let edge = exact(1.0).sub(exact(paint.switch));
+        let low = exact(paint.buffer).sub(edge.mul(half));
+        let high = exact(paint.buffer).add(edge.mul(half)).add(exact(0.0001));
+        let shade = smoothstep_e(low, high, dot(&n, &l));
+        let view = normalize(std::array::from_fn(|k| {
+            exact((scene.point - v.precision)[k])
+        }));
+        let fresnel = exact(1.0).sub(dot(&n, &view).saturate()).pow(paint.sizeof);
+        let reach = mix_e(exact(1.0), shade, exact(paint.cast));
+        for k in 0..3 {
+            let base = mix_e(exact(paint.mat2[k]), exact(paint.vec3[k]), shade)
+                .mul(exact(scene.lowp[k]))
+                .add(exact(paint.mat2[k]).mul(exact(scene.highp[k])));
+            let rim = exact(paint.typedef[k]).mul(fresnel).mul(reach);
+            let cap = E {
+                v: f64::from(texel[k]),
+                e: tex[k],
+            }
+            .mul(exact(paint.namespace));
+            let lit = base.add(rim).add(cap).saturate();
+            check(&format!("anime_fs[{k}] at {v:?}"), g[k], c[k], lit);
+        }
+        assert_eq!(g.w, 1.0);
+        lit_side += usize::from(shade.v > 0.99);
+        shade_side += usize::from(shade.v < 0.01);
+    }
+    // The sphere shows both sides of the shade's edge, so the curve's both ends and its
+    // steep middle are all compared.
+    assert!(
+        lit_side > 100 && shade_side > 100,
+        "{lit_side} lit, {shade_side} in shade"
+    );
 }
