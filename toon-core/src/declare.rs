@@ -63,6 +63,7 @@ use std::sync::Arc;
 use naga::ShaderStage;
 
 use crate::dsl::texture::Sampler;
+use crate::dsl::twin::FragmentTwin;
 use crate::export::{
     emit_with, Blend, CullFace, EmitOptions, EmittedFile, ExportError, HostSetup, PassModule,
     PipelineState, Target,
@@ -81,6 +82,7 @@ pub struct Entry {
     path: &'static str,
     stage: ShaderStage,
     build: Arc<dyn Fn(&mut ModuleBuilder) + Send + Sync>,
+    twin: Option<FragmentTwin>,
 }
 
 impl Entry {
@@ -95,7 +97,21 @@ impl Entry {
             path,
             stage,
             build: Arc::new(build),
+            twin: None,
         }
+    }
+
+    /// The entry point with its quad twin, which renderers of any program
+    /// (`sim::program`) shade with instead of interpreting the IR. `entry()` adds it for
+    /// the fragment entry points it can; it must be the same function's `quad` twin.
+    pub fn with_fragment_twin(mut self, twin: FragmentTwin) -> Self {
+        self.twin = Some(twin);
+        self
+    }
+
+    /// Its quad twin, for a fragment entry point that has one.
+    pub fn fragment_twin(&self) -> Option<FragmentTwin> {
+        self.twin
     }
 
     /// The Rust path of the `#[shader]` function.
@@ -119,6 +135,7 @@ impl fmt::Debug for Entry {
         f.debug_struct("Entry")
             .field("path", &self.path)
             .field("stage", &self.stage)
+            .field("twin", &self.twin.is_some())
             .finish_non_exhaustive()
     }
 }
@@ -337,6 +354,7 @@ impl Pass {
             module,
             variant: variant.to_owned(),
             host,
+            fragment_twin: self.fragment.twin,
         })
     }
 }

@@ -245,8 +245,31 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
     let semantic_tokens: Vec<TokenStream> = fields.iter().map(|f| option(&f.semantic)).collect();
     let color_tokens: Vec<TokenStream> = fields.iter().map(|f| option(&f.color)).collect();
     let layouts = quote! { &[#(<#tys as #st>::LAYOUT),*] };
+    // Where a fragment twin finds each field in a quad (`dsl::twin::FragmentInput`): a
+    // location among the packed varyings, the position builtin, or (any other builtin)
+    // nowhere, which leaves the stage to the interpreter.
+    let twin_layout: Vec<TokenStream> = fields
+        .iter()
+        .map(|f| match f.binding {
+            Some(IoBinding::Location(l)) => quote! { __b.varying(#l)? },
+            Some(IoBinding::Builtin(crate::attr::Builtin::Position)) => {
+                quote! { ::toon_core::dsl::twin::POSITION_FIELD }
+            }
+            _ => quote! { return ::core::option::Option::None },
+        })
+        .collect();
     let lane_twin = match kind {
         Kind::Io => quote! {
+            impl ::toon_core::dsl::twin::FragmentInput for #name {
+                #[allow(unreachable_code)]
+                fn layout(__b: &::toon_core::dsl::twin::TwinBindings<'_>) -> ::core::option::Option<::std::vec::Vec<usize>> {
+                    ::core::option::Option::Some(::std::vec![#(#twin_layout),*])
+                }
+                #[inline]
+                fn read(__q: &::toon_core::dsl::twin::TwinQuad<'_>, __layout: &[usize]) -> #lanes<4> {
+                    #lanes { #(#names: ::toon_core::dsl::twin::field(__q, __layout[#indices]),)* }
+                }
+            }
             #[doc = ::core::concat!("[`", #name_str, "`] on `W` lanes: a 2x2 quad (`W` = 4, the default) or two (`W` = 8).")]
             #[derive(Clone, Copy, Debug, Default, PartialEq)]
             #vis struct #lanes<const W: usize = 4> {

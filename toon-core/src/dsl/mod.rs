@@ -31,6 +31,7 @@ pub mod lanes;
 pub mod math;
 pub mod stable;
 pub mod texture;
+pub mod twin;
 
 pub use crate::ir::UniformBlock;
 pub use glam::{

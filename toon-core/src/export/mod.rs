@@ -68,6 +68,10 @@ pub struct PassModule {
     /// What the host must set up that the IR does not say (texture encodings, sampler
     /// state, pipeline state), written into `interface.json`.
     pub host: HostSetup,
+    /// The fragment entry point's quad twin, when the pass was declared from an entry
+    /// point that has one (`declare::Entry::fragment_twin`): the CPU renderer of any
+    /// program shades with it; without it, the IR is interpreted.
+    pub fragment_twin: Option<crate::dsl::twin::FragmentTwin>,
 }
 
 impl PassModule {
@@ -83,6 +87,7 @@ impl PassModule {
             variant: "default".to_owned(),
             source_functions: Vec::new(),
             host: HostSetup::default(),
+            fragment_twin: None,
         }
     }
 

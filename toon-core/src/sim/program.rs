@@ -1,7 +1,9 @@
 //! Any declared program on the CPU: its passes drawn by the same rasterizer as toon's
-//! (`clip`, `raster`, `interpolate`, `target`), with both stages run by the IR
-//! interpreter at `f32` (`emulate`) and every input bound by semantic from the
-//! program's own manifest. Nothing here names a program's types or members.
+//! (`clip`, `raster`, `interpolate`, `target`), with every input bound by semantic from
+//! the program's own manifest. The vertex stage is run by the IR interpreter at `f32`
+//! (`emulate`); the fragment stage by the entry point's compiled quad twin
+//! (`dsl::twin`) where the pass carries one that binds to the draw, else by the
+//! interpreter too. Nothing here names a program's types or members.
 //!
 //! Per object, the passes are drawn in their `pipeline.order`; each pass's vertex
 //! inputs come from the mesh by their `semantic` (`POSITION`, `NORMAL`, `TEXCOORD_0`,
@@ -46,6 +48,7 @@ use crate::bind::{
 };
 use crate::dsl::lanes::{F32xN, Vec4x4};
 use crate::dsl::texture::{AddressMode, Filter, Sampler, Texture2d};
+use crate::dsl::twin::{FragmentTwin, QuadShader, TwinBindings, TwinQuad};
 use crate::emulate::{Bindings, EmulateError, Emulator, Precision, Quad, Scratch};
 use crate::export::interface::{Interface, PassInterface};
 use crate::export::PassModule;
@@ -257,6 +260,11 @@ struct CompiledPass {
     color: [usize; 4],
     /// The varyings' locations in the order they are packed, with their sizes.
     varyings: Vec<(u32, u32)>,
+    /// Where each location's components start among the packed varyings.
+    varying_offsets: Vec<(u32, usize)>,
+    /// The fragment entry point's quad twin, which shades instead of the interpreter
+    /// wherever it binds.
+    fragment_twin: Option<FragmentTwin>,
     state: RasterState,
 }
 
@@ -518,7 +526,12 @@ fn compile_pass(
         vertex_outputs,
         fragment_inputs,
         color,
+        varying_offsets: varyings
+            .iter()
+            .map(|&(l, _)| (l, varying_offset(&varyings, l)))
+            .collect(),
         varyings,
+        fragment_twin: pass.fragment_twin,
         state: RasterState {
             cull,
             depth_test,
@@ -753,6 +766,25 @@ impl<const N: usize> FragmentStage<N> for EmulatedStage<'_> {
     }
 }
 
+/// A pass's fragment stage: its entry point's quad twin where it has one that binds,
+/// else the interpreter.
+enum Stage<'a> {
+    Twin(QuadShader<'a>),
+    Emulated(Box<EmulatedStage<'a>>),
+}
+
+impl<const N: usize> FragmentStage<N> for Stage<'_> {
+    fn shade(&self, quad: &QuadInput<N>) -> Vec4x4 {
+        match self {
+            Stage::Twin(shader) => shader(&TwinQuad {
+                position: quad.position,
+                varyings: &quad.varyings,
+            }),
+            Stage::Emulated(stage) => stage.as_ref().shade(quad),
+        }
+    }
+}
+
 /// The draw of one pass of one object, with its varyings packed into the narrowest
 /// width the rasterizer is built for that holds them.
 fn draw_of<'a>(
@@ -763,10 +795,21 @@ fn draw_of<'a>(
     (width, height): (u32, u32),
     failure: &'a Mutex<Option<(String, EmulateError)>>,
 ) -> Box<dyn BandRaster + 'a> {
-    let stage = EmulatedStage {
-        pass,
-        bindings: inputs.bindings(),
-        failure,
+    let twin = pass.fragment_twin.and_then(|twin| {
+        twin.bind(&TwinBindings {
+            uniforms: &inputs.blocks,
+            textures: &inputs.textures,
+            samplers: &inputs.samplers,
+            varyings: &pass.varying_offsets,
+        })
+    });
+    let stage = match twin {
+        Some(shader) => Stage::Twin(shader),
+        None => Stage::Emulated(Box::new(EmulatedStage {
+            pass,
+            bindings: inputs.bindings(),
+            failure,
+        })),
     };
     fn packed<const N: usize>(clip: &[(Vec4, Vec<f32>)]) -> Vec<ClipVertex<N>> {
         clip.iter()
@@ -950,4 +993,215 @@ pub fn render_scene(
         ..frame
     };
     renderer.render_target(&frame, scene.background.to_array(), &set.objects)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::declare::{Pass, Program};
+    use crate::dsl::*;
+    use crate::export::CullFace;
+
+    #[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
+    pub struct TwinVertex {
+        #[location(0)]
+        #[semantic(POSITION)]
+        pub position: Vec3,
+        #[location(1)]
+        #[semantic(NORMAL)]
+        pub normal: Vec3,
+        #[location(2)]
+        #[semantic(TEXCOORD_0)]
+        pub uv: Vec2,
+    }
+
+    #[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
+    pub struct TwinVaryings {
+        #[builtin(position)]
+        pub clip: Vec4,
+        #[location(0)]
+        pub normal: Vec3,
+        #[location(1)]
+        pub uv: Vec2,
+    }
+
+    #[derive(Uniform, Clone, Copy, Debug, PartialEq)]
+    pub struct TwinScene {
+        #[semantic(MODELVIEWPROJECTION)]
+        pub mvp: Mat4,
+        #[semantic(LIGHT_DIRECTION)]
+        pub light: Vec3,
+    }
+
+    #[derive(Uniform, Clone, Copy, Debug, Default, PartialEq)]
+    pub struct TwinPaint {
+        #[range(0.5, 8.0)]
+        pub power: f32,
+    }
+
+    #[allow(dead_code, reason = "the test draws the forms, not the Rust functions")]
+    #[shader(vertex)]
+    pub fn twin_vs(v: TwinVertex, #[uniform(binding = 0)] scene: TwinScene) -> TwinVaryings {
+        TwinVaryings {
+            clip: scene.mvp * vec4(v.position.x, v.position.y, v.position.z, 1.0),
+            normal: v.normal,
+            uv: v.uv,
+        }
+    }
+
+    /// Reads every kind of input a twin binds: varyings, the fragment position, two
+    /// blocks, a texture and a sampler.
+    #[allow(dead_code, reason = "the test draws the forms, not the Rust functions")]
+    #[shader(fragment)]
+    pub fn twin_fs(
+        v: TwinVaryings,
+        #[uniform(binding = 0)] scene: TwinScene,
+        #[uniform(binding = 1)] paint: TwinPaint,
+        #[texture(binding = 2, color_space = srgb)] map: &Texture2d,
+        #[sampler(binding = 3, filter = linear, address = repeat)] s: &Sampler,
+    ) -> Vec4 {
+        let lit = pow(
+            saturate(dot(normalize(v.normal), normalize(scene.light))),
+            paint.power,
+        );
+        let texel = sample(map, s, v.uv * 3.0).xyz();
+        let rows = fract(v.clip.y * 0.125);
+        vec4(texel.x * lit, texel.y * lit, rows, 1.0)
+    }
+
+    fn passes() -> Vec<PassModule> {
+        Program::new("twin")
+            .pass(Pass::new("main", twin_vs::entry(), twin_fs::entry()).cull(CullFace::None))
+            .build()
+            .expect("the test program builds")
+    }
+
+    fn map() -> Texture2d {
+        Texture2d::from_fn(8, 8, ColorSpace::Srgb, |x, y| {
+            [(x * 31) as u8, (y * 29) as u8, ((x ^ y) * 17) as u8, 255]
+        })
+        .expect("the test texture")
+    }
+
+    #[test]
+    fn a_fragment_entry_point_carries_its_twin_and_it_binds_to_a_draw() {
+        let passes = passes();
+        assert!(passes[0].fragment_twin.is_some(), "entry() gives the twin");
+        let renderer = ProgramRenderer::new(&passes).expect("compiles");
+        let pass = &renderer.programs[0][0];
+        let sphere = crate::mesh::generate::sphere(12, 6).expect("sphere");
+        let map = map();
+        let object = ProgramObject::new(&sphere).texture("map", &map);
+        let frame = Frame::looking_at(
+            glam::Vec3::new(0.0, 0.0, 4.0),
+            glam::Vec3::ZERO,
+            40.0,
+            (32, 32),
+        );
+        let inputs = DrawInputs::new(pass, 0, &object, &frame).expect("binds");
+        let bindings = TwinBindings {
+            uniforms: &inputs.blocks,
+            textures: &inputs.textures,
+            samplers: &inputs.samplers,
+            varyings: &pass.varying_offsets,
+        };
+        let shader = pass
+            .fragment_twin
+            .and_then(|t| t.bind(&bindings))
+            .expect("the twin binds to everything the draw gives");
+        // The twin and the interpreter on the same quads: the same arithmetic in f32,
+        // but `pow`, `normalize` and the sRGB decode are each side's own
+        // implementation, within a few ULP of each other; 1e-5 is far below the
+        // 1/255 step a pixel is stored with and far above those ULPs.
+        let failure = Mutex::new(None);
+        let emulated = EmulatedStage {
+            pass,
+            bindings: inputs.bindings(),
+            failure: &failure,
+        };
+        for k in 0..50 {
+            let t = k as f32 / 50.0;
+            let f = |a: f32, b: f32| F32xN([a, a + b, a - b, a + 2.0 * b]);
+            let mut varyings = [F32x4::splat(0.0); 8];
+            varyings[0] = f(t.sin(), 0.05);
+            varyings[1] = f(t.cos(), -0.03);
+            varyings[2] = f(0.3, 0.02);
+            varyings[3] = f(t * 2.0, 0.01);
+            varyings[4] = f(1.0 - t, 0.015);
+            let quad = QuadInput::<8> {
+                x: 2 * k,
+                y: 4,
+                covered: Boolx4::splat(true),
+                position: Vec4x4 {
+                    x: f(2.0 * k as f32 + 0.5, 1.0),
+                    y: f(4.5 + 37.0 * t, 1.0),
+                    z: F32x4::splat(0.5),
+                    w: F32x4::splat(1.0),
+                },
+                varyings,
+            };
+            let twin = shader(&TwinQuad {
+                position: quad.position,
+                varyings: &quad.varyings,
+            });
+            let interpreted = <EmulatedStage<'_> as FragmentStage<8>>::shade(&emulated, &quad);
+            for (a, b) in [
+                (twin.x, interpreted.x),
+                (twin.y, interpreted.y),
+                (twin.z, interpreted.z),
+                (twin.w, interpreted.w),
+            ] {
+                for lane in 0..4 {
+                    let (a, b) = (a.lane(lane), b.lane(lane));
+                    assert!(
+                        (a - b).abs() <= 1e-5,
+                        "quad {k}, lane {lane}: twin {a}, interpreter {b}"
+                    );
+                }
+            }
+        }
+        assert!(failure.into_inner().unwrap().is_none());
+    }
+
+    #[test]
+    fn frames_shaded_by_the_twin_match_the_interpreters() {
+        let with_twin = passes();
+        let mut without = with_twin.clone();
+        without[0].fragment_twin = None;
+        let sphere = crate::mesh::generate::sphere(24, 12).expect("sphere");
+        let map = map();
+        let object = ProgramObject::new(&sphere)
+            .texture("map", &map)
+            .parameter("power", &[3.0]);
+        let frame = Frame::looking_at(
+            glam::Vec3::new(0.5, 1.0, 3.5),
+            glam::Vec3::ZERO,
+            40.0,
+            (96, 64),
+        );
+        let render = |passes: &[PassModule]| {
+            ProgramRenderer::new(passes)
+                .expect("compiles")
+                .render(&frame, [0.1, 0.1, 0.1, 1.0], std::slice::from_ref(&object))
+                .expect("renders")
+        };
+        let (a, b) = (render(&with_twin), render(&without));
+        // As above, the two differ by a few ULP, so a stored byte differs by at most
+        // one step, only where a value sits on a rounding boundary.
+        let mut differing = 0;
+        for (p, q) in a.pixels().zip(b.pixels()) {
+            for c in 0..4 {
+                let d = p.0[c].abs_diff(q.0[c]);
+                assert!(d <= 1, "{p:?} against {q:?}");
+                differing += usize::from(d > 0);
+            }
+        }
+        assert!(
+            differing * 1000 <= a.len(),
+            "{differing} bytes of {} differ",
+            a.len()
+        );
+        // The sphere is drawn: the frame is not the background alone.
+        assert!(a.pixels().filter(|p| p.0[2] != 26).count() > 500);
+    }
 }

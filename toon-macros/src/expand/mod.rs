@@ -96,6 +96,71 @@ fn ir_param(p: &Param) -> TokenStream {
     }
 }
 
+/// A fragment entry point's `dsl::twin::FragmentTwin` binder, for renderers that draw
+/// any program: its `quad` twin fed from a draw's bindings and a quad's varyings. Only
+/// for the signatures a quad carries everything of (input structs, uniform blocks,
+/// textures, samplers; a `Vec4` colour); other entry points are interpreted.
+fn fragment_twin(f: &Function) -> Option<TokenStream> {
+    if !matches!(f.stage, Some(Stage::Fragment)) {
+        return None;
+    }
+    let returns_vec4 = matches!(
+        f.result.as_ref(),
+        Some(syn::Type::Path(p)) if p.qself.is_none()
+            && p.path.segments.last().is_some_and(|s| s.ident == "Vec4" && s.arguments.is_none())
+    );
+    if !returns_vec4 {
+        return None;
+    }
+    let twin = quote!(::toon_core::dsl::twin);
+    let (mut bind, mut per_quad, mut args) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, p) in f.params.iter().enumerate() {
+        let local = quote::format_ident!("__p{}", i);
+        let held = quote::format_ident!("__held{}", i);
+        let bytes = quote::format_ident!("__bytes{}", i);
+        match (&p.resource, &p.ty, &p.binding) {
+            (Some(Resource::Uniform { group, binding, ty }), _, _) => {
+                bind.push(quote! {
+                    let #bytes = __b.uniform_bytes::<#ty>(#group, #binding)?;
+                    let #held: #ty = <#ty as ::toon_core::ir::ReadUniform>::read_uniform(#bytes);
+                });
+                per_quad.push(quote! {
+                    let #local: #ty = (&&#twin::UniformProbe::<#ty>::new()).take(&#held, #bytes);
+                });
+            }
+            (Some(Resource::Handle { group, binding, .. }), ParamType::Handle(t), _) => {
+                bind.push(quote! {
+                    let #local: &'a #t = <#t as #twin::TwinHandle>::bound(__b, #group, #binding)?;
+                });
+            }
+            (None, ParamType::Value(t), None) => {
+                bind.push(quote! {
+                    let #held = <#t as #twin::FragmentInput>::layout(__b)?;
+                });
+                per_quad.push(quote! {
+                    let #local = <#t as #twin::FragmentInput>::read(__q, &#held);
+                });
+            }
+            _ => return None,
+        }
+        args.push(local);
+    }
+    Some(quote! {
+        /// This fragment entry point's quad twin bound to a draw (see
+        /// `toon_core::dsl::twin`).
+        #[doc(hidden)]
+        pub fn __fragment_twin<'a>(__b: &#twin::TwinBindings<'a>) -> ::core::option::Option<#twin::QuadShader<'a>> {
+            #[allow(unused_imports)]
+            use #twin::{TakeCopy as _, TakeRead as _};
+            #(#bind)*
+            ::core::option::Option::Some(::std::boxed::Box::new(move |__q: &#twin::TwinQuad<'_>| -> ::toon_core::dsl::lanes::Vec4x4 {
+                #(#per_quad)*
+                Self::quad(#(#args),*)
+            }))
+        }
+    })
+}
+
 /// Which bodies the forms get.
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub enum Bodies {
@@ -226,13 +291,22 @@ pub fn expand(f: Function, bodies: Bodies) -> TokenStream {
                 Stage::Vertex => quote!(::toon_core::naga::ShaderStage::Vertex),
                 Stage::Fragment => quote!(::toon_core::naga::ShaderStage::Fragment),
             };
+            let twin = (spec.is_empty() && bodies == Bodies::Written)
+                .then(|| fragment_twin(&f))
+                .flatten();
+            let with_twin = twin.as_ref().map(|_| {
+                quote! { .with_fragment_twin(::toon_core::dsl::twin::FragmentTwin::new(Self::__fragment_twin)) }
+            });
             let entry = spec.is_empty().then(|| {
                 quote! {
                     /// This entry point as a part of a program declaration
                     /// (`toon_core::declare::Pass`).
                     pub fn entry() -> ::toon_core::declare::Entry {
                         ::toon_core::declare::Entry::new(Self::PATH, #stage, |__mb| Self::ir(__mb))
+                            #with_twin
                     }
+
+                    #twin
                 }
             });
             let specialized = (!spec.is_empty()).then(|| {
