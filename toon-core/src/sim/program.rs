@@ -305,7 +305,7 @@ impl ProgramRenderer {
         }
         Ok(ProgramRenderer {
             programs: compiled_programs,
-            threads: std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get),
+            threads: default_threads(),
         })
     }
 
@@ -865,8 +865,20 @@ type BuildPasses<'a> = Box<dyn Fn() -> Result<Vec<PassModule>, String> + 'a>;
 pub struct ScenePrograms<'s> {
     /// Each distinct program's passes, in the order objects first use them.
     pub programs: Vec<Vec<PassModule>>,
+    /// What each of [`Self::programs`] is (`program NAME`, or `toon KEY` for a toon
+    /// variant): equal keys mean equal passes, so a renderer compiled for one list of
+    /// keys draws every scene with that list.
+    pub keys: Vec<String>,
     /// The scene's objects, in order.
     pub objects: Vec<ProgramObject<'s>>,
+}
+
+/// Programs built for earlier frames, by their [`ScenePrograms::keys`], so that a scene
+/// drawn frame after frame builds each of its programs once
+/// ([`ScenePrograms::of_cached`]).
+#[derive(Debug, Default)]
+pub struct BuiltPrograms {
+    built: Vec<(String, Vec<PassModule>)>,
 }
 
 impl<'s> ScenePrograms<'s> {
@@ -878,6 +890,18 @@ impl<'s> ScenePrograms<'s> {
         scene: &'s crate::scene::Scene,
         numerics: crate::program::numerics::Numerics,
         outline: bool,
+    ) -> Result<Self, ProgramRenderError> {
+        Self::of_cached(scene, numerics, outline, &mut BuiltPrograms::default())
+    }
+
+    /// [`Self::of`], taking each program from `built` where an earlier call built it
+    /// (with the same numerics and outline choice: they are part of the keys), and
+    /// keeping there what it builds.
+    pub fn of_cached(
+        scene: &'s crate::scene::Scene,
+        numerics: crate::program::numerics::Numerics,
+        outline: bool,
+        built: &mut BuiltPrograms,
     ) -> Result<Self, ProgramRenderError> {
         use crate::program::effects::Effects;
         let mut programs: Vec<Vec<PassModule>> = Vec::new();
@@ -897,7 +921,7 @@ impl<'s> ScenePrograms<'s> {
                     let key = effects.key();
                     let variant = key.clone();
                     (
-                        format!("toon {key}"),
+                        format!("toon {key} {numerics:?}"),
                         Box::new(move || {
                             crate::program::program_with(effects, numerics, &variant)
                                 .map_err(|e| e.to_string())
@@ -908,10 +932,18 @@ impl<'s> ScenePrograms<'s> {
             let index = match keys.iter().position(|k| *k == key) {
                 Some(i) => i,
                 None => {
-                    let passes = build().map_err(|message| ProgramRenderError::Unsupported {
-                        pass: key.clone(),
-                        message,
-                    })?;
+                    let passes = match built.built.iter().find(|(k, _)| *k == key) {
+                        Some((_, passes)) => passes.clone(),
+                        None => {
+                            let passes =
+                                build().map_err(|message| ProgramRenderError::Unsupported {
+                                    pass: key.clone(),
+                                    message,
+                                })?;
+                            built.built.push((key.clone(), passes.clone()));
+                            passes
+                        }
+                    };
                     keys.push(key);
                     programs.push(passes);
                     programs.len() - 1
@@ -944,7 +976,11 @@ impl<'s> ScenePrograms<'s> {
             }
             objects.push(drawn);
         }
-        Ok(ScenePrograms { programs, objects })
+        Ok(ScenePrograms {
+            programs,
+            keys,
+            objects,
+        })
     }
 }
 
@@ -972,12 +1008,61 @@ pub fn render_scene(
     scene: &crate::scene::Scene,
     options: &super::SimOptions,
 ) -> Result<Target, ProgramRenderError> {
-    let set = ScenePrograms::of(scene, options.numerics, options.outline)?;
-    let programs: Vec<&[PassModule]> = set.programs.iter().map(Vec::as_slice).collect();
-    let mut renderer = ProgramRenderer::with_programs(&programs)?;
-    if let Some(threads) = options.threads {
-        renderer = renderer.with_threads(threads);
+    SceneRenderer::default().render(scene, options)
+}
+
+/// Draws scenes through the generic path frame after frame, building and compiling
+/// each program once: what `sim::Renderer` keeps for scenes with `[object.program]`
+/// objects, so that `toon animate` and `toon bench` time the frames, not the builds.
+#[derive(Default)]
+pub struct SceneRenderer {
+    built: BuiltPrograms,
+    compiled: Option<(Vec<String>, ProgramRenderer)>,
+}
+
+impl std::fmt::Debug for SceneRenderer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SceneRenderer")
+            .field("built", &self.built.built.len())
+            .field("compiled", &self.compiled.as_ref().map(|(keys, _)| keys))
+            .finish()
     }
+}
+
+impl SceneRenderer {
+    /// [`render_scene`], with the programs of earlier calls reused where the scene's
+    /// objects are drawn by the same ones.
+    pub fn render(
+        &mut self,
+        scene: &crate::scene::Scene,
+        options: &super::SimOptions,
+    ) -> Result<Target, ProgramRenderError> {
+        let set =
+            ScenePrograms::of_cached(scene, options.numerics, options.outline, &mut self.built)?;
+        let renderer = match &mut self.compiled {
+            Some((keys, renderer)) if *keys == set.keys => renderer,
+            compiled => {
+                let programs: Vec<&[PassModule]> = set.programs.iter().map(Vec::as_slice).collect();
+                let renderer = ProgramRenderer::with_programs(&programs)?;
+                &mut compiled.insert((set.keys.clone(), renderer)).1
+            }
+        };
+        renderer.threads = options.threads.map_or_else(default_threads, |t| t.max(1));
+        draw_scene(renderer, scene, &set)
+    }
+}
+
+/// As many threads as the machine runs at once.
+fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+}
+
+/// One frame of `scene`'s objects with `renderer`.
+fn draw_scene(
+    renderer: &ProgramRenderer,
+    scene: &crate::scene::Scene,
+    set: &ScenePrograms<'_>,
+) -> Result<Target, ProgramRenderError> {
     // The frame's object matrices are each object's own; the rest is the scene's.
     let frame = match scene.objects.first() {
         Some(first) => scene.frame(first),

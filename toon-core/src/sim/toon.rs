@@ -236,6 +236,8 @@ pub fn render_linear_with(
 #[derive(Debug)]
 pub struct Renderer {
     target: Target,
+    /// The programs of scenes with `[object.program]` objects, built and compiled once.
+    programs: super::program::SceneRenderer,
 }
 
 impl Default for Renderer {
@@ -249,6 +251,7 @@ impl Renderer {
     pub fn new() -> Self {
         Self {
             target: Target::empty(),
+            programs: super::program::SceneRenderer::default(),
         }
     }
 
@@ -257,7 +260,7 @@ impl Renderer {
     pub fn render(&mut self, scene: &Scene, options: &SimOptions) -> Result<&Target, SimError> {
         if scene.objects.iter().any(|o| o.program.is_some()) {
             // Objects of other programs: every object through the generic path.
-            self.target = super::program::render_scene(scene, options)
+            self.target = (self.programs.render(scene, options))
                 .map_err(|e| SimError::Program(e.to_string()))?;
             return Ok(&self.target);
         }
