@@ -1,16 +1,20 @@
 //! A Bevy app that uses toon-bevy as a game would: it reads a toon scene file for its
 //! data (meshes, transforms, materials, maps, camera, light) and builds its own world
-//! from the public API alone (`ToonPlugin`, `ToonMaterial::new`, `ToonLight`, an
-//! ordinary `Camera3d` with `Msaa::Off`), with no `ToonSceneUniforms`: Bevy's camera
-//! and transforms place everything. It renders one frame headless and writes a PNG.
+//! from the public API alone: toon's own program declared per effects set
+//! (`toon_core::program::declaration`) as a `ShaderProgram`, each object a
+//! `ProgramMaterial` with toon's parameter struct and maps by name, an ordinary
+//! `Camera3d` with `Msaa::Off` and a Bevy `DirectionalLight`. Bevy's camera, lights and
+//! transforms place and light everything. It renders one frame headless and writes a
+//! PNG.
 //!
 //! ```text
 //! cargo run --release --manifest-path engines/bevy/Cargo.toml --example app -- \
 //!     --scene scenes/default.toml --width 720 --height 405 --out app.png
 //! ```
 //!
-//! Written apart from the `render` example (which draws from the scene's exact
-//! uniforms) to check that the public API alone reproduces toon's frame.
+//! Written apart from the `render` example (which takes every object's program and
+//! parameters from the CPU simulator's own scene binding, `ScenePrograms`) to check that
+//! a program declared by hand and the public API alone reproduce toon's frame.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -29,8 +33,12 @@ use bevy::render::render_resource::{
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
 use bevy::render::{Render, RenderApp, RenderPlugin, RenderSystems};
 use bevy::window::ExitCondition;
-use toon_bevy::{image_from_texture, mesh_from_toon, ToonLight, ToonMaterial, ToonMaterial3d};
-use toon_bevy::{ToonParameters, ToonPlugin};
+use toon_bevy::{
+    image_from_texture, mesh_from_toon, ProgramMaterial, ProgramMaterial3d, ProgramPlugin,
+    ShaderProgram, LUX_PER_INTENSITY,
+};
+use toon_core::program::effects::Effects;
+use toon_core::program::numerics::Numerics;
 use toon_core::scene::Scene;
 
 const USAGE: &str = "usage: app --scene FILE.toml --width W --height H --out FILE.png";
@@ -124,7 +132,6 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     }
 
-    let light = scene.light_direction;
     let outcome = Arc::new(AtomicU8::new(0));
     let compiled = Compiled::default();
     let mut app = App::new();
@@ -141,11 +148,8 @@ fn main() -> ExitCode {
                 ..default()
             }),
         ScheduleRunnerPlugin::run_loop(Duration::ZERO),
-        ToonPlugin,
+        ProgramPlugin,
     ))
-    .insert_resource(ToonLight {
-        direction: Vec3::new(light.x, light.y, light.z),
-    })
     .insert_resource(Level {
         scene,
         width: options.width,
@@ -229,6 +233,18 @@ fn spawn_camera(
         Transform::from_translation(v3(camera.position))
             .looking_at(v3(camera.target), v3(camera.up)),
     ));
+    // Bevy's own light, shining along its forward (-Z): its back is the direction
+    // towards it. toon's program reads only the direction; the colour is toon's
+    // default white at intensity 1 (Bevy's default illuminance).
+    let towards = v3(level.scene.light_direction).normalize();
+    commands.spawn((
+        DirectionalLight {
+            color: Color::WHITE,
+            illuminance: LUX_PER_INTENSITY,
+            ..default()
+        },
+        Transform::from_rotation(Quat::from_rotation_arc(Vec3::Z, towards)),
+    ));
 }
 
 /// One entity per scene object: its mesh, material and transform.
@@ -237,19 +253,38 @@ fn spawn_objects(
     level: Res<Level>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut images: ResMut<Assets<Image>>,
-    mut materials: ResMut<Assets<ToonMaterial>>,
+    mut materials: ResMut<Assets<ProgramMaterial>>,
 ) {
+    // toon's program, one per effects set the scene uses.
+    let mut programs: std::collections::HashMap<Effects, Arc<ShaderProgram>> = Default::default();
     for object in &level.scene.objects {
-        let maps = [
-            &object.maps.diffuse,
-            &object.maps.ramp,
-            &object.maps.emission,
-            &object.maps.thickness,
-        ]
-        .map(|texture| images.add(image_from_texture(texture)));
-        let parameters: ToonParameters = object.material;
-        let mut material = ToonMaterial::new(parameters, maps);
-        material.effects = object.effects;
+        let effects = object.effects.normalized();
+        let program = match programs.get(&effects) {
+            Some(p) => p.clone(),
+            None => {
+                let declared = toon_core::program::declaration(effects, Numerics::default());
+                match ShaderProgram::new(&declared) {
+                    Ok(p) => programs.entry(effects).or_insert(Arc::new(p)).clone(),
+                    Err(e) => {
+                        error!("app: object `{}`: {e}", object.name);
+                        continue;
+                    }
+                }
+            }
+        };
+        let mut material = ProgramMaterial::new(&program).with_parameters(&object.material);
+        let maps = &object.maps;
+        for (name, texture) in [
+            ("diffuse_map", &maps.diffuse),
+            ("light_ramp", &maps.ramp),
+            ("emission_map", &maps.emission),
+            ("outline_thickness_map", &maps.thickness),
+        ] {
+            // A variant samples only the maps of its effects.
+            if program.map_names().iter().any(|m| m == name) {
+                material = material.with_map(name, images.add(image_from_texture(texture)));
+            }
+        }
 
         let (scale, rotation, translation) =
             Mat4::from_cols_array(&object.transform.to_cols_array())
@@ -257,7 +292,7 @@ fn spawn_objects(
         commands.spawn((
             Name::new(object.name.clone()),
             Mesh3d(meshes.add(mesh_from_toon(&object.mesh))),
-            ToonMaterial3d(materials.add(material)),
+            ProgramMaterial3d(materials.add(material)),
             Transform {
                 translation,
                 rotation,

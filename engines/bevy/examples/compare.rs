@@ -6,11 +6,13 @@
 //! of pixel centres within rounding of a triangle edge).
 //!
 //! ```text
-//! compare LABEL A.png B.png
+//! compare [--differ] LABEL A.png B.png
 //! ```
 //!
 //! Prints one line with the figures; exits 0 when both thresholds hold, 1 when one does
-//! not, 2 on bad input.
+//! not, 2 on bad input. With `--differ` the verdict is the other way round: 0 when the
+//! two pictures do *not* agree (two frames that must show different things, such as one
+//! scene under two lights), 1 when they do.
 
 use std::process::ExitCode;
 
@@ -30,9 +32,13 @@ fn load(path: &str) -> Result<image::RgbaImage, String> {
 }
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let differ = args.first().is_some_and(|a| a == "--differ");
+    if differ {
+        args.remove(0);
+    }
     let [label, a, b] = args.as_slice() else {
-        eprintln!("usage: compare LABEL A.png B.png");
+        eprintln!("usage: compare [--differ] LABEL A.png B.png");
         return ExitCode::from(2);
     };
     let (a, b) = match (load(a), load(b)) {
@@ -59,7 +65,8 @@ fn main() -> ExitCode {
         far += usize::from(diff > FAR);
     }
     let (within, far) = (within as f64 / total, far as f64 / total);
-    let passes = within >= MIN_WITHIN_SHARE && far <= MAX_FAR_SHARE;
+    let agree = within >= MIN_WITHIN_SHARE && far <= MAX_FAR_SHARE;
+    let passes = agree != differ;
     println!(
         "{label}: {:.3}% of pixels within {WITHIN}/255 (need >= {:.1}%), {:.4}% off by more \
          than {FAR}/255 (need <= {:.2}%), worst {worst}/255: {}",
@@ -67,7 +74,12 @@ fn main() -> ExitCode {
         MIN_WITHIN_SHARE * 100.0,
         far * 100.0,
         MAX_FAR_SHARE * 100.0,
-        if passes { "ok" } else { "FAILED" }
+        match (differ, passes) {
+            (false, true) => "ok",
+            (true, true) => "ok, they differ as they must",
+            (false, false) => "FAILED",
+            (true, false) => "FAILED: they agree, but must differ",
+        }
     );
     if passes {
         ExitCode::SUCCESS

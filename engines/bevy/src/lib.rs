@@ -1,71 +1,109 @@
-//! toon's "Mobile Toon Shading" program (GPU Pro 7) as a Bevy 0.19 material plugin.
+//! Any toon program (`toon_core::declare::Program`) as a Bevy 0.19 material, bound from
+//! its manifest and lit by Bevy's own lights and camera.
 //!
 //! ```ignore
-//! app.add_plugins((DefaultPlugins, ToonPlugin));
+//! app.add_plugins((DefaultPlugins, ProgramPlugin));
+//! let program = Arc::new(ShaderProgram::new(&gooch::program())?);
+//! let material = ProgramMaterial::new(&program)
+//!     .with_parameters(&Gooch { warm: Vec3::new(0.6, 0.3, 0.1), ..Gooch::default() })
+//!     .with_map("texture", images.add(albedo));
 //! let mesh = meshes.add(toon_bevy::prepare_mesh(&Sphere::new(1.0).mesh().build())?);
-//! let material = toon_materials.add(ToonMaterial::new(ToonParameters::default(), maps));
-//! commands.spawn((Mesh3d(mesh), ToonMaterial3d(material), Transform::default()));
+//! commands.spawn((Mesh3d(mesh), ProgramMaterial3d(materials.add(material))));
+//! commands.spawn((DirectionalLight::default(), Transform::default().looking_to(-Vec3::Y, Vec3::Z)));
 //! ```
+//!
+//! # What is bound, and from where
+//!
+//! Nothing here names a program's types or members: every value is found through the
+//! program's own manifest (`interface.json`, [`toon_core::export::Interface`]).
+//!
+//! - **Uniform members with a semantic** are written by `toon_core::bind::uniform_bytes`
+//!   from a [`Frame`] the plugin fills each frame from Bevy: `MODEL` is the entity's
+//!   `GlobalTransform`; `VIEW` the inverse of the active 3D camera's `GlobalTransform`;
+//!   `PROJECTION` the camera's own `clip_from_view` (Bevy's reverse-Z, see *Depth*);
+//!   `CAMERA_POSITION` the camera's translation; `VIEWPORT` / `VIEWPORT_SIZE` its
+//!   `physical_viewport_size`; `TIME` Bevy's `Time::elapsed_secs`; the light and the
+//!   ambient from Bevy's lights (below). `bind` defines what each semantic's value is,
+//!   so the values are the ones toon's own renderers write.
+//! - **Material parameters** (members without a semantic) by member name from
+//!   [`ProgramMaterial::parameters`], each else its declared default, kept in its
+//!   declared range as the program's `to_bytes` keeps it.
+//! - **Maps** by the texture's name in the program ([`ProgramMaterial::maps`]); the
+//!   texture's declared colour space is the image's format ([`image_from_texture`] makes
+//!   `Rgba8UnormSrgb` for `srgb`), and each sampler is created in its declared state.
+//! - **Mesh attributes** by semantic onto Bevy's: `POSITION`, `NORMAL`, `TANGENT`,
+//!   `TEXCOORD_0`/`_1`, `COLOR_0`, `JOINTS_0`, `WEIGHTS_0` onto `Mesh::ATTRIBUTE_*`, and a
+//!   custom `_NAME` onto the [`MeshVertexAttribute`] [`custom_attribute`] names after it.
+//! - **Pipeline state** per pass from `HostSetup::pipeline`: culling, depth test and
+//!   write, blending, and the pass's draw order.
+//!
+//! # Lights
+//!
+//! The light is Bevy's own [`DirectionalLight`]: `LIGHT_DIRECTION` is its
+//! `GlobalTransform`'s back (+Z) axis, the direction *towards* the light (Bevy's lights
+//! shine along their forward, -Z), and `LIGHT_COLOR` its linear colour times its
+//! illuminance over [`LUX_PER_INTENSITY`]: 10 000 lux (Bevy's default illuminance,
+//! `light_consts::lux::AMBIENT_DAYLIGHT`) is toon's intensity 1, so Bevy's default
+//! light is toon's default white light, and a scene's `[light] intensity = i` is an
+//! illuminance of `i * 10 000` lux. With several, the brightest is taken; with none,
+//! the light is black. `AMBIENT_COLOR` is Bevy's ambient light, the camera's
+//! [`AmbientLight`] component or else the [`GlobalAmbientLight`] resource: its linear
+//! colour times its brightness over [`BRIGHTNESS_PER_AMBIENT`] (1 000 cd/m², what
+//! Bevy's default camera exposure, EV100 9.7, shows as about 1).
 //!
 //! # How the WGSL is made, and why this way
 //!
-//! The shaders are never text copied from toon: at plugin start (and again for each new
-//! set of effects a material asks for) the plugin builds toon's program for those
-//! effects (`toon_core::program::program_for`), moves every binding of the naga module
-//! from toon's `@group(0)` to Bevy's material group ([`MATERIAL_BIND_GROUP`], 3), and
-//! writes WGSL with toon's own exporter (`toon_core::export::emit`, which also checks the
-//! text by parsing it back). The result is *raw WGSL that declares what Bevy binds*: it
-//! imports nothing of Bevy's (`bevy_pbr::mesh_functions`, the view bindings), because
-//! toon's vertex stages take their matrices from toon's own `SceneUniforms` block, and
-//! splicing Bevy's mesh bindings into toon's IR would make the Bevy shaders differ from
-//! the ones every other toon host runs and the CPU simulator checks. Bevy still binds
-//! its view (group 0) and mesh (group 2) groups; the shader just does not read them.
-//! The uniform bytes are toon's too (`UniformBlock::to_bytes`, cut down for a variant
-//! with `Repack`, as toon's wgpu renderer does), so a member added to `SceneUniforms`
-//! or `Material` needs no change here.
+//! The shaders are never text copied from toon: [`ShaderProgram::new`] builds each pass
+//! (`Program::build`), moves every binding from its group to Bevy's material group
+//! ([`MATERIAL_BIND_GROUP`], 3), and writes WGSL with toon's own exporter
+//! (`toon_core::export::emit`, which also checks the text by parsing it back). The
+//! result is *raw WGSL that declares what Bevy binds*: it imports nothing of Bevy's
+//! (`bevy_pbr::mesh_functions`, the view bindings), because the program's vertex stage
+//! takes its matrices from its own uniform blocks, and splicing Bevy's mesh bindings into
+//! the IR would make the Bevy shaders differ from the ones every other toon host runs
+//! and the CPU simulator checks. Bevy still binds its view (group 0) and mesh (group 2)
+//! groups; the shader just does not read them. Each pass's material group layout is its
+//! own, from the manifest: `specialize` puts it in the pipeline layout and
+//! `as_bind_group` creates the bind group against it.
 //!
-//! # Two passes
+//! # Passes and draw order
 //!
 //! A Bevy material draws once per entity, and two materials on one entity draw only one
-//! (bevy issue 20092). So each [`ToonMaterial3d`] entity gets an internal [`ToonDraw`]
-//! material for the toon pass and, when its effects include the outline, a child entity
-//! sharing its mesh with the outline pass's [`ToonDraw`]. Each pass's pipeline is
-//! specialised from toon's own pipeline state for it (`HostSetup::pipeline`): the outline
-//! culls front faces and does not write depth, the toon pass culls back faces, and each
-//! blends as its state's `blend` says: `Blend::Replace` writes the colour as is,
-//! `Blend::Alpha` (the fading thin outline, `Effects::THIN_FADE`) blends colour
-//! `SrcAlpha, OneMinusSrcAlpha` and alpha `One, OneMinusSrcAlpha`. The entry points are
-//! the pass module's own (one per stage, whatever toon names them).
-//!
-//! # Draw order
-//!
-//! toon draws per object the outline, then the toon pass, which overwrites the hull
-//! wherever the object itself covers it. Bevy orders the draws of a binned phase by
-//! pipeline, not by entity, so the plugin puts the passes in two phases that Bevy's
-//! main opaque pass draws one after the other: the outline (toon's pass order 0) in
-//! `Opaque3d`, the toon pass in `AlphaMask3d` (its alpha cutoff unused). So every
-//! outline is drawn before every toon pass: each object's outline comes before its own
-//! toon pass, as in toon, but a later object's outline in front of an earlier object's
-//! surface is covered by that surface here and not in toon (only where objects overlap
-//! on screen). The blended outline stays in `Opaque3d` too: Bevy's `Transparent3d`
-//! would draw it after its toon pass, showing the hull where a concave object (the
-//! torus knot of `scenes/options.toml`) overlaps itself.
+//! (bevy issue 20092). So each [`ProgramMaterial3d`] entity gets one child entity per
+//! pass, sharing its mesh, each with an internal [`PassDraw`] material. Bevy orders the
+//! draws of a binned phase by pipeline, not by entity, so the plugin keeps the
+//! program's pass order with two phases that Bevy's main opaque pass draws one after
+//! the other: the passes of the program's lowest `order` in `Opaque3d`, those of the
+//! next in `AlphaMask3d` (its alpha cutoff unused; the shaders do not discard). Every
+//! entity's first passes are so drawn before every entity's second passes: per object
+//! the order is the program's, but a later object's first pass in front of an earlier
+//! object's second pass is covered by it (only where objects overlap on screen). A
+//! program with more than two distinct orders is refused. Blended passes stay in these
+//! phases too: Bevy's `Transparent3d` would draw a first-order blended pass after its
+//! object's second pass. The children are not frustum culled: a vertex stage may move
+//! vertices outside the mesh's bounds (an inverted hull does).
 //!
 //! # Depth
 //!
-//! toon's matrices use the WebGPU depth range with `less`; Bevy's main pass is
-//! reverse-Z with `greater-equal` and clears depth to 0. With Bevy's camera the plugin
-//! uses Bevy's own `clip_from_world`; with exact matrices ([`ToonSceneUniforms`]) it
-//! maps clip z to `w - z` ([`REVERSE_Z`]), which leaves x, y and w (so every pixel's
-//! coverage) as they are and reverses the depth order to Bevy's.
+//! Programs declare WebGPU's depth range and comparisons (`less`, ...); Bevy's main pass
+//! is reverse-Z, cleared to 0. With Bevy's camera the plugin gives `PROJECTION` as
+//! Bevy's own `clip_from_view` and reverses each pass's comparison (`less` is drawn as
+//! `greater`, `less-equal` as `greater-equal`), so programs share the depth buffer with
+//! Bevy's own meshes. With exact matrices ([`ExactFrame`]) it maps clip z to `w - z`
+//! ([`REVERSE_Z`]), which leaves x, y and w (so every pixel's coverage) as they are and
+//! reverses the depth order to Bevy's.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap, HashSet};
+use std::hash::{Hash, Hasher};
 use std::marker::PhantomData;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::visibility::NoFrustumCulling;
 use bevy::ecs::system::lifetimeless::SRes;
 use bevy::ecs::system::SystemParamItem;
+use bevy::light::GlobalAmbientLight;
 use bevy::mesh::{
     Indices, MeshVertexAttribute, MeshVertexBufferLayoutRef, PrimitiveTopology, VertexFormat,
 };
@@ -76,39 +114,45 @@ use bevy::pbr::{
 use bevy::prelude::*;
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::{
-    AddressMode, AsBindGroup, AsBindGroupError, BindGroupLayout, BindGroupLayoutEntry,
-    BindingResources, BindingType, BlendComponent, BlendFactor, BlendOperation, BlendState,
-    BufferBindingType, BufferInitDescriptor, BufferUsages, CompareFunction, Extent3d, Face,
-    FilterMode, MipmapFilterMode, OwnedBindingResource, SamplerBindingType, SamplerDescriptor,
-    ShaderStages, SpecializedMeshPipelineError, TextureDimension, TextureFormat, TextureSampleType,
-    TextureViewDimension, UnpreparedBindGroup,
+    AddressMode, AsBindGroup, AsBindGroupError, BindGroupEntry, BindGroupLayout,
+    BindGroupLayoutDescriptor, BindGroupLayoutEntry, BindingResources, BindingType,
+    BlendComponent, BlendFactor, BlendOperation, BlendState, BufferBindingType,
+    BufferInitDescriptor, BufferUsages, CompareFunction, Extent3d, Face, FilterMode,
+    MipmapFilterMode, OwnedBindingResource, PipelineCache, PreparedBindGroup,
+    SamplerBindingType, SamplerDescriptor, ShaderStages, SpecializedMeshPipelineError,
+    TextureDimension, TextureFormat, TextureSampleType, TextureViewDimension,
+    UnpreparedBindGroup,
 };
 use bevy::render::renderer::RenderDevice;
 use bevy::render::texture::GpuImage;
 use bevy::shader::{Shader, ShaderRef};
 
-use toon_core::dsl::texture::{AddressMode as ToonAddress, Filter as ToonFilter};
+use toon_core::bind::{check_parameters, uniform_bytes, Frame, Parameters};
+use toon_core::declare::Program;
 use toon_core::dsl::{ColorSpace, Texture2d};
-use toon_core::export::{Blend, CullFace, Target};
-use toon_core::ir::prune::Repack;
-use toon_core::ir::UniformBlock;
-use toon_core::program::interface::{binding_setup, bindings};
-use toon_core::scene::{Object, Scene};
+use toon_core::export::interface::{Interface, PassInterface};
+use toon_core::export::{Blend, CullFace, PassModule, Target};
+use toon_core::ir::declare::Semantic;
 
-pub use toon_core::program::effects::Effects;
-pub use toon_core::program::interface::{Material as ToonParameters, SceneUniforms};
+pub use toon_core::bind;
 
-/// Bevy's material bind group, where every toon binding goes.
+/// Bevy's material bind group, where every binding of a program goes.
 pub const MATERIAL_BIND_GROUP: u32 = MATERIAL_BIND_GROUP_INDEX as u32;
 
-/// The averaged ("smoothed") normal the outline pass pushes along: toon's
-/// `ToonVertex::smooth_normal`, shader location 3. Bevy has no attribute for it, and
-/// the chapter's tangent-slot trick would clash with Bevy's tangents.
-pub const ATTRIBUTE_SMOOTH_NORMAL: MeshVertexAttribute =
-    MeshVertexAttribute::new("Toon_SmoothNormal", 0x7007_0003, VertexFormat::Float32x3);
+/// The illuminance of a Bevy [`DirectionalLight`] (lux) that is toon's light intensity
+/// 1: Bevy's default illuminance (`light_consts::lux::AMBIENT_DAYLIGHT`), so a default
+/// Bevy light is toon's default light. `LIGHT_COLOR` is the light's linear colour times
+/// `illuminance / LUX_PER_INTENSITY`.
+pub const LUX_PER_INTENSITY: f32 = 10_000.0;
 
-/// Clip space to clip space, `z -> w - z`: toon's depth (WebGPU range, `less`) as Bevy's
-/// reverse-Z (`greater-equal`, cleared to 0). x, y and w are untouched, so coverage is.
+/// The brightness of Bevy's ambient light (cd/m²) that is toon's ambient 1: about what
+/// Bevy's default camera exposure (EV100 9.7, a factor of 1/998) shows as 1. Bevy's
+/// default ambient (white, 80 cd/m²) is so a dim 0.08. `AMBIENT_COLOR` is the ambient's
+/// linear colour times `brightness / BRIGHTNESS_PER_AMBIENT`.
+pub const BRIGHTNESS_PER_AMBIENT: f32 = 1_000.0;
+
+/// Clip space to clip space, `z -> w - z`: WebGPU's depth (`less`) as Bevy's reverse-Z
+/// (`greater-equal`, cleared to 0). x, y and w are untouched, so coverage is.
 pub const REVERSE_Z: [f32; 16] = [
     1.0, 0.0, 0.0, 0.0, //
     0.0, 1.0, 0.0, 0.0, //
@@ -125,26 +169,33 @@ pub enum ToonBevyError {
     /// toon's pre-processing refused the mesh.
     #[error("mesh pre-processing: {0}")]
     Preprocess(#[from] toon_core::mesh::MeshError),
-    /// toon's program did not build or export for a set of effects (a bug in toon).
-    #[error("toon's program for effects `{effects}`: {message}")]
+    /// The program did not build or export, or asks for what Bevy cannot draw here.
+    #[error("program `{program}`: {message}")]
     Program {
-        /// The effects' key.
-        effects: String,
-        /// toon's message.
+        /// The program's name.
+        program: String,
+        /// What is wrong, and what to do.
+        message: String,
+    },
+    /// A material does not fit its program.
+    #[error("a material of program `{program}`: {message}")]
+    Material {
+        /// The program's name.
+        program: String,
+        /// What is wrong, and what to do.
         message: String,
     },
 }
 
-/// The plugin: the internal pass material, the variants' shaders, and the systems that
-/// keep each toon entity's passes and uniforms up to date.
-pub struct ToonPlugin;
+/// The plugin: the internal pass material and the systems that keep each
+/// [`ProgramMaterial3d`] entity's passes and uniforms up to date.
+pub struct ProgramPlugin;
 
-impl Plugin for ToonPlugin {
+impl Plugin for ProgramPlugin {
     fn build(&self, app: &mut App) {
-        app.add_plugins(MaterialPlugin::<ToonDraw>::default())
-            .init_asset::<ToonMaterial>()
-            .init_resource::<ToonLight>()
-            .init_resource::<Variants>()
+        app.add_plugins(MaterialPlugin::<PassDraw>::default())
+            .init_asset::<ProgramMaterial>()
+            .init_resource::<Registered>()
             .add_systems(
                 PostUpdate,
                 (attach_passes, update_passes)
@@ -152,115 +203,361 @@ impl Plugin for ToonPlugin {
                     .after(TransformSystems::Propagate)
                     .after(bevy::camera::CameraUpdateSystems),
             );
-        // The full program, built once now: a broken toon fails at start, not at the
-        // first draw, and the common variant is ready before the first frame.
-        let built = {
-            let world = app.world_mut();
-            world.resource_scope(|world, mut variants: Mut<Variants>| {
-                let mut shaders = world.resource_mut::<Assets<Shader>>();
-                variants.ensure(Effects::ALL, &mut shaders).map(|_| ())
-            })
+    }
+}
+
+/// How a pass is drawn in Bevy: what `specialize` and `as_bind_group` need, from the
+/// pass's manifest and pipeline state.
+#[derive(Debug)]
+struct PassSpec {
+    /// The program's id and the pass's index: the key's identity.
+    id: (u64, usize),
+    /// The pass's name, for messages.
+    name: String,
+    /// The pass's manifest entry (bindings as the program declares them; only the group
+    /// differs in the WGSL).
+    interface: PassInterface,
+    shader: Handle<Shader>,
+    wgsl: String,
+    vertex_entry: String,
+    fragment_entry: String,
+    /// (the Bevy attribute, its shader location), from each vertex input's semantic.
+    attributes: Vec<(MeshVertexAttribute, u32)>,
+    /// 0: drawn in `Opaque3d`, 1: in `AlphaMask3d`.
+    phase: u8,
+    cull: Option<Face>,
+    /// Already reversed for Bevy's reverse-Z; `None`: no depth test.
+    depth_compare: Option<CompareFunction>,
+    depth_write: bool,
+    blend: Option<BlendState>,
+    layout: BindGroupLayoutDescriptor,
+}
+
+/// The key a [`PassDraw`] specialises by: its pass, compared by identity.
+#[derive(Clone, Debug)]
+pub struct PassKey(Arc<PassSpec>);
+
+impl PartialEq for PassKey {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.id == other.0.id
+    }
+}
+
+impl Eq for PassKey {}
+
+impl Hash for PassKey {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        self.0.id.hash(state);
+    }
+}
+
+/// A program ready for Bevy: each pass's WGSL (bindings in Bevy's material group), its
+/// manifest, and how it is drawn. Build it once and share it (`Arc`) between the
+/// materials that use it.
+#[derive(Debug)]
+pub struct ShaderProgram {
+    id: u64,
+    name: String,
+    manifest: Interface,
+    passes: Vec<Arc<PassSpec>>,
+}
+
+static NEXT_PROGRAM: AtomicU64 = AtomicU64::new(1);
+
+impl ShaderProgram {
+    /// Builds `program`'s passes for Bevy. The error names the program and what is wrong
+    /// (a pass that does not build, or something Bevy cannot draw here).
+    pub fn new(program: &Program) -> Result<ShaderProgram, ToonBevyError> {
+        let passes = program.build().map_err(|e| ToonBevyError::Program {
+            program: program.name().to_owned(),
+            message: e.to_string(),
+        })?;
+        ShaderProgram::from_passes(program.name(), passes)
+    }
+
+    /// The program of already built passes (`Program::build`, or any `PassModule`s with
+    /// their host set-up, such as a program variant with cut-down blocks), named `name`
+    /// in messages.
+    pub fn from_passes(
+        name: &str,
+        passes: Vec<PassModule>,
+    ) -> Result<ShaderProgram, ToonBevyError> {
+        let error = |message: String| ToonBevyError::Program {
+            program: name.to_owned(),
+            message,
         };
-        if let Err(e) = built {
-            error!("toon-bevy: {e}");
+        let files = toon_core::export::emit(&passes, &[]).map_err(|e| error(e.to_string()))?;
+        let manifest: Interface = files
+            .iter()
+            .find(|f| f.name == "interface.json")
+            .ok_or_else(|| error("the export wrote no interface.json".into()))
+            .and_then(|f| {
+                serde_json::from_slice(&f.contents)
+                    .map_err(|e| error(format!("its interface.json does not read back: {e}")))
+            })?;
+        let id = NEXT_PROGRAM.fetch_add(1, Ordering::Relaxed);
+        let mut orders: Vec<u32> = Vec::new();
+        for pass in &passes {
+            let state = pass.host.pipeline.as_ref().ok_or_else(|| {
+                error(format!(
+                    "pass `{}` has no pipeline state; declare it with `Pass::new`",
+                    pass.name
+                ))
+            })?;
+            orders.push(state.order);
         }
+        let mut distinct = orders.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        if distinct.len() > 2 {
+            return Err(error(format!(
+                "its passes have {} draw orders ({distinct:?}); Bevy's main pass keeps two \
+                 apart here (Opaque3d, then AlphaMask3d): give passes drawn in any order \
+                 among themselves the same order",
+                distinct.len()
+            )));
+        }
+        let mut specs = Vec::new();
+        for (index, mut pass) in passes.into_iter().enumerate() {
+            let interface = manifest
+                .passes
+                .get(pass.pass_name())
+                .or_else(|| manifest.passes.get(&pass.name))
+                .cloned()
+                .ok_or_else(|| error(format!("the manifest has no pass `{}`", pass.name)))?;
+            let state = pass.host.pipeline.clone().expect("checked above");
+            let phase = u8::from(distinct.first() != Some(&state.order));
+            let spec_error = |message: String| error(format!("pass `{}`: {message}", pass.name));
+            // Every binding to Bevy's material group, keeping its number: two of one
+            // number in different groups cannot both go there.
+            let mut seen: HashMap<u32, u32> = HashMap::new();
+            for (_, global) in pass.module.global_variables.iter_mut() {
+                if let Some(binding) = global.binding.as_mut() {
+                    if let Some(group) = seen.insert(binding.binding, binding.group) {
+                        if group != binding.group {
+                            return Err(spec_error(format!(
+                                "binding {} is used in groups {group} and {}; Bevy gives a \
+                                 material one group, so give every binding its own number",
+                                binding.binding, binding.group
+                            )));
+                        }
+                    }
+                    binding.group = MATERIAL_BIND_GROUP;
+                }
+            }
+            let files = toon_core::export::emit(std::slice::from_ref(&pass), &[Target::Wgsl])
+                .map_err(|e| spec_error(e.to_string()))?;
+            let wgsl = files
+                .into_iter()
+                .find(|f| f.name.ends_with(".wgsl"))
+                .ok_or_else(|| spec_error("the export wrote no WGSL".into()))?;
+            let wgsl = String::from_utf8(wgsl.contents)
+                .map_err(|e| spec_error(format!("its WGSL is not UTF-8: {e}")))?;
+            let mut attributes = Vec::new();
+            for input in &interface.vertex_attributes {
+                let semantic = input
+                    .semantic
+                    .as_deref()
+                    .and_then(Semantic::named)
+                    .ok_or_else(|| {
+                        spec_error(format!(
+                            "the vertex input `{}` has no semantic, so no mesh attribute \
+                             feeds it; declare one with `#[semantic(..)]`",
+                            input.name
+                        ))
+                    })?;
+                let format = vertex_format(&input.format).ok_or_else(|| {
+                    spec_error(format!(
+                        "the vertex input `{}` is `{}`, which toon-bevy does not feed",
+                        input.name, input.format
+                    ))
+                })?;
+                let attribute = mesh_attribute_for(semantic, format).ok_or_else(|| {
+                    spec_error(format!(
+                        "the vertex input `{}` has semantic {}, which is no vertex semantic",
+                        input.name,
+                        semantic.name()
+                    ))
+                })?;
+                attributes.push((attribute, input.location));
+            }
+            let layout = layout_descriptor(&interface, &pass.name);
+            let depth_compare = match state.depth_compare.as_deref() {
+                None => None,
+                Some(name) => Some(reversed_compare(name).ok_or_else(|| {
+                    spec_error(format!("the depth comparison `{name}` is unknown"))
+                })?),
+            };
+            specs.push(Arc::new(PassSpec {
+                id: (id, index),
+                name: pass.name.clone(),
+                vertex_entry: interface.entry_points.wgsl.vertex.clone(),
+                fragment_entry: interface.entry_points.wgsl.fragment.clone(),
+                interface,
+                shader: shader_handle(id, index),
+                wgsl,
+                attributes,
+                phase,
+                cull: match state.cull {
+                    CullFace::Front => Some(Face::Front),
+                    CullFace::Back => Some(Face::Back),
+                    CullFace::None => None,
+                },
+                depth_compare,
+                depth_write: state.depth_write,
+                blend: pass_blend(state.blend),
+                layout,
+            }));
+        }
+        Ok(ShaderProgram {
+            id,
+            name: name.to_owned(),
+            manifest,
+            passes: specs,
+        })
+    }
+
+    /// The program's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Its manifest (`interface.json`), as every other toon host reads it.
+    pub fn manifest(&self) -> &Interface {
+        &self.manifest
+    }
+
+    /// Each pass's name, in the program's order.
+    pub fn pass_names(&self) -> Vec<&str> {
+        self.passes.iter().map(|p| p.name.as_str()).collect()
+    }
+
+    /// The names of the textures the passes sample: the maps a material gives.
+    pub fn map_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = self
+            .passes
+            .iter()
+            .flat_map(|p| p.interface.textures.iter().map(|t| t.name.clone()))
+            .collect();
+        names.sort();
+        names.dedup();
+        names
+    }
+
+    /// Checks that `material`'s parameters are the program's (by name and number of
+    /// components) and that it gives exactly the maps the program samples.
+    fn check(&self, parameters: &Parameters, maps: &[&str]) -> Result<(), ToonBevyError> {
+        let error = |message: String| ToonBevyError::Material {
+            program: self.name.clone(),
+            message,
+        };
+        check_parameters(self.passes.iter().map(|p| &p.interface), parameters)
+            .map_err(|e| error(e.to_string()))?;
+        let probe = Frame::looking_at(
+            toon_core::dsl::Vec3::Z,
+            toon_core::dsl::Vec3::ZERO,
+            40.0,
+            (1, 1),
+        );
+        for pass in &self.passes {
+            for block in &pass.interface.uniform_blocks {
+                uniform_bytes(block, &probe, parameters).map_err(|e| error(e.to_string()))?;
+            }
+        }
+        let known = self.map_names();
+        for name in &known {
+            if !maps.contains(&name.as_str()) {
+                return Err(error(format!(
+                    "it gives no map `{name}`; the program samples {} (give each with \
+                     `ProgramMaterial::with_map`)",
+                    known.join(", ")
+                )));
+            }
+        }
+        if let Some(unknown) = maps.iter().find(|m| !known.iter().any(|k| k == *m)) {
+            return Err(error(format!(
+                "it gives a map `{unknown}`, which the program does not sample; its maps are: {}",
+                if known.is_empty() {
+                    "none".to_owned()
+                } else {
+                    known.join(", ")
+                }
+            )));
+        }
+        Ok(())
     }
 }
 
-/// toon's one directional light: the direction *towards* it, world space. Bevy's
-/// `DirectionalLight` is not read, so toon objects need no shadow maps.
-#[derive(Resource, Clone, Copy, Debug)]
-pub struct ToonLight {
-    /// Towards the light; normalised by toon when uploaded.
-    pub direction: Vec3,
-}
-
-impl Default for ToonLight {
-    /// The default scene's light: left, up, and in front.
-    fn default() -> Self {
-        let d = Scene::default_scene().light_direction;
-        ToonLight {
-            direction: Vec3::new(d.x, d.y, d.z),
-        }
-    }
-}
-
-/// A toon material: the chapter's parameters and its four maps, with the names the
-/// scene file uses (`docs/scenes.md`), and the effects it is drawn with.
+/// A material of a program: the program, its parameters by uniform member name (those
+/// not given take their declared defaults) and its maps by texture name.
 #[derive(Asset, TypePath, Clone, Debug)]
-pub struct ToonMaterial {
-    /// `emission_intensity`, `outline_scale`, `ht_color`, ...: toon's `Material` block
-    /// (note `ht_pattern_angle` is in radians here, degrees in scene files).
-    pub parameters: ToonParameters,
-    /// `diffuse_map`, sRGB (`Rgba8UnormSrgb`).
-    pub diffuse_map: Handle<Image>,
-    /// `light_ramp`, linear (`Rgba8Unorm`), sampled nearest and clamped.
-    pub light_ramp: Handle<Image>,
-    /// `emission_map`, sRGB.
-    pub emission_map: Handle<Image>,
-    /// `outline_thickness_map`, linear, read by the outline's vertex stage.
-    pub outline_thickness_map: Handle<Image>,
-    /// The program variant: each effect off here is not compiled in, and without
-    /// [`Effects::OUTLINE`] the entity has no outline pass at all.
-    pub effects: Effects,
+pub struct ProgramMaterial {
+    /// The program that draws it.
+    pub program: Arc<ShaderProgram>,
+    /// Material parameters by uniform member name, each its components in memory order.
+    pub parameters: Parameters,
+    /// Maps by the texture's name in the program, each in the colour space the program
+    /// declares for it (an sRGB texture an `*Srgb` image format).
+    pub maps: BTreeMap<String, Handle<Image>>,
 }
 
-impl ToonMaterial {
-    /// A material with every effect on.
-    pub fn new(parameters: ToonParameters, maps: [Handle<Image>; 4]) -> ToonMaterial {
-        let [diffuse_map, light_ramp, emission_map, outline_thickness_map] = maps;
-        ToonMaterial {
-            parameters,
-            diffuse_map,
-            light_ramp,
-            emission_map,
-            outline_thickness_map,
-            effects: Effects::ALL,
+impl ProgramMaterial {
+    /// A material of `program` with every parameter at its default and no maps yet.
+    pub fn new(program: &Arc<ShaderProgram>) -> ProgramMaterial {
+        ProgramMaterial {
+            program: program.clone(),
+            parameters: Parameters::new(),
+            maps: BTreeMap::new(),
         }
     }
 
-    /// A scene object's material, its maps added to `images` (exactly toon's texels).
-    pub fn from_object(object: &Object, images: &mut Assets<Image>) -> ToonMaterial {
-        let maps = &object.maps;
-        let mut add = |texture: &Texture2d| images.add(image_from_texture(texture));
-        ToonMaterial {
-            parameters: object.material,
-            diffuse_map: add(&maps.diffuse),
-            light_ramp: add(&maps.ramp),
-            emission_map: add(&maps.emission),
-            outline_thickness_map: add(&maps.thickness),
-            effects: object.effects,
-        }
+    /// The material with parameter `name` set to `components`.
+    pub fn with_parameter(mut self, name: &str, components: &[f32]) -> ProgramMaterial {
+        self.parameters.insert(name.to_owned(), components.to_vec());
+        self
     }
 
-    fn maps(&self) -> [Handle<Image>; 4] {
-        [
-            self.diffuse_map.clone(),
-            self.light_ramp.clone(),
-            self.emission_map.clone(),
-            self.outline_thickness_map.clone(),
-        ]
+    /// The material with every parameter of `value`, the program's own parameter struct
+    /// (`bind::parameters_of`: its members without a semantic, kept in their ranges).
+    pub fn with_parameters<T>(mut self, value: &T) -> ProgramMaterial
+    where
+        T: toon_core::ir::ShaderStruct + toon_core::ir::UniformBlock,
+    {
+        self.parameters.extend(bind::parameters_of(value));
+        self
+    }
+
+    /// The material with the map `name` (a texture of the program).
+    pub fn with_map(mut self, name: &str, image: Handle<Image>) -> ProgramMaterial {
+        self.maps.insert(name.to_owned(), image);
+        self
+    }
+
+    /// Whether the material fits its program: every parameter is one of its members with
+    /// the right number of components, and the maps are exactly its textures. The
+    /// plugin checks this before drawing and logs the error (drawing nothing) otherwise.
+    pub fn check(&self) -> Result<(), ToonBevyError> {
+        let maps: Vec<&str> = self.maps.keys().map(String::as_str).collect();
+        self.program.check(&self.parameters, &maps)
     }
 }
 
-/// Draws the entity's `Mesh3d` with a [`ToonMaterial`]. The mesh needs positions,
-/// normals, `UV_0` and [`ATTRIBUTE_SMOOTH_NORMAL`]: see [`prepare_mesh`] and
-/// [`mesh_from_toon`].
+/// Draws the entity's `Mesh3d` with a [`ProgramMaterial`]. The mesh needs the attribute
+/// of every vertex input's semantic (see [`prepare_mesh`] and [`mesh_from_toon`]).
 #[derive(Component, Clone, Debug)]
 #[require(Transform, Visibility)]
-pub struct ToonMaterial3d(pub Handle<ToonMaterial>);
+pub struct ProgramMaterial3d(pub Handle<ProgramMaterial>);
 
-/// Exact per-object uniforms (toon's matrices, WebGPU depth range) for hosts that have
-/// them, such as a toon scene file's `Scene::uniforms`: with it the entity ignores
-/// Bevy's camera, its own transform and [`ToonLight`], and draws exactly what toon's
-/// other renderers draw. Its `viewport` must be the render target's size in pixels
-/// (`Scene::uniforms` of a scene at the target's resolution gives it); without this
-/// component the plugin fills it from the camera (`Camera::physical_viewport_size`).
+/// Exact per-object values for hosts that have them (a toon scene file's
+/// `Scene::frame`): with it the entity ignores Bevy's camera, lights and its own
+/// transform, and draws exactly what toon's other renderers draw. Its projection is
+/// WebGPU's (depth 0 to 1, `less`), which the plugin maps to Bevy's reverse-Z
+/// ([`REVERSE_Z`]); its `viewport` must be the render target's size in pixels.
 #[derive(Component, Clone, Copy, Debug)]
-pub struct ToonSceneUniforms(pub SceneUniforms);
+pub struct ExactFrame(pub Frame);
 
-/// A texture of toon's as a Bevy image: `Rgba8UnormSrgb` for sRGB maps,
-/// `Rgba8Unorm` for linear ones, one level (as toon's wgpu renderer uploads them).
+/// A toon texture as a Bevy image: `Rgba8UnormSrgb` for sRGB maps, `Rgba8Unorm` for
+/// linear ones, one level (as toon's wgpu renderer uploads them).
 pub fn image_from_texture(texture: &Texture2d) -> Image {
     let format = match texture.color_space() {
         ColorSpace::Srgb => TextureFormat::Rgba8UnormSrgb,
@@ -279,38 +576,115 @@ pub fn image_from_texture(texture: &Texture2d) -> Image {
     )
 }
 
-/// A pre-processed toon mesh as a Bevy mesh: position, face normal, uv and
-/// [`ATTRIBUTE_SMOOTH_NORMAL`] per vertex, u32 indices.
+/// The Bevy attribute a custom semantic `_NAME` is fed from: named after the semantic,
+/// with an id hashed from the name, so a mesh that inserts it feeds every program that
+/// declares that semantic.
+pub fn custom_attribute(semantic: &'static str, format: VertexFormat) -> MeshVertexAttribute {
+    // FNV-1a: stable across runs and builds, unlike `DefaultHasher`.
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for byte in semantic.bytes() {
+        hash ^= u64::from(byte);
+        hash = hash.wrapping_mul(0x0100_0000_01b3);
+    }
+    MeshVertexAttribute::new(semantic, hash, format)
+}
+
+/// The Bevy mesh attribute of a vertex semantic, `None` for a uniform semantic.
+pub fn mesh_attribute_for(semantic: Semantic, format: VertexFormat) -> Option<MeshVertexAttribute> {
+    Some(match semantic {
+        Semantic::Position => Mesh::ATTRIBUTE_POSITION,
+        Semantic::Normal => Mesh::ATTRIBUTE_NORMAL,
+        Semantic::Tangent => Mesh::ATTRIBUTE_TANGENT,
+        Semantic::Texcoord0 => Mesh::ATTRIBUTE_UV_0,
+        Semantic::Texcoord1 => Mesh::ATTRIBUTE_UV_1,
+        Semantic::Color0 => Mesh::ATTRIBUTE_COLOR,
+        Semantic::Joints0 => Mesh::ATTRIBUTE_JOINT_INDEX,
+        Semantic::Weights0 => Mesh::ATTRIBUTE_JOINT_WEIGHT,
+        Semantic::Custom(name) => custom_attribute(name, format),
+        _ => return None,
+    })
+}
+
+fn vertex_format(name: &str) -> Option<VertexFormat> {
+    Some(match name {
+        "float32" => VertexFormat::Float32,
+        "float32x2" => VertexFormat::Float32x2,
+        "float32x3" => VertexFormat::Float32x3,
+        "float32x4" => VertexFormat::Float32x4,
+        "uint32" => VertexFormat::Uint32,
+        "uint32x2" => VertexFormat::Uint32x2,
+        "uint32x3" => VertexFormat::Uint32x3,
+        "uint32x4" => VertexFormat::Uint32x4,
+        "sint32" => VertexFormat::Sint32,
+        "sint32x2" => VertexFormat::Sint32x2,
+        "sint32x3" => VertexFormat::Sint32x3,
+        "sint32x4" => VertexFormat::Sint32x4,
+        _ => return None,
+    })
+}
+
+/// The semantics a toon mesh feeds (`bind::mesh_feeds`), each with its component count:
+/// the vertex semantics, and the custom ones `bind::MESH_SEMANTICS` lists.
+fn toon_mesh_semantics() -> Vec<(Semantic, usize)> {
+    let customs = bind::MESH_SEMANTICS
+        .split([',', ' '])
+        .filter(|w| w.starts_with('_'))
+        .filter_map(Semantic::named);
+    Semantic::ALL
+        .into_iter()
+        .chain(customs)
+        .filter(|&s| bind::mesh_feeds(s))
+        .map(|s| {
+            let uv = matches!(s, Semantic::Texcoord0 | Semantic::Texcoord1);
+            (s, if uv { 2 } else { 3 })
+        })
+        .collect()
+}
+
+/// A pre-processed toon mesh as a Bevy mesh: every attribute toon's meshes have
+/// (`bind::mesh_attribute`: position, face normal, uv and the custom ones such as the
+/// averaged normal), each under its semantic's Bevy attribute, u32 indices.
 pub fn mesh_from_toon(mesh: &toon_core::mesh::Mesh) -> Mesh {
-    let v = &mesh.vertices;
-    let vec3 = |a: toon_core::dsl::Vec3| [a.x, a.y, a.z];
-    Mesh::new(
+    let mut out = Mesh::new(
         PrimitiveTopology::TriangleList,
         RenderAssetUsages::RENDER_WORLD,
-    )
-    .with_inserted_attribute(
-        Mesh::ATTRIBUTE_POSITION,
-        v.iter().map(|v| vec3(v.position)).collect::<Vec<_>>(),
-    )
-    .with_inserted_attribute(
-        Mesh::ATTRIBUTE_NORMAL,
-        v.iter().map(|v| vec3(v.normal)).collect::<Vec<_>>(),
-    )
-    .with_inserted_attribute(
-        Mesh::ATTRIBUTE_UV_0,
-        v.iter().map(|v| [v.uv.x, v.uv.y]).collect::<Vec<_>>(),
-    )
-    .with_inserted_attribute(
-        ATTRIBUTE_SMOOTH_NORMAL,
-        v.iter().map(|v| vec3(v.smooth_normal)).collect::<Vec<_>>(),
-    )
-    .with_inserted_indices(Indices::U32(mesh.indices.clone()))
+    );
+    let count = mesh.vertices.len();
+    for (semantic, components) in toon_mesh_semantics() {
+        let value = |v| bind::mesh_attribute(mesh, semantic, v).unwrap_or_default();
+        if components == 2 {
+            let format = VertexFormat::Float32x2;
+            let Some(attribute) = mesh_attribute_for(semantic, format) else {
+                continue;
+            };
+            let values: Vec<[f32; 2]> = (0..count)
+                .map(|v| {
+                    let a = value(v);
+                    [a[0], a[1]]
+                })
+                .collect();
+            out.insert_attribute(attribute, values);
+        } else {
+            let format = VertexFormat::Float32x3;
+            let Some(attribute) = mesh_attribute_for(semantic, format) else {
+                continue;
+            };
+            let values: Vec<[f32; 3]> = (0..count)
+                .map(|v| {
+                    let a = value(v);
+                    [a[0], a[1], a[2]]
+                })
+                .collect();
+            out.insert_attribute(attribute, values);
+        }
+    }
+    out.with_inserted_indices(Indices::U32(mesh.indices.clone()))
 }
 
 /// Gives a Bevy triangle mesh toon's pre-processing (`toon_core::mesh`): flat face
-/// normals, positions welded for the outline and the angle-weighted averaged normal in
-/// [`ATTRIBUTE_SMOOTH_NORMAL`]. Reads positions, `UV_0` where present, and the indices
-/// (or the vertices in order); counter-clockwise triangles face out.
+/// normals, positions welded, and the attributes toon's meshes add (see
+/// [`mesh_from_toon`]). Reads positions, `UV_0` where present, and the indices (or the
+/// vertices in order); counter-clockwise triangles face out.
 pub fn prepare_mesh(mesh: &Mesh) -> Result<Mesh, ToonBevyError> {
     if mesh.primitive_topology() != PrimitiveTopology::TriangleList {
         return Err(ToonBevyError::Mesh(format!(
@@ -346,58 +720,132 @@ pub fn prepare_mesh(mesh: &Mesh) -> Result<Mesh, ToonBevyError> {
     Ok(mesh_from_toon(&toon))
 }
 
-/// Which pass a [`ToonDraw`] draws, and how (from toon's pipeline state for it).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct DrawKey {
-    /// The variant's effects.
-    pub effects: Effects,
-    /// The pass's index in toon's program for those effects.
-    pub pass: u8,
-    /// toon's draw order for the pass (`PipelineState::order`): 0 the outline, 1 the
-    /// toon pass. Order 0 draws in Bevy's `Opaque3d` phase, later orders in
-    /// `AlphaMask3d`, which Bevy's main opaque pass draws right after it.
-    pub order: u8,
-    /// Faces culled: 0 none, 1 front, 2 back.
-    pub cull: u8,
-    /// Whether the pass writes depth.
-    pub depth_write: bool,
-    /// Whether the pass blends by its alpha (toon's `Blend::Alpha`, the fading thin
-    /// outline) rather than writing its colour as is (`Blend::Replace`).
-    pub alpha_blend: bool,
-}
-
-/// One pass of one toon entity, as a Bevy material: its uniform blocks' bytes (already
-/// in the variant's layout) and the four maps. Made and updated by the plugin.
+/// One pass of one entity, as a Bevy material: its uniform blocks' bytes by binding
+/// and its maps by binding. Made and updated by the plugin.
 #[derive(Asset, TypePath, Clone, Debug)]
-pub struct ToonDraw {
-    key: DrawKey,
-    scene: Vec<u8>,
-    material: Vec<u8>,
-    maps: [Handle<Image>; 4],
+pub struct PassDraw {
+    key: PassKey,
+    uniforms: Vec<(u32, Vec<u8>)>,
+    maps: Vec<(u32, Handle<Image>)>,
 }
 
-/// The handle the plugin stores a variant pass's shader under: fixed per (effects,
-/// pass), so that `Material::specialize`, which sees only the key, can name it.
-fn shader_handle(key: &DrawKey) -> Handle<Shader> {
+/// The handle a pass's shader is stored under: fixed per (program, pass), so that
+/// `Material::specialize`, which sees only the key, can name it.
+fn shader_handle(program: u64, pass: usize) -> Handle<Shader> {
     const BASE: u128 = 0x7007_b3f1_0000_4000_8000_0000_0000_0000;
-    let uuid = BASE | (u128::from(key.effects.bits()) << 8) | u128::from(key.pass);
+    let uuid = BASE | (u128::from(program) << 16) | (pass as u128 & 0xffff);
     Handle::Uuid(bevy::asset::uuid::Uuid::from_u128(uuid), PhantomData)
 }
 
-fn sampler_descriptor(state: &toon_core::dsl::texture::Sampler) -> SamplerDescriptor<'static> {
-    let address = |mode| match mode {
-        ToonAddress::Repeat => AddressMode::Repeat,
-        ToonAddress::ClampToEdge => AddressMode::ClampToEdge,
+/// The comparison that keeps `name`'s (WebGPU depth) order in Bevy's reverse-Z.
+fn reversed_compare(name: &str) -> Option<CompareFunction> {
+    Some(match name {
+        "never" => CompareFunction::Never,
+        "less" => CompareFunction::Greater,
+        "equal" => CompareFunction::Equal,
+        "less-equal" => CompareFunction::GreaterEqual,
+        "greater" => CompareFunction::Less,
+        "not-equal" => CompareFunction::NotEqual,
+        "greater-equal" => CompareFunction::LessEqual,
+        "always" => CompareFunction::Always,
+        _ => return None,
+    })
+}
+
+/// The colour target's blend state for a pass: none (`Blend::Replace`, the colour
+/// written as is) or `Blend::Alpha`: colour `SrcAlpha, OneMinusSrcAlpha`, alpha
+/// `One, OneMinusSrcAlpha`, both added, so an opaque target stays opaque.
+fn pass_blend(blend: Blend) -> Option<BlendState> {
+    match blend {
+        Blend::Replace => None,
+        Blend::Alpha => Some(BlendState {
+            color: BlendComponent {
+                src_factor: BlendFactor::SrcAlpha,
+                dst_factor: BlendFactor::OneMinusSrcAlpha,
+                operation: BlendOperation::Add,
+            },
+            alpha: BlendComponent {
+                src_factor: BlendFactor::One,
+                dst_factor: BlendFactor::OneMinusSrcAlpha,
+                operation: BlendOperation::Add,
+            },
+        }),
+    }
+}
+
+/// The pass's material group layout, from its manifest: each uniform block, texture and
+/// sampler at its binding, visible to both stages.
+fn layout_descriptor(interface: &PassInterface, pass: &str) -> BindGroupLayoutDescriptor {
+    let entry = |binding, ty| BindGroupLayoutEntry {
+        binding,
+        visibility: ShaderStages::VERTEX_FRAGMENT,
+        ty,
+        count: None,
     };
-    let filter = match state.filter {
-        ToonFilter::Nearest => FilterMode::Nearest,
-        ToonFilter::Linear => FilterMode::Linear,
+    let mut entries = Vec::new();
+    for block in &interface.uniform_blocks {
+        entries.push(entry(
+            block.binding,
+            BindingType::Buffer {
+                ty: BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+        ));
+    }
+    for texture in &interface.textures {
+        entries.push(entry(
+            texture.binding,
+            BindingType::Texture {
+                sample_type: TextureSampleType::Float { filterable: true },
+                view_dimension: TextureViewDimension::D2,
+                multisampled: false,
+            },
+        ));
+    }
+    for sampler in &interface.samplers {
+        entries.push(entry(
+            sampler.binding,
+            BindingType::Sampler(SamplerBindingType::Filtering),
+        ));
+    }
+    entries.sort_by_key(|e| e.binding);
+    BindGroupLayoutDescriptor {
+        label: format!("toon-bevy pass `{pass}`").into(),
+        entries,
+    }
+}
+
+fn sampler_descriptor(
+    state: Option<&toon_core::export::interface::SamplerState>,
+) -> SamplerDescriptor<'static> {
+    let address = |mode: &str| match mode {
+        "clamp-to-edge" => AddressMode::ClampToEdge,
+        "mirror-repeat" => AddressMode::MirrorRepeat,
+        _ => AddressMode::Repeat,
+    };
+    let (filter, u, v) = match state {
+        Some(s) => (
+            if s.filter == "nearest" {
+                FilterMode::Nearest
+            } else {
+                FilterMode::Linear
+            },
+            address(&s.address_u),
+            address(&s.address_v),
+        ),
+        // No recorded state: WebGPU's default sampler.
+        None => (
+            FilterMode::Nearest,
+            AddressMode::ClampToEdge,
+            AddressMode::ClampToEdge,
+        ),
     };
     SamplerDescriptor {
-        label: Some("toon sampler"),
-        address_mode_u: address(state.address_u),
-        address_mode_v: address(state.address_v),
-        address_mode_w: address(state.address_v),
+        label: Some("toon-bevy sampler"),
+        address_mode_u: u,
+        address_mode_v: v,
+        address_mode_w: v,
         mag_filter: filter,
         min_filter: filter,
         mipmap_filter: MipmapFilterMode::Nearest,
@@ -405,118 +853,128 @@ fn sampler_descriptor(state: &toon_core::dsl::texture::Sampler) -> SamplerDescri
     }
 }
 
-const MAP_BINDINGS: [u32; 4] = [
-    bindings::DIFFUSE_MAP,
-    bindings::LIGHT_RAMP,
-    bindings::EMISSION_MAP,
-    bindings::OUTLINE_THICKNESS_MAP,
-];
-const SAMPLER_BINDINGS: [u32; 2] = [bindings::LINEAR_SAMPLER, bindings::RAMP_SAMPLER];
+/// Maps already warned about for a colour space that is not the declared one.
+fn warned_maps() -> &'static Mutex<HashSet<(u64, usize, u32)>> {
+    static WARNED: OnceLock<Mutex<HashSet<(u64, usize, u32)>>> = OnceLock::new();
+    WARNED.get_or_init(Default::default)
+}
 
-impl AsBindGroup for ToonDraw {
-    type Data = DrawKey;
+impl AsBindGroup for PassDraw {
+    type Data = PassKey;
     type Param = SRes<RenderAssets<GpuImage>>;
 
     fn label() -> &'static str {
-        "toon_draw"
+        "toon_bevy_pass"
     }
 
-    fn bind_group_data(&self) -> DrawKey {
-        self.key
+    fn bind_group_data(&self) -> PassKey {
+        self.key.clone()
     }
 
-    /// toon's group-0 interface (`toon_core::program::interface::bindings`), moved to
-    /// Bevy's material group: two uniform buffers, four maps, and the two samplers in
-    /// the states toon's host set-up gives them.
+    /// Each pass has its own layout, which `as_bind_group` uses.
     fn unprepared_bind_group(
         &self,
         _layout: &BindGroupLayout,
-        render_device: &RenderDevice,
-        images: &mut SystemParamItem<'_, '_, Self::Param>,
+        _render_device: &RenderDevice,
+        _images: &mut SystemParamItem<'_, '_, Self::Param>,
         _force_no_bindless: bool,
     ) -> Result<UnpreparedBindGroup, AsBindGroupError> {
+        Err(AsBindGroupError::CreateBindGroupDirectly)
+    }
+
+    /// The pass's bind group against its own layout (the one `specialize` gives its
+    /// pipeline): its uniform buffers, its maps and its samplers in their declared
+    /// states.
+    fn as_bind_group(
+        &self,
+        _layout_descriptor: &BindGroupLayoutDescriptor,
+        render_device: &RenderDevice,
+        pipeline_cache: &PipelineCache,
+        images: &mut SystemParamItem<'_, '_, Self::Param>,
+    ) -> Result<PreparedBindGroup, AsBindGroupError> {
+        let spec = &self.key.0;
         // The plugin writes the uniforms right after making the material.
-        if self.scene.is_empty() {
+        if self.uniforms.is_empty() && !spec.interface.uniform_blocks.is_empty() {
             return Err(AsBindGroupError::RetryNextUpdate);
         }
-        let buffer = |label: &'static str, bytes: &[u8]| {
-            OwnedBindingResource::Buffer(render_device.create_buffer_with_data(
-                &BufferInitDescriptor {
-                    label: Some(label),
-                    contents: bytes,
-                    usage: BufferUsages::UNIFORM,
-                },
-            ))
-        };
-        let mut entries = vec![
-            (bindings::SCENE, buffer("toon scene uniforms", &self.scene)),
-            (bindings::MATERIAL, buffer("toon material", &self.material)),
-        ];
-        for (binding, map) in MAP_BINDINGS.into_iter().zip(&self.maps) {
+        let mut bindings = Vec::new();
+        for (binding, bytes) in &self.uniforms {
+            bindings.push((
+                *binding,
+                OwnedBindingResource::Buffer(render_device.create_buffer_with_data(
+                    &BufferInitDescriptor {
+                        label: Some("toon-bevy uniform block"),
+                        contents: bytes,
+                        usage: BufferUsages::UNIFORM,
+                    },
+                )),
+            ));
+        }
+        for (binding, map) in &self.maps {
             let image = images.get(map).ok_or(AsBindGroupError::RetryNextUpdate)?;
-            entries.push((
-                binding,
+            if let Some(texture) = spec.interface.textures.iter().find(|t| t.binding == *binding)
+            {
+                let declared_srgb = texture.color_space.as_deref() == Some("srgb");
+                if texture.color_space.is_some()
+                    && image.texture_descriptor.format.is_srgb() != declared_srgb
+                    && warned_maps()
+                        .lock()
+                        .map(|mut w| w.insert((spec.id.0, spec.id.1, *binding)))
+                        .unwrap_or(false)
+                {
+                    warn!(
+                        "toon-bevy: pass `{}`: the map `{}` is declared {} but its image is \
+                         {:?}; give it an {} format (`image_from_texture` does)",
+                        spec.name,
+                        texture.name,
+                        texture.color_space.as_deref().unwrap_or("linear"),
+                        image.texture_descriptor.format,
+                        if declared_srgb { "sRGB" } else { "linear" },
+                    );
+                }
+            }
+            bindings.push((
+                *binding,
                 OwnedBindingResource::TextureView(
                     TextureViewDimension::D2,
                     image.texture_view.clone(),
                 ),
             ));
         }
-        let setup = binding_setup();
-        for binding in SAMPLER_BINDINGS {
-            let state = setup
-                .get(&(0, binding))
-                .and_then(|s| match s {
-                    toon_core::export::BindingSetup::Sampler(state) => Some(*state),
-                    _ => None,
-                })
-                .unwrap_or(bindings::LINEAR_SAMPLER_STATE);
-            let sampler = render_device.create_sampler(&sampler_descriptor(&state));
-            entries.push((
-                binding,
-                OwnedBindingResource::Sampler(SamplerBindingType::Filtering, sampler),
+        for sampler in &spec.interface.samplers {
+            let created = render_device.create_sampler(&sampler_descriptor(sampler.state.as_ref()));
+            bindings.push((
+                sampler.binding,
+                OwnedBindingResource::Sampler(SamplerBindingType::Filtering, created),
             ));
         }
-        Ok(UnpreparedBindGroup {
-            bindings: BindingResources(entries),
+        let layout = pipeline_cache.get_bind_group_layout(&spec.layout);
+        let entries: Vec<BindGroupEntry> = bindings
+            .iter()
+            .map(|(binding, resource)| BindGroupEntry {
+                binding: *binding,
+                resource: resource.get_binding(),
+            })
+            .collect();
+        let bind_group = render_device.create_bind_group(Self::label(), &layout, &entries);
+        Ok(PreparedBindGroup {
+            bindings: BindingResources(bindings),
+            bind_group,
         })
     }
 
+    /// Unused: each pass's layout replaces it in `specialize`.
     fn bind_group_layout_entries(
         _render_device: &RenderDevice,
         _force_no_bindless: bool,
     ) -> Vec<BindGroupLayoutEntry> {
-        let entry = |binding, ty| BindGroupLayoutEntry {
-            binding,
-            visibility: ShaderStages::VERTEX_FRAGMENT,
-            ty,
-            count: None,
-        };
-        let uniform = BindingType::Buffer {
-            ty: BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        };
-        let texture = BindingType::Texture {
-            sample_type: TextureSampleType::Float { filterable: true },
-            view_dimension: TextureViewDimension::D2,
-            multisampled: false,
-        };
-        let mut entries = vec![
-            entry(bindings::SCENE, uniform),
-            entry(bindings::MATERIAL, uniform),
-        ];
-        entries.extend(MAP_BINDINGS.map(|b| entry(b, texture)));
-        entries.extend(
-            SAMPLER_BINDINGS.map(|b| entry(b, BindingType::Sampler(SamplerBindingType::Filtering))),
-        );
-        entries
+        Vec::new()
     }
 }
 
-impl Material for ToonDraw {
+impl Material for PassDraw {
     fn vertex_shader() -> ShaderRef {
-        // Replaced per variant in `specialize`.
+        // Replaced per pass in `specialize`.
         ShaderRef::Default
     }
 
@@ -524,28 +982,23 @@ impl Material for ToonDraw {
         ShaderRef::Default
     }
 
-    /// The phase that keeps toon's pass order (each object's outline before its toon
-    /// pass, which overwrites the hull where the two overlap): the first pass in
-    /// `Opaque3d`, the later in `AlphaMask3d`, drawn after `Opaque3d` in the same
-    /// render pass. (Within a phase Bevy orders draws by pipeline, not by entity.)
-    /// So every outline is drawn before every toon pass. No pass goes to `Transparent3d`,
-    /// not even the blended one (the fading outline): there it would be drawn after its
-    /// object's toon pass. The mask's cutoff is never read (toon's shaders do not
-    /// discard; `specialize` replaces Bevy's).
+    /// The phase that keeps the program's pass order: the lowest order in `Opaque3d`,
+    /// the next in `AlphaMask3d`, drawn after `Opaque3d` in the same render pass. The
+    /// mask's cutoff is never read (`specialize` replaces Bevy's shaders).
     fn alpha_mode(&self) -> AlphaMode {
-        if self.key.order == 0 {
+        if self.key.0.phase == 0 {
             AlphaMode::Opaque
         } else {
             AlphaMode::Mask(0.5)
         }
     }
 
-    /// toon's passes have no depth prepass of their own.
+    /// The passes have no depth prepass of their own.
     fn enable_prepass() -> bool {
         false
     }
 
-    /// toon's lighting is its one [`ToonLight`]: no shadow maps.
+    /// The program's lighting is its own (the light's semantics): no shadow maps.
     fn enable_shadows() -> bool {
         false
     }
@@ -556,224 +1009,47 @@ impl Material for ToonDraw {
         layout: &MeshVertexBufferLayoutRef,
         key: MaterialPipelineKey<Self>,
     ) -> Result<(), SpecializedMeshPipelineError> {
-        let key = key.bind_group_data;
-        // toon's `ToonVertex` locations: position 0, normal 1, uv 2, smooth normal 3.
-        let vertex_layout = layout.0.get_layout(&[
-            Mesh::ATTRIBUTE_POSITION.at_shader_location(0),
-            Mesh::ATTRIBUTE_NORMAL.at_shader_location(1),
-            Mesh::ATTRIBUTE_UV_0.at_shader_location(2),
-            ATTRIBUTE_SMOOTH_NORMAL.at_shader_location(3),
-        ])?;
-        descriptor.vertex.buffers = vec![vertex_layout];
-        let shader = shader_handle(&key);
-        descriptor.vertex.shader = shader.clone();
-        // Each module has exactly one entry point per stage, whatever toon names it
-        // (`outline_vs`, `outline_fade_vs`, `toon_vs`, ...; `build_variant` checks the
-        // count): wgpu's default picks the module's own.
-        descriptor.vertex.entry_point = None;
+        let spec = &key.bind_group_data.0;
+        let attributes: Vec<_> = spec
+            .attributes
+            .iter()
+            .map(|(attribute, location)| attribute.at_shader_location(*location))
+            .collect();
+        descriptor.vertex.buffers = vec![layout.0.get_layout(&attributes)?];
+        descriptor.vertex.shader = spec.shader.clone();
+        descriptor.vertex.entry_point = Some(spec.vertex_entry.clone().into());
         if let Some(fragment) = descriptor.fragment.as_mut() {
-            fragment.shader = shader;
-            fragment.entry_point = None;
+            fragment.shader = spec.shader.clone();
+            fragment.entry_point = Some(spec.fragment_entry.clone().into());
             for target in fragment.targets.iter_mut().flatten() {
-                target.blend = pass_blend(key.alpha_blend);
+                target.blend = spec.blend;
             }
         }
-        descriptor.primitive.cull_mode = match key.cull {
-            1 => Some(Face::Front),
-            2 => Some(Face::Back),
-            _ => None,
-        };
+        descriptor.primitive.cull_mode = spec.cull;
         if let Some(depth) = descriptor.depth_stencil.as_mut() {
-            depth.depth_write_enabled = Some(key.depth_write);
-            // toon's `less`, reversed with the depth (see the crate docs).
-            depth.depth_compare = Some(CompareFunction::Greater);
+            depth.depth_write_enabled = Some(spec.depth_write);
+            depth.depth_compare = Some(spec.depth_compare.unwrap_or(CompareFunction::Always));
+        }
+        let group = MATERIAL_BIND_GROUP_INDEX;
+        if descriptor.layout.len() > group {
+            descriptor.layout[group] = spec.layout.clone();
         }
         Ok(())
     }
 }
 
-/// The colour target's blend state for a pass: none (toon's `Blend::Replace`, the colour
-/// written as is) or toon's `Blend::Alpha`: colour `SrcAlpha, OneMinusSrcAlpha`, alpha
-/// `One, OneMinusSrcAlpha`, both added, so an opaque target stays opaque.
-fn pass_blend(alpha_blend: bool) -> Option<BlendState> {
-    alpha_blend.then_some(BlendState {
-        color: BlendComponent {
-            src_factor: BlendFactor::SrcAlpha,
-            dst_factor: BlendFactor::OneMinusSrcAlpha,
-            operation: BlendOperation::Add,
-        },
-        alpha: BlendComponent {
-            src_factor: BlendFactor::One,
-            dst_factor: BlendFactor::OneMinusSrcAlpha,
-            operation: BlendOperation::Add,
-        },
-    })
-}
+/// The programs whose shaders are in `Assets<Shader>`.
+#[derive(Resource, Default)]
+struct Registered(HashSet<u64>);
 
-/// One built variant: its passes' draw keys and how to lay out its uniform blocks.
-#[derive(Clone, Debug)]
-struct Variant {
-    passes: Vec<DrawKey>,
-    scene: Option<Repack>,
-    material: Option<Repack>,
-}
-
-impl Variant {
-    fn scene_bytes(&self, uniforms: &SceneUniforms) -> Vec<u8> {
-        let bytes = uniforms.to_bytes();
-        match &self.scene {
-            Some(plan) => plan.apply(&bytes),
-            None => bytes,
-        }
-    }
-
-    fn material_bytes(&self, material: &ToonParameters) -> Vec<u8> {
-        let bytes = material.to_bytes();
-        match &self.material {
-            Some(plan) => plan.apply(&bytes),
-            None => bytes,
-        }
-    }
-}
-
-/// The variants built so far, by effects, and a template scene whose `uniforms` fills
-/// every member of `SceneUniforms` that Bevy's camera does not give.
-#[derive(Resource)]
-struct Variants {
-    built: HashMap<Effects, Result<Variant, String>>,
-    template: Scene,
-    object: Object,
-}
-
-impl Default for Variants {
-    fn default() -> Self {
-        let mut template = Scene::default_scene();
-        // One object is kept apart (its transform set per entity) and the rest dropped:
-        // `Scene::uniforms` reads only the object's transform.
-        let object = template.objects.swap_remove(0);
-        template.objects.clear();
-        Variants {
-            built: HashMap::new(),
-            template,
-            object,
-        }
-    }
-}
-
-impl Variants {
-    /// The variant for `effects`, building its shaders into `shaders` the first time.
-    fn ensure(
-        &mut self,
-        effects: Effects,
-        shaders: &mut Assets<Shader>,
-    ) -> Result<&Variant, ToonBevyError> {
-        let effects = effects.normalized();
-        let built = self
-            .built
-            .entry(effects)
-            .or_insert_with(|| build_variant(effects, shaders).map_err(|e| e.to_string()));
-        built.as_ref().map_err(|message| ToonBevyError::Program {
-            effects: effects.key(),
-            message: message.clone(),
-        })
-    }
-}
-
-/// Builds toon's program for `effects`, moves its bindings to Bevy's material group,
-/// exports each pass as WGSL and stores it under [`shader_handle`].
-fn build_variant(effects: Effects, shaders: &mut Assets<Shader>) -> Result<Variant, ToonBevyError> {
-    let program_error = |message: String| ToonBevyError::Program {
-        effects: effects.key(),
-        message,
-    };
-    let passes = toon_core::program::program_for(effects, &effects.key())
-        .map_err(|e| program_error(e.to_string()))?;
-    let full = toon_core::program::default_program().map_err(|e| program_error(e.to_string()))?;
-    let full_module = |outline: bool| {
-        let pass = if outline { full.first() } else { full.last() };
-        pass.map(|p| &p.module)
-    };
-    let mut variant = Variant {
-        passes: Vec::new(),
-        scene: None,
-        material: None,
-    };
-    for (index, mut pass) in passes.into_iter().enumerate() {
-        let state =
-            pass.host.pipeline.clone().ok_or_else(|| {
-                program_error(format!("pass `{}` has no pipeline state", pass.name))
-            })?;
-        let outline = state.cull == CullFace::Front;
-        // `specialize` leaves the entry points to wgpu's default, which needs one per
-        // stage: the names are the module's own (the fading outline's differ).
-        for stage in [
-            toon_core::naga::ShaderStage::Vertex,
-            toon_core::naga::ShaderStage::Fragment,
-        ] {
-            let names: Vec<&str> = pass
-                .module
-                .entry_points
-                .iter()
-                .filter(|e| e.stage == stage)
-                .map(|e| e.name.as_str())
-                .collect();
-            if names.len() != 1 {
-                return Err(program_error(format!(
-                    "pass `{}` has {} {stage:?} entry points ({}); toon-bevy draws one",
-                    pass.name,
-                    names.len(),
-                    names.join(", ")
-                )));
-            }
-        }
-        // Both passes share one bind group and cut each block alike (as in toon-wgpu).
-        if let Some(full) = full_module(outline) {
-            let plan = |binding| Repack::plan(full, &pass.module, 0, binding);
-            variant.scene = variant.scene.take().or_else(|| plan(bindings::SCENE));
-            variant.material = variant.material.take().or_else(|| plan(bindings::MATERIAL));
-        }
-        for (_, global) in pass.module.global_variables.iter_mut() {
-            if let Some(binding) = global.binding.as_mut() {
-                binding.group = MATERIAL_BIND_GROUP;
-            }
-        }
-        let files = toon_core::export::emit(std::slice::from_ref(&pass), &[Target::Wgsl])
-            .map_err(|e| program_error(e.to_string()))?;
-        let wgsl = files
-            .into_iter()
-            .find(|f| f.name.ends_with(".wgsl"))
-            .ok_or_else(|| program_error(format!("pass `{}` wrote no WGSL", pass.name)))?;
-        let text = String::from_utf8(wgsl.contents)
-            .map_err(|e| program_error(format!("WGSL is not UTF-8: {e}")))?;
-        let key = DrawKey {
-            effects,
-            pass: index as u8,
-            order: u8::try_from(state.order).unwrap_or(u8::MAX),
-            cull: match state.cull {
-                CullFace::Front => 1,
-                CullFace::Back => 2,
-                #[allow(unreachable_patterns)]
-                _ => 0,
-            },
-            depth_write: state.depth_write,
-            alpha_blend: match state.blend {
-                Blend::Replace => false,
-                Blend::Alpha => true,
-            },
-        };
-        let path = format!("toon-bevy://{}/{}", effects.key(), wgsl.name);
-        let _ = shaders.insert(shader_handle(&key).id(), Shader::from_wgsl(text, path));
-        variant.passes.push(key);
-    }
-    Ok(variant)
-}
-
-/// The pass materials the plugin made for a toon entity: its own (toon pass) and, with
-/// the outline, the child entity drawing the hull.
+/// The pass entities the plugin made for a program entity.
 #[derive(Component)]
-struct ToonPasses {
-    effects: Effects,
-    draws: Vec<(Entity, Handle<ToonDraw>)>,
+struct ProgramPasses {
+    material: AssetId<ProgramMaterial>,
+    program: u64,
+    draws: Vec<(Entity, Handle<PassDraw>)>,
+    /// A per-frame binding error was logged (once).
+    logged: bool,
 }
 
 fn glam_mat4(m: Mat4) -> toon_core::dsl::Mat4 {
@@ -784,164 +1060,185 @@ fn toon_vec3(v: Vec3) -> toon_core::dsl::Vec3 {
     toon_core::dsl::Vec3::new(v.x, v.y, v.z)
 }
 
-/// Gives every new (or re-materialled) toon entity its pass materials and, for a
-/// variant with an outline, the outline child.
-#[allow(clippy::type_complexity)]
+fn linear_rgb(color: Color, scale: f32) -> toon_core::dsl::Vec3 {
+    let c = color.to_linear();
+    toon_core::dsl::Vec3::new(c.red * scale, c.green * scale, c.blue * scale)
+}
+
+/// The maps of `material` a pass samples, by binding.
+fn pass_maps(spec: &PassSpec, material: &ProgramMaterial) -> Vec<(u32, Handle<Image>)> {
+    spec.interface
+        .textures
+        .iter()
+        .filter_map(|t| material.maps.get(&t.name).map(|m| (t.binding, m.clone())))
+        .collect()
+}
+
+/// Gives every new (or re-materialled) program entity one child per pass.
 fn attach_passes(
     mut commands: Commands,
-    mut variants: ResMut<Variants>,
+    mut registered: ResMut<Registered>,
     mut shaders: ResMut<Assets<Shader>>,
-    toon_materials: Res<Assets<ToonMaterial>>,
-    mut draws: ResMut<Assets<ToonDraw>>,
-    entities: Query<(Entity, &ToonMaterial3d, &Mesh3d, Option<&ToonPasses>)>,
+    materials: Res<Assets<ProgramMaterial>>,
+    mut draws: ResMut<Assets<PassDraw>>,
+    entities: Query<(
+        Entity,
+        &ProgramMaterial3d,
+        &Mesh3d,
+        Option<&ProgramPasses>,
+    )>,
 ) {
-    for (entity, material, mesh, passes) in &entities {
-        let Some(material) = toon_materials.get(&material.0) else {
+    for (entity, handle, mesh, passes) in &entities {
+        let Some(material) = materials.get(&handle.0) else {
             continue;
         };
-        let effects = material.effects.normalized();
-        if passes.is_some_and(|p| p.effects == effects) {
+        let program = &material.program;
+        if passes.is_some_and(|p| p.material == handle.0.id() && p.program == program.id) {
             continue;
         }
         if let Some(old) = passes {
             for &(e, _) in &old.draws {
-                if e != entity {
-                    commands.entity(e).despawn();
+                commands.entity(e).despawn();
+            }
+        }
+        if registered.0.insert(program.id) {
+            for spec in &program.passes {
+                let path = format!("toon-bevy://{}/{}.wgsl", program.name, spec.name);
+                let _ = shaders.insert(
+                    spec.shader.id(),
+                    Shader::from_wgsl(spec.wgsl.clone(), path),
+                );
+            }
+        }
+        let mut made = Vec::new();
+        match material.check() {
+            Err(e) => error!("toon-bevy: entity {entity}: {e}"),
+            Ok(()) => {
+                for spec in &program.passes {
+                    let draw = draws.add(PassDraw {
+                        key: PassKey(spec.clone()),
+                        uniforms: Vec::new(),
+                        maps: pass_maps(spec, material),
+                    });
+                    let child = commands
+                        .spawn((
+                            Mesh3d(mesh.0.clone()),
+                            MeshMaterial3d(draw.clone()),
+                            Transform::IDENTITY,
+                            NoFrustumCulling,
+                            ChildOf(entity),
+                        ))
+                        .id();
+                    made.push((child, draw));
                 }
             }
-            commands.entity(entity).remove::<MeshMaterial3d<ToonDraw>>();
         }
-        let variant = match variants.ensure(effects, &mut shaders) {
-            Ok(v) => v.clone(),
-            Err(e) => {
-                error!("toon-bevy: entity {entity}: {e}");
-                commands.entity(entity).insert(ToonPasses {
-                    effects,
-                    draws: Vec::new(),
-                });
-                continue;
-            }
-        };
-        let mut made = Vec::new();
-        for key in &variant.passes {
-            let draw = draws.add(ToonDraw {
-                key: *key,
-                scene: Vec::new(),
-                material: variant.material_bytes(&material.parameters),
-                maps: material.maps(),
-            });
-            // The outline (front faces culled) draws from a child sharing the mesh: one
-            // entity draws one material.
-            let target = if key.cull == 1 {
-                commands
-                    .spawn((
-                        Mesh3d(mesh.0.clone()),
-                        MeshMaterial3d(draw.clone()),
-                        Transform::IDENTITY,
-                        NoFrustumCulling,
-                        ChildOf(entity),
-                    ))
-                    .id()
-            } else {
-                commands
-                    .entity(entity)
-                    .insert((MeshMaterial3d(draw.clone()), NoFrustumCulling));
-                entity
-            };
-            made.push((target, draw));
-        }
-        commands.entity(entity).insert(ToonPasses {
-            effects,
+        commands.entity(entity).insert(ProgramPasses {
+            material: handle.0.id(),
+            program: program.id,
             draws: made,
+            logged: false,
         });
     }
 }
 
-/// Writes each toon entity's uniforms for this frame into its pass materials (only
-/// where the bytes changed, so a still scene re-uploads nothing).
-#[allow(clippy::type_complexity)]
+/// Writes each program entity's uniform blocks for this frame into its pass materials
+/// (only where the bytes changed, so a still scene re-uploads nothing).
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 fn update_passes(
-    mut variants: ResMut<Variants>,
-    mut shaders: ResMut<Assets<Shader>>,
-    light: Res<ToonLight>,
-    toon_materials: Res<Assets<ToonMaterial>>,
-    mut draws: ResMut<Assets<ToonDraw>>,
-    cameras: Query<(&Camera, &GlobalTransform, &Projection), With<Camera3d>>,
-    entities: Query<(
-        &ToonMaterial3d,
-        &ToonPasses,
+    materials: Res<Assets<ProgramMaterial>>,
+    mut draws: ResMut<Assets<PassDraw>>,
+    time: Res<Time>,
+    global_ambient: Option<Res<GlobalAmbientLight>>,
+    cameras: Query<(&Camera, &GlobalTransform, Option<&AmbientLight>), With<Camera3d>>,
+    lights: Query<(Entity, &DirectionalLight, &GlobalTransform)>,
+    mut entities: Query<(
+        Entity,
+        &ProgramMaterial3d,
+        &mut ProgramPasses,
         &GlobalTransform,
-        Option<&ToonSceneUniforms>,
+        Option<&ExactFrame>,
     )>,
 ) {
     let camera = cameras
         .iter()
         .filter(|(c, _, _)| c.is_active)
         .min_by_key(|(c, _, _)| c.order);
-    for (material, passes, transform, exact) in &entities {
-        let Some(material) = toon_materials.get(&material.0) else {
+    // The brightest directional light (ties: the lowest entity, so the choice is stable).
+    let light = lights.iter().max_by(|a, b| {
+        a.1.illuminance
+            .total_cmp(&b.1.illuminance)
+            .then(b.0.cmp(&a.0))
+    });
+    let (light_direction, light_color) = match light {
+        Some((_, light, transform)) => (
+            toon_vec3(transform.back().as_vec3()),
+            linear_rgb(light.color, light.illuminance / LUX_PER_INTENSITY),
+        ),
+        None => (toon_core::dsl::Vec3::ZERO, toon_core::dsl::Vec3::ZERO),
+    };
+    let ambient_color = match (camera.and_then(|c| c.2), &global_ambient) {
+        (Some(a), _) => linear_rgb(a.color, a.brightness / BRIGHTNESS_PER_AMBIENT),
+        (None, Some(a)) => linear_rgb(a.color, a.brightness / BRIGHTNESS_PER_AMBIENT),
+        (None, None) => toon_core::dsl::Vec3::ZERO,
+    };
+    for (entity, handle, mut passes, transform, exact) in &mut entities {
+        let Some(material) = materials.get(&handle.0) else {
             continue;
         };
-        let Ok(variant) = variants.ensure(passes.effects, &mut shaders).cloned() else {
-            continue;
-        };
-        let uniforms = match exact {
-            Some(ToonSceneUniforms(u)) => {
-                let mut u = *u;
-                u.view_proj = toon_core::dsl::Mat4::from_cols_array(&REVERSE_Z) * u.view_proj;
-                u
-            }
+        let frame = match exact {
+            Some(ExactFrame(frame)) => Frame {
+                projection: toon_core::dsl::Mat4::from_cols_array(&REVERSE_Z) * frame.projection,
+                ..*frame
+            },
             None => {
-                let Some((camera, view, projection)) = camera else {
+                let Some((camera, view, _)) = camera else {
                     continue;
                 };
-                let Variants {
-                    template, object, ..
-                } = &mut *variants;
-                // `SceneUniforms::viewport` (pixel-wide outlines, round dots): the
-                // pixels clip space spans, the render target's physical size (the
-                // camera's sub-rectangle where it sets a `Viewport`). Unknown until
-                // Bevy has seen the target: then the pass waits a frame rather than
-                // drawing with a wrong size.
+                // `VIEWPORT`: the pixels clip space spans, the camera's physical size
+                // (its sub-rectangle where it sets a `Viewport`). Unknown until Bevy has
+                // seen the target: then the passes wait a frame rather than drawing with
+                // a wrong size.
                 let Some(size) = camera.physical_viewport_size() else {
                     continue;
                 };
-                template.width = size.x.max(1);
-                template.height = size.y.max(1);
-                let position = view.translation();
-                template.camera.position = toon_vec3(position);
-                template.camera.target = toon_vec3(position + view.forward().as_vec3());
-                template.camera.up = toon_vec3(view.up().as_vec3());
-                if let Projection::Perspective(p) = projection {
-                    template.camera.fov_y_degrees = p.fov.to_degrees();
-                    template.camera.near = p.near;
-                    template.camera.far = p.far;
+                Frame {
+                    model: glam_mat4(transform.to_matrix()),
+                    view: glam_mat4(view.to_matrix().inverse()),
+                    projection: glam_mat4(camera.clip_from_view()),
+                    camera_position: toon_vec3(view.translation()),
+                    light_direction,
+                    light_color,
+                    ambient_color,
+                    viewport: (size.x.max(1), size.y.max(1)),
+                    time: time.elapsed_secs(),
                 }
-                template.camera.jitter = toon_core::dsl::Vec2::ZERO;
-                template.light_direction = toon_vec3(light.direction);
-                object.transform = glam_mat4(transform.to_matrix());
-                let mut u = template.uniforms(object);
-                // Bevy's own reverse-Z projection, so toon objects share the depth
-                // buffer with Bevy's.
-                let clip_from_world = camera.clip_from_view() * view.to_matrix().inverse();
-                u.view_proj = glam_mat4(clip_from_world);
-                u
             }
         };
-        let scene = variant.scene_bytes(&uniforms);
-        let material_bytes = variant.material_bytes(&material.parameters);
-        for (_, handle) in &passes.draws {
-            let Some(draw) = draws.get(handle) else {
+        for (_, draw_handle) in &passes.draws.clone() {
+            let Some(draw) = draws.get(draw_handle) else {
                 continue;
             };
-            if draw.scene != scene
-                || draw.material != material_bytes
-                || draw.maps != material.maps()
-            {
-                if let Some(mut draw) = draws.get_mut(handle) {
-                    draw.scene = scene.clone();
-                    draw.material = material_bytes.clone();
-                    draw.maps = material.maps();
+            let mut uniforms = Vec::new();
+            let mut failed = None;
+            for block in &draw.key.0.interface.uniform_blocks {
+                match uniform_bytes(block, &frame, &material.parameters) {
+                    Ok(bytes) => uniforms.push((block.binding, bytes)),
+                    Err(e) => failed = Some(e),
+                }
+            }
+            if let Some(e) = failed {
+                if !passes.logged {
+                    error!("toon-bevy: entity {entity}: program `{}`: {e}", material.program.name);
+                    passes.logged = true;
+                }
+                continue;
+            }
+            let maps = pass_maps(&draw.key.0, material);
+            if draw.uniforms != uniforms || draw.maps != maps {
+                if let Some(mut draw) = draws.get_mut(draw_handle) {
+                    draw.uniforms = uniforms;
+                    draw.maps = maps;
                 }
             }
         }
