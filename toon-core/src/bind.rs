@@ -79,6 +79,19 @@ impl Frame {
         }
     }
 
+    /// The frame lit by a directional light from `towards` (world space, towards the
+    /// light) of linear colour times intensity `color`, and by the ambient light
+    /// `ambient`: for a host that takes the camera and the lights from two places (an
+    /// engine's view and its light entities), without naming the fields one by one.
+    pub fn with_lights(self, towards: Vec3, color: Vec3, ambient: Vec3) -> Self {
+        Frame {
+            light_direction: towards,
+            light_color: color,
+            ambient_color: ambient,
+            ..self
+        }
+    }
+
     /// The value of `semantic` as its components in memory order (a matrix column by
     /// column), or `None` for a vertex semantic, which no frame holds.
     pub fn value(&self, semantic: Semantic) -> Option<Vec<f32>> {

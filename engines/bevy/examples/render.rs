@@ -212,7 +212,9 @@ fn light_rotation(towards: Vec3) -> Quat {
 fn cpu_reference(scene: &Scene, out: &std::path::Path) -> Result<(), String> {
     let image = toon_core::sim::render(scene, &toon_core::sim::SimOptions::default())
         .map_err(|e| e.to_string())?;
-    image.save(out).map_err(|e| format!("`{}`: {e}", out.display()))?;
+    image
+        .save(out)
+        .map_err(|e| format!("`{}`: {e}", out.display()))?;
     println!("render: wrote {} (CPU simulator)", out.display());
     Ok(())
 }
@@ -234,9 +236,14 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    for out in [Some(&args.out), args.out2.as_ref(), args.cpu.as_ref(), args.cpu2.as_ref()]
-        .into_iter()
-        .flatten()
+    for out in [
+        Some(&args.out),
+        args.out2.as_ref(),
+        args.cpu.as_ref(),
+        args.cpu2.as_ref(),
+    ]
+    .into_iter()
+    .flatten()
     {
         if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
             if !parent.is_dir() {
@@ -489,8 +496,8 @@ fn capture_when_ready(
     let (done, failed) = (capture.written.clone(), capture.failed.clone());
     commands
         .spawn(Screenshot::image(capture.target.clone()))
-        .observe(move |captured: On<ScreenshotCaptured>| {
-            match write_png(&captured.image, &out) {
+        .observe(
+            move |captured: On<ScreenshotCaptured>| match write_png(&captured.image, &out) {
                 Ok(()) => {
                     done.fetch_add(1, Ordering::SeqCst);
                 }
@@ -498,8 +505,8 @@ fn capture_when_ready(
                     eprintln!("render: `{}`: {e}", out.display());
                     failed.store(true, Ordering::SeqCst);
                 }
-            }
-        });
+            },
+        );
 }
 
 fn write_png(image: &Image, out: &std::path::Path) -> Result<(), String> {

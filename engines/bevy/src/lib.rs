@@ -115,13 +115,12 @@ use bevy::prelude::*;
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::{
     AddressMode, AsBindGroup, AsBindGroupError, BindGroupEntry, BindGroupLayout,
-    BindGroupLayoutDescriptor, BindGroupLayoutEntry, BindingResources, BindingType,
-    BlendComponent, BlendFactor, BlendOperation, BlendState, BufferBindingType,
-    BufferInitDescriptor, BufferUsages, CompareFunction, Extent3d, Face, FilterMode,
-    MipmapFilterMode, OwnedBindingResource, PipelineCache, PreparedBindGroup,
-    SamplerBindingType, SamplerDescriptor, ShaderStages, SpecializedMeshPipelineError,
-    TextureDimension, TextureFormat, TextureSampleType, TextureViewDimension,
-    UnpreparedBindGroup,
+    BindGroupLayoutDescriptor, BindGroupLayoutEntry, BindingResources, BindingType, BlendComponent,
+    BlendFactor, BlendOperation, BlendState, BufferBindingType, BufferInitDescriptor, BufferUsages,
+    CompareFunction, Extent3d, Face, FilterMode, MipmapFilterMode, OwnedBindingResource,
+    PipelineCache, PreparedBindGroup, SamplerBindingType, SamplerDescriptor, ShaderStages,
+    SpecializedMeshPipelineError, TextureDimension, TextureFormat, TextureSampleType,
+    TextureViewDimension, UnpreparedBindGroup,
 };
 use bevy::render::renderer::RenderDevice;
 use bevy::render::texture::GpuImage;
@@ -912,7 +911,11 @@ impl AsBindGroup for PassDraw {
         }
         for (binding, map) in &self.maps {
             let image = images.get(map).ok_or(AsBindGroupError::RetryNextUpdate)?;
-            if let Some(texture) = spec.interface.textures.iter().find(|t| t.binding == *binding)
+            if let Some(texture) = spec
+                .interface
+                .textures
+                .iter()
+                .find(|t| t.binding == *binding)
             {
                 let declared_srgb = texture.color_space.as_deref() == Some("srgb");
                 if texture.color_space.is_some()
@@ -1081,12 +1084,7 @@ fn attach_passes(
     mut shaders: ResMut<Assets<Shader>>,
     materials: Res<Assets<ProgramMaterial>>,
     mut draws: ResMut<Assets<PassDraw>>,
-    entities: Query<(
-        Entity,
-        &ProgramMaterial3d,
-        &Mesh3d,
-        Option<&ProgramPasses>,
-    )>,
+    entities: Query<(Entity, &ProgramMaterial3d, &Mesh3d, Option<&ProgramPasses>)>,
 ) {
     for (entity, handle, mesh, passes) in &entities {
         let Some(material) = materials.get(&handle.0) else {
@@ -1104,10 +1102,8 @@ fn attach_passes(
         if registered.0.insert(program.id) {
             for spec in &program.passes {
                 let path = format!("toon-bevy://{}/{}.wgsl", program.name, spec.name);
-                let _ = shaders.insert(
-                    spec.shader.id(),
-                    Shader::from_wgsl(spec.wgsl.clone(), path),
-                );
+                let _ =
+                    shaders.insert(spec.shader.id(), Shader::from_wgsl(spec.wgsl.clone(), path));
             }
         }
         let mut made = Vec::new();
@@ -1170,7 +1166,7 @@ fn update_passes(
             .total_cmp(&b.1.illuminance)
             .then(b.0.cmp(&a.0))
     });
-    let (light_direction, light_color) = match light {
+    let (towards, light_color) = match light {
         Some((_, light, transform)) => (
             toon_vec3(transform.back().as_vec3()),
             linear_rgb(light.color, light.illuminance / LUX_PER_INTENSITY),
@@ -1202,17 +1198,23 @@ fn update_passes(
                 let Some(size) = camera.physical_viewport_size() else {
                     continue;
                 };
+                let viewport = (size.x.max(1), size.y.max(1));
+                let base = Frame::looking_at(
+                    toon_core::dsl::Vec3::Z,
+                    toon_core::dsl::Vec3::ZERO,
+                    40.0,
+                    viewport,
+                );
                 Frame {
                     model: glam_mat4(transform.to_matrix()),
                     view: glam_mat4(view.to_matrix().inverse()),
                     projection: glam_mat4(camera.clip_from_view()),
                     camera_position: toon_vec3(view.translation()),
-                    light_direction,
-                    light_color,
-                    ambient_color,
-                    viewport: (size.x.max(1), size.y.max(1)),
+                    viewport,
                     time: time.elapsed_secs(),
+                    ..base
                 }
+                .with_lights(towards, light_color, ambient_color)
             }
         };
         for (_, draw_handle) in &passes.draws.clone() {
@@ -1229,7 +1231,10 @@ fn update_passes(
             }
             if let Some(e) = failed {
                 if !passes.logged {
-                    error!("toon-bevy: entity {entity}: program `{}`: {e}", material.program.name);
+                    error!(
+                        "toon-bevy: entity {entity}: program `{}`: {e}",
+                        material.program.name
+                    );
                     passes.logged = true;
                 }
                 continue;
