@@ -430,8 +430,13 @@ fn build_world(
     for (object, drawn) in scene.objects.iter().zip(&bound.objects) {
         let mut material = ProgramMaterial::new(&programs[drawn.program]);
         material.parameters = drawn.parameters.clone();
+        // `ScenePrograms` hands a toon object all its maps; a variant samples only those
+        // of its effects, and a material gives exactly its program's maps.
+        let sampled = programs[drawn.program].map_names();
         for (name, texture) in &drawn.textures {
-            material = material.with_map(name, images.add(image_from_texture(texture)));
+            if sampled.contains(name) {
+                material = material.with_map(name, images.add(image_from_texture(texture)));
+            }
         }
         let mut entity = commands.spawn((
             Name::new(object.name.clone()),
