@@ -1,6 +1,10 @@
 //! The GLSL ES 3.00 files of `toon emit`, drawn on OpenGL ES 3 by the `gles_host`
-//! example, bound only through `interface.json`: they draw the CPU simulator's
-//! picture within stated tolerances, and the example's errors say what went wrong.
+//! example, bound only through `interface.json` by each input's semantic or name:
+//! toon's program and the two user programs of `toon_tests::user_programs` (`gooch`, one
+//! pass with a texture; `anime`, a second pass blended over the first) draw the CPU
+//! simulator's picture at the bar of `toon_tests::compare`, also with the light the host
+//! is given moved between two frames, and the example's errors say what went wrong and
+//! what to do.
 //!
 //! The context is Mesa's llvmpipe through EGL's surfaceless platform. Without one the
 //! tests print a notice and pass, unless `TOON_REQUIRE_GPU=1` (set by `scripts/test`)
@@ -16,7 +20,9 @@ mod example;
 use std::path::{Path, PathBuf};
 
 use clap::Parser;
-use example::host::{Host, HostError, RenderOptions};
+use example::host::{Host, HostError, Light};
+use toon_core::declare::{Library, Program};
+use toon_core::dsl::Vec3;
 use toon_core::export::Interface;
 use toon_core::export::{
     emit_with, write_files, EmitOptions, GlslFlavor, GlslOptions, Precision, Target,
@@ -24,6 +30,7 @@ use toon_core::export::{
 use toon_core::scene::Scene;
 use toon_tests::compare::Agreement;
 use toon_tests::contracts::hard_scenes;
+use toon_tests::user_programs::{anime, gooch};
 
 use toon_tests::scenes::{render_cpu, test_scenes};
 use toon_wgpu::gpu::device::REQUIRE_GPU_VAR;
@@ -51,6 +58,35 @@ fn emit_with_options(label: &str, options: &EmitOptions) -> PathBuf {
     let files = emit_with(&passes, &[Target::GlslEs], options).expect("emit GLSL ES");
     write_files(&files, &dir).expect("write the shader files");
     dir
+}
+
+/// `program`'s GLSL ES files and manifest, as `Program::emit_with` (what a user crate's
+/// `toon emit --program NAME` runs) writes them, in a fresh folder.
+fn emit_program(label: &str, program: &Program, options: &EmitOptions) -> PathBuf {
+    let dir = scratch_dir(label);
+    let files = program
+        .emit_with(&[Target::GlslEs], options)
+        .unwrap_or_else(|e| panic!("emit {}: {e}", program.name()));
+    write_files(&files, &dir).expect("write the shader files");
+    dir
+}
+
+/// The two user programs, as a user crate's `src/bin/toon.rs` registers them.
+fn user_library() -> Library {
+    Library::new().with(gooch::program()).with(anime::program())
+}
+
+/// `tests/fixtures/user-crate/scenes/NAME.toml`.
+fn user_scene_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/user-crate/scenes")
+        .join(format!("{name}.toml"))
+}
+
+/// That scene, loaded with the user programs.
+fn user_scene(name: &str) -> Scene {
+    let path = user_scene_path(name);
+    Scene::load_with(&path, &user_library()).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 /// The GLSL option sets drawn by the agreement test: the default, the `mediump`
@@ -132,7 +168,7 @@ fn gles_host_and_cpu_simulator_agree_on_the_test_scenes() {
         }
         for (name, scene, cpu) in &cpu_images {
             let gles = host
-                .render(scene, &RenderOptions { outline: true })
+                .render(scene)
                 .unwrap_or_else(|e| panic!("{name} ({set}): {e}"));
             let a = Agreement::of(cpu, &gles);
             println!("{set} {name} {width}x{height}: {a}");
@@ -154,10 +190,6 @@ fn gles_host_and_cpu_simulator_agree_on_the_test_scenes() {
     );
 }
 
-/// Every member of every material sent NaN, ±inf, 0, negative and huge values: the host
-/// keeps its bytes in the ranges of `interface.json` (not through `to_bytes`), and the
-/// frame it draws agrees with the CPU simulator's, which is finite and in range by
-/// `tests/uniform_contracts.rs`.
 #[test]
 fn an_object_drawn_with_options_is_refused_not_drawn_without_them() {
     let dir = emit_default("options");
@@ -169,16 +201,17 @@ fn an_object_drawn_with_options_is_refused_not_drawn_without_them() {
         "/../scenes/options.toml"
     ));
     let scene = Scene::load(path).unwrap().with_resolution(64, 32).unwrap();
-    let err = host
-        .render(&scene, &RenderOptions { outline: true })
-        .unwrap_err()
-        .to_string();
+    let err = host.render(&scene).unwrap_err().to_string();
     assert!(
         err.contains("`round, pixels`") && err.contains("options `round-pixels`"),
         "{err}"
     );
 }
 
+/// Every member of every material sent NaN, ±inf, 0, negative and huge values: the host
+/// keeps its bytes in the ranges of `interface.json` (not through `to_bytes`), and the
+/// frame it draws agrees with the CPU simulator's, which is finite and in range by
+/// `tests/uniform_contracts.rs`.
 #[test]
 fn hard_member_values_kept_by_the_manifest_draw_what_the_cpu_draws() {
     let dir = emit_default("hard-values");
@@ -189,7 +222,7 @@ fn hard_member_values_kept_by_the_manifest_draw_what_the_cpu_draws() {
     for (member, x, scene) in hard_scenes() {
         let cpu = render_cpu(&scene);
         let gles = host
-            .render(&scene, &RenderOptions { outline: true })
+            .render(&scene)
             .unwrap_or_else(|e| panic!("{member} = {x}: {e}"));
         // The tolerances of every CPU-against-GPU test (tests/src/compare.rs).
         let a = Agreement::of(&cpu, &gles);
@@ -232,10 +265,7 @@ fn sampler_state_comes_from_the_manifest() {
 
     let render = |dir: &Path| {
         let host = skip_without_gles(Host::new(dir)).unwrap_or_else(|e| panic!("{e}"))?;
-        Some(
-            host.render(&scene, &RenderOptions { outline: true })
-                .unwrap_or_else(|e| panic!("{e}")),
-        )
+        Some(host.render(&scene).unwrap_or_else(|e| panic!("{e}")))
     };
     let (Some(nearest), Some(linear)) = (render(&as_emitted), render(&edited)) else {
         return;
@@ -366,4 +396,284 @@ fn a_manifest_that_does_not_describe_the_files_is_refused() {
         return;
     };
     assert!(why.contains("no uniform block `NoSuchBlock`"), "{why}");
+}
+
+/// The light of `scene` (`[light]`), as the host takes it.
+fn scene_light(scene: &Scene) -> Light {
+    Light {
+        direction: scene.light_direction,
+        color: scene.light_color,
+        ambient: scene.ambient_color,
+    }
+}
+
+/// The CPU simulator's frame of `scene` lit by `light` instead of its own light.
+fn cpu_frame(scene: &Scene, light: &Light) -> image::RgbaImage {
+    render_cpu(&Scene {
+        light_direction: light.direction,
+        light_color: light.color,
+        ambient_color: light.ambient,
+        ..scene.clone()
+    })
+}
+
+/// The host's frame of `scene` under `light`, compared with the CPU simulator's `cpu`
+/// at the bar of `tests/src/compare.rs` (the tolerances of every CPU-against-GPU test,
+/// and where each comes from); both are kept under the target folder for a look.
+/// Returns the host's frame.
+fn agree_with_cpu(
+    label: &str,
+    host: &Host,
+    scene: &Scene,
+    light: &Light,
+    cpu: &image::RgbaImage,
+) -> image::RgbaImage {
+    let gles = host
+        .render_lit(scene, light)
+        .unwrap_or_else(|e| panic!("{label}: {e}"));
+    let background = image::Rgba(toon_core::sim::encode_unorm8(scene.background));
+    let drawn = cpu.pixels().filter(|p| **p != background).count();
+    let pixels = (scene.width * scene.height) as usize;
+    // A frame that is mostly background would agree whatever the shaders did.
+    assert!(
+        drawn > pixels / 10,
+        "{label}: the objects cover only {drawn} of {pixels} pixels"
+    );
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("gles_host/frames");
+    std::fs::create_dir_all(&dir).unwrap();
+    cpu.save(dir.join(format!("{label}-cpu.png"))).unwrap();
+    gles.save(dir.join(format!("{label}-gles.png"))).unwrap();
+    let a = Agreement::of(cpu, &gles);
+    println!("{label} {}x{}: {a}", scene.width, scene.height);
+    assert!(a.passes(), "{label}: GLES against the CPU simulator: {a}");
+    gles
+}
+
+#[test]
+fn the_user_programs_draw_what_the_cpu_draws_in_every_glsl_flavour() {
+    for (program, scene) in [(gooch::program(), "gooch"), (anime::program(), "anime")] {
+        let scene = user_scene(scene);
+        let light = scene_light(&scene);
+        let cpu = cpu_frame(&scene, &light);
+        for (set, options) in option_sets() {
+            let label = format!("{}-{set}", program.name());
+            let dir = emit_program(&label, &program, &options);
+            let Some(host) = skip_without_gles(Host::new(&dir)).unwrap_or_else(|e| panic!("{e}"))
+            else {
+                return;
+            };
+            let mut held = host.passes();
+            held.sort_unstable();
+            let mut declared: Vec<&str> = program.passes().iter().map(|p| p.name()).collect();
+            declared.sort_unstable();
+            assert_eq!(
+                held, declared,
+                "{label}: every pass of the manifest is drawn"
+            );
+            agree_with_cpu(&label, &host, &scene, &light, &cpu);
+        }
+    }
+}
+
+/// The second light of the moved-light test: from the other side, lower, and another
+/// colour and ambient, so that each `LIGHT_*` and `AMBIENT_COLOR` member changes.
+fn moved_light(scene: &Scene) -> Light {
+    let first = scene_light(scene);
+    Light {
+        direction: Vec3::new(-first.direction.x, 0.35, -first.direction.z * 0.5 + 0.6),
+        color: Vec3::new(0.6, 0.75, 1.0) * 1.3,
+        ambient: Vec3::new(0.05, 0.12, 0.2),
+    }
+}
+
+#[test]
+fn the_light_given_to_the_host_drives_every_program() {
+    let toon_scene = Scene::default_scene()
+        .with_resolution(320, 180)
+        .expect("resolution");
+    let cases = [
+        ("toon", emit_default("moved-light-toon"), toon_scene),
+        (
+            "gooch",
+            emit_program(
+                "moved-light-gooch",
+                &gooch::program(),
+                &EmitOptions::default(),
+            ),
+            user_scene("gooch"),
+        ),
+        (
+            "anime",
+            emit_program(
+                "moved-light-anime",
+                &anime::program(),
+                &EmitOptions::default(),
+            ),
+            user_scene("anime"),
+        ),
+    ];
+    for (program, dir, scene) in cases {
+        // One host, one context, one program: only the light given to it changes.
+        let Some(host) = skip_without_gles(Host::new(&dir)).unwrap_or_else(|e| panic!("{e}"))
+        else {
+            return;
+        };
+        let lights = [scene_light(&scene), moved_light(&scene)];
+        let [first, second] = [0, 1].map(|i| {
+            let cpu = cpu_frame(&scene, &lights[i]);
+            let label = format!("{program}-light-{}", i + 1);
+            agree_with_cpu(&label, &host, &scene, &lights[i], &cpu)
+        });
+        let a = Agreement::of(&first, &second);
+        let changed = 1.0 - a.within;
+        println!(
+            "{program}: {:.2}% of pixels changed by more than 2/255 with the light",
+            changed * 100.0
+        );
+        // The objects cover more than a tenth of each frame (`agree_with_cpu`), and the
+        // light comes from the other side: most lit pixels change. A host that ignored the
+        // light it is given would change none; 5 % of the frame tells the two apart.
+        assert!(
+            changed > 0.05,
+            "{program}: moving the light changed only {:.2}% of the pixels",
+            changed * 100.0
+        );
+    }
+}
+
+#[test]
+fn the_example_draws_a_user_programs_scene_from_its_folder() {
+    let shaders = emit_program("example-anime", &anime::program(), &EmitOptions::default());
+    let out = shaders.join("frame.png");
+    let scene = user_scene_path("anime");
+    let args = example::Args::try_parse_from([
+        "gles_host".as_ref(),
+        "--shaders".as_ref(),
+        shaders.as_os_str(),
+        "--scene".as_ref(),
+        scene.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ])
+    .expect("the arguments parse");
+    let Some(said) = skip_without_gles(example::run_with(&args, &user_library()))
+        .unwrap_or_else(|e| panic!("{e}"))
+    else {
+        return;
+    };
+    assert!(
+        said.contains("base, glaze") && said.contains("160x120"),
+        "{said}"
+    );
+    let png = image::open(&out).expect("the PNG reads back").to_rgba8();
+    let cpu = render_cpu(&user_scene("anime"));
+    let a = Agreement::of(&cpu, &png);
+    println!("anime through the example's main: {a}");
+    // The bar of every CPU-against-GPU test (tests/src/compare.rs).
+    assert!(
+        a.passes(),
+        "the example's PNG against the CPU simulator: {a}"
+    );
+
+    // The binary itself knows only toon's programs, and says which it lacks.
+    let err = example::run(&args).unwrap_err().to_string();
+    assert!(err.contains("anime"), "{err}");
+}
+
+/// `program` emitted into a fresh folder with its `interface.json` passed through `edit`.
+fn emit_edited(label: &str, program: &Program, edit: impl FnOnce(&mut Interface)) -> PathBuf {
+    let dir = emit_program(label, program, &EmitOptions::default());
+    let path = dir.join("interface.json");
+    let mut manifest: Interface =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    edit(&mut manifest);
+    std::fs::write(&path, manifest.to_json()).unwrap();
+    dir
+}
+
+#[test]
+fn a_vertex_semantic_no_mesh_has_names_the_input_and_what_to_do() {
+    let dir = emit_edited("no-such-attribute", &gooch::program(), |manifest| {
+        let pass = manifest.passes.get_mut("gooch").unwrap();
+        let input = pass
+            .vertex_attributes
+            .iter_mut()
+            .find(|a| a.semantic.as_deref() == Some("TEXCOORD_0"))
+            .expect("gooch reads TEXCOORD_0");
+        input.semantic = Some("TEXCOORD_1".to_owned());
+    });
+    let Some(why) = shader_error(&dir) else {
+        return;
+    };
+    assert!(
+        why.contains("pass `gooch`")
+            && why.contains("TEXCOORD_1")
+            && why.contains("`attribute`")
+            && why.contains("declare the input with one of those"),
+        "{why}"
+    );
+}
+
+#[test]
+fn a_uniform_semantic_the_host_cannot_feed_names_the_member_and_what_to_do() {
+    let dir = emit_edited("no-such-uniform", &gooch::program(), |manifest| {
+        let pass = manifest.passes.get_mut("gooch").unwrap();
+        let member = pass
+            .uniform_blocks
+            .iter_mut()
+            .flat_map(|b| &mut b.members)
+            .find(|m| m.semantic.as_deref() == Some("LIGHT_COLOR"))
+            .expect("gooch reads LIGHT_COLOR");
+        member.semantic = Some("SUN_COLOR".to_owned());
+    });
+    let Some(why) = shader_error(&dir) else {
+        return;
+    };
+    assert!(
+        why.contains("`GoochScene.sample`")
+            && why.contains("`SUN_COLOR`")
+            && why.contains("LIGHT_COLOR")
+            && why.contains("no semantic to make it a material parameter"),
+        "{why}"
+    );
+}
+
+#[test]
+fn an_object_without_a_map_the_program_samples_is_refused_with_its_name() {
+    let dir = emit_program("missing-map", &gooch::program(), &EmitOptions::default());
+    let Some(host) = skip_without_gles(Host::new(&dir)).unwrap_or_else(|e| panic!("{e}")) else {
+        return;
+    };
+    let mut scene = user_scene("gooch");
+    let material = scene.objects[0].program.as_mut().expect("a gooch object");
+    assert!(material.maps.remove("texture").is_some());
+    let why = host.render(&scene).unwrap_err().to_string();
+    assert!(
+        why.contains("object `sphere`")
+            && why.contains("texture `texture`")
+            && why.contains("maps.texture"),
+        "{why}"
+    );
+}
+
+#[test]
+fn a_scene_of_another_program_than_the_folders_is_refused() {
+    let dir = emit_program("other-program", &anime::program(), &EmitOptions::default());
+    let Some(host) = skip_without_gles(Host::new(&dir)).unwrap_or_else(|e| panic!("{e}")) else {
+        return;
+    };
+    let why = host.render(&user_scene("gooch")).unwrap_err().to_string();
+    assert!(
+        why.contains("program `gooch`") && why.contains("base, glaze") && why.contains("emit"),
+        "{why}"
+    );
+    // toon's materials on a user program's folder: the parameters say it.
+    let why = host
+        .render(&Scene::default_scene())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        why.contains("has no parameter") && why.contains("vec3"),
+        "{why}"
+    );
 }

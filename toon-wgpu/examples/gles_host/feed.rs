@@ -1,111 +1,113 @@
-//! The app's side of the interface: the data the host has for the program, keyed the
-//! way `interface.json` identifies each input.
+//! The app's side of the interface: what it feeds each input the manifest lists, found
+//! by what the manifest says the input *means*, never by a program's own names.
 //!
-//! The manifest says where things go (names, locations, units, offsets); it cannot
-//! say what they are. Resources are recognised by their `(group, binding)`, the
-//! program's own numbering in `toon_core::program::interface::bindings` that every
-//! target shares; vertex attributes by their IR name, the fields of `ToonVertex`.
+//! - Vertex inputs by their `semantic` (`POSITION`, `NORMAL`, `TEXCOORD_0`, a custom
+//!   `_NAME`), from the mesh through `toon_core::bind::vertex_bytes`, so the layout is the
+//!   one every renderer of toon feeds.
+//! - Uniform members with a `semantic` from the camera, object and light
+//!   (`toon_core::bind::Frame::value`); the others are material parameters, by member
+//!   name, with the manifest's defaults and `#[range]`s (`toon_core::bind::uniform_bytes`).
+//! - Textures by their manifest name, in the colour space the manifest declares; samplers
+//!   with the manifest's `state`.
+//!
+//! This module checks, before any shader is compiled, that every input is one the host
+//! can feed, so a manifest it cannot draw is refused with the input's name and what to do.
 
 use glow::HasContext;
-use toon_core::dsl::Texture2d;
-use toon_core::export::interface::{SamplerState, UniformBlock as ManifestBlock};
-use toon_core::ir::ShaderType;
-use toon_core::program::interface::{bindings, Material, SceneUniforms};
-use toon_core::scene::{Maps, Object, Scene};
+use toon_core::bind::{vertex_bytes, Frame, MESH_SEMANTICS};
+use toon_core::dsl::Vec3;
+use toon_core::export::interface::{
+    SamplerState, UniformBlock as ManifestBlock, VertexAttribute as ManifestAttribute,
+};
+use toon_core::ir::declare::Semantic;
+use toon_core::mesh::Mesh;
 
 use super::HostError;
 
-/// The bind group every resource of the program is in.
-const GROUP: u32 = 0;
-
-/// What a uniform block holds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum BlockData {
-    /// [`SceneUniforms`]: transforms, camera and light, per object.
-    Scene,
-    /// [`Material`]: the object's material parameters.
-    Material,
+/// One vertex input: the manifest's location, where it sits in the pass's vertex buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VertexInput {
+    /// `glVertexAttribPointer`'s index (`vertex_attributes[].location`).
+    pub location: u32,
+    /// Bytes from the start of a vertex.
+    pub offset: i32,
+    /// `f32` components.
+    pub components: i32,
 }
 
-impl BlockData {
-    /// The block at `@group(group) @binding(binding)`, if the host has one there.
-    pub fn at(group: u32, binding: u32) -> Option<BlockData> {
-        match (group, binding) {
-            (GROUP, bindings::SCENE) => Some(BlockData::Scene),
-            (GROUP, bindings::MATERIAL) => Some(BlockData::Material),
-            _ => None,
-        }
-    }
-
-    /// The name of the Rust type that fills it (the manifest's `type_name`).
-    pub fn type_name(self) -> &'static str {
-        match self {
-            BlockData::Scene => "SceneUniforms",
-            BlockData::Material => "Material",
-        }
-    }
-
-    /// The size of the bytes [`BlockData::bytes`] gives.
-    pub fn size(self) -> u32 {
-        match self {
-            BlockData::Scene => SceneUniforms::LAYOUT.size,
-            BlockData::Material => Material::LAYOUT.size,
-        }
-    }
-
-    /// The block's contents for `object` in `scene`, in the uniform layout the std140
-    /// blocks of the GLSL files declare, with every member kept in the range that
-    /// `manifest` (the block's entry in `interface.json`) states for it.
-    ///
-    /// The host writes the values as the scene holds them and applies the manifest's
-    /// contracts itself, as an app that fills its own buffers would, rather than calling
-    /// `to_bytes` (which applies the same contracts from the Rust types).
-    pub fn bytes(self, scene: &Scene, object: &Object, manifest: &ManifestBlock) -> Vec<u8> {
-        let mut bytes = vec![0; self.size() as usize];
-        match self {
-            BlockData::Scene => scene.uniforms(object).write_uniform(&mut bytes),
-            BlockData::Material => object.material.write_uniform(&mut bytes),
-        }
-        manifest.keep_in_range(&mut bytes);
-        bytes
-    }
+/// Where each of a pass's vertex inputs sits in the buffer `bind::vertex_bytes` writes
+/// for them, and the buffer's stride; or why the mesh cannot feed one of them.
+pub fn vertex_layout(attributes: &[ManifestAttribute]) -> Result<(Vec<VertexInput>, i32), String> {
+    // An empty mesh has every check of a real one (a semantic on each input, one a mesh
+    // has, a float format) and no vertices to write.
+    let (_, stride, offsets) = vertex_bytes(&Mesh::default(), attributes).map_err(|e| {
+        format!(
+            "{e}; this host feeds vertex inputs from the scene's meshes by semantic              ({MESH_SEMANTICS}), so declare the input with one of those"
+        )
+    })?;
+    let ends = offsets.iter().skip(1).copied().chain([stride]);
+    let inputs = attributes
+        .iter()
+        .zip(offsets.iter().zip(ends))
+        .map(|(a, (&start, end))| VertexInput {
+            location: a.location,
+            offset: start as i32,
+            components: ((end - start) / 4) as i32,
+        })
+        .collect();
+    Ok((inputs, stride as i32))
 }
 
-/// Which of an object's maps a texture is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum MapData {
-    /// `_DiffuseMap` (sRGB).
-    Diffuse,
-    /// `_LightRamp` (linear).
-    Ramp,
-    /// `_EmissionMap` (sRGB).
-    Emission,
-    /// `_OutlineThicknessMap` (linear).
-    Thickness,
+/// A frame to ask which semantics a [`Frame`] holds and in how many components; its
+/// values do not matter.
+fn probe_frame() -> Frame {
+    Frame::looking_at(Vec3::Z, Vec3::ZERO, 40.0, (1, 1))
 }
 
-impl MapData {
-    /// The map at `@group(group) @binding(binding)`, if the host has one there.
-    pub fn at(group: u32, binding: u32) -> Option<MapData> {
-        match (group, binding) {
-            (GROUP, bindings::DIFFUSE_MAP) => Some(MapData::Diffuse),
-            (GROUP, bindings::LIGHT_RAMP) => Some(MapData::Ramp),
-            (GROUP, bindings::EMISSION_MAP) => Some(MapData::Emission),
-            (GROUP, bindings::OUTLINE_THICKNESS_MAP) => Some(MapData::Thickness),
-            _ => None,
-        }
-    }
+/// The uniform semantics this host fills, for messages: every one a [`Frame`] holds.
+fn frame_semantics() -> Vec<&'static str> {
+    let frame = probe_frame();
+    Semantic::ALL
+        .into_iter()
+        .filter(|s| frame.value(*s).is_some())
+        .map(Semantic::name)
+        .collect()
+}
 
-    /// The texture in `maps`; its `color_space()` says whether it is uploaded as
-    /// `GL_SRGB8_ALPHA8` (decoded to linear when sampled) or `GL_RGBA8`.
-    pub fn texture(self, maps: &Maps) -> &Texture2d {
-        match self {
-            MapData::Diffuse => &maps.diffuse,
-            MapData::Ramp => &maps.ramp,
-            MapData::Emission => &maps.emission,
-            MapData::Thickness => &maps.thickness,
+/// Checks that the host can fill every member of `block`: each member with a semantic
+/// from a [`Frame`] (a semantic it knows, of a uniform's kind, with as many components as
+/// the member's type), each other member from a list of numbers (a scalar, vector or
+/// matrix, not a nested struct or an array).
+pub fn check_block(block: &ManifestBlock) -> Result<(), String> {
+    let frame = probe_frame();
+    for member in &block.members {
+        let what = format!("uniform member `{}.{}`", block.type_name, member.name);
+        let Some((components, _)) = toon_core::bind::component_offsets(&member.ty) else {
+            return Err(format!(
+                "{what} has type `{}`, which the host cannot fill from a list of numbers;                  make it a scalar, vector or matrix",
+                member.ty
+            ));
+        };
+        let Some(name) = &member.semantic else {
+            continue;
+        };
+        let fed = Semantic::named(name).and_then(|s| frame.value(s));
+        let Some(value) = fed else {
+            return Err(format!(
+                "{what} has the semantic `{name}`, which the host cannot feed: it fills                  uniform members from its camera, object and light by {}; give the member                  one of those, or no semantic to make it a material parameter",
+                frame_semantics().join(", ")
+            ));
+        };
+        if value.len() != components.len() {
+            return Err(format!(
+                "{what} is a `{}` ({} components), but `{name}` has {}; declare it with                  the semantic's type",
+                member.ty,
+                components.len(),
+                value.len()
+            ));
         }
     }
+    Ok(())
 }
 
 /// A sampler's filtering and addressing as GL enums, read from the manifest's
@@ -226,37 +228,4 @@ impl SamplerObjects {
             unsafe { gl.delete_sampler(sampler) };
         }
     }
-}
-
-/// Where a vertex attribute sits in the host's vertex buffer.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct VertexAttribute {
-    /// Bytes from the start of a vertex.
-    pub offset: i32,
-    /// `f32` components (`glVertexAttribPointer`'s size).
-    pub components: i32,
-    /// The manifest's `format` for that many `f32`s.
-    pub format: &'static str,
-}
-
-/// Bytes of one vertex of [`Mesh::vertex_bytes`], as GL takes it.
-///
-/// [`Mesh::vertex_bytes`]: toon_core::mesh::Mesh::vertex_bytes
-pub const VERTEX_STRIDE: i32 = toon_core::mesh::VERTEX_STRIDE as i32;
-
-/// The attribute named `name` in the IR (a `ToonVertex` field), if the host feeds one,
-/// at its offset in [`toon_core::mesh::VERTEX_STRIDE`]'s layout.
-pub fn vertex_attribute(name: &str) -> Option<VertexAttribute> {
-    let (offset, components, format) = match name {
-        "position" => (0, 3, "float32x3"),
-        "normal" => (12, 3, "float32x3"),
-        "uv" => (24, 2, "float32x2"),
-        "smooth_normal" => (32, 3, "float32x3"),
-        _ => return None,
-    };
-    Some(VertexAttribute {
-        offset,
-        components,
-        format,
-    })
 }

@@ -1,37 +1,25 @@
-//! One frame: every object's outline and toon pass into a framebuffer object, read
-//! back as an image.
+//! One frame: every object's passes, in their declared order, into a framebuffer
+//! object, read back as an image.
 //!
-//! The GL state is what each pass's `pipeline` entry in the manifest says (the wgpu
-//! renderer's pipelines): an RGBA8 (linear) colour target, since the toon pass writes
-//! display-encoded colour itself; a 32-bit float depth buffer cleared to 1.0 with the
-//! `GL_LESS` test; per object, the passes in `order` with their culling and depth
-//! writes (the outline with front faces culled and depth writes off, then the toon pass
-//! with back faces culled and depth writes on).
+//! The GL state of each pass is what its `pipeline` entry in the manifest says (what the
+//! wgpu renderer's pipelines are made from): its culling, depth test and comparison,
+//! depth writes and blending, into an RGBA8 (linear) colour target, since the passes
+//! write display-encoded colour themselves, and a 32-bit float depth buffer cleared to
+//! 1.0. Per object: its vertex buffer per pass from the mesh by each input's semantic,
+//! its uniform blocks per pass from the frame and its parameters, and its maps by name.
+
+use std::collections::BTreeMap;
 
 use glow::HasContext;
 use image::RgbaImage;
-use toon_core::dsl::ColorSpace;
-use toon_core::scene::{Object, Scene};
-
+use toon_core::bind::{check_parameters, uniform_bytes, vertex_bytes, Frame};
+use toon_core::dsl::{ColorSpace, Texture2d};
 use toon_core::export::interface::GlslManifest;
+use toon_core::sim::program::ProgramObject;
 
-use super::feed::{self, BlockData, MapData, SamplerObjects};
-use super::program::{check_error, Block, PassProgram};
+use super::feed::SamplerObjects;
+use super::program::{check_error, PassProgram};
 use super::HostError;
-
-/// What to draw of each object.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct RenderOptions {
-    /// Whether each object's outline pass is drawn before its toon pass.
-    pub outline: bool,
-}
-
-impl Default for RenderOptions {
-    /// The full look: outline on.
-    fn default() -> Self {
-        RenderOptions { outline: true }
-    }
-}
 
 /// How the GLSL files map clip space to the framebuffer (`interface.json`'s `glsl`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -65,27 +53,37 @@ impl Conventions {
 
 /// Everything built from the shader folder that a frame draws with.
 pub struct Programs<'a> {
-    /// The outline pass.
-    pub outline: &'a PassProgram,
-    /// The toon pass.
-    pub toon: &'a PassProgram,
-    /// The sampler objects both passes use.
+    /// The passes, in their `pipeline.order`.
+    pub passes: &'a [PassProgram],
+    /// The sampler objects the passes use.
     pub samplers: &'a SamplerObjects,
     /// How the files map clip space to the framebuffer.
     pub conventions: &'a Conventions,
 }
 
-/// Draws `scene` and reads it back, rows top to bottom.
+/// One object to draw: what the generic renderers draw (its mesh, model matrix,
+/// parameters and textures by name), with a name for messages.
+pub struct Drawn<'o, 'a> {
+    /// The object's name in messages.
+    pub name: &'o str,
+    /// The object.
+    pub object: &'o ProgramObject<'a>,
+}
+
+/// Draws `objects` over a `frame.viewport`-sized target cleared to `background`
+/// (display-encoded RGBA), each with `frame`'s `model` replaced by its own, and reads
+/// the target back, rows top to bottom.
 ///
 /// # Safety
 /// `gl` must be current on this thread, and the programs and samplers made in it.
 pub unsafe fn draw(
     gl: &glow::Context,
     programs: &Programs<'_>,
-    scene: &Scene,
-    options: &RenderOptions,
+    frame: &Frame,
+    background: [f32; 4],
+    objects: &[Drawn<'_, '_>],
 ) -> Result<RgbaImage, HostError> {
-    let (width, height) = (scene.width, scene.height);
+    let (width, height) = frame.viewport;
     // SAFETY: `gl` is current (the caller's promise); every object made here is
     // deleted before returning.
     unsafe {
@@ -101,7 +99,7 @@ pub unsafe fn draw(
             )));
         }
         let target = Target::new(gl, width as i32, height as i32)?;
-        let result = draw_into(gl, &target, programs, scene, options);
+        let result = draw_into(gl, &target, programs, frame, background, objects);
         target.delete(gl);
         result
     }
@@ -111,12 +109,12 @@ unsafe fn draw_into(
     gl: &glow::Context,
     target: &Target,
     programs: &Programs<'_>,
-    scene: &Scene,
-    options: &RenderOptions,
+    frame: &Frame,
+    background: [f32; 4],
+    objects: &[Drawn<'_, '_>],
 ) -> Result<RgbaImage, HostError> {
     let Programs {
-        outline,
-        toon,
+        passes,
         samplers,
         conventions,
     } = *programs;
@@ -129,8 +127,6 @@ unsafe fn draw_into(
         gl.disable(glow::DITHER);
         gl.disable(glow::BLEND);
         gl.disable(glow::SCISSOR_TEST);
-        gl.enable(glow::DEPTH_TEST);
-        gl.depth_func(glow::LESS);
         // The GLSL maps WebGPU's depth 0..1 to GL's -1..1 itself (`z * 2 - w`), so the
         // default depth range gives back the depth WebGPU would store.
         gl.depth_range_f32(0.0, 1.0);
@@ -141,44 +137,31 @@ unsafe fn draw_into(
         gl.front_face(conventions.front_face);
         gl.color_mask(true, true, true, true);
         gl.depth_mask(true);
-        let bg = scene.background;
-        gl.clear_color(bg.x, bg.y, bg.z, bg.w);
+        let [r, g, b, a] = background;
+        gl.clear_color(r, g, b, a);
         gl.clear_depth_f32(1.0);
         gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
         check_error(gl, "clearing the target")?;
 
-        let blocks: Vec<&Block> = toon.blocks.iter().chain(&outline.blocks).collect();
-        for object in &scene.objects {
-            // Each map is uploaded in the format of its own encoding; the shaders must
-            // expect that encoding, or sampling would decode it wrongly.
-            for unit in outline.textures.iter().chain(&toon.textures) {
-                let stored = unit.map.texture(&object.maps).color_space();
-                if stored != unit.color_space {
-                    return Err(HostError::Shaders(format!(
-                        "object `{}`: its {:?} map is stored {stored:?}, but interface.json \
-                         says the shaders read it as {:?}",
-                        object.name, unit.map, unit.color_space
-                    )));
-                }
-            }
-            let Some(uploaded) = ObjectGl::upload(gl, scene, object, &blocks)? else {
+        for drawn in objects {
+            let object = drawn.object;
+            let frame = Frame {
+                model: object.model,
+                ..*frame
+            };
+            let Some(uploaded) = ObjectGl::upload(gl, passes, drawn, &frame)? else {
                 continue;
             };
-            let mut passes = vec![toon];
-            if options.outline {
-                passes.push(outline);
-            }
-            passes.sort_by_key(|pass| pass.order);
             let mut result = Ok(());
-            for pass in passes {
-                result = draw_pass(gl, pass, samplers, &uploaded);
+            for (pass, buffers) in passes.iter().zip(&uploaded.passes) {
+                result = draw_pass(gl, pass, samplers, &uploaded, buffers);
                 if result.is_err() {
                     break;
                 }
             }
             uploaded.delete(gl);
             result.map_err(|e| match e {
-                HostError::Gl(why) => HostError::Gl(format!("object `{}`: {why}", object.name)),
+                HostError::Gl(why) => HostError::Gl(format!("object `{}`: {why}", drawn.name)),
                 other => other,
             })?;
         }
@@ -208,27 +191,24 @@ unsafe fn draw_into(
 }
 
 /// One pass of one object: program, buffers, textures with their samplers, vertex
-/// attributes, the pass's culling and depth writes, and the draw.
+/// attributes, the pass's culling, depth test, depth writes and blending, and the draw.
 unsafe fn draw_pass(
     gl: &glow::Context,
     pass: &PassProgram,
     samplers: &SamplerObjects,
     object: &ObjectGl,
+    buffers: &PassBuffers,
 ) -> Result<(), HostError> {
     // SAFETY: `gl` is current and every object used was made in it (the caller's
     // promise).
     unsafe {
         gl.use_program(Some(pass.program));
-        for block in &pass.blocks {
-            gl.bind_buffer_base(
-                glow::UNIFORM_BUFFER,
-                block.binding_point,
-                Some(object.block(block.data)),
-            );
+        for (block, &ubo) in pass.blocks.iter().zip(&buffers.blocks) {
+            gl.bind_buffer_base(glow::UNIFORM_BUFFER, block.binding_point, Some(ubo));
         }
         for texture in &pass.textures {
             gl.active_texture(glow::TEXTURE0 + texture.unit);
-            gl.bind_texture(glow::TEXTURE_2D, Some(object.texture(texture.map)));
+            gl.bind_texture(glow::TEXTURE_2D, Some(object.texture(&texture.name)));
             let sampler = texture.sampler.and_then(|key| samplers.get(key));
             gl.bind_sampler(texture.unit, sampler);
         }
@@ -237,16 +217,16 @@ unsafe fn draw_pass(
             .create_vertex_array()
             .map_err(|e| HostError::Gl(format!("glGenVertexArrays failed: {e}")))?;
         gl.bind_vertex_array(Some(vao));
-        gl.bind_buffer(glow::ARRAY_BUFFER, Some(object.vertices));
+        gl.bind_buffer(glow::ARRAY_BUFFER, Some(buffers.vertices));
         for attribute in &pass.attributes {
             gl.enable_vertex_attrib_array(attribute.location);
             gl.vertex_attrib_pointer_f32(
                 attribute.location,
-                attribute.layout.components,
+                attribute.components,
                 glow::FLOAT,
                 false,
-                feed::VERTEX_STRIDE,
-                attribute.layout.offset,
+                pass.stride,
+                attribute.offset,
             );
         }
         gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(object.indices));
@@ -258,7 +238,30 @@ unsafe fn draw_pass(
             }
             None => gl.disable(glow::CULL_FACE),
         }
+        match pass.depth_test {
+            Some(function) => {
+                gl.enable(glow::DEPTH_TEST);
+                gl.depth_func(function);
+            }
+            None => gl.disable(glow::DEPTH_TEST),
+        }
+        // With GL's depth test off nothing is written either, as in WebGPU without a
+        // depth comparison.
         gl.depth_mask(pass.depth_write);
+        if pass.blend_alpha {
+            // `Blend::Alpha`: colour `src * a + dst * (1 - a)`, alpha
+            // `a + dst_alpha * (1 - a)`, as the wgpu pipelines blend.
+            gl.enable(glow::BLEND);
+            gl.blend_equation(glow::FUNC_ADD);
+            gl.blend_func_separate(
+                glow::SRC_ALPHA,
+                glow::ONE_MINUS_SRC_ALPHA,
+                glow::ONE,
+                glow::ONE_MINUS_SRC_ALPHA,
+            );
+        } else {
+            gl.disable(glow::BLEND);
+        }
         gl.draw_elements(glow::TRIANGLES, object.index_count, glow::UNSIGNED_INT, 0);
 
         gl.bind_vertex_array(None);
@@ -266,6 +269,7 @@ unsafe fn draw_pass(
         for texture in &pass.textures {
             gl.bind_sampler(texture.unit, None);
         }
+        gl.disable(glow::BLEND);
         gl.use_program(None);
         check_error(gl, &format!("drawing pass `{}`", pass.name))
     }
@@ -343,30 +347,92 @@ impl Target {
     }
 }
 
-/// One object on the GL side: its mesh, its maps and its two uniform blocks.
-struct ObjectGl {
+/// One pass's buffers for one object: the vertex buffer its inputs read, and its
+/// uniform blocks' buffers in the pass's block order.
+struct PassBuffers {
     vertices: glow::Buffer,
+    blocks: Vec<glow::Buffer>,
+}
+
+/// One object on the GL side: its indices, its buffers per pass, and its maps by name.
+struct ObjectGl {
     indices: glow::Buffer,
     index_count: i32,
-    blocks: Vec<(BlockData, glow::Buffer)>,
-    textures: Vec<(MapData, glow::Texture)>,
+    passes: Vec<PassBuffers>,
+    textures: BTreeMap<String, glow::Texture>,
 }
 
 impl ObjectGl {
-    /// Uploads `object`, its uniform blocks kept in the ranges that `blocks` (the
-    /// passes' blocks, from `interface.json`) state; `None` for a mesh without
-    /// triangles, which draws nothing.
+    /// Uploads what `passes` read of `drawn` under `frame`: per pass the vertex data by
+    /// semantic and every uniform block from the frame and the object's parameters, then
+    /// each texture the passes sample, by name. `None` for a mesh without triangles,
+    /// which draws nothing. The error names the object and the input it lacks.
     unsafe fn upload(
         gl: &glow::Context,
-        scene: &Scene,
-        object: &Object,
-        blocks: &[&Block],
+        passes: &[PassProgram],
+        drawn: &Drawn<'_, '_>,
+        frame: &Frame,
     ) -> Result<Option<ObjectGl>, HostError> {
-        let mesh = &object.mesh;
+        let object = drawn.object;
+        let mesh = object.mesh;
         if mesh.indices.is_empty() {
             return Ok(None);
         }
-        let fail = |what: String| HostError::Gl(format!("object `{}`: {what}", object.name));
+        let name = drawn.name;
+        let refuse = |what: String| HostError::Scene(format!("object `{name}`: {what}"));
+        check_parameters(passes.iter().map(|p| &p.interface), &object.parameters).map_err(|e| {
+            refuse(format!(
+                "{e}; give only the parameters the shader folder's program has"
+            ))
+        })?;
+        let mut maps: Vec<(&str, &Texture2d)> = Vec::new();
+        for texture in passes.iter().flat_map(|p| &p.textures) {
+            if maps.iter().any(|(n, _)| *n == texture.name) {
+                continue;
+            }
+            let Some(&map) = object.textures.get(&texture.name) else {
+                let given: Vec<&str> = object.textures.keys().map(String::as_str).collect();
+                return Err(refuse(format!(
+                    "the program samples the texture `{0}`, but the object gives no map of \
+                     that name (it gives: {1}); give it one, in a scene as \
+                     `[object.program] maps.{0} = ...`",
+                    texture.name,
+                    if given.is_empty() {
+                        "none".to_owned()
+                    } else {
+                        given.join(", ")
+                    }
+                )));
+            };
+            // Each map is uploaded in the format of its own encoding; the shaders must
+            // expect that encoding, or sampling would decode it wrongly.
+            if map.color_space() != texture.color_space {
+                return Err(refuse(format!(
+                    "its map `{}` is stored {}, but interface.json says the shaders read it \
+                     as {}; give a map in that colour space",
+                    texture.name,
+                    space_name(map.color_space()),
+                    space_name(texture.color_space)
+                )));
+            }
+            maps.push((&texture.name, map));
+        }
+        let mut blocks = Vec::new();
+        let mut vertices = Vec::new();
+        for pass in passes {
+            let bytes = pass
+                .blocks
+                .iter()
+                .map(|b| uniform_bytes(&b.manifest, frame, &object.parameters))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| refuse(format!("pass `{}`: {e}", pass.name)))?;
+            blocks.push(bytes);
+            let (data, _, _) = vertex_bytes(mesh, &pass.interface.vertex_attributes)
+                .map_err(|e| refuse(format!("pass `{}`: {e}", pass.name)))?;
+            vertices.push(data);
+        }
+
+        let fail = |what: String| HostError::Gl(format!("object `{name}`: {what}"));
         let index_count = i32::try_from(mesh.indices.len())
             .map_err(|_| fail("more indices than GL can draw at once".to_owned()))?;
         // SAFETY: `gl` is current (the caller's promise); on failure what was made is
@@ -383,34 +449,30 @@ impl ObjectGl {
             };
             let index_bytes: Vec<u8> = mesh.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
             let mut uploaded = ObjectGl {
-                vertices: buffer(glow::ARRAY_BUFFER, &mesh.vertex_bytes())?,
                 indices: buffer(glow::ELEMENT_ARRAY_BUFFER, &index_bytes)?,
                 index_count,
-                blocks: Vec::new(),
-                textures: Vec::new(),
+                passes: Vec::new(),
+                textures: BTreeMap::new(),
             };
             let result = (|| {
-                for data in [BlockData::Scene, BlockData::Material] {
-                    let Some(block) = blocks.iter().find(|b| b.data == data) else {
-                        // No pass reads it: nothing to upload.
-                        continue;
+                for (data, blocks) in vertices.iter().zip(&blocks) {
+                    let mut pass = PassBuffers {
+                        vertices: buffer(glow::ARRAY_BUFFER, data)?,
+                        blocks: Vec::new(),
                     };
-                    let bytes = data.bytes(scene, object, &block.manifest);
-                    debug_assert_eq!(bytes.len(), data.size() as usize);
-                    let ubo = buffer(glow::UNIFORM_BUFFER, &bytes)?;
-                    uploaded.blocks.push((data, ubo));
+                    let made = blocks.iter().try_for_each(|bytes| {
+                        pass.blocks.push(buffer(glow::UNIFORM_BUFFER, bytes)?);
+                        Ok::<_, HostError>(())
+                    });
+                    uploaded.passes.push(pass);
+                    made?;
                 }
-                for map in [
-                    MapData::Diffuse,
-                    MapData::Ramp,
-                    MapData::Emission,
-                    MapData::Thickness,
-                ] {
-                    let texture = upload_texture(gl, map.texture(&object.maps))
-                        .map_err(|e| fail(format!("its {map:?} map: {e}")))?;
-                    uploaded.textures.push((map, texture));
+                for (name, map) in &maps {
+                    let texture = upload_texture(gl, map)
+                        .map_err(|e| fail(format!("its map `{name}`: {e}")))?;
+                    uploaded.textures.insert((*name).to_owned(), texture);
                 }
-                check_error(gl, &format!("uploading object `{}`", object.name))
+                check_error(gl, &format!("uploading object `{name}`"))
             })();
             match result {
                 Ok(()) => Ok(Some(uploaded)),
@@ -422,34 +484,35 @@ impl ObjectGl {
         }
     }
 
-    fn block(&self, data: BlockData) -> glow::Buffer {
-        self.blocks
-            .iter()
-            .find(|(d, _)| *d == data)
-            .map(|&(_, buffer)| buffer)
-            .expect("every block is uploaded")
-    }
-
-    fn texture(&self, map: MapData) -> glow::Texture {
-        self.textures
-            .iter()
-            .find(|(m, _)| *m == map)
-            .map(|&(_, texture)| texture)
-            .expect("every map is uploaded")
+    fn texture(&self, name: &str) -> glow::Texture {
+        *self
+            .textures
+            .get(name)
+            .expect("every texture the passes sample is uploaded")
     }
 
     unsafe fn delete(&self, gl: &glow::Context) {
         // SAFETY: the caller's promise that `gl` made these and is current.
         unsafe {
-            gl.delete_buffer(self.vertices);
             gl.delete_buffer(self.indices);
-            for &(_, buffer) in &self.blocks {
-                gl.delete_buffer(buffer);
+            for pass in &self.passes {
+                gl.delete_buffer(pass.vertices);
+                for &buffer in &pass.blocks {
+                    gl.delete_buffer(buffer);
+                }
             }
-            for &(_, texture) in &self.textures {
+            for &texture in self.textures.values() {
                 gl.delete_texture(texture);
             }
         }
+    }
+}
+
+/// The manifest's spelling of a colour space, for messages.
+fn space_name(space: ColorSpace) -> &'static str {
+    match space {
+        ColorSpace::Srgb => "srgb",
+        ColorSpace::Linear => "linear",
     }
 }
 
@@ -457,10 +520,7 @@ impl ObjectGl {
 /// to linear before filtering as the `*_srgb` formats of the other targets do, and
 /// `GL_RGBA8` for linear ones. Rows go up top row first: GL's `t = 0` is the first
 /// row given, which is where WebGPU's `v = 0` is too.
-unsafe fn upload_texture(
-    gl: &glow::Context,
-    texture: &toon_core::dsl::Texture2d,
-) -> Result<glow::Texture, String> {
+unsafe fn upload_texture(gl: &glow::Context, texture: &Texture2d) -> Result<glow::Texture, String> {
     let (width, height) = (texture.width() as i32, texture.height() as i32);
     let internal = match texture.color_space() {
         ColorSpace::Srgb => glow::SRGB8_ALPHA8,

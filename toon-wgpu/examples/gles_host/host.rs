@@ -1,24 +1,28 @@
-//! Drawing toon scenes with the GLSL ES 3.00 files of `toon emit`, bound only through
-//! their `interface.json`: how the files drop into an OpenGL ES 3 app.
+//! Drawing any program's GLSL ES 3.00 files, as `toon emit` (or a user crate's `toon
+//! emit --program NAME`) wrote them, bound only through their `interface.json`: how
+//! the files drop into an OpenGL ES 3 app.
 //!
 //! The steps an app takes, each in its own module:
 //!
 //! 1. [`ShaderFiles::load`]: read `interface.json` and each pass's `.vert`/`.frag`
 //!    (no GL needed, so a bad folder is reported before any context exists);
 //! 2. [`egl::Headless`]: a GLES 3 context (an app already has one);
-//! 3. [`program::PassProgram::build`]: compile and link each pass, then bind it as the
+//! 3. [`program::PassProgram::build`]: check that the host can feed every input the
+//!    manifest lists ([`feed`]), compile and link each pass, then bind it as the
 //!    manifest says: attribute locations, uniform blocks (per stage) to binding
 //!    points, combined samplers to texture units, sampler objects with each
 //!    sampler's `state`;
-//! 4. [`frame::draw`]: per object, upload the mesh, the four maps (sRGB or linear as
-//!    each texture's `color_space` says) and the two uniform blocks, draw the passes
-//!    in their `pipeline.order` with their culling and depth writes into a framebuffer
-//!    object, with `glsl.front_face`, and read the picture back (reversing the rows
-//!    when the files were written without the Y flip).
+//! 4. [`frame::draw`]: per object, upload each pass's vertex data by semantic, its
+//!    uniform blocks from the camera, object and light by semantic and from the
+//!    object's parameters by name, and its maps by name (sRGB or linear as each
+//!    texture's `color_space` says), draw the passes in their `pipeline.order` with
+//!    their culling, depth test, depth writes and blending into a framebuffer object,
+//!    with `glsl.front_face`, and read the picture back (reversing the rows when the
+//!    files were written without the Y flip).
 //!
-//! What the manifest cannot say, because it is the app's data, is in [`feed`]: which
-//! bytes go to which block, which map to which texture, and where each attribute sits
-//! in the vertex buffer.
+//! The host knows no program: the same code draws toon's program and a user's, and the
+//! light it is given ([`Light`]) is what every `LIGHT_*` and `AMBIENT_COLOR` member
+//! receives.
 
 mod egl;
 mod feed;
@@ -32,14 +36,27 @@ use std::path::{Path, PathBuf};
 
 use glow::HasContext;
 use image::RgbaImage;
+use toon_core::bind::{object_inputs, Frame};
+use toon_core::dsl::Vec3;
 use toon_core::export::interface::Interface;
 use toon_core::scene::Scene;
+use toon_core::sim::program::ProgramObject;
 
-pub use frame::RenderOptions;
+use frame::Drawn;
 use program::PassProgram;
 
-/// The passes a toon frame draws, in the order each object draws them.
-pub const PASSES: [&str; 2] = ["outline", "toon"];
+/// The light a frame is drawn under: what the host feeds the `LIGHT_DIRECTION`,
+/// `LIGHT_COLOR` and `AMBIENT_COLOR` members of any program. An app takes it from its
+/// own scene every frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    /// Towards the directional light, world space (normalized when written).
+    pub direction: Vec3,
+    /// The light's colour times its intensity, linear.
+    pub color: Vec3,
+    /// The ambient light, linear.
+    pub ambient: Vec3,
+}
 
 /// Why the host could not draw.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -48,11 +65,13 @@ pub enum HostError {
     /// surfaceless display, no GLES 3): nothing here can run.
     NoGles(String),
     /// The shader folder is missing or incomplete, `interface.json` does not parse or
-    /// does not fit this host, or a shader does not compile or link.
+    /// lists an input this host cannot feed, or a shader does not compile or link.
     Shaders(String),
     /// A GL call failed while drawing.
     Gl(String),
-    /// The scene file could not be loaded, or the resolution is out of range.
+    /// The scene file could not be loaded, the resolution is out of range, or an
+    /// object does not give what the program needs (a map, a parameter's value) or is
+    /// drawn by another program than the folder's.
     Scene(String),
     /// The picture could not be written.
     Output(String),
@@ -92,18 +111,21 @@ pub struct ShaderFiles {
     pub dir: PathBuf,
     /// `interface.json`, typed.
     pub interface: Interface,
-    /// Each of [`PASSES`], by name.
+    /// Each pass `interface.json` lists, by name.
     pub passes: BTreeMap<String, PassSources>,
 }
 
 impl ShaderFiles {
-    /// Reads `dir/interface.json` and `dir/P.vert`, `dir/P.frag` for each of [`PASSES`].
+    /// Reads `dir/interface.json`, then `dir/P.vert` and `dir/P.frag` for each pass `P`
+    /// it lists.
     pub fn load(dir: &Path) -> Result<ShaderFiles, HostError> {
         let shaders = |why: String| HostError::Shaders(why);
         if !dir.is_dir() {
             return Err(shaders(format!(
                 "the shader folder `{}` does not exist; write it with \
-                 `toon emit --out {}`",
+                 `toon emit --out {}` (a program of your own: your crate's \
+                 `toon emit --program NAME --out {}`)",
+                dir.display(),
                 dir.display(),
                 dir.display()
             )));
@@ -133,26 +155,20 @@ impl ShaderFiles {
                 toon_core::export::interface::SCHEMA
             )));
         }
+        if interface.passes.is_empty() {
+            return Err(shaders(format!(
+                "`{}` lists no passes, so there is nothing to draw; emit a program into \
+                 the folder",
+                path.display()
+            )));
+        }
         let mut passes = BTreeMap::new();
-        for pass in PASSES {
-            if !interface.passes.contains_key(pass) {
-                return Err(shaders(format!(
-                    "`{}` has no pass `{pass}` (it has: {}); a toon frame draws `outline` \
-                     and `toon`",
-                    path.display(),
-                    interface
-                        .passes
-                        .keys()
-                        .map(String::as_str)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )));
-            }
+        for pass in interface.passes.keys() {
             let sources = PassSources {
                 vertex: read(&format!("{pass}.vert"))?,
                 fragment: read(&format!("{pass}.frag"))?,
             };
-            passes.insert(pass.to_owned(), sources);
+            passes.insert(pass.clone(), sources);
         }
         Ok(ShaderFiles {
             dir: dir.to_owned(),
@@ -162,14 +178,15 @@ impl ShaderFiles {
     }
 }
 
-/// A GLES 3 context with both passes compiled, linked and bound.
+/// A GLES 3 context with every pass of one program compiled, linked and bound.
 pub struct Host {
     // Field order is drop order: GL objects go before the context they live in.
     gl: glow::Context,
-    outline: PassProgram,
-    toon: PassProgram,
+    /// The passes, in their `pipeline.order`.
+    passes: Vec<PassProgram>,
     samplers: feed::SamplerObjects,
     conventions: frame::Conventions,
+    dir: PathBuf,
     renderer: String,
     context: egl::Headless,
     /// A GL context is current on one thread only; this keeps `Host` on the thread that
@@ -178,16 +195,16 @@ pub struct Host {
 }
 
 impl Host {
-    /// Reads the shader folder, opens a context and builds both passes.
+    /// Reads the shader folder, opens a context and builds every pass.
     pub fn new(dir: &Path) -> Result<Host, HostError> {
         Host::from_files(&ShaderFiles::load(dir)?)
     }
 
-    /// Opens a context and builds both passes of `files`.
+    /// Opens a context and builds every pass of `files`.
     pub fn from_files(files: &ShaderFiles) -> Result<Host, HostError> {
         let (context, gl) = egl::Headless::new()?;
         // SAFETY: `gl` is current on this thread, and every object made here is
-        // deleted in `drop` while it still is.
+        // deleted on the way out of an error, or in `drop` while it still is current.
         unsafe {
             let version = gl.get_parameter_string(glow::VERSION);
             let renderer = gl.get_parameter_string(glow::RENDERER);
@@ -196,47 +213,34 @@ impl Host {
                     "the context is `{version}`, not OpenGL ES 3"
                 )));
             }
-            let build = |pass: &str| {
-                PassProgram::build(
-                    &gl,
-                    pass,
-                    &files.interface.passes[pass],
-                    &files.passes[pass],
-                )
-            };
-            let outline = build("outline")?;
-            let toon = match build("toon") {
-                Ok(toon) => toon,
-                Err(e) => {
-                    outline.delete(&gl);
-                    return Err(e);
+            let mut passes: Vec<PassProgram> = Vec::new();
+            let built = (|| {
+                for (name, pass) in &files.interface.passes {
+                    passes.push(PassProgram::build(&gl, name, pass, &files.passes[name])?);
                 }
-            };
-            let states: Vec<_> = [&outline, &toon]
-                .iter()
-                .flat_map(|pass| pass.samplers.iter().copied())
-                .collect();
-            let conventions = match frame::Conventions::from_manifest(&files.interface.glsl) {
-                Ok(conventions) => conventions,
+                passes.sort_by_key(|p| p.order);
+                let states: Vec<_> = passes
+                    .iter()
+                    .flat_map(|pass| pass.samplers.iter().copied())
+                    .collect();
+                let conventions = frame::Conventions::from_manifest(&files.interface.glsl)?;
+                let samplers = feed::SamplerObjects::new(&gl, &states)?;
+                Ok((conventions, samplers))
+            })();
+            let (conventions, samplers) = match built {
+                Ok(made) => made,
                 Err(e) => {
-                    outline.delete(&gl);
-                    toon.delete(&gl);
-                    return Err(e);
-                }
-            };
-            let samplers = match feed::SamplerObjects::new(&gl, &states) {
-                Ok(samplers) => samplers,
-                Err(e) => {
-                    outline.delete(&gl);
-                    toon.delete(&gl);
+                    for pass in &passes {
+                        pass.delete(&gl);
+                    }
                     return Err(e);
                 }
             };
             Ok(Host {
-                outline,
-                toon,
+                passes,
                 samplers,
                 conventions,
+                dir: files.dir.clone(),
                 renderer: format!("{renderer}, {version}"),
                 context,
                 gl,
@@ -251,35 +255,131 @@ impl Host {
         &self.renderer
     }
 
-    /// Draws `scene` at its resolution; rows top to bottom, as the shaders wrote them
-    /// (display-encoded colour).
-    /// An object drawn with options (`halftone_anchor`, `outline_width`,
-    /// `outline_depth_offset`, `outline_fade_width`) is refused: the host draws the
-    /// full program's files, which do not hold them.
-    pub fn render(&self, scene: &Scene, options: &RenderOptions) -> Result<RgbaImage, HostError> {
-        if let Some(object) = scene
-            .objects
-            .iter()
-            .find(|o| !o.effects.options().is_empty())
-        {
-            return Err(HostError::Scene(format!(
-                "object `{}` is drawn with the options `{}`, which the full program's files \
-                 this host draws do not hold",
-                object.name,
-                object.effects.options()
-            )));
+    /// The passes' names, in the order each object draws them.
+    pub fn passes(&self) -> Vec<&str> {
+        self.passes.iter().map(|p| p.name.as_str()).collect()
+    }
+
+    /// Draws `scene` at its resolution under its own light (`[light]`); rows top to
+    /// bottom, as the shaders wrote them (display-encoded colour).
+    ///
+    /// Every object must be drawn by the folder's program: an `[object.program]` object
+    /// by a program of the folder's passes, an object with toon's material by toon's
+    /// program without options (the halftone anchor, outline width, depth offset and
+    /// fade options need a variant's files). The error names the object and what to
+    /// emit.
+    pub fn render(&self, scene: &Scene) -> Result<RgbaImage, HostError> {
+        self.render_scene(scene, None)
+    }
+
+    /// [`Host::render`], the camera and objects as the scene has them and lit by `light`
+    /// instead of its own: what an app does each frame with the light of its own scene.
+    pub fn render_lit(&self, scene: &Scene, light: &Light) -> Result<RgbaImage, HostError> {
+        self.render_scene(scene, Some(light))
+    }
+
+    fn render_scene(&self, scene: &Scene, light: Option<&Light>) -> Result<RgbaImage, HostError> {
+        let held = self.passes();
+        let mut sorted = held.clone();
+        sorted.sort_unstable();
+        let mut objects = Vec::new();
+        for object in &scene.objects {
+            match &object.program {
+                Some(material) => {
+                    let program = material.program.name();
+                    let mut wanted: Vec<&str> =
+                        material.program.passes().iter().map(|p| p.name()).collect();
+                    wanted.sort_unstable();
+                    if wanted != sorted {
+                        return Err(HostError::Scene(format!(
+                            "object `{}` is drawn by the program `{program}` (passes: {}), \
+                             but `{}` holds the passes {}; emit `{program}` into a folder \
+                             and draw the scene from there",
+                            object.name,
+                            wanted.join(", "),
+                            self.dir.display(),
+                            held.join(", ")
+                        )));
+                    }
+                }
+                None if !object.effects.options().is_empty() => {
+                    return Err(HostError::Scene(format!(
+                        "object `{}` is drawn with the options `{}`, which the full \
+                         program's files this host draws do not hold; leave them out of \
+                         its material, or draw it with `toon render`, which builds the \
+                         variant",
+                        object.name,
+                        object.effects.options()
+                    )));
+                }
+                None => {}
+            }
+            let (parameters, textures) = object_inputs(object);
+            let mut drawn = ProgramObject::new(&object.mesh).placed(object.transform);
+            drawn.parameters = parameters;
+            drawn.textures = textures;
+            objects.push(drawn);
         }
+        // The camera and target are the scene's; each object's model matrix replaces
+        // the frame's when it is drawn.
+        let frame = match scene.objects.first() {
+            Some(first) => scene.frame(first),
+            None => Frame::looking_at(
+                scene.camera.position,
+                scene.camera.target,
+                scene.camera.fov_y_degrees,
+                (scene.width, scene.height),
+            ),
+        };
+        let frame = Frame {
+            viewport: (scene.width, scene.height),
+            ..frame
+        };
+        let frame = match light {
+            Some(light) => frame.lit_by(light.direction, light.color, light.ambient),
+            None => frame,
+        };
+        let names: Vec<&str> = scene.objects.iter().map(|o| o.name.as_str()).collect();
+        self.draw(&frame, scene.background.to_array(), &objects, &names)
+    }
+
+    /// Draws `objects` (each with every pass, in order) over a `frame.viewport`-sized
+    /// target cleared to `background` (display-encoded RGBA), `frame`'s `model` replaced
+    /// by each object's: what the generic renderers of toon draw from the same objects
+    /// (`sim::program::ProgramRenderer`, the wgpu `ProgramGpuRenderer`).
+    pub fn render_objects(
+        &self,
+        frame: &Frame,
+        background: [f32; 4],
+        objects: &[ProgramObject<'_>],
+    ) -> Result<RgbaImage, HostError> {
+        let names: Vec<String> = (0..objects.len()).map(|i| i.to_string()).collect();
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        self.draw(frame, background, objects, &names)
+    }
+
+    fn draw(
+        &self,
+        frame: &Frame,
+        background: [f32; 4],
+        objects: &[ProgramObject<'_>],
+        names: &[&str],
+    ) -> Result<RgbaImage, HostError> {
+        let drawn: Vec<Drawn<'_, '_>> = objects
+            .iter()
+            .zip(names)
+            .map(|(object, name)| Drawn { name, object })
+            .collect();
         self.context.make_current()?;
         // SAFETY: the context was just made current on this thread, the one that made
         // it: a `Host` never leaves it.
         unsafe {
             let programs = frame::Programs {
-                outline: &self.outline,
-                toon: &self.toon,
+                passes: &self.passes,
                 samplers: &self.samplers,
                 conventions: &self.conventions,
             };
-            frame::draw(&self.gl, &programs, scene, options)
+            frame::draw(&self.gl, &programs, frame, background, &drawn)
         }
     }
 }
@@ -293,8 +393,9 @@ impl Drop for Host {
         // SAFETY: the context is current on this thread; it is released after this,
         // when `context` drops.
         unsafe {
-            self.outline.delete(&self.gl);
-            self.toon.delete(&self.gl);
+            for pass in &self.passes {
+                pass.delete(&self.gl);
+            }
             self.samplers.delete(&self.gl);
         }
     }

@@ -10,38 +10,28 @@ use std::path::Path;
 
 use glow::HasContext;
 use toon_core::dsl::ColorSpace;
-use toon_core::export::interface::{PassInterface, StageNames};
-use toon_core::export::CullFace;
+use toon_core::export::interface::{PassInterface, StageNames, UniformBlock};
+use toon_core::export::{Blend, CullFace};
 
-use super::feed::{self, BlockData, MapData, SamplerGl, VertexAttribute};
+use super::feed::{self, SamplerGl, VertexInput};
 use super::{HostError, PassSources};
-
-/// One vertex attribute: the manifest's location, the host's place in the buffer.
-#[derive(Clone, Copy, Debug)]
-pub struct Attribute {
-    /// `glVertexAttribPointer`'s index.
-    pub location: u32,
-    /// Offset and size in the vertex buffer.
-    pub layout: VertexAttribute,
-}
 
 /// One uniform block and the binding point both stages' blocks are bound to.
 #[derive(Clone, Debug)]
 pub struct Block {
-    /// What the buffer holds.
-    pub data: BlockData,
-    /// Its entry in `interface.json`: the members' offsets and ranges the host keeps
-    /// the bytes in.
-    pub manifest: toon_core::export::interface::UniformBlock,
+    /// Its entry in `interface.json`: each member's offset, semantic or default, and
+    /// range, from which its bytes are written.
+    pub manifest: UniformBlock,
     /// The `GL_UNIFORM_BUFFER` binding point (`glBindBufferBase`).
     pub binding_point: u32,
 }
 
 /// One texture and the unit it is sampled through.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct TextureUnit {
-    /// Which map of the object.
-    pub map: MapData,
+    /// The manifest's name for it (`textures[].name`): the object's map of that name is
+    /// bound here.
+    pub name: String,
     /// `GL_TEXTURE0 + unit`.
     pub unit: u32,
     /// The `(group, binding)` of the sampler whose state the unit gets; `None` for a
@@ -55,10 +45,14 @@ pub struct TextureUnit {
 pub struct PassProgram {
     /// The pass name, for messages.
     pub name: String,
+    /// Its entry in `interface.json`.
+    pub interface: PassInterface,
     /// The linked program.
     pub program: glow::Program,
-    /// What to feed each attribute location.
-    pub attributes: Vec<Attribute>,
+    /// What to feed each attribute location, in the order of `vertex_attributes`.
+    pub attributes: Vec<VertexInput>,
+    /// Bytes of one vertex of the pass's vertex buffer.
+    pub stride: i32,
     /// The buffers to bind before drawing.
     pub blocks: Vec<Block>,
     /// The textures to bind before drawing.
@@ -69,13 +63,18 @@ pub struct PassProgram {
     pub order: u32,
     /// `GL_FRONT` or `GL_BACK`, or `None` to cull nothing (`pipeline.cull`).
     pub cull: Option<u32>,
+    /// The depth function (`GL_LESS`, `GL_LEQUAL`, ...), or `None` without a depth
+    /// test (`pipeline.depth_compare`).
+    pub depth_test: Option<u32>,
     /// Whether the pass writes depth (`pipeline.depth_write`).
     pub depth_write: bool,
+    /// Whether the colour is blended by its alpha (`pipeline.blend`).
+    pub blend_alpha: bool,
 }
 
 impl PassProgram {
-    /// Checks that the host has data for everything `pass` lists, then compiles and
-    /// links `sources` and binds the program as `pass` says.
+    /// Checks that the host can feed everything `pass` lists, then compiles and links
+    /// `sources` and binds the program as `pass` says.
     ///
     /// # Safety
     /// `gl` must be current on this thread.
@@ -92,14 +91,18 @@ impl PassProgram {
             let program = link(gl, name, pass, sources)?;
             let built = PassProgram {
                 name: name.to_owned(),
+                interface: pass.clone(),
                 program,
                 attributes: plan.attributes,
+                stride: plan.stride,
                 blocks: plan.blocks,
                 textures: plan.textures,
                 samplers: plan.samplers,
                 order: plan.order,
                 cull: plan.cull,
+                depth_test: plan.depth_test,
                 depth_write: plan.depth_write,
+                blend_alpha: plan.blend_alpha,
             };
             match built.bind(gl, pass) {
                 Ok(()) => Ok(built),
@@ -130,8 +133,8 @@ impl PassProgram {
                             manifest.glsl_name, attribute.location
                         )))
                     }
-                    // `None`: the stage declares it but never reads it (the outline
-                    // pass ignores the face normal), so the linker dropped it.
+                    // `None`: the stage declares it but never reads it, so the linker
+                    // dropped it.
                     _ => {}
                 }
             }
@@ -193,45 +196,31 @@ impl PassProgram {
     }
 }
 
-/// The manifest matched against the host's data, before any GL object exists.
+/// The manifest matched against what the host can feed, before any GL object exists.
 struct Plan {
-    attributes: Vec<Attribute>,
+    attributes: Vec<VertexInput>,
+    stride: i32,
     blocks: Vec<Block>,
     textures: Vec<TextureUnit>,
     samplers: Vec<((u32, u32), SamplerGl)>,
     order: u32,
     cull: Option<u32>,
+    depth_test: Option<u32>,
     depth_write: bool,
+    blend_alpha: bool,
 }
 
 impl Plan {
     fn new(name: &str, pass: &PassInterface) -> Result<Plan, HostError> {
-        let fail = |what: String| {
-            HostError::Shaders(format!(
-                "pass `{name}` in interface.json: {what}; emit the shaders again with the \
-                 toon this host was built with"
+        let fail =
+            |what: String| HostError::Shaders(format!("pass `{name}` in interface.json: {what}"));
+        let stale = |what: String| {
+            fail(format!(
+                "{what}; emit the shaders again with the toon this host was built with"
             ))
         };
 
-        let mut attributes = Vec::new();
-        for a in &pass.vertex_attributes {
-            let Some(layout) = feed::vertex_attribute(&a.name) else {
-                return Err(fail(format!(
-                    "vertex attribute `{}` is not a field of the host's ToonVertex",
-                    a.name
-                )));
-            };
-            if a.format != layout.format {
-                return Err(fail(format!(
-                    "vertex attribute `{}` is `{}`, but the host's vertex buffer has `{}`",
-                    a.name, a.format, layout.format
-                )));
-            }
-            attributes.push(Attribute {
-                location: a.location,
-                layout,
-            });
-        }
+        let (attributes, stride) = feed::vertex_layout(&pass.vertex_attributes).map_err(fail)?;
 
         match pass.fragment_outputs.as_slice() {
             [output] if output.location == 0 && output.ty == "vec4<f32>" => {}
@@ -250,27 +239,11 @@ impl Plan {
 
         let mut blocks = Vec::new();
         for (binding_point, b) in pass.uniform_blocks.iter().enumerate() {
-            let Some(data) = BlockData::at(b.group, b.binding) else {
-                return Err(fail(format!(
-                    "the host has no uniform block for `{}` at group {} binding {}",
-                    b.name, b.group, b.binding
-                )));
-            };
-            if b.type_name != data.type_name() || b.size != data.size() {
-                return Err(fail(format!(
-                    "block `{}` is a {}-byte `{}`, but the host fills it with a {}-byte `{}`",
-                    b.name,
-                    b.size,
-                    b.type_name,
-                    data.size(),
-                    data.type_name()
-                )));
-            }
+            feed::check_block(b).map_err(fail)?;
             if stage_names(&b.glsl_name).is_empty() {
-                return Err(fail(format!("block `{}` has no GLSL name", b.name)));
+                return Err(stale(format!("block `{}` has no GLSL name", b.name)));
             }
             blocks.push(Block {
-                data,
                 manifest: b.clone(),
                 binding_point: binding_point as u32,
             });
@@ -279,16 +252,10 @@ impl Plan {
         let mut textures = Vec::new();
         let mut samplers = Vec::new();
         for t in &pass.textures {
-            let Some(map) = MapData::at(t.group, t.binding) else {
-                return Err(fail(format!(
-                    "the host has no texture for `{}` at group {} binding {}",
-                    t.name, t.group, t.binding
-                )));
-            };
             if t.dimension != "2d" || t.sample_type != "float" || t.multisampled {
                 return Err(fail(format!(
-                    "texture `{}` is a {} {}{} texture; the host's maps are 2D float \
-                     textures",
+                    "texture `{}` is a {} {}{} texture; the host binds 2D float textures \
+                     (a `&Texture2d` parameter)",
                     t.name,
                     t.dimension,
                     t.sample_type,
@@ -296,13 +263,13 @@ impl Plan {
                 )));
             }
             if stage_names(&t.glsl_name).is_empty() {
-                return Err(fail(format!("texture `{}` has no GLSL name", t.name)));
+                return Err(stale(format!("texture `{}` has no GLSL name", t.name)));
             }
             let sampler = match &t.sampler {
                 None => None,
                 Some(sampler_name) => {
                     let Some(s) = pass.samplers.iter().find(|s| &s.name == sampler_name) else {
-                        return Err(fail(format!(
+                        return Err(stale(format!(
                             "texture `{}` is paired with sampler `{sampler_name}`, which \
                              `samplers` does not list",
                             t.name
@@ -310,18 +277,19 @@ impl Plan {
                     };
                     if s.comparison {
                         return Err(fail(format!(
-                            "`{}` is a comparison sampler, which the host does not make",
+                            "`{}` is a comparison sampler, which the host does not make; \
+                             declare a filtering `&Sampler`",
                             s.name
                         )));
                     }
                     let Some(state) = &s.state else {
-                        return Err(fail(format!(
+                        return Err(stale(format!(
                             "sampler `{}` has no `state` (filtering and addressing)",
                             s.name
                         )));
                     };
                     let state = SamplerGl::from_manifest(state)
-                        .map_err(|why| fail(format!("sampler `{}`: {why}", s.name)))?;
+                        .map_err(|why| stale(format!("sampler `{}`: {why}", s.name)))?;
                     samplers.push(((s.group, s.binding), state));
                     Some((s.group, s.binding))
                 }
@@ -330,14 +298,14 @@ impl Plan {
                 Some("srgb") => ColorSpace::Srgb,
                 Some("linear") => ColorSpace::Linear,
                 other => {
-                    return Err(fail(format!(
+                    return Err(stale(format!(
                         "texture `{}` has colour space {other:?}, neither \"srgb\" nor \"linear\"",
                         t.name
                     )))
                 }
             };
             textures.push(TextureUnit {
-                map,
+                name: t.name.clone(),
                 unit: t.unit,
                 sampler,
                 color_space,
@@ -345,7 +313,9 @@ impl Plan {
         }
         let Some(pipeline) = &pass.pipeline else {
             return Err(fail(
-                "`pipeline` is null, so nothing says how the pass is drawn".to_owned(),
+                "`pipeline` is null, so nothing says how the pass is drawn; declare the pass \
+                 with `toon_core::declare::Pass`"
+                    .to_owned(),
             ));
         };
         let cull = match pipeline.cull {
@@ -353,12 +323,15 @@ impl Plan {
             CullFace::Front => Some(glow::FRONT),
             CullFace::Back => Some(glow::BACK),
         };
-        if pipeline.depth_compare.as_deref() != Some("less") {
-            return Err(fail(format!(
-                "the host draws with the `less` depth test, but the pass asks for {:?}",
-                pipeline.depth_compare
-            )));
-        }
+        let depth_test = match pipeline.depth_compare.as_deref() {
+            None => None,
+            Some(compare) => Some(depth_function(compare).ok_or_else(|| {
+                stale(format!(
+                    "the depth comparison `{compare}` is none of never, less, equal, \
+                     less-equal, greater, not-equal, greater-equal, always"
+                ))
+            })?),
+        };
         if pipeline.color_format != "rgba8unorm" || pipeline.color_encoding != "display" {
             return Err(fail(format!(
                 "the host draws into an RGBA8 (linear) target that receives display-encoded \
@@ -368,14 +341,35 @@ impl Plan {
         }
         Ok(Plan {
             attributes,
+            stride,
             blocks,
             textures,
             samplers,
             order: pipeline.order,
             cull,
+            depth_test,
             depth_write: pipeline.depth_write,
+            blend_alpha: match pipeline.blend {
+                Blend::Replace => false,
+                Blend::Alpha => true,
+            },
         })
     }
+}
+
+/// GL's depth function for the manifest's (wgpu's) spelling of a comparison.
+fn depth_function(compare: &str) -> Option<u32> {
+    Some(match compare {
+        "never" => glow::NEVER,
+        "less" => glow::LESS,
+        "equal" => glow::EQUAL,
+        "less-equal" => glow::LEQUAL,
+        "greater" => glow::GREATER,
+        "not-equal" => glow::NOTEQUAL,
+        "greater-equal" => glow::GEQUAL,
+        "always" => glow::ALWAYS,
+        _ => return None,
+    })
 }
 
 /// The stages that declare a resource, with its name in each.
