@@ -300,7 +300,8 @@ impl Target {
                 height,
             };
             gl.bind_framebuffer(glow::FRAMEBUFFER, Some(framebuffer));
-            // Linear RGBA8: the toon pass already wrote display-encoded colour.
+            // Linear RGBA8: the passes write display-encoded colour themselves (the
+            // manifest's `color_encoding`, checked when each pass is built).
             gl.bind_renderbuffer(glow::RENDERBUFFER, Some(color));
             gl.renderbuffer_storage(glow::RENDERBUFFER, glow::RGBA8, width, height);
             gl.framebuffer_renderbuffer(
@@ -309,8 +310,8 @@ impl Target {
                 glow::RENDERBUFFER,
                 Some(color),
             );
-            // The same 32-bit float depth as the other renderers, so the outline and
-            // toon passes of touching objects resolve their depth tests alike.
+            // The same 32-bit float depth as the other renderers, so the passes of
+            // touching objects resolve their depth tests alike.
             gl.bind_renderbuffer(glow::RENDERBUFFER, Some(depth));
             gl.renderbuffer_storage(glow::RENDERBUFFER, glow::DEPTH_COMPONENT32F, width, height);
             gl.framebuffer_renderbuffer(
