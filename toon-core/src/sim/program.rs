@@ -952,28 +952,20 @@ impl<'s> ScenePrograms<'s> {
             let mut drawn = ProgramObject::new(&object.mesh)
                 .placed(object.transform)
                 .drawn_by(index);
-            match &object.program {
-                Some(p) => {
-                    drawn.parameters = p.parameters.clone();
-                    drawn.textures = p.maps.iter().map(|(k, v)| (k.clone(), v)).collect();
-                }
+            let (parameters, textures) = crate::bind::object_inputs(object);
+            drawn.textures = textures;
+            drawn.parameters = match &object.program {
+                Some(_) => parameters,
+                // toon's material less the members a variant's cut-down blocks no
+                // longer hold.
                 None => {
-                    // toon's material by its members' names, less those a variant's
-                    // cut-down blocks no longer hold; its maps by the entry points'
-                    // texture names.
                     let read = read_members(&programs[index]);
-                    drawn.parameters = crate::bind::parameters_of(&object.material)
+                    parameters
                         .into_iter()
                         .filter(|(name, _)| read.contains(name))
-                        .collect();
-                    let maps = &object.maps;
-                    drawn = drawn
-                        .texture("diffuse_map", &maps.diffuse)
-                        .texture("light_ramp", &maps.ramp)
-                        .texture("emission_map", &maps.emission)
-                        .texture("outline_thickness_map", &maps.thickness);
+                        .collect()
                 }
-            }
+            };
             objects.push(drawn);
         }
         Ok(ScenePrograms {
