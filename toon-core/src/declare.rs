@@ -63,7 +63,7 @@ use std::sync::Arc;
 use naga::ShaderStage;
 
 use crate::dsl::texture::Sampler;
-use crate::dsl::twin::FragmentTwin;
+use crate::dsl::twin::{FragmentTwin, VertexTwin};
 use crate::export::{
     emit_with, Blend, CullFace, EmitOptions, EmittedFile, ExportError, HostSetup, PassModule,
     PipelineState, Target,
@@ -83,6 +83,7 @@ pub struct Entry {
     stage: ShaderStage,
     build: Arc<dyn Fn(&mut ModuleBuilder) + Send + Sync>,
     twin: Option<FragmentTwin>,
+    vertex_twin: Option<VertexTwin>,
 }
 
 impl Entry {
@@ -98,7 +99,22 @@ impl Entry {
             stage,
             build: Arc::new(build),
             twin: None,
+            vertex_twin: None,
         }
+    }
+
+    /// The entry point with its Rust form as a [`VertexTwin`], which renderers of any
+    /// program (`sim::program`) run per vertex instead of interpreting the IR.
+    /// `entry()` adds it for the vertex entry points it can; it must be the same
+    /// function.
+    pub fn with_vertex_twin(mut self, twin: VertexTwin) -> Self {
+        self.vertex_twin = Some(twin);
+        self
+    }
+
+    /// Its Rust form bound per draw, for a vertex entry point that has one.
+    pub fn vertex_twin(&self) -> Option<VertexTwin> {
+        self.vertex_twin
     }
 
     /// The entry point with its quad twin, which renderers of any program
@@ -135,7 +151,7 @@ impl fmt::Debug for Entry {
         f.debug_struct("Entry")
             .field("path", &self.path)
             .field("stage", &self.stage)
-            .field("twin", &self.twin.is_some())
+            .field("twin", &(self.twin.is_some() || self.vertex_twin.is_some()))
             .finish_non_exhaustive()
     }
 }
@@ -355,6 +371,7 @@ impl Pass {
             variant: variant.to_owned(),
             host,
             fragment_twin: self.fragment.twin,
+            vertex_twin: self.vertex.vertex_twin,
         })
     }
 }

@@ -258,8 +258,55 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
             _ => quote! { return ::core::option::Option::None },
         })
         .collect();
+    // What a vertex twin reads each field from, and where it writes it
+    // (`dsl::twin::VertexInput`, `VertexOutput`).
+    let vertex_reads: Vec<TokenStream> = fields
+        .iter()
+        .map(|f| {
+            let ty = &f.ty;
+            let value = quote!(<#ty as ::toon_core::dsl::twin::VertexValue>);
+            match f.binding {
+                Some(IoBinding::Location(l)) => quote! { #value::from_attribute(__attr(#l)) },
+                Some(IoBinding::Builtin(crate::attr::Builtin::VertexIndex)) => {
+                    quote! { #value::from_index(__index) }
+                }
+                Some(IoBinding::Builtin(crate::attr::Builtin::InstanceIndex)) => {
+                    quote! { #value::from_index(0) }
+                }
+                _ => quote! { return ::core::option::Option::None },
+            }
+        })
+        .collect();
+    let vertex_writes: Vec<TokenStream> = fields
+        .iter()
+        .map(|f| {
+            let name = &f.name;
+            let ty = &f.ty;
+            let value = quote!(<#ty as ::toon_core::dsl::twin::VertexValue>);
+            match f.binding {
+                Some(IoBinding::Location(l)) => quote! {
+                    __out(::core::option::Option::Some(#l), #value::to_components(&self.#name));
+                },
+                Some(IoBinding::Builtin(crate::attr::Builtin::Position)) => quote! {
+                    __out(::core::option::Option::None, #value::to_components(&self.#name));
+                },
+                _ => quote! {},
+            }
+        })
+        .collect();
     let lane_twin = match kind {
         Kind::Io => quote! {
+            impl ::toon_core::dsl::twin::VertexInput for #name {
+                #[allow(unreachable_code)]
+                fn read(__attr: &mut dyn FnMut(u32) -> [f32; 4], __index: u32) -> ::core::option::Option<Self> {
+                    ::core::option::Option::Some(#name { #(#names: #vertex_reads,)* })
+                }
+            }
+            impl ::toon_core::dsl::twin::VertexOutput for #name {
+                fn write(&self, __out: &mut dyn FnMut(::core::option::Option<u32>, [f32; 4])) {
+                    #(#vertex_writes)*
+                }
+            }
             impl ::toon_core::dsl::twin::FragmentInput for #name {
                 #[allow(unreachable_code)]
                 fn layout(__b: &::toon_core::dsl::twin::TwinBindings<'_>) -> ::core::option::Option<::std::vec::Vec<usize>> {

@@ -105,6 +105,10 @@ pub trait FragmentInput: HasLanes<4> {
 pub const POSITION_FIELD: usize = usize::MAX;
 
 /// A field's lanes from its components.
+#[diagnostic::on_unimplemented(
+    message = "`{Self}` cannot be a field of a stage input or output",
+    note = "vertex attributes and varyings are scalars and vectors of `f32`, `i32` and `u32` (and the `bool` of `front_facing`)"
+)]
 pub trait FromComponents {
     /// The value from `components` (at least as many as it has).
     fn from_components(components: &[F32x4]) -> Self;
@@ -162,6 +166,13 @@ impl FromComponents for U32x4 {
     }
 }
 
+impl FromComponents for crate::dsl::lanes::Boolx4 {
+    #[inline]
+    fn from_components(c: &[F32x4]) -> Self {
+        crate::dsl::lanes::Boolx4::from_fn(|i| c[0].0[i] != 0.0)
+    }
+}
+
 /// A field's lanes at `layout`'s place in `quad` (the position, or its varyings).
 #[doc(hidden)]
 #[inline]
@@ -199,6 +210,143 @@ impl FragmentTwin {
 impl core::fmt::Debug for FragmentTwin {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str("FragmentTwin")
+    }
+}
+
+/// One value of a vertex stage's inputs or outputs: a scalar or vector as the four
+/// components a vertex attribute or a varying location holds.
+#[diagnostic::on_unimplemented(
+    message = "`{Self}` cannot be a vertex attribute or a varying",
+    note = "vertex attributes and varyings are scalars and vectors of `f32`, `i32` and `u32` (and the `bool` of `front_facing`)"
+)]
+pub trait VertexValue: Sized {
+    /// The value from an attribute's components (missing ones are 0, `w` 1).
+    fn from_attribute(c: [f32; 4]) -> Self;
+    /// The value of a builtin index (`vertex_index`, `instance_index`).
+    fn from_index(index: u32) -> Self {
+        Self::from_attribute([index as f32, 0.0, 0.0, 1.0])
+    }
+    /// The value's components, padded with 0.
+    fn to_components(&self) -> [f32; 4];
+}
+
+impl VertexValue for f32 {
+    fn from_attribute(c: [f32; 4]) -> Self {
+        c[0]
+    }
+    fn to_components(&self) -> [f32; 4] {
+        [*self, 0.0, 0.0, 0.0]
+    }
+}
+
+impl VertexValue for glam::Vec2 {
+    fn from_attribute(c: [f32; 4]) -> Self {
+        glam::Vec2::new(c[0], c[1])
+    }
+    fn to_components(&self) -> [f32; 4] {
+        [self.x, self.y, 0.0, 0.0]
+    }
+}
+
+impl VertexValue for glam::Vec3 {
+    fn from_attribute(c: [f32; 4]) -> Self {
+        glam::Vec3::new(c[0], c[1], c[2])
+    }
+    fn to_components(&self) -> [f32; 4] {
+        [self.x, self.y, self.z, 0.0]
+    }
+}
+
+impl VertexValue for glam::Vec4 {
+    fn from_attribute(c: [f32; 4]) -> Self {
+        glam::Vec4::from_array(c)
+    }
+    fn to_components(&self) -> [f32; 4] {
+        self.to_array()
+    }
+}
+
+// Integer attributes and flat varyings travel as their values in `f32` (exact below
+// 2^24), as the interpreter carries them.
+impl VertexValue for i32 {
+    fn from_attribute(c: [f32; 4]) -> Self {
+        c[0] as i32
+    }
+    fn to_components(&self) -> [f32; 4] {
+        [*self as f32, 0.0, 0.0, 0.0]
+    }
+}
+
+impl VertexValue for u32 {
+    fn from_attribute(c: [f32; 4]) -> Self {
+        c[0] as u32
+    }
+    fn from_index(index: u32) -> Self {
+        index
+    }
+    fn to_components(&self) -> [f32; 4] {
+        [*self as f32, 0.0, 0.0, 0.0]
+    }
+}
+
+impl VertexValue for bool {
+    fn from_attribute(c: [f32; 4]) -> Self {
+        c[0] != 0.0
+    }
+    fn to_components(&self) -> [f32; 4] {
+        [f32::from(u8::from(*self)), 0.0, 0.0, 0.0]
+    }
+}
+
+/// A vertex stage's input struct (`#[derive(ShaderIo)]` implements it): its fields from
+/// the attributes at their locations.
+pub trait VertexInput: Sized {
+    /// The struct for one vertex: `attribute(location)` gives a location's components,
+    /// `index` is the vertex's index. `None` when a field is a builtin a vertex does
+    /// not carry.
+    fn read(attribute: &mut dyn FnMut(u32) -> [f32; 4], index: u32) -> Option<Self>;
+}
+
+/// A vertex stage's output struct (`#[derive(ShaderIo)]` implements it): each field to
+/// its location, the position builtin to `None`.
+pub trait VertexOutput {
+    /// Hands every field to `out`: `(Some(location), components)`, or `(None, clip
+    /// position)`.
+    fn write(&self, out: &mut dyn FnMut(Option<u32>, [f32; 4]));
+}
+
+/// Where a vertex twin writes one vertex: each location's components, or the clip
+/// position for `None`.
+pub type VertexSink<'s> = dyn FnMut(Option<u32>, [f32; 4]) + 's;
+
+/// The vertex shader a [`VertexTwin`] gives for one draw: one vertex from its
+/// attributes (by location) and index, written to the sink; `false` when the vertex
+/// cannot be run this way (then the interpreter runs the draw).
+pub type VertexShader<'a> =
+    Box<dyn Fn(&mut dyn FnMut(u32) -> [f32; 4], u32, &mut VertexSink<'_>) -> bool + Sync + 'a>;
+
+/// A vertex entry point's Rust form, bound to a draw with [`VertexTwin::bind`].
+#[derive(Clone, Copy)]
+pub struct VertexTwin {
+    bind: for<'a> fn(&TwinBindings<'a>) -> Option<VertexShader<'a>>,
+}
+
+impl VertexTwin {
+    /// The twin that `bind` binds (the `#[shader(vertex)]` macro writes it).
+    pub const fn new(bind: for<'a> fn(&TwinBindings<'a>) -> Option<VertexShader<'a>>) -> Self {
+        VertexTwin { bind }
+    }
+
+    /// The vertex shader for a draw with `bindings`, or `None` when the twin cannot
+    /// read them (then the interpreter runs it).
+    pub fn bind<'a>(&self, bindings: &TwinBindings<'a>) -> Option<VertexShader<'a>> {
+        (self.bind)(bindings)
+    }
+}
+
+impl core::fmt::Debug for VertexTwin {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("VertexTwin")
     }
 }
 

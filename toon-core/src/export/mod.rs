@@ -72,6 +72,8 @@ pub struct PassModule {
     /// point that has one (`declare::Entry::fragment_twin`): the CPU renderer of any
     /// program shades with it; without it, the IR is interpreted.
     pub fragment_twin: Option<crate::dsl::twin::FragmentTwin>,
+    /// The vertex entry point's Rust form, likewise (`declare::Entry::vertex_twin`).
+    pub vertex_twin: Option<crate::dsl::twin::VertexTwin>,
 }
 
 impl PassModule {
@@ -88,6 +90,7 @@ impl PassModule {
             source_functions: Vec::new(),
             host: HostSetup::default(),
             fragment_twin: None,
+            vertex_twin: None,
         }
     }
 

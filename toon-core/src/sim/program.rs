@@ -1,9 +1,10 @@
 //! Any declared program on the CPU: its passes drawn by the same rasterizer as toon's
 //! (`clip`, `raster`, `interpolate`, `target`), with every input bound by semantic from
-//! the program's own manifest. The vertex stage is run by the IR interpreter at `f32`
-//! (`emulate`); the fragment stage by the entry point's compiled quad twin
-//! (`dsl::twin`) where the pass carries one that binds to the draw, else by the
-//! interpreter too. Nothing here names a program's types or members.
+//! the program's own manifest. Each stage runs compiled where the pass carries its
+//! twin and the twin binds to the draw (`dsl::twin`): the vertex entry point's Rust
+//! function per vertex, the fragment entry point's `quad` twin per quad; else the IR
+//! interpreter at `f32` (`emulate`) runs it. Nothing here names a program's types or
+//! members.
 //!
 //! Per object, the passes are drawn in their `pipeline.order`; each pass's vertex
 //! inputs come from the mesh by their `semantic` (`POSITION`, `NORMAL`, `TEXCOORD_0`,
@@ -48,7 +49,7 @@ use crate::bind::{
 };
 use crate::dsl::lanes::{F32xN, Vec4x4};
 use crate::dsl::texture::{AddressMode, Filter, Sampler, Texture2d};
-use crate::dsl::twin::{FragmentTwin, QuadShader, TwinBindings, TwinQuad};
+use crate::dsl::twin::{FragmentTwin, QuadShader, TwinBindings, TwinQuad, VertexTwin};
 use crate::emulate::{Bindings, EmulateError, Emulator, Precision, Quad, Scratch};
 use crate::export::interface::{Interface, PassInterface};
 use crate::export::PassModule;
@@ -265,6 +266,9 @@ struct CompiledPass {
     /// The fragment entry point's quad twin, which shades instead of the interpreter
     /// wherever it binds.
     fragment_twin: Option<FragmentTwin>,
+    /// The vertex entry point's Rust form, which runs the vertices instead of the
+    /// interpreter wherever it binds.
+    vertex_twin: Option<VertexTwin>,
     state: RasterState,
 }
 
@@ -532,6 +536,7 @@ fn compile_pass(
             .collect(),
         varyings,
         fragment_twin: pass.fragment_twin,
+        vertex_twin: pass.vertex_twin,
         state: RasterState {
             cull,
             depth_test,
@@ -666,6 +671,9 @@ fn run_vertices(
     inputs: &DrawInputs<'_>,
     mesh: &Mesh,
 ) -> Result<Vec<(Vec4, Vec<f32>)>, EmulateError> {
+    if let Some(out) = run_vertex_twin(pass, inputs, mesh) {
+        return Ok(out);
+    }
     let bindings = inputs.bindings();
     let mut scratch = Scratch::new();
     let mut flat_in = vec![[0.0; 4]; pass.vertex_inputs.len()];
@@ -702,6 +710,51 @@ fn run_vertices(
         }
     }
     Ok(out)
+}
+
+/// The vertex stage over every vertex of `mesh` by the entry point's Rust form, or
+/// `None` where the pass has none or it does not bind (then the interpreter runs it).
+fn run_vertex_twin(
+    pass: &CompiledPass,
+    inputs: &DrawInputs<'_>,
+    mesh: &Mesh,
+) -> Option<Vec<(Vec4, Vec<f32>)>> {
+    let shader = pass.vertex_twin?.bind(&TwinBindings {
+        uniforms: &inputs.blocks,
+        textures: &inputs.textures,
+        samplers: &inputs.samplers,
+        varyings: &pass.varying_offsets,
+    })?;
+    let sizes: BTreeMap<u32, (usize, usize)> = pass
+        .varyings
+        .iter()
+        .map(|&(l, n)| (l, (varying_offset(&pass.varyings, l), n as usize)))
+        .collect();
+    let mut out = Vec::with_capacity(mesh.vertices.len());
+    for v in 0..mesh.vertices.len() {
+        let mut attribute = |location: u32| {
+            inputs
+                .attributes
+                .get(&location)
+                .and_then(|&s| mesh_attribute(mesh, s, v))
+                .unwrap_or([0.0, 0.0, 0.0, 1.0])
+        };
+        let mut position = Vec4::ZERO;
+        let mut varyings = vec![0.0f32; MAX_VARYINGS];
+        let mut sink = |location: Option<u32>, c: [f32; 4]| match location {
+            None => position = Vec4::from(c),
+            Some(l) => {
+                if let Some(&(at, n)) = sizes.get(&l) {
+                    varyings[at..at + n].copy_from_slice(&c[..n]);
+                }
+            }
+        };
+        if !shader(&mut attribute, v as u32, &mut sink) {
+            return None;
+        }
+        out.push((position, varyings));
+    }
+    Some(out)
 }
 
 /// Where location `l`'s components start among the packed varyings.
@@ -1161,7 +1214,7 @@ mod tests {
     }
 
     #[test]
-    fn a_fragment_entry_point_carries_its_twin_and_it_binds_to_a_draw() {
+    fn entry_points_carry_their_twins_and_they_bind_to_a_draw() {
         let passes = passes();
         assert!(passes[0].fragment_twin.is_some(), "entry() gives the twin");
         let renderer = ProgramRenderer::new(&passes).expect("compiles");
@@ -1176,6 +1229,31 @@ mod tests {
             (32, 32),
         );
         let inputs = DrawInputs::new(pass, 0, &object, &frame).expect("binds");
+        // The vertex stage by its Rust form and by the interpreter: the same f32
+        // arithmetic (matrix products), so the same values up to the order a product's
+        // terms are summed in, a few ULP of the largest term.
+        assert!(
+            passes[0].vertex_twin.is_some(),
+            "entry() gives the vertex twin"
+        );
+        let by_twin = run_vertex_twin(pass, &inputs, &sphere).expect("the vertex twin binds");
+        let mut interpreted_pass = ProgramRenderer::new(&passes).expect("compiles");
+        interpreted_pass.programs[0][0].vertex_twin = None;
+        let by_ir = run_vertices(&interpreted_pass.programs[0][0], &inputs, &sphere).expect("runs");
+        assert_eq!(by_twin.len(), sphere.vertices.len());
+        for ((p, v), (q, w)) in by_twin.iter().zip(&by_ir) {
+            assert!(
+                (*p - *q).abs().max_element() <= 1e-5 * p.abs().max_element().max(1.0),
+                "{p} against {q}"
+            );
+            for (a, b) in v.iter().zip(w) {
+                assert!((a - b).abs() <= 1e-6, "varying {a} against {b}");
+            }
+        }
+        // Some varying is written: the normals and coordinates are not all zero.
+        assert!(by_twin
+            .iter()
+            .any(|(_, v)| v[..5].iter().any(|c| *c != 0.0)));
         let bindings = TwinBindings {
             uniforms: &inputs.blocks,
             textures: &inputs.textures,
@@ -1245,6 +1323,7 @@ mod tests {
         let with_twin = passes();
         let mut without = with_twin.clone();
         without[0].fragment_twin = None;
+        without[0].vertex_twin = None;
         let sphere = crate::mesh::generate::sphere(24, 12).expect("sphere");
         let map = map();
         let object = ProgramObject::new(&sphere)

@@ -161,6 +161,90 @@ fn fragment_twin(f: &Function) -> Option<TokenStream> {
     })
 }
 
+/// A vertex entry point's `dsl::twin::VertexTwin` binder: the Rust function itself run
+/// per vertex, its inputs from the attributes by location, its output written by
+/// location. Only for input structs, location-bound values, the index builtins, uniform
+/// blocks, textures and samplers, returning a stage output struct or a `Vec4`.
+fn vertex_twin(f: &Function) -> Option<TokenStream> {
+    if !matches!(f.stage, Some(Stage::Vertex)) {
+        return None;
+    }
+    let twin = quote!(::toon_core::dsl::twin);
+    let name = &f.name;
+    let (mut bind, mut per_vertex, mut args) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, p) in f.params.iter().enumerate() {
+        let local = quote::format_ident!("__p{}", i);
+        let held = quote::format_ident!("__held{}", i);
+        let bytes = quote::format_ident!("__bytes{}", i);
+        match (&p.resource, &p.ty, &p.binding) {
+            (Some(Resource::Uniform { group, binding, ty }), _, _) => {
+                bind.push(quote! {
+                    let #bytes = __b.uniform_bytes::<#ty>(#group, #binding)?;
+                    let #held: #ty = <#ty as ::toon_core::ir::ReadUniform>::read_uniform(#bytes);
+                });
+                per_vertex.push(quote! {
+                    let #local: #ty = (&&#twin::UniformProbe::<#ty>::new()).take(&#held, #bytes);
+                });
+            }
+            (Some(Resource::Handle { group, binding, .. }), ParamType::Handle(t), _) => {
+                bind.push(quote! {
+                    let #local: &'a #t = <#t as #twin::TwinHandle>::bound(__b, #group, #binding)?;
+                });
+            }
+            (None, ParamType::Value(t), None) => per_vertex.push(quote! {
+                let ::core::option::Option::Some(#local) = <#t as #twin::VertexInput>::read(__attr, __index) else {
+                    return false;
+                };
+            }),
+            (None, ParamType::Value(t), Some(IoBinding::Location(l))) => per_vertex.push(quote! {
+                let #local = <#t as #twin::VertexValue>::from_attribute(__attr(#l));
+            }),
+            (None, ParamType::Value(t), Some(IoBinding::Builtin(b))) => {
+                let index = match b {
+                    crate::attr::Builtin::VertexIndex => quote!(__index),
+                    crate::attr::Builtin::InstanceIndex => quote!(0),
+                    _ => return None,
+                };
+                per_vertex.push(quote! {
+                    let #local = <#t as #twin::VertexValue>::from_index(#index);
+                });
+            }
+            _ => return None,
+        }
+        args.push(local);
+    }
+    let write = match f.result.as_ref() {
+        Some(syn::Type::Path(p))
+            if p.qself.is_none()
+                && p.path
+                    .segments
+                    .last()
+                    .is_some_and(|s| s.ident == "Vec4" && s.arguments.is_none()) =>
+        {
+            quote! { __out(::core::option::Option::None, #twin::VertexValue::to_components(&__result)); }
+        }
+        Some(_) => quote! { #twin::VertexOutput::write(&__result, __out); },
+        None => return None,
+    };
+    Some(quote! {
+        /// This vertex entry point's Rust form bound to a draw (see `toon_core::dsl::twin`).
+        #[doc(hidden)]
+        pub fn __vertex_twin<'a>(__b: &#twin::TwinBindings<'a>) -> ::core::option::Option<#twin::VertexShader<'a>> {
+            #[allow(unused_imports)]
+            use #twin::{TakeCopy as _, TakeRead as _};
+            #(#bind)*
+            ::core::option::Option::Some(::std::boxed::Box::new(
+                move |__attr: &mut dyn FnMut(u32) -> [f32; 4], __index: u32, __out: &mut #twin::VertexSink<'_>| -> bool {
+                    #(#per_vertex)*
+                    let __result = #name(#(#args),*);
+                    #write
+                    true
+                },
+            ))
+        }
+    })
+}
+
 /// Which bodies the forms get.
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub enum Bodies {
@@ -292,10 +376,18 @@ pub fn expand(f: Function, bodies: Bodies) -> TokenStream {
                 Stage::Fragment => quote!(::toon_core::naga::ShaderStage::Fragment),
             };
             let twin = (spec.is_empty() && bodies == Bodies::Written)
-                .then(|| fragment_twin(&f))
+                .then(|| match f.stage {
+                    Some(Stage::Fragment) => fragment_twin(&f),
+                    _ => vertex_twin(&f),
+                })
                 .flatten();
-            let with_twin = twin.as_ref().map(|_| {
-                quote! { .with_fragment_twin(::toon_core::dsl::twin::FragmentTwin::new(Self::__fragment_twin)) }
+            let with_twin = twin.as_ref().map(|_| match f.stage {
+                Some(Stage::Fragment) => quote! {
+                    .with_fragment_twin(::toon_core::dsl::twin::FragmentTwin::new(Self::__fragment_twin))
+                },
+                _ => quote! {
+                    .with_vertex_twin(::toon_core::dsl::twin::VertexTwin::new(Self::__vertex_twin))
+                },
             });
             let entry = spec.is_empty().then(|| {
                 quote! {
