@@ -3,8 +3,11 @@
 // `three` at a CDN; those requests are answered from node_modules, and everything else
 // from a loopback server over the export folder, so nothing leaves the machine.
 //
-// node render.mjs --dir DIR [--page PAGE.html] --width W --height H --angle gl-egl|swiftshader --out FILE.png
+// node render.mjs --dir DIR [--page PAGE.html] --width W --height H --angle gl-egl|swiftshader --out FILE.png [--lights X,Y,Z;X,Y,Z...]
 // Prints the WebGL renderer's name on stdout; exits non-zero with the page's error.
+// With --lights, the page's light is then moved to each direction in turn, in the same
+// page (`window.toonMoveLight`, which redraws), and each frame is written as
+// FILE.light<i>.png: the engine's own light, moved between frames.
 
 import http from 'node:http';
 import fs from 'node:fs';
@@ -85,7 +88,7 @@ try {
     .catch((e) => { throw new Error(`the page did not finish: ${e.message}\n${errors.join('\n')}`); });
   const status = await tab.evaluate('window.toonStatus');
   if (status !== 'rendered') throw new Error(`${status}\n${errors.join('\n')}`);
-  const { png, renderer } = await tab.evaluate(() => {
+  const capture = () => tab.evaluate(() => {
     const canvas = document.querySelector('canvas');
     const gl = canvas.getContext('webgl2');
     const info = gl.getExtension('WEBGL_debug_renderer_info');
@@ -94,7 +97,20 @@ try {
       renderer: gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER),
     };
   });
+  const { png, renderer } = await capture();
   fs.writeFileSync(args.out, Buffer.from(png.split(',')[1], 'base64'));
+  const lights = args.lights ? args.lights.split(';').map((l) => l.split(',').map(Number)) : [];
+  for (const [i, direction] of lights.entries()) {
+    if (direction.length !== 3 || direction.some(Number.isNaN)) throw new Error(`render.mjs: --lights: \`${args.lights}\` is not X,Y,Z;X,Y,Z...`);
+    const moved = await tab.evaluate((d) => {
+      if (typeof window.toonMoveLight !== 'function') return 'the page has no window.toonMoveLight';
+      window.toonMoveLight(d);
+      return null;
+    }, direction);
+    if (moved) throw new Error(moved);
+    const frame = await capture();
+    fs.writeFileSync(args.out.replace(/\.png$/, `.light${i}.png`), Buffer.from(frame.png.split(',')[1], 'base64'));
+  }
   console.log(renderer);
 } catch (e) {
   failure = e;

@@ -15,6 +15,11 @@ mod common;
 // (toon-tests depends on toon-wgpu, so toon-wgpu's tests cannot depend on it).
 #[path = "../../tests/src/compare.rs"]
 mod compare;
+// The user crate's two programs, which need only toon_core: what its own `toon` bin
+// registers, given here to `toon_wgpu::cli::write_three` and the CPU simulator.
+#[path = "../../tests/fixtures/user-crate/src/programs.rs"]
+#[allow(dead_code, reason = "the tests use the programs, not every item")]
+mod user_programs;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -22,6 +27,9 @@ use std::process::Command;
 use common::*;
 use compare::{Agreement, FAR, WITHIN};
 use image::RgbaImage;
+use toon_core::declare::Library;
+use toon_core::dsl::Vec3;
+use toon_core::scene::Scene;
 
 /// Where `frame` and `reference` differ: the reference faded to a quarter where they
 /// agree within [`WITHIN`], and red, full at [`FAR`] or more, where they do not.
@@ -45,6 +53,19 @@ fn three_dir() -> PathBuf {
 
 /// The page `page` of the export in `dir`, rendered in Chromium on `angle`.
 fn browser_frame(dir: &Path, page: &str, angle: &str, size: [u32; 2]) -> RgbaImage {
+    browser_frames(dir, page, angle, size, &[]).remove(0)
+}
+
+/// The page `page` of the export in `dir`, rendered in Chromium on `angle`: its first
+/// frame, then one frame per direction of `lights`, the page's DirectionalLight moved
+/// to shine from it (in the same page, between frames: `window.toonMoveLight`).
+fn browser_frames(
+    dir: &Path,
+    page: &str,
+    angle: &str,
+    size: [u32; 2],
+    lights: &[Vec3],
+) -> Vec<RgbaImage> {
     let three = three_dir();
     assert!(
         three.join("node_modules/puppeteer-core").is_dir(),
@@ -68,6 +89,14 @@ fn browser_frame(dir: &Path, page: &str, angle: &str, size: [u32; 2]) -> RgbaIma
             &size[1].to_string(),
         ])
         .args(["--out", out.to_str().unwrap()])
+        .args(if lights.is_empty() {
+            vec![]
+        } else {
+            let list: Vec<String> = (lights.iter())
+                .map(|l| format!("{},{},{}", l.x, l.y, l.z))
+                .collect();
+            vec!["--lights".to_owned(), list.join(";")]
+        })
         .output()
         .expect("node runs (scripts/test installs nodejs)");
     assert!(
@@ -76,7 +105,12 @@ fn browser_frame(dir: &Path, page: &str, angle: &str, size: [u32; 2]) -> RgbaIma
         String::from_utf8_lossy(&run.stdout),
         String::from_utf8_lossy(&run.stderr)
     );
-    image::open(&out).unwrap().to_rgba8()
+    let mut frames = vec![image::open(&out).unwrap().to_rgba8()];
+    for i in 0..lights.len() {
+        let moved = out.with_extension(format!("light{i}.png"));
+        frames.push(image::open(&moved).unwrap().to_rgba8());
+    }
+    frames
 }
 
 fn cpu_frame(scene: Option<&Path>, size: [u32; 2], dir: &Path) -> RgbaImage {
@@ -241,12 +275,25 @@ fn the_module_has_no_version_line_and_bad_input_is_refused() {
         "three.js writes the #version line itself"
     );
     for api in [
+        "export const PROGRAMS = ",
         "export function configureRenderer(",
+        "export function createProgramMaterials(",
+        "export function addProgramMeshes(",
+        "export function sceneLights(",
         "export async function loadToonScene(",
-        "export function createToonMaterials(",
     ] {
         assert!(module.contains(api), "{api}");
     }
+    // The default scene's one variant, its two passes in draw order.
+    assert!(
+        module.contains("\"toon.outline-halftone"),
+        "the variant's key"
+    );
+    let outline = module
+        .find("\"name\": \"outline\"")
+        .expect("the outline pass");
+    let toon_pass = module.find("\"name\": \"toon\"").expect("the toon pass");
+    assert!(outline < toon_pass, "the outline is drawn first");
     let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
     assert!(html.contains("\"importmap\"") && html.contains("\"three\""));
 
@@ -285,4 +332,183 @@ fn the_module_has_no_version_line_and_bad_input_is_refused() {
         "{}",
         stderr(&output)
     );
+}
+
+/// The user crate's programs, as its own `toon` bin registers them.
+fn user_library() -> Library {
+    Library::new()
+        .with(user_programs::gooch::program())
+        .with(user_programs::anime::program())
+}
+
+fn user_scene(name: &str, size: [u32; 2]) -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/fixtures/user-crate/scenes")
+        .join(format!("{name}.toml"));
+    Scene::load_with(&path, &user_library())
+        .unwrap()
+        .with_resolution(size[0], size[1])
+        .unwrap()
+}
+
+/// The CPU simulator's frame of `scene` with its light shining from `light`.
+fn cpu_frame_lit(scene: &Scene, light: Option<Vec3>) -> RgbaImage {
+    let mut scene = scene.clone();
+    if let Some(light) = light {
+        scene.light_direction = light;
+    }
+    toon_core::sim::render(&scene, &Default::default()).unwrap()
+}
+
+/// The fraction of pixels where two frames differ by more than [`WITHIN`]: how much
+/// moving the light changed the picture.
+fn changed(a: &RgbaImage, b: &RgbaImage) -> f64 {
+    let moved = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| (0..3).any(|c| p.0[c].abs_diff(q.0[c]) > WITHIN))
+        .count();
+    moved as f64 / a.pixels().len() as f64
+}
+
+/// Two programs that are not toon's (`gooch`: one pass, a texture, VIEWPROJECTION and
+/// the light's direction and colour; `anime`: a base pass and a blended glaze, VIEW,
+/// PROJECTION and the ambient light, members named after reserved words), and toon's
+/// own default scene, exported through `write_three` with the user's library, each
+/// drawn in Chromium by the generic binder: the frame as loaded, then two frames with
+/// the page's three.js DirectionalLight moved, each held to the agreement bar against
+/// the CPU simulator's frame of the same scene under the same light. The two moved
+/// frames must differ from each other, so the engine's light is what lights them.
+#[test]
+fn user_programs_and_toons_follow_the_pages_light_in_chromium_as_the_cpu_simulator_draws_them() {
+    let size = [320, 240];
+    let lights = [Vec3::new(0.9, 0.35, 0.4), Vec3::new(-0.6, -0.2, 0.9)];
+    let default = Scene::default_scene()
+        .with_resolution(size[0], size[1])
+        .unwrap();
+    let cases = [
+        ("gooch", user_scene("gooch", size)),
+        ("anime", user_scene("anime", size)),
+        ("toon", default),
+    ];
+    let mut failures = Vec::new();
+    for (name, scene) in cases {
+        let dir = scratch_dir("three-programs", name);
+        let written = toon_wgpu::cli::write_three(&scene, &dir).unwrap();
+        assert_eq!(written.len(), 3, "{written:?}");
+        let frames = browser_frames(&dir, "index.html", "gl-egl", size, &lights);
+        let references = [
+            cpu_frame_lit(&scene, None),
+            cpu_frame_lit(&scene, Some(lights[0])),
+            cpu_frame_lit(&scene, Some(lights[1])),
+        ];
+        for (i, (frame, reference)) in frames.iter().zip(&references).enumerate() {
+            let label = match i {
+                0 => "scene's light".to_owned(),
+                i => format!("light moved to {:?}", lights[i - 1].to_array()),
+            };
+            let agreement = Agreement::of(frame, reference);
+            println!("{name}, {label}: llvmpipe {agreement}");
+            if !agreement.passes() {
+                let picture = dir.join(format!("difference-{i}.png"));
+                difference_picture(frame, reference).save(&picture).unwrap();
+                failures.push(format!(
+                    "{name}, {label}: {agreement} (where: {})",
+                    picture.display()
+                ));
+            }
+        }
+        // The moved light changes the picture, and the CPU frames change alike.
+        let moved = changed(&frames[1], &frames[2]);
+        println!(
+            "{name}: moving the light changed {:.1} % of the pixels",
+            moved * 100.0
+        );
+        assert!(
+            moved > 0.05,
+            "{name}: moving the page's light changed only {:.2} % of the pixels",
+            moved * 100.0
+        );
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The user's program goes through the module API as a page of one's own writes it
+/// (`independent.html`: its own renderer, camera and DirectionalLight aimed at a
+/// target away from the origin), and a scene naming a program the `toon` it runs
+/// under does not know is refused with the names it knows.
+#[test]
+fn a_page_of_ones_own_draws_a_user_program_and_unknown_programs_are_refused() {
+    let size = [300, 220];
+    let scene = user_scene("anime", size);
+    let dir = scratch_dir("three", "independent-anime");
+    toon_wgpu::cli::write_three(&scene, &dir).unwrap();
+    std::fs::copy(
+        three_dir().join("independent.html"),
+        dir.join("independent.html"),
+    )
+    .unwrap();
+    let page = browser_frame(&dir, "independent.html", "gl-egl", size);
+    let agreement = Agreement::of(&page, &cpu_frame_lit(&scene, None));
+    println!("independent page, anime: {agreement}");
+    assert!(agreement.passes(), "{agreement}");
+
+    // toon's own bin has no library programs: the scene does not load, and nothing
+    // is written.
+    let out = scratch_dir("three", "unknown-program");
+    let gooch = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/fixtures/user-crate/scenes/gooch.toml");
+    let output = toon(&[
+        "export",
+        "--engine",
+        "three",
+        "--scene",
+        gooch.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!output.status.success());
+    assert!(stderr(&output).contains("gooch"), "{}", stderr(&output));
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0);
+}
+
+/// The module binds by semantic and manifest alone: none of toon's own program's type,
+/// member or map names appears in its body, comments included.
+#[test]
+fn the_binder_names_none_of_toons_own_names() {
+    let body = include_str!("../src/cli/export/toon-three.js");
+    let words: std::collections::BTreeSet<&str> = body
+        .split(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .collect();
+    for name in [
+        "SceneUniforms",
+        "Material",
+        "ToonVertex",
+        "ToonVaryings",
+        "OutlineVaryings",
+        "view_proj",
+        "normal_matrix",
+        "light_direction",
+        "smooth_normal",
+        "ht_color",
+        "emission_intensity",
+        "outline_color",
+        "outline_scale",
+        "outline_min_offset",
+        "outline_max_offset",
+        "repeat_rate",
+        "ht_scale",
+        "ht_cutoff",
+        "ht_pattern_angle",
+        "min_fade",
+        "max_fade",
+        "outline_depth_offset",
+        "outline_fade_width",
+        "diffuse_map",
+        "light_ramp",
+        "emission_map",
+        "outline_thickness_map",
+    ] {
+        assert!(!words.contains(name), "toon-three.js names `{name}`");
+    }
 }

@@ -1,31 +1,41 @@
 //! A scene as binary glTF (`.glb`), for engines that load glTF: every object's mesh
-//! after toon's pre-processing, its placement, the camera, and what the toon shaders need
-//! that glTF has no words for, under `extras.toon`.
+//! after toon's pre-processing, its placement, the camera and the light, and what glTF
+//! has no words for (which program draws each object, with its parameters and maps)
+//! under `extras.toon`.
 //!
 //! Each primitive has `POSITION`, `NORMAL` (the per-face normal toon shades with),
-//! `TEXCOORD_0` and `_SMOOTH_NORMAL` (the welded, angle-weighted normal the outline pushes
+//! `TEXCOORD_0` and `_SMOOTH_NORMAL` (the welded, angle-weighted normal an outline pushes
 //! along; three.js's `GLTFLoader` keeps it as the attribute `_smooth_normal`), and
-//! 32-bit indices. The maps are PNG images with a glTF texture each. `extras.toon`:
+//! 32-bit indices: the attributes toon's meshes feed by semantic
+//! ([`crate::bind::MESH_SEMANTICS`]). The maps are PNG images with a glTF texture each,
+//! their texels as the scene gives them (the program's manifest says each one's colour
+//! space). `extras.toon`:
 //!
-//! - on the root: `background` (display-encoded RGBA), `light_direction` (towards the
-//!   light, world space), `width` and `height`, and `camera` (`position`, `target`,
+//! - on the root: `background` (display-encoded RGBA), `light` (`direction`: towards
+//!   the light, world space, normalized; `color`: its colour times its intensity,
+//!   linear, what `LIGHT_COLOR` is; `ambient`: the ambient light, linear, what
+//!   `AMBIENT_COLOR` is), `width` and `height`, and `camera` (`position`, `target`,
 //!   `up`, `fov_y_degrees`, `near`, `far`: toon's own camera, which the glTF camera node
 //!   also gives);
-//! - on each material: `parameters` (every member of the `Material` uniform block by its
-//!   Rust name, numbers and arrays), `maps` (each texture parameter's name, such as
-//!   `diffuse_map`, to its glTF texture index), `effects` (the names of its effects and
-//!   options, in key order), and `passes` (the pass names of the variant the material uses, as `toon emit
-//!   --scene` writes them: `{"outline": "outline.<key>" or null, "toon": "toon.<key>"}`).
+//! - on each material: `program` (the key of the program that draws the object: a
+//!   library program's name for an `[object.program]` object, [`toon_program_key`] of
+//!   its variant for one of toon's materials; the exported module holds one entry per
+//!   key), `passes` (that program's pass names in draw order), `parameters` (material
+//!   parameters by uniform member name, numbers and arrays; members not listed take the
+//!   manifest's defaults), `maps` (each texture's name, as the program's manifest names
+//!   it, to its glTF texture index), and for toon's materials `effects` (the names of
+//!   its effects and options, in key order).
 
 use std::io::Cursor;
 
 use serde_json::{json, Value};
 
 use crate::dsl::texture::Texture2d;
+use crate::export::PassModule;
 use crate::ir::{align_to, ShaderStruct, UniformBlock};
+use crate::program::effects::Effects;
 use crate::program::interface::Material;
 use crate::program::variants::SceneVariants;
-use crate::program::{OUTLINE_PASS, TOON_PASS};
 
 use super::{Object, Scene};
 
@@ -37,8 +47,8 @@ pub enum GlbError {
     Map {
         /// The object.
         object: String,
-        /// The map's name (`diffuse_map`, ...).
-        map: &'static str,
+        /// The map's name (the texture's name in its program).
+        map: String,
         /// The encoder's message.
         message: String,
     },
@@ -50,30 +60,72 @@ pub enum GlbError {
     TooLarge,
 }
 
-/// `scene` as a `.glb` file's bytes (see the module docs), naming each material's passes
-/// after `variants`, the scene's program variants ([`Scene::variants`]), which a caller
-/// that also writes the shaders builds once for both.
+/// The key under which an engine package finds toon's program variant for `effects`
+/// (`toon.<key>`, [`Effects::key`]): distinct from every library program's name that
+/// has no `.`, and the same in the `.glb` and in the module written with it.
+pub fn toon_program_key(effects: Effects) -> String {
+    format!("toon.{}", effects.key())
+}
+
+/// `scene` as a `.glb` file's bytes (see the module docs). `variants`, the scene's
+/// program variants ([`Scene::variants`], which a caller that also writes the shaders
+/// builds once for both), draw the objects with toon's materials; an object with
+/// `[object.program]` names its library program.
 pub fn to_glb(scene: &Scene, variants: &SceneVariants) -> Result<Vec<u8>, GlbError> {
     let mut out = Writer::default();
     let mut nodes = Vec::new();
     for object in &scene.objects {
-        let variant = variants
-            .variants
-            .iter()
-            .find(|v| v.objects.contains(&object.name))
-            .ok_or_else(|| GlbError::Variants(object.name.clone()))?;
-        let pass = |name: &str| {
-            variant
-                .passes
-                .iter()
-                .find(|p| p.pass_name() == name)
-                .map(|p| p.name.clone())
+        let material = match &object.program {
+            Some(program) => {
+                let declared = program.program.passes();
+                let mut order: Vec<(u32, usize)> = (declared.iter().enumerate())
+                    .map(|(i, pass)| (pass.pipeline_state(i as u32).order, i))
+                    .collect();
+                order.sort_unstable();
+                let passes: Vec<&str> = order.iter().map(|&(_, i)| declared[i].name()).collect();
+                let parameters: serde_json::Map<String, Value> = (program.parameters.iter())
+                    .map(|(name, value)| (name.clone(), components(value)))
+                    .collect();
+                let maps: Vec<(&str, &Texture2d)> =
+                    program.maps.iter().map(|(k, v)| (k.as_str(), v)).collect();
+                let extras = json!({
+                    "program": program.program.name(),
+                    "passes": passes,
+                    "parameters": parameters,
+                });
+                out.material(object, extras, &maps)?
+            }
+            None => {
+                let variant = variants
+                    .variants
+                    .iter()
+                    .find(|v| v.objects.contains(&object.name))
+                    .ok_or_else(|| GlbError::Variants(object.name.clone()))?;
+                let mut passes: Vec<&PassModule> = variant.passes.iter().collect();
+                passes.sort_by_key(|p| p.host.pipeline.as_ref().map_or(0, |s| s.order));
+                let passes: Vec<&str> = passes.iter().map(|p| p.name.as_str()).collect();
+                let effects: Vec<&str> = (object.effects.list().into_iter())
+                    .filter_map(|e| e.name())
+                    .collect();
+                let read = read_members(&variant.passes);
+                let mut parameters = parameters(&object.material);
+                parameters.retain(|name, _| read.contains(name));
+                let maps = &object.maps;
+                let maps = [
+                    ("diffuse_map", &maps.diffuse),
+                    ("light_ramp", &maps.ramp),
+                    ("emission_map", &maps.emission),
+                    ("outline_thickness_map", &maps.thickness),
+                ];
+                let extras = json!({
+                    "program": toon_program_key(variant.effects),
+                    "passes": passes,
+                    "parameters": parameters,
+                    "effects": effects,
+                });
+                out.material(object, extras, &maps)?
+            }
         };
-        let passes = json!({ "outline": pass(OUTLINE_PASS), "toon": pass(TOON_PASS) });
-        let effects: Vec<&str> = (object.effects.list().into_iter())
-            .filter_map(|e| e.name())
-            .collect();
-        let material = out.material(object, passes, effects)?;
         let mesh = out.mesh(object, material);
         nodes.push(json!({
             "name": object.name,
@@ -110,7 +162,11 @@ pub fn to_glb(scene: &Scene, variants: &SceneVariants) -> Result<Vec<u8>, GlbErr
         "samplers": [{}],
         "extras": { "toon": {
             "background": scene.background.to_array(),
-            "light_direction": scene.light_direction.normalize().to_array(),
+            "light": {
+                "direction": scene.light_direction.normalize_or_zero().to_array(),
+                "color": scene.light_color.to_array(),
+                "ambient": scene.ambient_color.to_array(),
+            },
             "width": scene.width,
             "height": scene.height,
             "camera": {
@@ -135,6 +191,31 @@ pub fn to_glb(scene: &Scene, variants: &SceneVariants) -> Result<Vec<u8>, GlbErr
         bin: Some(out.bin.into()),
     };
     glb.to_vec().map_err(|_| GlbError::TooLarge)
+}
+
+/// A parameter's components as JSON: a number for one, an array for more.
+fn components(value: &[f32]) -> Value {
+    match value {
+        [one] => json!(one),
+        many => json!(many),
+    }
+}
+
+/// The uniform members the passes' blocks hold, by name: a variant's blocks are cut
+/// to the members its passes read, and a parameter no block holds has nowhere to go.
+fn read_members(passes: &[PassModule]) -> Vec<String> {
+    let mut names = Vec::new();
+    for pass in passes {
+        for (_, var) in pass.module.global_variables.iter() {
+            if var.space != naga::AddressSpace::Uniform {
+                continue;
+            }
+            if let naga::TypeInner::Struct { members, .. } = &pass.module.types[var.ty].inner {
+                names.extend(members.iter().filter_map(|m| m.name.clone()));
+            }
+        }
+    }
+    names
 }
 
 /// The glTF arrays and the binary chunk, filled object by object.
@@ -229,18 +310,13 @@ impl Writer {
     }
 
     /// A texture of `map` (PNG, 8-bit RGBA as the GPU gets it); returns its index.
-    fn texture(
-        &mut self,
-        object: &Object,
-        name: &'static str,
-        map: &Texture2d,
-    ) -> Result<usize, GlbError> {
+    fn texture(&mut self, object: &Object, name: &str, map: &Texture2d) -> Result<usize, GlbError> {
         let mut png = Cursor::new(Vec::new());
         map.to_rgba8()
             .write_to(&mut png, image::ImageFormat::Png)
             .map_err(|e| GlbError::Map {
                 object: object.name.clone(),
-                map: name,
+                map: name.to_owned(),
                 message: e.to_string(),
             })?;
         let view = self.view(png.get_ref(), None);
@@ -250,27 +326,22 @@ impl Writer {
         Ok(self.textures.len() - 1)
     }
 
+    /// A material whose `extras.toon` is `extras` with `maps` (each written as a
+    /// texture, by name) added; returns its index.
     fn material(
         &mut self,
         object: &Object,
-        passes: Value,
-        effects: Vec<&str>,
+        mut extras: Value,
+        maps: &[(&str, &Texture2d)],
     ) -> Result<usize, GlbError> {
-        let maps = &object.maps;
-        let maps = json!({
-            "diffuse_map": self.texture(object, "diffuse_map", &maps.diffuse)?,
-            "light_ramp": self.texture(object, "light_ramp", &maps.ramp)?,
-            "emission_map": self.texture(object, "emission_map", &maps.emission)?,
-            "outline_thickness_map": self.texture(object, "outline_thickness_map", &maps.thickness)?,
-        });
+        let mut indices = serde_json::Map::new();
+        for &(name, map) in maps {
+            indices.insert(name.to_owned(), json!(self.texture(object, name, map)?));
+        }
+        extras["maps"] = Value::Object(indices);
         self.materials.push(json!({
             "name": object.name,
-            "extras": { "toon": {
-                "parameters": parameters(&object.material),
-                "maps": maps,
-                "effects": effects,
-                "passes": passes,
-            }},
+            "extras": { "toon": extras },
         }));
         Ok(self.materials.len() - 1)
     }
@@ -278,7 +349,7 @@ impl Writer {
 
 /// Every member of `material`'s uniform block by name, as the bytes the host uploads
 /// hold it (kept in its range): a number, or an array for a vector.
-fn parameters(material: &Material) -> Value {
+fn parameters(material: &Material) -> serde_json::Map<String, Value> {
     let bytes = material.to_bytes();
     let mut out = serde_json::Map::new();
     let mut offset = 0;
@@ -289,18 +360,23 @@ fn parameters(material: &Material) -> Value {
             .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
             .collect();
         offset += member.layout.size;
-        let value = match floats.as_slice() {
-            [one] => json!(one),
-            many => json!(many),
-        };
-        out.insert(member.name.to_owned(), value);
+        out.insert(member.name.to_owned(), components(&floats));
     }
-    Value::Object(out)
+    out
 }
+
+// The user crate's two programs, which need only toon_core (the workspace tests include
+// them the same way), for the tests of an object drawn by a library program.
+#[cfg(test)]
+#[path = "../../../tests/fixtures/user-crate/src/programs.rs"]
+#[allow(dead_code, reason = "the tests use the programs, not every item")]
+mod user_programs;
 
 #[cfg(test)]
 mod tests {
+    use super::user_programs;
     use super::*;
+    use crate::program::{OUTLINE_PASS, TOON_PASS};
     use glam::{Mat4, Vec3};
 
     #[test]
@@ -336,7 +412,10 @@ mod tests {
             );
             let material = json_primitive["material"].as_u64().unwrap() as usize;
             let toon = &root["materials"][material]["extras"]["toon"];
-            assert_eq!(toon["passes"]["toon"], json!(TOON_PASS));
+            assert_eq!(toon["program"], json!(toon_program_key(object.effects)));
+            // The default scene has one variant, whose passes keep their plain names,
+            // the outline drawn first.
+            assert_eq!(toon["passes"], json!([OUTLINE_PASS, TOON_PASS]));
             assert_eq!(
                 toon["parameters"]["repeat_rate"],
                 json!(object.material.repeat_rate)
@@ -367,5 +446,42 @@ mod tests {
         let meshes = meshes.unwrap();
         assert_eq!(meshes.len(), scene.objects.len());
         assert_eq!(meshes[0].indices.len(), scene.objects[0].mesh.indices.len());
+    }
+
+    /// An object drawn by a library program names that program, its passes in their
+    /// declared order, the parameters the scene gives and its maps by the program's
+    /// texture names; the root carries the light as the semantics define it.
+    #[test]
+    fn a_program_object_names_its_program_passes_parameters_and_maps() {
+        let library = crate::declare::Library::new()
+            .with(user_programs::gooch::program())
+            .with(user_programs::anime::program());
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../tests/fixtures/user-crate/scenes");
+        let scene = Scene::load_with(&dir.join("anime.toml"), &library).unwrap();
+        let bytes = to_glb(&scene, &scene.variants().unwrap()).unwrap();
+        let root: Value =
+            serde_json::from_slice(&gltf::binary::Glb::from_slice(&bytes).unwrap().json).unwrap();
+        let knot = &root["materials"][1]["extras"]["toon"];
+        assert_eq!(knot["program"], json!("anime"));
+        assert_eq!(knot["passes"], json!(["base", "glaze"]));
+        assert_eq!(knot["parameters"]["switch"], json!(0.4f32));
+        assert_eq!(
+            knot["parameters"]["using"],
+            json!(vec![1.0f32, 0.6, 0.3, 0.9])
+        );
+        assert!(knot["maps"]["matcap"].is_u64(), "{knot}");
+        assert!(knot.get("effects").is_none());
+        // The sphere gives no parameters: every member takes the manifest's default.
+        let sphere = &root["materials"][0]["extras"]["toon"];
+        assert_eq!(sphere["parameters"], json!({}));
+        assert_ne!(sphere["maps"]["matcap"], knot["maps"]["matcap"]);
+        let light = &root["extras"]["toon"]["light"];
+        let color: Vec<f32> = serde_json::from_value(light["color"].clone()).unwrap();
+        assert_eq!(Vec3::from_slice(&color), scene.light_color);
+        let ambient: Vec<f32> = serde_json::from_value(light["ambient"].clone()).unwrap();
+        assert_eq!(Vec3::from_slice(&ambient), scene.ambient_color);
+        let direction: Vec<f32> = serde_json::from_value(light["direction"].clone()).unwrap();
+        assert!((Vec3::from_slice(&direction) - scene.light_direction.normalize()).length() < 1e-6);
     }
 }

@@ -31,6 +31,10 @@ mod variants;
 
 use std::process::ExitCode;
 
+/// What `toon export --engine three` writes, for a scene a host or a test already holds
+/// (one with library programs loaded by [`toon_core::scene::Scene::load_with`]).
+pub use export::write_three;
+
 use clap::{Parser, Subcommand};
 use toon_core::declare::Library;
 

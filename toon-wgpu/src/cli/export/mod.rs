@@ -1,14 +1,21 @@
 //! `toon export --engine three`: a scene for three.js: `scene.glb` (the pre-processed
-//! meshes, placements, camera and toon parameters), `toon-three.js` (an ES module with
-//! the program's GLSL ES and its manifest, and the functions that build the materials)
-//! and `index.html` (a page that draws the scene full-window).
+//! meshes, placements, camera, light, and per object the program that draws it with its
+//! parameters and maps), `toon-three.js` (an ES module with every program's GLSL ES and
+//! manifest, and a binder that builds three.js materials for any program from them) and
+//! `index.html` (a page that draws the scene full-window). toon's own materials and a
+//! library's programs (`[object.program]`, through a crate's own `toon` bin) go through
+//! the same binder.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use serde_json::{json, Value};
-use toon_core::export::{emit_with, EmitOptions, GlslFlavor, GlslOptions, Precision, Target};
+use toon_core::export::{
+    emit_with, EmitOptions, GlslFlavor, GlslOptions, PassModule, Precision, Target,
+};
 use toon_core::program::variants::SceneVariants;
+use toon_core::scene::glb::toon_program_key;
+use toon_core::scene::Scene;
 
 use super::common::{write_atomically, SceneArgs};
 
@@ -45,36 +52,14 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
         bail!("`{}` is a file; give --out a folder", args.out.display());
     }
     let scene = args.scene.load()?;
-    if let Some(object) = scene.objects.iter().find(|o| o.program.is_some()) {
-        anyhow::bail!(
-            "object `{}` is drawn by a program of its own, and the three.js module binds \
-             toon's program only so far; export that program's shaders with `toon emit \
-             --program NAME --glsl-flavor webgl2` and bind them from its interface.json",
-            object.name
-        );
-    }
     let EngineArg::Three = args.engine;
     let source = match &args.scene.scene {
         Some(path) => format!("the scene `{}`", path.display()),
         None => "the default scene".to_owned(),
     };
-    let variants = scene
-        .variants()
-        .with_context(|| format!("could not build the program variants of {source}"))?;
-    let glb = toon_core::scene::glb::to_glb(&scene, &variants)
-        .with_context(|| format!("could not write {source} as glTF"))?;
-    let module =
-        module(&variants).with_context(|| format!("could not write the shaders of {source}"))?;
-    for (name, bytes) in [
-        ("scene.glb", glb.as_slice()),
-        ("toon-three.js", module.as_bytes()),
-        ("index.html", INDEX_HTML.as_bytes()),
-    ] {
-        let path = args.out.join(name);
-        write_atomically(&path, |out| {
-            std::io::Write::write_all(out, bytes)?;
-            Ok(())
-        })?;
+    let written =
+        write_three(&scene, &args.out).with_context(|| format!("could not export {source}"))?;
+    for path in &written {
         println!("{}", path.display());
     }
     eprintln!(
@@ -85,10 +70,69 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `toon-three.js`: the imports, `PROGRAM` (every pass of every variant the scene uses,
-/// as WebGL 2 GLSL ES without the Y flip and without the `#version` line that three.js
-/// writes itself, with the pass's part of `interface.json`), then the functions.
-fn module(variants: &SceneVariants) -> anyhow::Result<String> {
+/// Writes `scene` for three.js into the folder `out` (created if missing): `scene.glb`,
+/// `toon-three.js` and `index.html`, what `toon export --engine three` writes; returns
+/// the paths written. Objects with toon's materials are drawn by toon's program
+/// variants, objects with `[object.program]` by their library program, all through the
+/// module's one generic binder. Everything is built before the first file is written,
+/// so a scene that cannot be exported leaves `out` as it was.
+pub fn write_three(scene: &Scene, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let variants = scene
+        .variants()
+        .context("could not build toon's program variants")?;
+    let programs = programs(scene, &variants)?;
+    let glb = toon_core::scene::glb::to_glb(scene, &variants)
+        .context("could not write the scene as glTF")?;
+    let module = module(&programs)?;
+    let mut written = Vec::new();
+    for (name, bytes) in [
+        ("scene.glb", glb.as_slice()),
+        ("toon-three.js", module.as_bytes()),
+        ("index.html", INDEX_HTML.as_bytes()),
+    ] {
+        let path = out.join(name);
+        write_atomically(&path, |out| {
+            std::io::Write::write_all(out, bytes)?;
+            Ok(())
+        })?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// Every program the scene's objects are drawn by, under the key the `.glb` names it
+/// by: toon's variants ([`toon_program_key`]), then each library program once, in the
+/// order objects first use it.
+fn programs(
+    scene: &Scene,
+    variants: &SceneVariants,
+) -> anyhow::Result<Vec<(String, Vec<PassModule>)>> {
+    let mut programs: Vec<(String, Vec<PassModule>)> = (variants.variants.iter())
+        .map(|v| (toon_program_key(v.effects), v.passes.clone()))
+        .collect();
+    for object in &scene.objects {
+        let Some(material) = &object.program else {
+            continue;
+        };
+        let name = material.program.name();
+        if programs.iter().any(|(key, _)| key == name) {
+            continue;
+        }
+        let passes = material.program.build().with_context(|| {
+            format!(
+                "could not build the program `{name}`, which draws the object `{}`",
+                object.name
+            )
+        })?;
+        programs.push((name.to_owned(), passes));
+    }
+    Ok(programs)
+}
+
+/// `toon-three.js`: the imports, `PROGRAMS` (per program key, its passes in draw order,
+/// each as WebGL 2 GLSL ES without the Y flip and without the `#version` line that
+/// three.js writes itself, with the pass's part of `interface.json`), then the binder.
+fn module(programs: &[(String, Vec<PassModule>)]) -> anyhow::Result<String> {
     let options = EmitOptions {
         glsl: GlslOptions {
             precision: Precision::Highp,
@@ -96,46 +140,52 @@ fn module(variants: &SceneVariants) -> anyhow::Result<String> {
             y_flip: false,
         },
     };
-    let mut passes = serde_json::Map::new();
-    for variant in &variants.variants {
-        let files = emit_with(&variant.passes, &[Target::GlslEs], &options)
-            .context("could not write the GLSL ES files")?;
+    let mut table = serde_json::Map::new();
+    for (key, passes) in programs {
+        let files = emit_with(passes, &[Target::GlslEs], &options)
+            .with_context(|| format!("could not write the GLSL ES files of `{key}`"))?;
         let text = |name: &str| -> anyhow::Result<String> {
             let file = files
                 .iter()
                 .find(|f| f.name == name)
-                .with_context(|| format!("the export wrote no `{name}`"))?;
+                .with_context(|| format!("the export of `{key}` wrote no `{name}`"))?;
             let text = String::from_utf8(file.contents.clone())?;
             Ok(match text.strip_prefix("#version 300 es\n") {
                 Some(rest) => rest.to_owned(),
-                None => bail!("`{name}` does not start with `#version 300 es`"),
+                None => bail!("`{name}` of `{key}` does not start with `#version 300 es`"),
             })
         };
         let manifest: Value = serde_json::from_slice(
             &files
                 .iter()
                 .find(|f| f.name == "interface.json")
-                .context("the export wrote no interface.json")?
+                .with_context(|| format!("the export of `{key}` wrote no interface.json"))?
                 .contents,
         )?;
-        for pass in &variant.passes {
-            passes.insert(
-                pass.name.clone(),
-                json!({
-                    "vertex": text(&format!("{}.vert", pass.name))?,
-                    "fragment": text(&format!("{}.frag", pass.name))?,
-                    "interface": manifest["passes"][&pass.name],
-                }),
-            );
+        let mut ordered: Vec<&PassModule> = passes.iter().collect();
+        ordered.sort_by_key(|p| p.host.pipeline.as_ref().map_or(0, |s| s.order));
+        let mut entries = Vec::new();
+        for pass in ordered {
+            entries.push(json!({
+                "name": pass.name,
+                "vertex": text(&format!("{}.vert", pass.name))?,
+                "fragment": text(&format!("{}.frag", pass.name))?,
+                "interface": manifest["passes"][&pass.name],
+            }));
         }
+        table.insert(key.clone(), json!({ "passes": entries }));
     }
-    let program = serde_json::to_string_pretty(&json!({ "passes": passes }))?;
+    let programs = serde_json::to_string_pretty(&Value::Object(table))?;
     Ok(format!(
         "// Generated by toon {}. Do not edit: regenerate with `toon export --engine three`.\n\
          import * as THREE from 'three';\n\
          import {{ GLTFLoader }} from 'three/addons/loaders/GLTFLoader.js';\n\n\
-         /** The program: each pass's GLSL ES and its part of interface.json. */\n\
-         const PROGRAM = {program};\n\n{MODULE_BODY}",
+         /**\n \
+         * The programs, by the key a `.glb` material's `extras.toon.program` names: each\n \
+         * pass in draw order, its GLSL ES and its part of interface.json.\n \
+         * @type {{Record<string, Program>}}\n \
+         */\n\
+         export const PROGRAMS = {programs};\n\n{MODULE_BODY}",
         env!("CARGO_PKG_VERSION")
     ))
 }
