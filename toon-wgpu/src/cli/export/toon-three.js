@@ -330,9 +330,11 @@ function programParameters(program, given, label) {
   for (const [name, value] of Object.entries(given ?? {})) {
     const member = members.get(name);
     if (!member) throw new Error(`toon-three.js: ${label} has no parameter \`${name}\`; its parameters are: ${known}`);
+    // A member of a type no uniform group holds is refused with its type when its
+    // pass's material is built.
     const n = TYPES[member.type]?.n;
     const c = componentsOf(value);
-    if (!c || c.length !== n) {
+    if (n !== undefined && (!c || c.length !== n)) {
       throw new Error(`toon-three.js: ${label}: \`${name}\` takes ${n} component(s), but ${JSON.stringify(value)} was given`);
     }
     live[name] = value;
@@ -376,7 +378,6 @@ function frameOf(renderer, scene, camera, object, seconds) {
   const target = renderer.getRenderTarget();
   if (target) size.set(target.width, target.height);
   else renderer.getDrawingBufferSize(size);
-  camera.updateMatrixWorld();
   return {
     model: object.matrixWorld,
     view: camera.matrixWorldInverse,
