@@ -450,38 +450,6 @@ pub fn vertex_bytes(
 /// The textures of an object by the manifest's texture names (`textures[].name`).
 pub type Textures<'a> = BTreeMap<String, &'a crate::dsl::texture::Texture2d>;
 
-#[cfg(feature = "scene")]
-/// What a host binds by name for `object` of a scene: its material parameters by uniform
-/// member name and its maps by texture name. An object of a library program
-/// (`[object.program]`) gives its own; an object with toon's material gives every member
-/// of it ([`parameters_of`]) and its four maps under the texture names of toon's
-/// program. With these, an engine that draws a program from its manifest alone draws
-/// either kind of object without knowing any program's names.
-pub fn object_inputs(object: &crate::scene::Object) -> (Parameters, Textures<'_>) {
-    match &object.program {
-        Some(program) => (
-            program.parameters.clone(),
-            program.maps.iter().map(|(k, v)| (k.clone(), v)).collect(),
-        ),
-        None => {
-            let maps = &object.maps;
-            let textures = [
-                ("diffuse_map", &maps.diffuse),
-                ("light_ramp", &maps.ramp),
-                ("emission_map", &maps.emission),
-                ("outline_thickness_map", &maps.thickness),
-            ];
-            (
-                parameters_of(&object.material),
-                textures
-                    .into_iter()
-                    .map(|(name, texture)| (name.to_owned(), texture))
-                    .collect(),
-            )
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -565,32 +533,5 @@ mod tests {
             "{err}"
         );
         assert!(check_parameters(manifest.passes.values(), &given).is_ok());
-    }
-
-    #[cfg(feature = "scene")]
-    #[test]
-    fn a_toon_object_gives_every_parameter_and_texture_of_toons_program_by_name() {
-        let manifest = manifest();
-        let scene = crate::scene::Scene::default_scene();
-        let (parameters, textures) = object_inputs(&scene.objects[0]);
-        check_parameters(manifest.passes.values(), &parameters).unwrap();
-        let mut sampled: Vec<&str> = manifest
-            .passes
-            .values()
-            .flat_map(|p| &p.textures)
-            .map(|t| t.name.as_str())
-            .collect();
-        sampled.sort_unstable();
-        sampled.dedup();
-        let given: Vec<&str> = textures.keys().map(String::as_str).collect();
-        assert_eq!(
-            given, sampled,
-            "every texture the program samples, no other"
-        );
-        for block in manifest.passes.values().flat_map(|p| &p.uniform_blocks) {
-            for member in block.members.iter().filter(|m| m.semantic.is_none()) {
-                assert!(parameters.contains_key(&member.name), "{}", member.name);
-            }
-        }
     }
 }

@@ -101,6 +101,40 @@ pub struct Object {
     pub program: Option<ProgramMaterial>,
 }
 
+impl Object {
+    /// What a host binds by name for this object: its material parameters by uniform
+    /// member name and its maps by texture name. An object of a library program
+    /// (`[object.program]`) gives its own; an object with toon's material gives every
+    /// member of it ([`crate::bind::parameters_of`]) and its four maps under the
+    /// texture names of toon's program. With these, an engine that draws a program from
+    /// its manifest alone draws either kind of object without knowing any program's
+    /// names.
+    pub fn inputs(&self) -> (crate::bind::Parameters, crate::bind::Textures<'_>) {
+        match &self.program {
+            Some(program) => (
+                program.parameters.clone(),
+                program.maps.iter().map(|(k, v)| (k.clone(), v)).collect(),
+            ),
+            None => {
+                let maps = &self.maps;
+                let textures = [
+                    ("diffuse_map", &maps.diffuse),
+                    ("light_ramp", &maps.ramp),
+                    ("emission_map", &maps.emission),
+                    ("outline_thickness_map", &maps.thickness),
+                ];
+                (
+                    crate::bind::parameters_of(&self.material),
+                    textures
+                        .into_iter()
+                        .map(|(name, texture)| (name.to_owned(), texture))
+                        .collect(),
+                )
+            }
+        }
+    }
+}
+
 /// What a program of the library draws an object with: the program, its material
 /// parameters by uniform member name (the ones not given take their declared
 /// defaults) and its maps by texture name, each in the colour space the program

@@ -504,3 +504,32 @@ fn a_library_program_is_checked_against_its_manifest_at_the_value() {
         .to_string();
     assert!(e.contains("registers its programs"), "{e}");
 }
+
+#[test]
+fn a_toon_object_gives_every_parameter_and_texture_of_toons_program_by_name() {
+    let passes = crate::program::default_program().unwrap();
+    let files = crate::export::emit(&passes, &[]).unwrap();
+    let manifest: crate::export::Interface =
+        serde_json::from_slice(&files.last().unwrap().contents).unwrap();
+    let scene = crate::scene::Scene::default_scene();
+    let (parameters, textures) = scene.objects[0].inputs();
+    crate::bind::check_parameters(manifest.passes.values(), &parameters).unwrap();
+    let mut sampled: Vec<&str> = manifest
+        .passes
+        .values()
+        .flat_map(|p| &p.textures)
+        .map(|t| t.name.as_str())
+        .collect();
+    sampled.sort_unstable();
+    sampled.dedup();
+    let given: Vec<&str> = textures.keys().map(String::as_str).collect();
+    assert_eq!(
+        given, sampled,
+        "every texture the program samples, no other"
+    );
+    for block in manifest.passes.values().flat_map(|p| &p.uniform_blocks) {
+        for member in block.members.iter().filter(|m| m.semantic.is_none()) {
+            assert!(parameters.contains_key(&member.name), "{}", member.name);
+        }
+    }
+}

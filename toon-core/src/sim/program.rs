@@ -1005,7 +1005,7 @@ impl<'s> ScenePrograms<'s> {
             let mut drawn = ProgramObject::new(&object.mesh)
                 .placed(object.transform)
                 .drawn_by(index);
-            let (parameters, textures) = crate::bind::object_inputs(object);
+            let (parameters, textures) = object.inputs();
             drawn.textures = textures;
             drawn.parameters = match &object.program {
                 Some(_) => parameters,

@@ -36,7 +36,7 @@ use std::path::{Path, PathBuf};
 
 use glow::HasContext;
 use image::RgbaImage;
-use toon_core::bind::{object_inputs, Frame};
+use toon_core::bind::Frame;
 use toon_core::dsl::Vec3;
 use toon_core::export::interface::Interface;
 use toon_core::scene::Scene;
@@ -314,7 +314,7 @@ impl Host {
                 }
                 None => {}
             }
-            let (parameters, textures) = object_inputs(object);
+            let (parameters, textures) = object.inputs();
             let mut drawn = ProgramObject::new(&object.mesh).placed(object.transform);
             drawn.parameters = parameters;
             drawn.textures = textures;
