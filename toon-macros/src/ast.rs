@@ -311,11 +311,35 @@ fn parse_resource_attr(
             meta.value()?.parse::<syn::Ident>()
         };
         if meta.path.is_ident("group") || meta.path.is_ident("binding") {
-            let value: syn::LitInt = meta.value()?.parse()?;
-            let value = value.base10_parse::<u32>()?;
+            let literal: syn::LitInt = meta.value()?.parse()?;
+            let value = literal.base10_parse::<u32>()?;
+            // WebGPU's default limits, which every target toon writes for meets:
+            // `maxBindGroups` 4 and `maxBindingsPerBindGroup` 1000.
             if meta.path.is_ident("group") {
+                if value >= crate::attr::MAX_BIND_GROUPS {
+                    cx.error_at(
+                        literal.span(),
+                        format!(
+                            "`group = {value}`: a WebGPU pipeline has {} bind groups, 0 to {}; use one of those",
+                            crate::attr::MAX_BIND_GROUPS,
+                            crate::attr::MAX_BIND_GROUPS - 1
+                        ),
+                    );
+                }
                 group = value;
             } else {
+                if value >= crate::attr::MAX_BINDINGS {
+                    cx.error_at(
+                        literal.span(),
+                        format!(
+                            "`binding = {value}`: WebGPU numbers a group's bindings 0 to {}; use one of those",
+                            crate::attr::MAX_BINDINGS - 1
+                        ),
+                    );
+                }
+                if binding.is_some() {
+                    cx.error_at(literal.span(), "`binding` is given twice; give it once");
+                }
                 binding = Some(value);
             }
         } else if key == "texture" && meta.path.is_ident("color_space") {
@@ -398,6 +422,7 @@ fn parse_param(cx: &Ctxt, pt: &syn::PatType, stage: Option<Stage>) -> Option<Par
     };
     let mut resource = None;
     let mut binding = None;
+    let mut binding_written = false;
     let mut semantic_attr = None;
     let mut specialize = false;
     for attr in &pt.attrs {
@@ -437,7 +462,16 @@ fn parse_param(cx: &Ctxt, pt: &syn::PatType, stage: Option<Stage>) -> Option<Par
                 });
             }
             "semantic" => semantic_attr = Some(attr),
-            "location" | "builtin" => binding = crate::attr::io_binding(cx, attr).or(binding),
+            "location" | "builtin" => {
+                if binding_written {
+                    cx.error_spanned_by(
+                        attr,
+                        "a parameter takes one `#[location(N)]` or `#[builtin(NAME)]`; remove the others",
+                    );
+                }
+                binding_written = true;
+                binding = crate::attr::io_binding(cx, attr).or(binding);
+            }
             _ => cx.error_spanned_by(
                 attr,
                 "unknown parameter attribute: use `#[uniform(binding = N)]`, `#[texture(binding = N)]`, \

@@ -89,13 +89,31 @@ impl IoBinding {
 
 /// `#[location(N)]` or `#[builtin(NAME)]` as a binding: `None` for any other attribute
 /// (the caller's to read) and for one that does not parse, which is recorded in `cx`.
+/// WebGPU's `maxBindGroups` (its default limit, which every target meets).
+pub const MAX_BIND_GROUPS: u32 = 4;
+/// WebGPU's `maxBindingsPerBindGroup`.
+pub const MAX_BINDINGS: u32 = 1000;
+/// WebGPU's `maxVertexAttributes` and `maxInterStageShaderVariables` (16 each): the
+/// locations a vertex input or a varying may take.
+pub const MAX_LOCATIONS: u32 = 16;
+
 pub fn io_binding(cx: &Ctxt, attr: &syn::Attribute) -> Option<IoBinding> {
     if attr.path().is_ident("location") {
         match attr
             .parse_args::<syn::LitInt>()
-            .and_then(|l| l.base10_parse())
+            .and_then(|l| l.base10_parse().map(|n: u32| (n, l.span())))
         {
-            Ok(n) => Some(IoBinding::Location(n)),
+            Ok((n, span)) if n >= MAX_LOCATIONS => {
+                cx.error_at(
+                    span,
+                    format!(
+                        "`#[location({n})]`: WebGPU gives vertex inputs and varyings {MAX_LOCATIONS} locations, 0 to {}; use one of those",
+                        MAX_LOCATIONS - 1
+                    ),
+                );
+                None
+            }
+            Ok((n, _)) => Some(IoBinding::Location(n)),
             Err(e) => {
                 cx.error_at(e.span(), "expected `#[location(N)]`");
                 None

@@ -139,6 +139,12 @@ fn fields(cx: &Ctxt, input: &syn::DeriveInput, kind: Kind) -> Vec<Field> {
                 continue;
             }
             if crate::attr::is_io_binding(attr) {
+                if binding_written {
+                    cx.error_spanned_by(
+                        attr,
+                        "a field takes one `#[location(N)]` or `#[builtin(NAME)]`; remove the others",
+                    );
+                }
                 binding_written = true;
                 binding = crate::attr::io_binding(cx, attr).or(binding);
             } else if attr.path().is_ident("flat") {
@@ -236,6 +242,50 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
                     }
                 },
             }
+        })
+        .collect();
+    // A range's bounds and NaN value are f32 constants, checked where they are written:
+    // reversed bounds, an empty wrapped range and a NaN value outside the range would
+    // make `to_bytes` upload values the shaders were not built for.
+    let range_checks: Vec<TokenStream> = fields
+        .iter()
+        .filter_map(|f| {
+            let RangeAttr {
+                lo,
+                hi,
+                if_nan,
+                wrap,
+            } = f.range.as_ref()?;
+            let span = syn::spanned::Spanned::span(lo);
+            let text = |e: &syn::Expr| quote!(#e).to_string();
+            let (lo_text, hi_text) = (text(lo), text(hi));
+            let reversed = format!(
+                "`#[range({lo_text}, {hi_text})]`: the lower bound is above the upper; write the lower bound first"
+            );
+            let order = if *wrap {
+                let empty = format!(
+                    "`#[range({lo_text}, {hi_text}, wrap)]`: a wrapped range needs its lower bound below its upper (the period is their difference)"
+                );
+                quote::quote_spanned! {span=> assert!(__lo <= __hi, #reversed); assert!(__lo < __hi, #empty); }
+            } else {
+                quote::quote_spanned! {span=> assert!(__lo <= __hi, #reversed); }
+            };
+            let nan = if_nan.as_ref().map(|v| {
+                let message = format!(
+                    "`nan = {}` is outside `#[range({lo_text}, {hi_text})]`: a NaN uploads as this value, so give one in the range",
+                    text(v)
+                );
+                let span = syn::spanned::Spanned::span(v);
+                quote::quote_spanned! {span=> let __nan: f32 = #v; assert!(__lo <= __nan && __nan <= __hi, #message); }
+            });
+            Some(quote::quote_spanned! {span=>
+                const _: () = {
+                    let __lo: f32 = #lo;
+                    let __hi: f32 = #hi;
+                    #order
+                    #nan
+                };
+            })
         })
         .collect();
     let option = |t: &Option<TokenStream>| match t {
@@ -410,6 +460,7 @@ pub fn derive(input: syn::DeriveInput, kind: Kind) -> TokenStream {
             ];
             const NAME: &'static str = #name_str;
         }
+        #(#range_checks)*
         #lane_twin
     }
 }

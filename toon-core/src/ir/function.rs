@@ -430,9 +430,16 @@ impl<'m> FnBuilder<'m> {
     /// one at a time.
     pub fn uniform(&mut self, name: &str, ty: TypeFn, group: u32, binding: u32, loc: Loc) -> Val {
         let ty = ty(self.mb);
-        let global = self
-            .mb
-            .global(name, naga::AddressSpace::Uniform, ty, group, binding, loc);
+        let function = self.func.name.clone().unwrap_or_default();
+        let global = self.mb.global(
+            name,
+            naga::AddressSpace::Uniform,
+            ty,
+            group,
+            binding,
+            &function,
+            loc,
+        );
         Val::Place(self.append(Expression::GlobalVariable(global), loc))
     }
 
@@ -464,9 +471,16 @@ impl<'m> FnBuilder<'m> {
     /// A texture or sampler handle at (`group`, `binding`).
     pub fn handle(&mut self, name: &str, ty: TypeFn, group: u32, binding: u32, loc: Loc) -> Val {
         let ty = ty(self.mb);
-        let global = self
-            .mb
-            .global(name, naga::AddressSpace::Handle, ty, group, binding, loc);
+        let function = self.func.name.clone().unwrap_or_default();
+        let global = self.mb.global(
+            name,
+            naga::AddressSpace::Handle,
+            ty,
+            group,
+            binding,
+            &function,
+            loc,
+        );
         Val::Expr(self.append(Expression::GlobalVariable(global), loc))
     }
 

@@ -306,6 +306,10 @@ impl ModuleBuilder {
     }
 
     /// A resource global at (`group`, `binding`), shared by every function that names it.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "a global is all of these; the call sites name each"
+    )]
     pub(crate) fn global(
         &mut self,
         name: &str,
@@ -313,9 +317,32 @@ impl ModuleBuilder {
         ty: Handle<Type>,
         group: u32,
         binding: u32,
+        function: &str,
         loc: Loc,
     ) -> Handle<naga::GlobalVariable> {
         if let Some(&handle) = self.globals.get(&(group, binding)) {
+            // Two parameters of a pass's entry points at one slot are one resource: the
+            // same kind of binding, of the same type.
+            let known = &self.module.global_variables[handle];
+            if known.ty != ty || known.space != space {
+                let type_name = |t: Handle<Type>| {
+                    self.module.types[t]
+                        .name
+                        .clone()
+                        .unwrap_or_else(|| format!("{:?}", self.module.types[t].inner))
+                };
+                let message = format!(
+                    "`{name}` at @group({group}) @binding({binding}) is a `{}`, but `{}` of another entry point of the pass is bound there as a `{}`; give one of them another binding, or the same type",
+                    type_name(ty),
+                    known.name.as_deref().unwrap_or("?"),
+                    type_name(known.ty),
+                );
+                self.errors.push(IrError::Lowering {
+                    function: function.to_owned(),
+                    loc,
+                    message,
+                });
+            }
             return handle;
         }
         let span = self.span(loc);

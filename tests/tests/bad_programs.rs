@@ -1,0 +1,61 @@
+//! Programs that are wrong in ways only the whole pass shows: each is an `Err` from
+//! `Pass::build` naming the Rust file, line and column, never a module that fails later
+//! in a driver, and never a silent choice.
+
+use toon_core::declare::{Pass, Program};
+use toon_core::dsl::*;
+
+#[derive(Uniform, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Placement {
+    pub mvp: Mat4,
+}
+
+#[derive(Uniform, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Tint {
+    pub color: Vec4,
+}
+
+#[shader(vertex)]
+pub fn placed_vs(#[location(0)] p: Vec3, #[uniform(binding = 0)] xf: Placement) -> Vec4 {
+    xf.mvp * vec4(p.x, p.y, p.z, 1.0)
+}
+
+/// Binds its block where the vertex stage binds another type.
+#[shader(fragment)]
+pub fn tinted_fs(#[uniform(binding = 0)] tint: Tint) -> Vec4 {
+    tint.color
+}
+
+#[shader(fragment)]
+pub fn placed_vs_fs(#[uniform(binding = 1)] tint: Tint) -> Vec4 {
+    tint.color
+}
+
+#[test]
+fn two_types_at_one_slot_of_a_pass_are_an_error_at_the_second() {
+    let program =
+        Program::new("clash").pass(Pass::new("main", placed_vs::entry(), tinted_fs::entry()));
+    let error = program
+        .build()
+        .expect_err("two types at @group(0) @binding(0)")
+        .to_string();
+    for part in [
+        "`tint`",
+        "`Tint`",
+        "`xf`",
+        "`Placement`",
+        "@group(0) @binding(0)",
+        "bad_programs.rs:",
+    ] {
+        assert!(error.contains(part), "{part} missing from: {error}");
+    }
+}
+
+#[test]
+fn the_same_block_at_its_own_slot_builds() {
+    let program =
+        Program::new("fine").pass(Pass::new("main", placed_vs::entry(), placed_vs_fs::entry()));
+    program
+        .build()
+        .expect("the vertex block at 0 and the fragment block at 1");
+}
