@@ -168,3 +168,56 @@ fn toons_program_through_the_generic_path_agrees_with_its_own_simulator_and_the_
         "generic CPU path against the GPU: {agreement}"
     );
 }
+
+/// The renderers that keep a scene's programs between frames (`sim::Renderer`,
+/// `GpuRenderer`) draw a scene again after another exactly as a fresh one does: what
+/// they keep is keyed by the programs, never by a scene's objects or values.
+#[test]
+fn kept_programs_draw_what_fresh_renderers_draw() {
+    use std::path::Path;
+    use toon_core::declare::Library;
+    use toon_core::scene::Scene;
+    use toon_core::sim::{Renderer, SimOptions};
+
+    let library = Library::new().with(gooch::program()).with(anime::program());
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/user-crate/scenes");
+    let load = |name: &str| {
+        Scene::load_with(&dir.join(format!("{name}.toml")), &library).expect("the scene loads")
+    };
+    let (gooch_scene, anime_scene) = (load("gooch"), load("anime"));
+    let mut moved = gooch_scene.clone();
+    moved.camera.position += Vec3::new(0.6, 0.3, 0.0);
+    let options = SimOptions::default();
+    let fresh = |scene: &Scene| {
+        Renderer::new()
+            .render(scene, &options)
+            .expect("renders")
+            .clone()
+            .into_image()
+    };
+    let mut kept = Renderer::new();
+    for scene in [&gooch_scene, &anime_scene, &moved, &gooch_scene] {
+        let frame = kept
+            .render(scene, &options)
+            .expect("renders")
+            .clone()
+            .into_image();
+        assert_eq!(frame, fresh(scene), "the CPU renderer's kept programs");
+    }
+    let Some(gpu) = test_gpu() else { return };
+    let renderer = toon_wgpu::render::GpuRenderer::new(&gpu).expect("the GPU renderer");
+    let draw = |renderer: &toon_wgpu::render::GpuRenderer, scene: &Scene| {
+        renderer
+            .render(scene, &toon_wgpu::render::RenderOptions { outline: true })
+            .expect("renders")
+            .image
+    };
+    for scene in [&gooch_scene, &anime_scene, &moved, &gooch_scene] {
+        let fresh_renderer = toon_wgpu::render::GpuRenderer::new(&gpu).expect("the GPU renderer");
+        assert_eq!(
+            draw(&renderer, scene),
+            draw(&fresh_renderer, scene),
+            "the GPU renderer's kept programs"
+        );
+    }
+}

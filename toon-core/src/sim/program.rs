@@ -1108,7 +1108,13 @@ fn draw_scene(
     scene: &crate::scene::Scene,
     set: &ScenePrograms<'_>,
 ) -> Result<Target, ProgramRenderError> {
-    // The frame's object matrices are each object's own; the rest is the scene's.
+    let frame = scene_frame(scene);
+    renderer.render_target(&frame, scene.background.to_array(), &set.objects)
+}
+
+/// What the generic renderers bind for `scene`: its camera, light and target size, and
+/// the first object's placement, which each object's own replaces when it is drawn.
+pub fn scene_frame(scene: &crate::scene::Scene) -> Frame {
     let frame = match scene.objects.first() {
         Some(first) => scene.frame(first),
         None => Frame::looking_at(
@@ -1118,11 +1124,10 @@ fn draw_scene(
             (scene.width, scene.height),
         ),
     };
-    let frame = Frame {
+    Frame {
         viewport: (scene.width, scene.height),
         ..frame
-    };
-    renderer.render_target(&frame, scene.background.to_array(), &set.objects)
+    }
 }
 
 #[cfg(test)]

@@ -86,6 +86,8 @@ pub struct GpuRenderer {
     /// The numeric choices the IR's variants are built with.
     numerics: Numerics,
     cache: Mutex<Cache>,
+    /// The programs and pipelines of scenes with `[object.program]` objects, built once.
+    programs_of_scenes: Mutex<program::SceneGpuRenderer>,
 }
 
 /// Which toon pipeline draws each object.
@@ -148,6 +150,7 @@ impl GpuRenderer {
             programs,
             numerics: Numerics::default(),
             cache: Mutex::new(Cache::default()),
+            programs_of_scenes: Mutex::new(program::SceneGpuRenderer::new(gpu)),
         })
     }
 
@@ -162,6 +165,7 @@ impl GpuRenderer {
             programs: Programs::Variants(Mutex::new(HashMap::new())),
             numerics,
             cache: Mutex::new(Cache::default()),
+            programs_of_scenes: Mutex::new(program::SceneGpuRenderer::new(gpu)),
         })
     }
 
@@ -249,6 +253,7 @@ impl GpuRenderer {
             programs: Programs::Fixed,
             numerics: Numerics::default(),
             cache: Mutex::new(Cache::default()),
+            programs_of_scenes: Mutex::new(program::SceneGpuRenderer::new(gpu)),
         })
     }
 
@@ -287,7 +292,11 @@ impl GpuRenderer {
                 ));
             }
             let start = std::time::Instant::now();
-            let image = program::render_scene(&self.gpu, scene, options.outline)?;
+            let image = self
+                .programs_of_scenes
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .render(scene, options.outline)?;
             return Ok(Frame {
                 image,
                 gpu_time: start.elapsed(),

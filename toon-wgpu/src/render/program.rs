@@ -31,30 +31,38 @@ struct GpuPass {
     vertex: usize,
     fragment: usize,
     order: u32,
+    /// The pass's pipeline, made at its first draw and kept for every later one: it
+    /// depends on the pass alone (its stages, vertex layout, state and binding
+    /// layouts), and wgpu takes bind groups of equal layouts made later as compatible.
+    pipeline: std::sync::OnceLock<wgpu::RenderPipeline>,
 }
 
 /// Declared programs on the GPU, frame after frame; each object names its program by
 /// index (`ProgramObject::drawn_by`).
-pub struct ProgramGpuRenderer<'g> {
-    gpu: &'g Gpu,
+pub struct ProgramGpuRenderer {
+    /// The device (a clone shares it).
+    gpu: Gpu,
     /// Each program's passes, in their order.
     programs: Vec<Vec<GpuPass>>,
 }
 
-impl<'g> ProgramGpuRenderer<'g> {
+impl ProgramGpuRenderer {
     /// Prepares every pass of `passes` (a declared program's) for `gpu`. The error names
     /// a pass that does not validate or has no pipeline state.
-    pub fn new(gpu: &'g Gpu, passes: &[PassModule]) -> Result<Self, GpuError> {
+    pub fn new(gpu: &Gpu, passes: &[PassModule]) -> Result<Self, GpuError> {
         Self::with_programs(gpu, &[passes])
     }
 
     /// Prepares several programs (each a list of passes) to draw in one frame.
-    pub fn with_programs(gpu: &'g Gpu, programs: &[&[PassModule]]) -> Result<Self, GpuError> {
+    pub fn with_programs(gpu: &Gpu, programs: &[&[PassModule]]) -> Result<Self, GpuError> {
         let mut all = Vec::new();
         for passes in programs {
             all.push(Self::prepare_program(passes)?);
         }
-        Ok(ProgramGpuRenderer { gpu, programs: all })
+        Ok(ProgramGpuRenderer {
+            gpu: gpu.clone(),
+            programs: all,
+        })
     }
 
     fn prepare_program(passes: &[PassModule]) -> Result<Vec<GpuPass>, GpuError> {
@@ -103,6 +111,7 @@ impl<'g> ProgramGpuRenderer<'g> {
                 info,
                 pass: pass.clone(),
                 order,
+                pipeline: std::sync::OnceLock::new(),
             });
         }
         prepared.sort_by_key(|p| p.order);
@@ -297,11 +306,16 @@ impl<'g> ProgramGpuRenderer<'g> {
             &bindings,
         )?;
         let bound = bind(device, queue, &slots);
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("toon program pass"),
-            source: wgpu::ShaderSource::Naga(Cow::Owned(pass.pass.module.clone())),
-        });
-        let pipeline = create_pipeline(device, &desc, &shader, &shader, &bound.layouts);
+        let pipeline = pass
+            .pipeline
+            .get_or_init(|| {
+                let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("toon program pass"),
+                    source: wgpu::ShaderSource::Naga(Cow::Owned(pass.pass.module.clone())),
+                });
+                create_pipeline(device, &desc, &shader, &shader, &bound.layouts)
+            })
+            .clone();
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("toon program vertices"),
             contents: if vertex_data.is_empty() {
@@ -362,26 +376,51 @@ pub fn render_scene(
     scene: &toon_core::scene::Scene,
     outline: bool,
 ) -> Result<RgbaImage, GpuError> {
-    let set = toon_core::sim::program::ScenePrograms::of(
-        scene,
-        toon_core::program::numerics::Numerics::default(),
-        outline,
-    )
-    .map_err(|e| GpuError::InvalidDraw(e.to_string()))?;
-    let programs: Vec<&[PassModule]> = set.programs.iter().map(Vec::as_slice).collect();
-    let renderer = ProgramGpuRenderer::with_programs(gpu, &programs)?;
-    let frame = match scene.objects.first() {
-        Some(first) => scene.frame(first),
-        None => Frame::looking_at(
-            toon_core::dsl::Vec3::Z,
-            toon_core::dsl::Vec3::ZERO,
-            40.0,
-            (scene.width, scene.height),
-        ),
-    };
-    let frame = Frame {
-        viewport: (scene.width, scene.height),
-        ..frame
-    };
-    renderer.render(&frame, scene.background.to_array(), &set.objects)
+    SceneGpuRenderer::new(gpu).render(scene, outline)
+}
+
+/// Draws scenes through the generic path frame after frame, building each program and
+/// making each pass's pipeline once: what `GpuRenderer` keeps for scenes with
+/// `[object.program]` objects, so that `toon animate` and `toon bench` time the frames.
+pub struct SceneGpuRenderer {
+    gpu: Gpu,
+    built: toon_core::sim::program::BuiltPrograms,
+    prepared: Option<(Vec<String>, ProgramGpuRenderer)>,
+}
+
+impl SceneGpuRenderer {
+    /// A renderer on `gpu` (a clone shares its device) that has built nothing yet.
+    pub fn new(gpu: &Gpu) -> Self {
+        SceneGpuRenderer {
+            gpu: gpu.clone(),
+            built: Default::default(),
+            prepared: None,
+        }
+    }
+
+    /// [`render_scene`], with the programs and pipelines of earlier calls reused where
+    /// the scene's objects are drawn by the same programs.
+    pub fn render(
+        &mut self,
+        scene: &toon_core::scene::Scene,
+        outline: bool,
+    ) -> Result<RgbaImage, GpuError> {
+        let set = toon_core::sim::program::ScenePrograms::of_cached(
+            scene,
+            toon_core::program::numerics::Numerics::default(),
+            outline,
+            &mut self.built,
+        )
+        .map_err(|e| GpuError::InvalidDraw(e.to_string()))?;
+        let renderer = match &mut self.prepared {
+            Some((keys, renderer)) if *keys == set.keys => renderer,
+            prepared => {
+                let programs: Vec<&[PassModule]> = set.programs.iter().map(Vec::as_slice).collect();
+                let renderer = ProgramGpuRenderer::with_programs(&self.gpu, &programs)?;
+                &mut prepared.insert((set.keys.clone(), renderer)).1
+            }
+        };
+        let frame = toon_core::sim::program::scene_frame(scene);
+        renderer.render(&frame, scene.background.to_array(), &set.objects)
+    }
 }
