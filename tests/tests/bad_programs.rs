@@ -59,3 +59,63 @@ fn the_same_block_at_its_own_slot_builds() {
         .build()
         .expect("the vertex block at 0 and the fragment block at 1");
 }
+
+/// A vertex stage's output with no position.
+#[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
+pub struct NoPosition {
+    #[location(0)]
+    pub uv: Vec2,
+}
+
+#[shader(vertex)]
+pub fn no_position_vs(#[location(0)] p: Vec3) -> NoPosition {
+    NoPosition { uv: vec2(p.x, p.y) }
+}
+
+/// Two varyings at one location.
+#[derive(ShaderIo, Clone, Copy, Debug, Default, PartialEq)]
+pub struct SameLocation {
+    #[builtin(position)]
+    pub clip: Vec4,
+    #[location(0)]
+    pub a: Vec2,
+    #[location(0)]
+    pub b: Vec2,
+}
+
+#[shader(vertex)]
+pub fn same_location_vs(#[location(0)] p: Vec3) -> SameLocation {
+    SameLocation {
+        clip: vec4(p.x, p.y, p.z, 1.0),
+        a: vec2(p.x, p.y),
+        b: vec2(p.y, p.z),
+    }
+}
+
+/// `front_facing` is a `bool`.
+#[shader(fragment)]
+pub fn facing_fs(#[builtin(front_facing)] facing: f32) -> Vec4 {
+    vec4(facing, 0.0, 0.0, 1.0)
+}
+
+/// The validation errors naga gives without a span of their own name the entry point
+/// and where it was written.
+#[test]
+fn entry_point_interface_errors_name_the_rust_location() {
+    let cases = [
+        ("no position", no_position_vs::try_module().map(drop)),
+        (
+            "one location twice",
+            same_location_vs::try_module().map(drop),
+        ),
+        (
+            "a builtin of the wrong type",
+            facing_fs::try_module().map(drop),
+        ),
+    ];
+    for (what, result) in cases {
+        let error = result.expect_err(what).to_string();
+        assert!(error.contains("bad_programs.rs:"), "{what}: {error}");
+        assert!(error.contains("entry point"), "{what}: {error}");
+    }
+}

@@ -286,12 +286,34 @@ impl ModuleBuilder {
         stage: ShaderStage,
         build: impl FnOnce(&mut FnBuilder<'_>),
     ) {
-        if self.module.entry_points.iter().any(|e| e.name == name) {
+        let known = self
+            .module
+            .entry_points
+            .iter()
+            .find(|e| e.name == name)
+            .map(|e| e.stage);
+        if known == Some(stage) {
+            // The same entry point added again: the one there.
             return;
         }
         let mut builder = FnBuilder::new(self, name, Some(stage));
         build(&mut builder);
         let function = builder.finish();
+        if let Some(known) = known {
+            // Another stage's entry point of the same name: targets name entry points
+            // without their stage, so one of the two would be lost.
+            let loc =
+                self.first_location(&function)
+                    .unwrap_or(Loc::new(file!(), line!(), column!()));
+            self.errors.push(IrError::Lowering {
+                function: name.to_owned(),
+                loc,
+                message: format!(
+                    "a {known:?} entry point `{name}` is already in the module, and targets name entry points without their stage; rename one of them"
+                ),
+            });
+            return;
+        }
         self.module.entry_points.push(naga::EntryPoint {
             name: name.to_owned(),
             stage,
@@ -395,13 +417,50 @@ impl ModuleBuilder {
     /// Runs naga's validator over the module as built so far.
     pub fn validate(&self) -> Result<naga::valid::ModuleInfo, IrError> {
         validate(&self.module, naga::valid::Capabilities::default()).map_err(|error| {
-            let locations = error
+            let mut locations: Vec<(Loc, String)> = error
                 .spans()
                 .filter_map(|(span, label)| Some((self.loc_of(*span)?, label.clone())))
                 .collect();
+            if locations.is_empty() {
+                // naga gives an entry point's interface errors (a missing position, a
+                // location used twice, a builtin of the wrong type) no span: name the
+                // function by where its first parameter or statement was written.
+                locations.extend(self.fallback_location(error.as_inner()));
+            }
             let message = error_chain(error.as_inner());
             IrError::Validation { message, locations }
         })
+    }
+
+    /// The Rust location of the function or entry point a validation error is about:
+    /// the first of its expressions that has one.
+    fn fallback_location(&self, error: &naga::valid::ValidationError) -> Option<(Loc, String)> {
+        use naga::valid::ValidationError;
+        let (function, what) = match error {
+            ValidationError::EntryPoint { name, .. } => (
+                &self
+                    .module
+                    .entry_points
+                    .iter()
+                    .find(|e| &e.name == name)?
+                    .function,
+                format!("the entry point `{name}`"),
+            ),
+            ValidationError::Function { handle, name, .. } => (
+                self.module.functions.try_get(*handle).ok()?,
+                format!("the function `{name}`"),
+            ),
+            _ => return None,
+        };
+        self.first_location(function).map(|loc| (loc, what))
+    }
+
+    /// Where the first of `function`'s expressions that has a Rust location was written.
+    fn first_location(&self, function: &naga::Function) -> Option<Loc> {
+        function
+            .expressions
+            .iter()
+            .find_map(|(handle, _)| self.loc_of(function.expressions.get_span(handle)))
     }
 }
 
