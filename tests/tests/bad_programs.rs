@@ -119,3 +119,36 @@ fn entry_point_interface_errors_name_the_rust_location() {
         assert!(error.contains("entry point"), "{what}: {error}");
     }
 }
+
+#[shader]
+pub fn reversed_edges(x: f32) -> f32 {
+    smoothstep(1.0, 0.0, x)
+}
+
+#[shader]
+pub fn reversed_vector_edges(x: Vec2) -> Vec2 {
+    smoothstep(vec2(0.0, 1.0), vec2(1.0, 0.5), x)
+}
+
+#[shader]
+pub fn ordered_edges(x: f32, low: f32) -> f32 {
+    smoothstep(0.0, 1.0, x) + smoothstep(low, 0.5, x)
+}
+
+/// WGSL rejects `smoothstep` with constant edges `low >= high`: an error at the call,
+/// not a WGSL file that does not compile. Edges that are not both constants are the
+/// host's to order.
+#[test]
+fn constant_reversed_smoothstep_edges_are_an_error_at_the_call() {
+    for (what, result) in [
+        ("scalar", reversed_edges::try_module()),
+        ("vector", reversed_vector_edges::try_module()),
+    ] {
+        let error = result.expect_err(what).to_string();
+        assert!(
+            error.contains("bad_programs.rs:") && error.contains("smoothstep_stable"),
+            "{what}: {error}"
+        );
+    }
+    ordered_edges::try_module().expect("ordered constant edges, and a uniform one");
+}

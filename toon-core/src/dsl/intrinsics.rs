@@ -112,7 +112,7 @@ intrinsics! {
     step(edge, x) = crate::dsl::math::step, Lowering::Math(M::Step), ["step", "step", "step", "step", "Step"],
         "1 if edge ≤ x, else 0 (NaN gives 0 here; SPIR-V's Step, `x < edge ? 0 : 1`, gives 1).";
     smoothstep(lo, hi, x) = crate::dsl::math::smoothstep, Lowering::Math(M::SmoothStep), ["smoothstep", "smoothstep", "smoothstep", "smoothstep", "SmoothStep"],
-        "t = clamp((x - lo) / (hi - lo), 0, 1); t * t * (3 - 2t), computed literally: equal edges divide by zero and reversed edges give the reversed curve (WGSL's formula at run time, undefined in GLSL, SPIR-V and MSL); `smoothstep_stable` is defined for both.";
+        "t = clamp((x - lo) / (hi - lo), 0, 1); t * t * (3 - 2t), computed literally: equal edges divide by zero and reversed edges give the reversed curve (WGSL's formula at run time, undefined in GLSL, SPIR-V and MSL); `smoothstep_stable` is defined for both. Constant edges with `lo >= hi` are an error at the call (WGSL rejects them).";
     sqrt(x) = crate::dsl::math::sqrt, Lowering::Math(M::Sqrt), ["sqrt", "sqrt", "sqrt", "sqrt", "Sqrt"],
         "Square root; NaN for x < 0.";
     inverse_sqrt(x) = crate::dsl::math::inverse_sqrt, Lowering::Math(M::InverseSqrt), ["inverseSqrt", "inversesqrt", "rsqrt", "rsqrt", "InverseSqrt"],

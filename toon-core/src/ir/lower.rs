@@ -331,6 +331,37 @@ impl FnBuilder<'_> {
         ))
     }
 
+    /// `smoothstep`'s edges, where both are constants: WGSL makes `low >= high` a
+    /// const-expression error (the emitted WGSL would not compile), so it is one here,
+    /// at the call.
+    fn check_constant_edges(&mut self, edges: &[Handle<Expression>], loc: Loc) {
+        let constant = |f: &Self, h: Handle<Expression>| -> Option<Vec<f32>> {
+            let scalar = |h| match f.func.expressions[h] {
+                Expression::Literal(naga::Literal::F32(v)) => Some(v),
+                _ => None,
+            };
+            match &f.func.expressions[h] {
+                Expression::Splat { value, .. } => scalar(*value).map(|v| vec![v]),
+                Expression::Compose { components, .. } => {
+                    components.iter().map(|&c| scalar(c)).collect()
+                }
+                _ => scalar(h).map(|v| vec![v]),
+            }
+        };
+        let (Some(low), Some(high)) = (constant(self, edges[0]), constant(self, edges[1])) else {
+            return;
+        };
+        let n = low.len().max(high.len());
+        let at = |v: &[f32], i: usize| v[i.min(v.len() - 1)];
+        if (0..n).any(|i| at(&low, i) >= at(&high, i)) {
+            self.error(
+                loc,
+                "`smoothstep` with constant edges needs the first below the second: WGSL rejects `low >= high` when both are constants; order the edges, or write `smoothstep_stable(low, high, x)`, which gives the mirrored curve for reversed edges on every target"
+                    .to_owned(),
+            );
+        }
+    }
+
     /// An intrinsic call, lowered as its table row says.
     pub fn intrinsic(&mut self, name: &str, lowering: Lowering, args: &[Val], loc: Loc) -> Val {
         let stage_ok = !matches!(lowering, Lowering::Derivative(..) | Lowering::Sample)
@@ -352,6 +383,9 @@ impl FnBuilder<'_> {
             Lowering::Math(fun) | Lowering::Geometric(fun) => {
                 let broadcast = matches!(lowering, Lowering::Math(_));
                 let handles = self.unify(args, broadcast, loc);
+                if fun == naga::MathFunction::SmoothStep {
+                    self.check_constant_edges(&handles[..2], loc);
+                }
                 if let Some(kept) = self.bound_already_met(fun, &handles) {
                     self.note_fold();
                     return Val::Expr(kept);
