@@ -152,3 +152,86 @@ fn constant_reversed_smoothstep_edges_are_an_error_at_the_call() {
     }
     ordered_edges::try_module().expect("ordered constant edges, and a uniform one");
 }
+
+#[shader(fragment)]
+pub fn sampled_in_a_branch_fs(
+    #[location(0)] uv: Vec2,
+    #[texture(binding = 0)] map: &Texture2d,
+    #[sampler(binding = 1)] s: &Sampler,
+) -> Vec4 {
+    let mut c = vec4(0.0, 0.0, 0.0, 1.0);
+    if uv.x > 0.5 {
+        c = sample(map, s, uv);
+    }
+    c
+}
+
+/// A derivative under a branch on a uniform value is fine; so is sampling at level 0.
+#[shader(fragment)]
+pub fn uniform_branch_fs(
+    #[location(0)] uv: Vec2,
+    #[uniform(binding = 2)] tint: Tint,
+    #[texture(binding = 0)] map: &Texture2d,
+    #[sampler(binding = 1)] s: &Sampler,
+) -> Vec4 {
+    let mut c = sample_level(map, s, uv, 0.0);
+    if tint.color.w > 0.5 {
+        c = c + sample(map, s, uv) * fwidth(uv.x);
+    }
+    if uv.y > 0.5 {
+        c = c * sample_level(map, s, uv, 0.0);
+    }
+    c
+}
+
+#[shader]
+pub fn texel(map: &Texture2d, s: &Sampler, uv: Vec2) -> Vec4 {
+    sample(map, s, uv)
+}
+
+/// A helper that samples, called under a branch on a fragment input.
+#[shader(fragment)]
+pub fn helper_in_a_branch_fs(
+    #[location(0)] uv: Vec2,
+    #[texture(binding = 0)] map: &Texture2d,
+    #[sampler(binding = 1)] s: &Sampler,
+) -> Vec4 {
+    let mut c = vec4(0.0, 0.0, 0.0, 1.0);
+    if uv.x > 0.5 {
+        c = texel(map, s, uv);
+    }
+    c
+}
+
+/// A derivative after a `return` under such a branch.
+#[shader(fragment)]
+pub fn after_a_return_fs(#[location(0)] uv: Vec2) -> Vec4 {
+    if uv.x > 0.5 {
+        return vec4(1.0, 0.0, 0.0, 1.0);
+    }
+    let d = fwidth(uv.y);
+    vec4(d, 0.0, 0.0, 1.0)
+}
+
+/// WGSL requires derivatives and implicit-level sampling in uniform control flow, which
+/// naga does not check in fragment stages: an error at the construct, naming the branch.
+#[test]
+fn sampling_and_derivatives_under_a_varying_branch_are_errors() {
+    for (what, result) in [
+        ("sample in a branch", sampled_in_a_branch_fs::try_module()),
+        ("a helper that samples", helper_in_a_branch_fs::try_module()),
+        (
+            "a derivative after a return",
+            after_a_return_fs::try_module(),
+        ),
+    ] {
+        let error = result.expect_err(what).to_string();
+        assert!(
+            error.contains("bad_programs.rs:")
+                && error.contains("the branch at")
+                && error.contains("uniform control flow"),
+            "{what}: {error}"
+        );
+    }
+    uniform_branch_fs::try_module().expect("a uniform branch, and level-0 samples anywhere");
+}

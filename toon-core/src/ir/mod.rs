@@ -15,6 +15,7 @@ mod lower;
 pub mod prune;
 pub mod rewrite;
 mod types;
+mod uniformity;
 mod value;
 
 pub use calls::{highp_functions, reachable_functions};
@@ -416,20 +417,34 @@ impl ModuleBuilder {
 
     /// Runs naga's validator over the module as built so far.
     pub fn validate(&self) -> Result<naga::valid::ModuleInfo, IrError> {
-        validate(&self.module, naga::valid::Capabilities::default()).map_err(|error| {
-            let mut locations: Vec<(Loc, String)> = error
-                .spans()
-                .filter_map(|(span, label)| Some((self.loc_of(*span)?, label.clone())))
-                .collect();
-            if locations.is_empty() {
-                // naga gives an entry point's interface errors (a missing position, a
-                // location used twice, a builtin of the wrong type) no span: name the
-                // function by where its first parameter or statement was written.
-                locations.extend(self.fallback_location(error.as_inner()));
-            }
-            let message = error_chain(error.as_inner());
-            IrError::Validation { message, locations }
-        })
+        validate(&self.module, naga::valid::Capabilities::default())
+            .map_err(|error| {
+                let mut locations: Vec<(Loc, String)> = error
+                    .spans()
+                    .filter_map(|(span, label)| Some((self.loc_of(*span)?, label.clone())))
+                    .collect();
+                if locations.is_empty() {
+                    // naga gives an entry point's interface errors (a missing position, a
+                    // location used twice, a builtin of the wrong type) no span: name the
+                    // function by where its first parameter or statement was written.
+                    locations.extend(self.fallback_location(error.as_inner()));
+                }
+                let message = error_chain(error.as_inner());
+                IrError::Validation { message, locations }
+            })
+            .and_then(
+                |info| match uniformity::breaches(&self.module, &info).first() {
+                    None => Ok(info),
+                    Some(breach) => {
+                        let (loc, message) = uniformity::describe(breach, |span| self.loc_of(span));
+                        Err(IrError::Lowering {
+                            function: breach.function.clone(),
+                            loc: loc.unwrap_or(Loc::new(file!(), line!(), column!())),
+                            message,
+                        })
+                    }
+                },
+            )
     }
 
     /// The Rust location of the function or entry point a validation error is about:
