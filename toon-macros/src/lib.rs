@@ -20,6 +20,20 @@ use proc_macro::TokenStream;
 /// it calls, at `highp`. See `docs/dsl.md` for the accepted Rust subset.
 #[proc_macro_attribute]
 pub fn shader(attr: TokenStream, item: TokenStream) -> TokenStream {
+    on_a_large_stack(|| shader_on_this_stack(attr, item))
+}
+
+/// The stack the macros run on: syn's parser and tree, the DSL's passes over it and
+/// `quote` all recurse once per nesting level of an expression (a 10,000-term sum is
+/// 10,000 levels of `a + b`), far beyond rustc's proc-macro thread stack in a debug
+/// build. The memory is reserved, not used, until a deep function needs it.
+const MACRO_STACK: usize = 256 << 20;
+
+fn on_a_large_stack(f: impl FnOnce() -> TokenStream) -> TokenStream {
+    stacker::grow(MACRO_STACK, f)
+}
+
+fn shader_on_this_stack(attr: TokenStream, item: TokenStream) -> TokenStream {
     let attr = proc_macro2::TokenStream::from(attr);
     let (stage, highp) = match parse_shader_attr(attr) {
         Ok(parsed) => parsed,
@@ -86,10 +100,10 @@ fn parse_shader_attr(attr: proc_macro2::TokenStream) -> syn::Result<(Option<ast:
 // on uniform members), rather than with rustc's second "cannot find attribute".
 #[proc_macro_derive(ShaderIo, attributes(location, builtin, flat, range, semantic, color))]
 pub fn derive_shader_io(input: TokenStream) -> TokenStream {
-    match syn::parse::<syn::DeriveInput>(input) {
+    on_a_large_stack(|| match syn::parse::<syn::DeriveInput>(input) {
         Ok(input) => derive::derive(input, derive::Kind::Io).into(),
         Err(e) => e.to_compile_error().into(),
-    }
+    })
 }
 
 /// Declares a uniform block: laid out by WGSL's uniform rules (std140 for these types),
@@ -104,8 +118,8 @@ pub fn derive_shader_io(input: TokenStream) -> TokenStream {
 /// `#[color(srgb)]`) marks one that is a colour.
 #[proc_macro_derive(Uniform, attributes(range, semantic, color))]
 pub fn derive_uniform(input: TokenStream) -> TokenStream {
-    match syn::parse::<syn::DeriveInput>(input) {
+    on_a_large_stack(|| match syn::parse::<syn::DeriveInput>(input) {
         Ok(input) => derive::derive(input, derive::Kind::Uniform).into(),
         Err(e) => e.to_compile_error().into(),
-    }
+    })
 }

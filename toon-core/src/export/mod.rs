@@ -310,6 +310,15 @@ pub fn emit_with(
     targets: &[Target],
     options: &EmitOptions,
 ) -> Result<Vec<EmittedFile>, ExportError> {
+    // naga's back ends recurse once per nested block, as the validator does.
+    crate::ir::on_a_deep_stack(|| emit_on_this_stack(passes, targets, options))
+}
+
+fn emit_on_this_stack(
+    passes: &[PassModule],
+    targets: &[Target],
+    options: &EmitOptions,
+) -> Result<Vec<EmittedFile>, ExportError> {
     let mut seen = std::collections::BTreeSet::new();
     for pass in passes {
         check_pass_name(&pass.name)?;

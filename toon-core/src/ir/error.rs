@@ -70,7 +70,10 @@ pub fn validate(
     module: &naga::Module,
     capabilities: naga::valid::Capabilities,
 ) -> Result<naga::valid::ModuleInfo, naga::WithSpan<naga::valid::ValidationError>> {
-    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities).validate(module)
+    on_a_deep_stack(|| {
+        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
+            .validate(module)
+    })
 }
 
 /// An error and every cause in its chain, joined by `: `.
@@ -96,4 +99,17 @@ pub fn describe_validation_error<E: std::error::Error>(err: &naga::WithSpan<E>) 
         }
     }
     message
+}
+
+/// Runs `f` on a stack with room for naga's passes over a deeply nested module: the
+/// validator and the back ends recurse once per nested block (two frames of about 20 KB
+/// each in a debug build), and a generated `else if` chain of a thousand branches nests
+/// a thousand deep. The stack is reserved, not used, until a deep module needs it; on
+/// it, a nested call runs in place.
+pub fn on_a_deep_stack<R>(f: impl FnOnce() -> R) -> R {
+    /// Enough for 5,000 nested blocks in a debug build.
+    const DEEP_STACK: usize = 256 << 20;
+    /// What is left when a nested call runs in place rather than on a stack of its own.
+    const RED_ZONE: usize = DEEP_STACK / 2;
+    stacker::maybe_grow(RED_ZONE, DEEP_STACK, f)
 }

@@ -19,7 +19,7 @@ mod uniformity;
 mod value;
 
 pub use calls::{highp_functions, reachable_functions};
-pub use error::{describe_validation_error, error_chain, validate, IrError, Loc};
+pub use error::{describe_validation_error, error_chain, on_a_deep_stack, validate, IrError, Loc};
 pub use function::{FnBuilder, Slot};
 pub use lower::{BinOp, Lowering, UnOp};
 pub use types::{
