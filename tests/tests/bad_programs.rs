@@ -176,10 +176,10 @@ pub fn uniform_branch_fs(
 ) -> Vec4 {
     let mut c = sample_level(map, s, uv, 0.0);
     if tint.color.w > 0.5 {
-        c = c + sample(map, s, uv) * fwidth(uv.x);
+        c += sample(map, s, uv) * fwidth(uv.x);
     }
     if uv.y > 0.5 {
-        c = c * sample_level(map, s, uv, 0.0);
+        c *= sample_level(map, s, uv, 0.0);
     }
     c
 }
