@@ -1,6 +1,7 @@
 //! The CPU renderer of any program (`sim::program`) on the two user programs' scenes,
-//! each frame shaded by the fragment entry points' quad twins and, side by side in the
-//! same run, by the IR interpreter (the same passes with their twins taken away).
+//! each frame run by the entry points' twins (the vertex function, the fragment quad
+//! twin) and, side by side in the same run, by the IR interpreter (the same passes with
+//! their twins taken away).
 //!
 //! `cargo bench -p toon-tests --bench program_cpu`.
 
@@ -35,7 +36,10 @@ fn benches(c: &mut Criterion) {
                 .map(|passes| {
                     let mut passes = passes.clone();
                     if !twins {
-                        passes.iter_mut().for_each(|p| p.fragment_twin = None);
+                        passes.iter_mut().for_each(|p| {
+                            p.fragment_twin = None;
+                            p.vertex_twin = None;
+                        });
                     }
                     passes
                 })
