@@ -190,7 +190,7 @@ fn every_scene_renders_in_chromium_as_the_cpu_simulator_draws_it() {
 #[test]
 fn a_page_written_against_the_module_api_draws_the_same_frame() {
     // A size no other test uses, through the page in tests/three that builds its own
-    // renderer and camera and calls createToonMaterials for each mesh.
+    // renderer and camera and binds each mesh with createProgramMaterials.
     let size = [500, 280];
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/full.toml");
     let dir = scratch_dir("three", "independent");
