@@ -129,6 +129,13 @@ pub enum BinOp {
     Ne,
     And,
     Or,
+    /// `&`, `|`, `^`: bitwise on integers, without short-circuit on `bool`.
+    BitAnd,
+    BitOr,
+    BitXor,
+    /// `<<`, `>>`: the amount is a `u32`, taken modulo 32; `>>` is arithmetic on `i32`.
+    Shl,
+    Shr,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -703,10 +710,11 @@ fn parse_stmt_expr(cx: &Scope, e: &syn::Expr, fn_name: &Ident) -> Option<Stmt> {
                 MulAssign(_) => BinOp::Mul,
                 DivAssign(_) => BinOp::Div,
                 RemAssign(_) => BinOp::Rem,
-                _ => {
-                    cx.error_spanned_by(b.op, "bitwise compound assignment is not supported");
-                    BinOp::Add
-                }
+                BitAndAssign(_) => BinOp::BitAnd,
+                BitOrAssign(_) => BinOp::BitOr,
+                BitXorAssign(_) => BinOp::BitXor,
+                ShlAssign(_) => BinOp::Shl,
+                _ => BinOp::Shr,
             };
             Some(Stmt::Assign {
                 place: parse_place(cx, &b.left),
@@ -988,15 +996,13 @@ pub fn parse_expr(cx: &Scope, e: &syn::Expr, fn_name: &Ident) -> Expr {
                 B::Ne(_) => BinOp::Ne,
                 B::And(_) => BinOp::And,
                 B::Or(_) => BinOp::Or,
-                ref op if is_compound(op) => {
-                    cx.error_spanned_by(op, "compound assignment is a statement; end it with `;`");
-                    BinOp::Add
-                }
+                B::BitAnd(_) => BinOp::BitAnd,
+                B::BitOr(_) => BinOp::BitOr,
+                B::BitXor(_) => BinOp::BitXor,
+                B::Shl(_) => BinOp::Shl,
+                B::Shr(_) => BinOp::Shr,
                 ref op => {
-                    cx.error_spanned_by(
-                        op,
-                        "bitwise and shift operators are not supported in shader functions",
-                    );
+                    cx.error_spanned_by(op, "compound assignment is a statement; end it with `;`");
                     BinOp::Add
                 }
             };

@@ -7,7 +7,6 @@ pub fn misc(x: f32, v: Vec3) -> f32 {
     let m = match 1 { _ => x };
     let i = v[0];
     let big = 1.0f64;
-    let shifted = 1 << 2;
     println!("{}", x);
     x
 }

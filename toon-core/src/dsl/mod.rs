@@ -29,6 +29,7 @@ pub mod contracts;
 pub mod intrinsics;
 pub mod lanes;
 pub mod math;
+pub mod scalar_ops;
 pub mod stable;
 pub mod texture;
 pub mod twin;

@@ -5,8 +5,8 @@ use crate::ir::facts::{self, Fact};
 use crate::ir::{FnBuilder, Loc, TypeFn, Val};
 use naga::{
     BinaryOperator, DerivativeAxis, DerivativeControl, Expression, Handle, MathFunction,
-    RelationalFunction, SampleLevel, Scalar, SwizzleComponent, TypeInner, UnaryOperator,
-    VectorSize,
+    RelationalFunction, SampleLevel, Scalar, ScalarKind, SwizzleComponent, TypeInner,
+    UnaryOperator, VectorSize,
 };
 
 /// Rust's binary operators as the DSL accepts them.
@@ -38,6 +38,16 @@ pub enum BinOp {
     And,
     /// `||`
     Or,
+    /// `&`: bitwise on integers, logical without short-circuit on `bool`.
+    BitAnd,
+    /// `|`: bitwise on integers, logical without short-circuit on `bool`.
+    BitOr,
+    /// `^`: bitwise on integers, inequality on `bool`.
+    BitXor,
+    /// `<<`: the amount is a `u32` taken modulo 32, as WGSL defines a shift.
+    Shl,
+    /// `>>`: arithmetic on `i32`, logical on `u32`; the amount as for `<<`.
+    Shr,
 }
 
 /// Rust's unary operators as the DSL accepts them.
@@ -122,6 +132,9 @@ impl FnBuilder<'_> {
 
     /// `a op b`.
     pub fn binary(&mut self, op: BinOp, a: Val, b: Val, loc: Loc) -> Val {
+        if matches!(op, BinOp::Shl | BinOp::Shr) {
+            return self.shift(op, a, b, loc);
+        }
         let naga_op = match op {
             BinOp::Add => BinaryOperator::Add,
             BinOp::Sub => BinaryOperator::Subtract,
@@ -136,6 +149,10 @@ impl FnBuilder<'_> {
             BinOp::Ne => BinaryOperator::NotEqual,
             BinOp::And => BinaryOperator::LogicalAnd,
             BinOp::Or => BinaryOperator::LogicalOr,
+            BinOp::BitAnd => BinaryOperator::And,
+            BinOp::BitOr => BinaryOperator::InclusiveOr,
+            BinOp::BitXor => BinaryOperator::ExclusiveOr,
+            BinOp::Shl | BinOp::Shr => unreachable!("shifts are lowered by `shift`"),
         };
         // naga multiplies vectors and matrices by scalars natively; every other mix
         // of a vector and a scalar is a componentwise operation on a splatted scalar.
@@ -149,6 +166,17 @@ impl FnBuilder<'_> {
         };
         let handles = self.unify(&[a, b], !mixed_multiply, loc);
         let (left, right) = (handles[0], handles[1]);
+        if matches!(op, BinOp::BitAnd | BinOp::BitOr | BinOp::BitXor)
+            && matches!(
+                self.inner(left).scalar_kind(),
+                Some(ScalarKind::Float) | None
+            )
+        {
+            self.error(
+                loc,
+                "`&`, `|` and `^` work on i32, u32 and bool values (and their vectors), not on floats",
+            );
+        }
         if op == BinOp::Rem
             && matches!(
                 self.inner(left),
@@ -166,6 +194,15 @@ impl FnBuilder<'_> {
             );
         }
         let vector = vector_size(&self.inner(left)).is_some();
+        // naga has no `^` on bool: it is inequality there, componentwise on vectors.
+        let naga_op = match naga_op {
+            BinaryOperator::ExclusiveOr
+                if self.inner(left).scalar_kind() == Some(ScalarKind::Bool) =>
+            {
+                BinaryOperator::NotEqual
+            }
+            op => op,
+        };
         let expr = Expression::Binary {
             op: naga_op,
             left,
@@ -196,6 +233,96 @@ impl FnBuilder<'_> {
             )),
             _ => Val::Expr(result),
         }
+    }
+
+    /// `a << b` or `a >> b` with WGSL's meaning: `a` an integer scalar or vector, `b` a
+    /// `u32` of its shape (a scalar amount is splatted), taken modulo 32. A constant
+    /// amount of 32 or more is an error, as WGSL makes it one; any other constant is
+    /// used as it is, and a run-time amount is masked with `& 31u`, since SPIR-V, MSL and
+    /// GLSL leave wider shifts undefined.
+    fn shift(&mut self, op: BinOp, a: Val, b: Val, loc: Loc) -> Val {
+        let symbol = if op == BinOp::Shl { "<<" } else { ">>" };
+        let left = self.concrete(a, None, loc);
+        let left_inner = self.inner(left);
+        if !matches!(
+            left_inner.scalar_kind(),
+            Some(ScalarKind::Sint | ScalarKind::Uint)
+        ) {
+            self.error(
+                loc,
+                format!("`{symbol}` shifts i32 and u32 values (and their vectors)"),
+            );
+            return Val::Expr(left);
+        }
+        let constant = match b {
+            Val::AbstractInt(n) => Some(n),
+            Val::Expr(h) => match self.func.expressions[h] {
+                Expression::Literal(naga::Literal::U32(n)) => Some(i64::from(n)),
+                Expression::Literal(naga::Literal::I32(n)) => Some(i64::from(n)),
+                _ => None,
+            },
+            _ => None,
+        };
+        if let Some(n) = constant {
+            if !(0..32).contains(&n) {
+                self.error(
+                    loc,
+                    format!(
+                        "a constant shift by {n} is outside 0 to 31, which WGSL rejects for a 32-bit value; shift by 0 to 31"
+                    ),
+                );
+            }
+        }
+        let mut amount = match constant {
+            Some(n) => self.literal(naga::Literal::U32((n & 31) as u32), loc),
+            None => self.concrete(b, Some(Scalar::U32), loc),
+        };
+        if self.inner(amount).scalar_kind() != Some(ScalarKind::Uint) {
+            self.error(
+                loc,
+                format!("the amount of `{symbol}` is a u32 in WGSL; write `n as u32`"),
+            );
+            return Val::Expr(left);
+        }
+        if constant.is_none() {
+            let mask = self.literal(naga::Literal::U32(31), loc);
+            let mask = match vector_size(&self.inner(amount)) {
+                Some(size) => self.splat(mask, size, loc),
+                None => mask,
+            };
+            amount = self.append(
+                Expression::Binary {
+                    op: BinaryOperator::And,
+                    left: amount,
+                    right: mask,
+                },
+                loc,
+            );
+        }
+        match (vector_size(&left_inner), vector_size(&self.inner(amount))) {
+            (Some(size), None) => amount = self.splat(amount, size, loc),
+            (None, Some(_)) => {
+                self.error(
+                    loc,
+                    format!("`{symbol}` by a vector shifts a vector of the same width"),
+                );
+                return Val::Expr(left);
+            }
+            _ => {}
+        }
+        let op = if op == BinOp::Shl {
+            BinaryOperator::ShiftLeft
+        } else {
+            BinaryOperator::ShiftRight
+        };
+        Val::Expr(self.append(
+            Expression::Binary {
+                op,
+                left,
+                right: amount,
+            },
+            loc,
+        ))
     }
 
     fn shape(&self, value: Val) -> Shape {

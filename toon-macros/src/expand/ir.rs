@@ -239,6 +239,11 @@ pub fn binop(op: BinOp) -> TokenStream {
         BinOp::Ne => quote!(Ne),
         BinOp::And => quote!(And),
         BinOp::Or => quote!(Or),
+        BinOp::BitAnd => quote!(BitAnd),
+        BinOp::BitOr => quote!(BitOr),
+        BinOp::BitXor => quote!(BitXor),
+        BinOp::Shl => quote!(Shl),
+        BinOp::Shr => quote!(Shr),
     };
     quote! { ::toon_core::ir::BinOp::#name }
 }

@@ -3,6 +3,7 @@
 
 mod ir;
 pub mod quad;
+mod scalar;
 
 use crate::ast::{Function, IoBinding, Param, ParamType, Resource, Stage};
 use proc_macro2::TokenStream;
@@ -271,6 +272,9 @@ pub fn fallback(f: Function) -> TokenStream {
 pub fn expand(f: Function, bodies: Bodies) -> TokenStream {
     let mut item = f.item.clone();
     strip_param_attrs(&mut item);
+    if bodies == Bodies::Written {
+        scalar::with_wgsl_operators(&mut item);
+    }
     let vis = &item.vis;
     let name = &f.name;
     let name_str = syn::ext::IdentExt::unraw(name).to_string();

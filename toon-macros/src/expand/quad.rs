@@ -304,12 +304,23 @@ fn binary(op: BinOp, a: &TokenStream, b: &TokenStream, span: proc_macro2::Span) 
         let f = format_ident!("{}", name);
         quote_spanned! {span=> #l::#f(#a, #b) }
     };
+    let arithmetic = |name: &str| {
+        let f = format_ident!("{}", name);
+        quote_spanned! {span=> ::toon_core::dsl::scalar_ops::#f(#a, #b) }
+    };
     match op {
-        BinOp::Add => quote_spanned! {span=> (#a + #b) },
-        BinOp::Sub => quote_spanned! {span=> (#a - #b) },
-        BinOp::Mul => quote_spanned! {span=> (#a * #b) },
-        BinOp::Div => quote_spanned! {span=> (#a / #b) },
-        BinOp::Rem => quote_spanned! {span=> (#a % #b) },
+        // WGSL's meaning for values that stay uniform (plain `i32`s, `u32`s) as well as
+        // for lanes, which implement it themselves (`dsl::scalar_ops`).
+        BinOp::Add => arithmetic("add"),
+        BinOp::Sub => arithmetic("sub"),
+        BinOp::Mul => arithmetic("mul"),
+        BinOp::Div => arithmetic("div"),
+        BinOp::Rem => arithmetic("rem"),
+        BinOp::Shl => arithmetic("shl"),
+        BinOp::Shr => arithmetic("shr"),
+        BinOp::BitAnd => quote_spanned! {span=> (#a & #b) },
+        BinOp::BitOr => quote_spanned! {span=> (#a | #b) },
+        BinOp::BitXor => quote_spanned! {span=> (#a ^ #b) },
         BinOp::Lt => call("lt"),
         BinOp::Le => call("le"),
         BinOp::Gt => call("gt"),
@@ -345,9 +356,12 @@ fn expr(e: &Expr, cx: &QuadCx) -> TokenStream {
         }
         Expr::Binary(op, a, b, span) => binary(*op, &expr(a, cx), &expr(b, cx), *span),
         Expr::Unary(op, a, span) => {
+            let literal = matches!(**a, Expr::Lit(..));
             let a = expr(a, cx);
             match op {
-                UnOp::Neg => quote_spanned! {*span=> (-#a) },
+                // `-2147483648i32` has no positive form to negate.
+                UnOp::Neg if literal => quote_spanned! {*span=> (-#a) },
+                UnOp::Neg => quote_spanned! {*span=> ::toon_core::dsl::scalar_ops::neg(#a) },
                 UnOp::Not => quote_spanned! {*span=> (!#a) },
             }
         }
