@@ -812,6 +812,8 @@ fn is_constant_bound(e: &syn::Expr) -> bool {
             })
             .unwrap_or(false),
         syn::Expr::Paren(p) => is_constant_bound(&p.expr),
+        // `-1..=1`, as a cell's neighbours are visited.
+        syn::Expr::Unary(u) if matches!(u.op, syn::UnOp::Neg(_)) => is_constant_bound(&u.expr),
         _ => false,
     }
 }
