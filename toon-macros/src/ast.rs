@@ -951,6 +951,34 @@ fn parse_lit(cx: &Ctxt, lit: &syn::Lit) -> Lit {
     }
 }
 
+/// The error for `Mat3::name(..)` / `Mat4::name(..)` other than `from_cols`, the one
+/// matrix constructor every form has.
+fn unsupported_matrix_constructor(func: &syn::Expr) -> Option<String> {
+    let syn::Expr::Path(p) = func else {
+        return None;
+    };
+    let segs: Vec<String> = p
+        .path
+        .segments
+        .iter()
+        .map(|s| s.ident.to_string())
+        .collect();
+    let [.., ty, name] = segs.as_slice() else {
+        return None;
+    };
+    let columns = match ty.as_str() {
+        "Mat3" => "x_axis, y_axis, z_axis",
+        "Mat4" => "x_axis, y_axis, z_axis, w_axis",
+        _ => return None,
+    };
+    (name != "from_cols").then(|| {
+        format!(
+            "`{ty}::{name}` is not supported: build the matrix from its columns with \
+             `{ty}::from_cols({columns})`"
+        )
+    })
+}
+
 fn vector_width(seg: &str) -> Option<u8> {
     match seg {
         "Vec2" => Some(2),
@@ -1079,6 +1107,11 @@ pub fn parse_expr(cx: &Scope, e: &syn::Expr, fn_name: &Ident) -> Expr {
             }
         }
         syn::Expr::Call(c) => {
+            if let Some(unsupported) = unsupported_matrix_constructor(&c.func) {
+                // One error for the call: its arguments are written for glam's form.
+                cx.error_spanned_by(&c.func, unsupported);
+                return Expr::Lit(Lit::Bool(false), span);
+            }
             let args: Vec<Expr> = c.args.iter().map(|a| parse_expr(cx, a, fn_name)).collect();
             let syn::Expr::Path(p) = &*c.func else {
                 cx.error_spanned_by(
@@ -1109,6 +1142,19 @@ pub fn parse_expr(cx: &Scope, e: &syn::Expr, fn_name: &Ident) -> Expr {
                             Expr::Lit(Lit::Bool(false), span)
                         }
                     };
+                }
+            }
+            if segs.len() >= 2 {
+                let ty = &segs[segs.len() - 2];
+                let func = &segs[segs.len() - 1];
+                if matches!(ty.as_str(), "Mat3" | "Mat4") && func == "from_cols" {
+                    let constructor =
+                        syn::Ident::new(&format!("{}_from_cols", ty.to_lowercase()), c.func.span());
+                    return Expr::Call(
+                        syn::parse_quote!(::toon_core::dsl::#constructor),
+                        args,
+                        span,
+                    );
                 }
             }
             if segs.len() == 1 && *fn_name == segs[0] {

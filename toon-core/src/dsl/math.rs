@@ -17,7 +17,10 @@
 //! that lane forms vectorize.
 
 mod exp_log;
+mod matrix;
 pub(crate) mod rounding;
+
+pub use matrix::{mat3_from_cols, mat4_from_cols, Columns3, Columns4};
 
 use std::cell::Cell;
 use std::thread::LocalKey;
