@@ -206,7 +206,6 @@ fn method_advice(name: &str) -> Option<&'static str> {
             "Euclidean remainder has no portable lowering; write `fmod(x, y)` (truncated, like `%`) \
              or `x - y * floor(x / y)` for the floored form"
         }
-        "extend" | "truncate" => "build the vector with `vec3(..)`/`vec4(..)` or a swizzle such as `.xy()`",
         _ => return None,
     })
 }
@@ -1093,6 +1092,19 @@ pub fn parse_expr(cx: &Scope, e: &syn::Expr, fn_name: &Ident) -> Expr {
                 Expr::Swizzle(
                     Box::new(parse_expr(cx, &m.receiver, fn_name)),
                     m.method.clone(),
+                )
+            } else if (name == "extend" && m.args.len() == 1)
+                || (name == "truncate" && m.args.is_empty())
+            {
+                // glam's resizing methods: the function keeps them, the other forms call
+                // `dsl::extend_vector` / `dsl::truncate_vector`.
+                let mut args = vec![parse_expr(cx, &m.receiver, fn_name)];
+                args.extend(m.args.iter().map(|a| parse_expr(cx, a, fn_name)));
+                let f = syn::Ident::new(&format!("{name}_vector"), m.method.span());
+                Expr::Call(
+                    syn::parse_quote!(::toon_core::dsl::#f),
+                    args,
+                    m.method.span(),
                 )
             } else {
                 let advice = method_advice(&name).unwrap_or(

@@ -18,9 +18,11 @@
 
 mod exp_log;
 mod matrix;
+mod resize;
 pub(crate) mod rounding;
 
 pub use matrix::{mat3_from_cols, mat4_from_cols, Columns3, Columns4};
+pub use resize::{extend_vector, truncate_vector, Extend, Truncate};
 
 use std::cell::Cell;
 use std::thread::LocalKey;

@@ -458,6 +458,58 @@ impl FnBuilder<'_> {
         ))
     }
 
+    /// glam's `v.extend(s)`: the float vector `v` with the scalar `s` after its last
+    /// component (`Vec2` → `Vec3`, `Vec3` → `Vec4`).
+    pub fn extend_vector(&mut self, v: Val, s: Val, loc: Loc) -> Val {
+        let vector = self.concrete(v, None, loc);
+        let size = match self.inner(vector) {
+            TypeInner::Vector {
+                size: VectorSize::Bi,
+                scalar: Scalar::F32,
+            } => VectorSize::Tri,
+            TypeInner::Vector {
+                size: VectorSize::Tri,
+                scalar: Scalar::F32,
+            } => VectorSize::Quad,
+            _ => {
+                self.error(loc, "`.extend(s)` extends a Vec2 or a Vec3 by one f32");
+                return Val::Expr(vector);
+            }
+        };
+        let scalar = self.concrete(s, Some(Scalar::F32), loc);
+        let ty = self.mb.insert_type(
+            None,
+            TypeInner::Vector {
+                size,
+                scalar: Scalar::F32,
+            },
+        );
+        Val::Expr(self.append(
+            Expression::Compose {
+                ty,
+                components: vec![vector, scalar],
+            },
+            loc,
+        ))
+    }
+
+    /// glam's `v.truncate()`: the vector without its last component (`Vec3` → `Vec2`,
+    /// `Vec4` → `Vec3`).
+    pub fn truncate_vector(&mut self, v: Val, loc: Loc) -> Val {
+        let vector = self.concrete(v, None, loc);
+        match vector_size(&self.inner(vector)) {
+            Some(VectorSize::Tri) => self.swizzle(Val::Expr(vector), "xy", loc),
+            Some(VectorSize::Quad) => self.swizzle(Val::Expr(vector), "xyz", loc),
+            _ => {
+                self.error(
+                    loc,
+                    "`.truncate()` drops the last component of a Vec3 or a Vec4",
+                );
+                Val::Expr(vector)
+            }
+        }
+    }
+
     /// `smoothstep`'s edges, where both are constants: WGSL makes `low >= high` a
     /// const-expression error (the emitted WGSL would not compile), so it is one here,
     /// at the call.
