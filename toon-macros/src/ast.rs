@@ -617,7 +617,7 @@ fn parse_block(cx: &Scope, block: &syn::Block, fn_name: &Ident) -> Block {
             syn::Stmt::Expr(e, semi) => {
                 if semi.is_none() && i + 1 == n && !is_statement_like(e) {
                     tail = Some(Box::new(parse_expr(cx, e, fn_name)));
-                } else if semi.is_none() && i + 1 == n && if_has_value(e) {
+                } else if semi.is_none() && i + 1 == n && (if_has_value(e) || match_has_value(e)) {
                     // `if`/`else` at the end of a block whose branches end in values.
                     tail = Some(Box::new(parse_expr(cx, e, fn_name)));
                 } else if let Some(s) = parse_stmt_expr(cx, e, fn_name) {
@@ -627,6 +627,215 @@ fn parse_block(cx: &Scope, block: &syn::Block, fn_name: &Ident) -> Block {
         }
     }
     Block { stmts, tail }
+}
+
+/// Whether every arm of a `match` gives a value (so the `match` is one).
+fn match_has_value(e: &syn::Expr) -> bool {
+    let syn::Expr::Match(m) = e else { return false };
+    m.arms.iter().all(|arm| match &*arm.body {
+        syn::Expr::Block(b) => matches!(b.block.stmts.last(), Some(syn::Stmt::Expr(e, None)) if !is_statement_like(e) || if_has_value(e) || match_has_value(e)),
+        body => !is_statement_like(body) || if_has_value(body) || match_has_value(body),
+    })
+}
+
+/// `match` on integers (and `bool`) as the `if`/`else if` chain it means: the scrutinee
+/// bound once, one condition per arm from its patterns (literals, `a..=b` ranges,
+/// `const` items, `|`, a guard), the last arm the `else`. The function itself keeps its
+/// `match`, so rustc checks that the arms cover every value; the last arm can then stand
+/// for whatever the others leave.
+fn parse_match(cx: &Scope, m: &syn::ExprMatch, fn_name: &Ident, as_value: bool) -> Expr {
+    let span = m.match_token.span;
+    let scrutinee = Ident::new("__match", span);
+    let value = || Expr::Path(scrutinee.clone().into());
+    let bound = Stmt::Let {
+        name: scrutinee.clone(),
+        mutable: false,
+        ty: None,
+        init: parse_expr(cx, &m.expr, fn_name),
+    };
+    let arm_body = |arm: &syn::Arm| -> Block {
+        let mut body = match (&*arm.body, as_value) {
+            (syn::Expr::Block(b), _) if b.label.is_none() => parse_block(cx, &b.block, fn_name),
+            (e, true) => Block {
+                stmts: Vec::new(),
+                tail: Some(Box::new(parse_expr(cx, e, fn_name))),
+            },
+            (e, false) => Block {
+                stmts: parse_stmt_expr(cx, e, fn_name).into_iter().collect(),
+                tail: None,
+            },
+        };
+        if let Some(pi) = binding(&arm.pat) {
+            body.stmts.insert(
+                0,
+                Stmt::Let {
+                    name: pi.ident.clone(),
+                    mutable: pi.mutability.is_some(),
+                    ty: None,
+                    init: value(),
+                },
+            );
+        }
+        body
+    };
+    let Some((last, arms)) = m.arms.split_last() else {
+        cx.error_spanned_by(m, "a `match` needs at least one arm");
+        return Expr::Lit(Lit::Bool(false), span);
+    };
+    if let Some(guard) = &last.guard {
+        cx.error_spanned_by(&guard.1, "the last arm of a `match` in shader code has no guard: it stands for every value the others leave");
+    }
+    // The last arm is the `else`, but its pattern must still be one the DSL reads: a
+    // struct pattern's bindings, say, would otherwise go unbound.
+    let _ = match_pattern(cx, &last.pat, &scrutinee);
+    let mut chain = Else::Block(arm_body(last));
+    for arm in arms.iter().rev() {
+        let mut cond = match_pattern(cx, &arm.pat, &scrutinee);
+        if let Some((_, guard)) = &arm.guard {
+            let mut g = parse_expr(cx, guard, fn_name);
+            // `n if n > 1000 =>`: the guard sees the name too.
+            if let Some(pi) = binding(&arm.pat) {
+                g = Expr::Block(Block {
+                    stmts: vec![Stmt::Let {
+                        name: pi.ident.clone(),
+                        mutable: false,
+                        ty: None,
+                        init: value(),
+                    }],
+                    tail: Some(Box::new(g)),
+                });
+            }
+            cond = Expr::Binary(BinOp::And, Box::new(cond), Box::new(g), guard.span());
+        }
+        chain = Else::If(Box::new(If {
+            static_cond: None,
+            cond: Box::new(cond),
+            then: arm_body(arm),
+            otherwise: Some(chain),
+            span: arm.pat.span(),
+        }));
+    }
+    let chain = match chain {
+        Else::If(i) => *i,
+        // One arm: it always runs.
+        Else::Block(b) => If {
+            static_cond: None,
+            cond: Box::new(Expr::Lit(Lit::Bool(true), span)),
+            then: b,
+            otherwise: Some(Else::Block(Block {
+                stmts: Vec::new(),
+                tail: None,
+            })),
+            span,
+        },
+    };
+    if as_value {
+        Expr::Block(Block {
+            stmts: vec![bound],
+            tail: Some(Box::new(Expr::If(Box::new(chain)))),
+        })
+    } else {
+        Expr::Block(Block {
+            stmts: vec![bound, Stmt::If(chain)],
+            tail: None,
+        })
+    }
+}
+
+/// The condition under which the value bound to `scrutinee` matches `pat`.
+fn match_pattern(cx: &Scope, pat: &syn::Pat, scrutinee: &Ident) -> Expr {
+    let span = pat.span();
+    let compare = |op: BinOp, bound: Expr| {
+        let value = Expr::Path(scrutinee.clone().into());
+        Expr::Binary(op, Box::new(value), Box::new(bound), span)
+    };
+    match pat {
+        syn::Pat::Lit(l) => compare(BinOp::Eq, pattern_literal(cx, &l.lit, span)),
+        syn::Pat::Path(p) => compare(BinOp::Eq, Expr::Path(p.path.clone())),
+        syn::Pat::Range(r) => {
+            let bound = |e: &syn::Expr| match e {
+                syn::Expr::Lit(l) => pattern_literal(cx, &l.lit, span),
+                syn::Expr::Path(p) => Expr::Path(p.path.clone()),
+                other => {
+                    cx.error_spanned_by(
+                        other,
+                        "range bounds in a shader `match` are literals or `const` items",
+                    );
+                    Expr::Lit(Lit::Bool(false), span)
+                }
+            };
+            let low = r.start.as_deref().map(|s| compare(BinOp::Ge, bound(s)));
+            let high = r.end.as_deref().map(|e| {
+                let op = match r.limits {
+                    syn::RangeLimits::Closed(_) => BinOp::Le,
+                    syn::RangeLimits::HalfOpen(_) => BinOp::Lt,
+                };
+                compare(op, bound(e))
+            });
+            match (low, high) {
+                (Some(l), Some(h)) => Expr::Binary(BinOp::And, Box::new(l), Box::new(h), span),
+                (Some(c), None) | (None, Some(c)) => c,
+                (None, None) => Expr::Lit(Lit::Bool(true), span),
+            }
+        }
+        syn::Pat::Or(o) => o
+            .cases
+            .iter()
+            .map(|case| match_pattern(cx, case, scrutinee))
+            .reduce(|a, b| Expr::Binary(BinOp::Or, Box::new(a), Box::new(b), span))
+            .unwrap_or(Expr::Lit(Lit::Bool(false), span)),
+        syn::Pat::Paren(p) => match_pattern(cx, &p.pat, scrutinee),
+        syn::Pat::Wild(_) => Expr::Lit(Lit::Bool(true), span),
+        // `SPECIAL =>`: a name in capitals is a `const` item, as rustc resolves it.
+        syn::Pat::Ident(pi) if is_const_name(&pi.ident) => {
+            compare(BinOp::Eq, Expr::Path(pi.ident.clone().into()))
+        }
+        syn::Pat::Ident(pi) if pi.subpat.is_none() && pi.by_ref.is_none() => {
+            Expr::Lit(Lit::Bool(true), span)
+        }
+        other => {
+            cx.error_spanned_by(
+                other,
+                "patterns in a shader `match` are integer or bool literals, ranges (`0..=3`), `const` items, `|` alternatives, `_` and a name",
+            );
+            Expr::Lit(Lit::Bool(false), span)
+        }
+    }
+}
+
+/// The name an arm's pattern binds the value to, if it is one (`other =>`).
+fn binding(pat: &syn::Pat) -> Option<&syn::PatIdent> {
+    match pat {
+        syn::Pat::Ident(pi) if pi.subpat.is_none() && !is_const_name(&pi.ident) => Some(pi),
+        _ => None,
+    }
+}
+
+/// Whether a name in a pattern is a `const` item's (capitals, digits and `_`, by Rust's
+/// naming convention) rather than a binding.
+fn is_const_name(ident: &Ident) -> bool {
+    let name = ident.to_string();
+    name.chars().any(|c| c.is_ascii_uppercase())
+        && name
+            .chars()
+            .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_')
+}
+
+/// A literal of a pattern; a negative one (`-1 =>`) as the negation of its magnitude.
+fn pattern_literal(cx: &Scope, lit: &syn::Lit, span: Span) -> Expr {
+    match parse_lit(cx, lit) {
+        Lit::Int(v, suffix) if v < 0 => Expr::Unary(
+            UnOp::Neg,
+            Box::new(Expr::Lit(Lit::Int(-v, suffix), span)),
+            span,
+        ),
+        Lit::Float(v, suffix) if v < 0.0 => Expr::Unary(
+            UnOp::Neg,
+            Box::new(Expr::Lit(Lit::Float(-v, suffix), span)),
+            span,
+        ),
+        other => Expr::Lit(other, span),
+    }
 }
 
 fn if_has_value(e: &syn::Expr) -> bool {
@@ -639,6 +848,7 @@ fn is_statement_like(e: &syn::Expr) -> bool {
     matches!(
         e,
         syn::Expr::If(_)
+            | syn::Expr::Match(_)
             | syn::Expr::ForLoop(_)
             | syn::Expr::Assign(_)
             | syn::Expr::Return(_)
@@ -723,6 +933,7 @@ fn parse_stmt_expr(cx: &Scope, e: &syn::Expr, fn_name: &Ident) -> Option<Stmt> {
             })
         }
         syn::Expr::If(i) => Some(Stmt::If(parse_if(cx, i, fn_name))),
+        syn::Expr::Match(m) => Some(Stmt::Expr(parse_match(cx, m, fn_name, false))),
         syn::Expr::ForLoop(f) => parse_for(cx, f, fn_name),
         syn::Expr::Return(r) => Some(Stmt::Return {
             value: r.expr.as_ref().map(|e| parse_expr(cx, e, fn_name)),
@@ -1231,13 +1442,7 @@ pub fn parse_expr(cx: &Scope, e: &syn::Expr, fn_name: &Ident) -> Expr {
             );
             Expr::Lit(Lit::Bool(false), span)
         }
-        syn::Expr::Match(m) => {
-            cx.error_spanned_by(
-                m.match_token,
-                "`match` is not supported; write `if`/`else if` chains",
-            );
-            Expr::Lit(Lit::Bool(false), span)
-        }
+        syn::Expr::Match(m) => parse_match(cx, m, fn_name, true),
         syn::Expr::Index(i) => {
             cx.error_at(
                 i.bracket_token.span.join(),

@@ -22,6 +22,8 @@ pub fn needs_mask(block: &Block) -> bool {
     block.stmts.iter().any(|s| match s {
         Stmt::If(_) | Stmt::Return { .. } => true,
         Stmt::For { body, .. } => needs_mask(body),
+        // A `match` statement is a block holding its `if` chain.
+        Stmt::Expr(e) => expr_needs_mask(e),
         _ => false,
     }) || block.tail.as_deref().is_some_and(expr_needs_mask)
 }
@@ -52,6 +54,7 @@ fn stmt_has_return(s: &Stmt) -> bool {
         Stmt::Return { .. } => true,
         Stmt::If(i) => if_has_return(i),
         Stmt::For { body, .. } => has_return(body),
+        Stmt::Expr(Expr::Block(b)) => has_return(b),
         _ => false,
     }
 }
