@@ -166,6 +166,8 @@ pub enum Expr {
     If(Box<If>),
     Block(Block),
     Paren(Box<Expr>),
+    /// `TABLE[i]` on a `const` array (the index as written, `as usize` dropped).
+    Index(Box<Expr>, Box<Expr>, Span),
 }
 
 impl Expr {
@@ -177,7 +179,8 @@ impl Expr {
             | Expr::Cast(_, _, s)
             | Expr::Call(_, _, s)
             | Expr::Ctor(_, _, _, s)
-            | Expr::Struct(_, _, s) => *s,
+            | Expr::Struct(_, _, s)
+            | Expr::Index(_, _, s) => *s,
             Expr::Path(p) => p.span(),
             Expr::Field(_, i) | Expr::Swizzle(_, i) => i.span(),
             Expr::If(i) => i.span,
@@ -800,6 +803,20 @@ fn match_pattern(cx: &Scope, pat: &syn::Pat, scrutinee: &Ident) -> Expr {
             );
             Expr::Lit(Lit::Bool(false), span)
         }
+    }
+}
+
+/// An index as the DSL reads it: `i as usize`, which Rust's own indexing needs, is `i`.
+pub fn table_index(e: &syn::Expr) -> &syn::Expr {
+    match e {
+        syn::Expr::Cast(c) if matches!(&*c.ty, Type::Path(p) if p.path.is_ident("usize")) => {
+            &c.expr
+        }
+        syn::Expr::Paren(p) => match table_index(&p.expr) {
+            inner if !std::ptr::eq(inner, &*p.expr) => inner,
+            _ => e,
+        },
+        other => other,
     }
 }
 
@@ -1443,12 +1460,28 @@ pub fn parse_expr(cx: &Scope, e: &syn::Expr, fn_name: &Ident) -> Expr {
             Expr::Lit(Lit::Bool(false), span)
         }
         syn::Expr::Match(m) => parse_match(cx, m, fn_name, true),
-        syn::Expr::Index(i) => {
+        syn::Expr::Index(i)
+            if !matches!(&*i.expr, syn::Expr::Path(p)
+                if p.path.segments.last().is_some_and(|s| is_const_name(&s.ident))) =>
+        {
             cx.error_at(
                 i.bracket_token.span.join(),
-                "indexing is not supported; use fields (`.x`) or swizzles (`.xy()`)",
+                "indexing works on `const` tables (`TABLE[i]`); read a vector with fields (`.x`) or swizzles (`.xy()`)",
             );
             Expr::Lit(Lit::Bool(false), span)
+        }
+        syn::Expr::Index(i) => {
+            let index_span = i.bracket_token.span.join();
+            let index = match parse_expr(cx, table_index(&i.index), fn_name) {
+                // A literal index is a `u32`, so the element's type is known at once.
+                Expr::Lit(Lit::Int(v, None), s) => Expr::Lit(Lit::Int(v, Some("u32".into())), s),
+                other => other,
+            };
+            Expr::Index(
+                Box::new(parse_expr(cx, &i.expr, fn_name)),
+                Box::new(index),
+                index_span,
+            )
         }
         syn::Expr::Tuple(t) => {
             cx.error_spanned_by(

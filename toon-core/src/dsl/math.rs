@@ -20,9 +20,11 @@ mod exp_log;
 mod matrix;
 mod resize;
 pub(crate) mod rounding;
+mod table;
 
 pub use matrix::{mat3_from_cols, mat4_from_cols, Columns3, Columns4};
 pub use resize::{extend_vector, truncate_vector, Extend, Truncate};
+pub use table::{index_array, TableIndex};
 
 use std::cell::Cell;
 use std::thread::LocalKey;

@@ -458,6 +458,91 @@ impl FnBuilder<'_> {
         ))
     }
 
+    /// `table[i]` on a `const` array: the element at `i` (an `i32` or `u32`), the index
+    /// clamped to the last element as on the CPU (`dsl::index_array`), so that every
+    /// target gives the same value where WGSL leaves an out-of-bounds index to the
+    /// implementation. A constant index past the end is an error here.
+    pub fn index(&mut self, base: Val, index: Val, loc: Loc) -> Val {
+        let array = self.concrete(base, None, loc);
+        let len = match self.inner(array) {
+            TypeInner::Array {
+                size: naga::ArraySize::Constant(n),
+                ..
+            } => n.get(),
+            _ => {
+                self.error(
+                    loc,
+                    "indexing works on `const` arrays (`TABLE[i]`); read a vector with `.x`.. or a swizzle",
+                );
+                return Val::Expr(array);
+            }
+        };
+        let constant = match index {
+            Val::AbstractInt(n) => Some(n),
+            Val::Expr(h) => match self.func.expressions[h] {
+                Expression::Literal(naga::Literal::U32(n)) => Some(i64::from(n)),
+                Expression::Literal(naga::Literal::I32(n)) => Some(i64::from(n)),
+                _ => None,
+            },
+            _ => None,
+        };
+        if let Some(n) = constant {
+            if !(0..i64::from(len)).contains(&n) {
+                self.error(
+                    loc,
+                    format!(
+                        "index {n} is outside this array of {len}: use 0 to {}",
+                        len - 1
+                    ),
+                );
+                return Val::Expr(array);
+            }
+            return Val::Expr(self.append(
+                Expression::AccessIndex {
+                    base: array,
+                    index: n as u32,
+                },
+                loc,
+            ));
+        }
+        let mut i = self.concrete(index, Some(Scalar::U32), loc);
+        match self.inner(i).scalar_kind() {
+            Some(ScalarKind::Uint) => {}
+            Some(ScalarKind::Sint) => {
+                i = self.append(
+                    Expression::As {
+                        expr: i,
+                        kind: ScalarKind::Uint,
+                        convert: Some(4),
+                    },
+                    loc,
+                );
+            }
+            _ => {
+                self.error(loc, "an array index is an i32 or a u32");
+                return Val::Expr(array);
+            }
+        }
+        let last = self.literal(naga::Literal::U32(len - 1), loc);
+        let clamped = self.append(
+            Expression::Math {
+                fun: naga::MathFunction::Min,
+                arg: i,
+                arg1: Some(last),
+                arg2: None,
+                arg3: None,
+            },
+            loc,
+        );
+        Val::Expr(self.append(
+            Expression::Access {
+                base: array,
+                index: clamped,
+            },
+            loc,
+        ))
+    }
+
     /// glam's `v.extend(s)`: the float vector `v` with the scalar `s` after its last
     /// component (`Vec2` → `Vec3`, `Vec3` → `Vec4`).
     pub fn extend_vector(&mut self, v: Val, s: Val, loc: Loc) -> Val {

@@ -94,3 +94,26 @@ impl IntoVal for glam::Mat4 {
         )
     }
 }
+
+/// The naga type of `[T; N]`: a fixed-size array whose stride is `T`'s size rounded up to
+/// its alignment, as WGSL lays arrays out.
+pub fn array_type<T: crate::ir::ShaderType, const N: usize>(
+    mb: &mut crate::ir::ModuleBuilder,
+) -> naga::Handle<naga::Type> {
+    let base = T::ir_type(mb);
+    let layout = T::LAYOUT;
+    let stride = layout.size.div_ceil(layout.align) * layout.align;
+    let size = u32::try_from(N)
+        .ok()
+        .and_then(core::num::NonZeroU32::new)
+        .map_or(naga::ArraySize::Dynamic, naga::ArraySize::Constant);
+    mb.insert_type(None, naga::TypeInner::Array { base, size, stride })
+}
+
+/// A `const` table (`const BAYER: [f32; 16] = [..]`): the array composed of its elements.
+impl<T: IntoVal + crate::ir::ShaderType + Copy, const N: usize> IntoVal for [T; N] {
+    fn into_val(self, f: &mut FnBuilder<'_>, loc: Loc) -> Val {
+        let elements: Vec<Val> = self.iter().map(|&e| e.into_val(f, loc)).collect();
+        f.compose(array_type::<T, N>, &elements, loc)
+    }
+}

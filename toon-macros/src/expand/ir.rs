@@ -349,5 +349,10 @@ fn expr(e: &Expr) -> TokenStream {
         Expr::If(i) if i.static_cond.is_some() => static_if_value(i),
         Expr::If(i) => dynamic_if_value(i),
         Expr::Block(b) => block_value(b),
+        Expr::Index(base, index, span) => {
+            let l = loc(*span);
+            let (b, i) = (expr(base), expr(index));
+            quote! { { let __b = #b; let __i = #i; __f.index(__b, __i, #l) } }
+        }
     }
 }

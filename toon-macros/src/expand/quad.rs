@@ -405,6 +405,10 @@ fn expr(e: &Expr, cx: &QuadCx) -> TokenStream {
         }
         Expr::If(i) => if_value(i, cx),
         Expr::Block(b) => block(b, cx),
+        Expr::Index(base, index, span) => {
+            let (b, i) = (expr(base, cx), expr(index, cx));
+            quote_spanned! {*span=> ::toon_core::dsl::index_array(&#b, #i) }
+        }
     }
 }
 

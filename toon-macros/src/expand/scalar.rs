@@ -34,6 +34,23 @@ impl VisitMut for WgslOperators {
                 let a = unparen(&u.expr);
                 Some(quote_spanned! {span=> ::toon_core::dsl::scalar_ops::neg(#a) })
             }
+            // `TABLE[i]`: clamped like the IR, with an i32 or u32 index.
+            syn::Expr::Index(ix) => {
+                let span = ix.bracket_token.span.join();
+                let table = &ix.expr;
+                let index = unparen(crate::ast::table_index(&ix.index));
+                let index = match index {
+                    syn::Expr::Lit(syn::ExprLit {
+                        lit: syn::Lit::Int(n),
+                        ..
+                    }) if n.suffix().is_empty() => {
+                        let n = syn::LitInt::new(&format!("{}u32", n.base10_digits()), n.span());
+                        quote_spanned! {span=> #n }
+                    }
+                    other => other.to_token_stream(),
+                };
+                Some(quote_spanned! {span=> ::toon_core::dsl::index_array(&#table, #index) })
+            }
             // `(a + b)` whose sum became a call needs no parentheses (rustc would warn).
             syn::Expr::Paren(p) if matches!(*p.expr, syn::Expr::Verbatim(_)) => {
                 *e = (*p.expr).clone();
