@@ -12,6 +12,8 @@
 use toon_core::dsl::*;
 use toon_wgpu::eval::Evaluator;
 
+mod common;
+
 /// The 4x4 Bayer matrix, thresholds in sixteenths.
 const BAYER: [f32; 16] = [
     0.0, 8.0, 2.0, 10.0, 12.0, 4.0, 14.0, 6.0, 3.0, 11.0, 1.0, 9.0, 15.0, 7.0, 13.0, 5.0,
@@ -183,32 +185,11 @@ fn every_target_takes_a_table() {
         source_functions: vec!["dither".into()],
         ..Default::default()
     };
-    let files = toon_core::export::emit(&[pass], &toon_core::export::Target::all())
-        .expect("every target is written");
-    let wgsl = files
-        .iter()
-        .find(|f| f.name.ends_with(".wgsl"))
-        .expect("a WGSL file");
-    let text = String::from_utf8_lossy(&wgsl.contents);
-    toon_core::naga::front::wgsl::parse_str(&text).expect("the WGSL parses back");
-    assert!(text.contains("array<f32, 16>"), "{text}");
-    let frag = files
-        .iter()
-        .find(|f| f.name.ends_with(".frag"))
-        .expect("a GLSL ES fragment file");
-    let glsl = String::from_utf8_lossy(&frag.contents);
-    assert!(glsl.contains("float[16]"), "{glsl}");
-    let dir = std::env::temp_dir().join(format!("toon-tables-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let path = dir.join("dither.frag");
-    std::fs::write(&path, frag.contents.as_slice()).expect("write");
-    let out = std::process::Command::new("glslangValidator")
-        .arg(&path)
-        .output()
-        .expect("glslangValidator is installed (scripts/test installs glslang-tools)");
+    // glslang on every GLSL option set, spirv-val, WGSL parsed back, HLSL and MSL.
+    let glsl_dirs = common::check_every_target("tables", &[pass]);
+    let glsl = std::fs::read_to_string(glsl_dirs[0].join("dither.frag")).expect("written");
     assert!(
-        out.status.success(),
-        "glslangValidator rejects the GLSL ES:\n{}\n{glsl}",
-        String::from_utf8_lossy(&out.stdout)
+        glsl.contains("float[16]"),
+        "the table is a GLSL array:\n{glsl}"
     );
 }

@@ -254,15 +254,7 @@ impl FnBuilder<'_> {
             );
             return Val::Expr(left);
         }
-        let constant = match b {
-            Val::AbstractInt(n) => Some(n),
-            Val::Expr(h) => match self.func.expressions[h] {
-                Expression::Literal(naga::Literal::U32(n)) => Some(i64::from(n)),
-                Expression::Literal(naga::Literal::I32(n)) => Some(i64::from(n)),
-                _ => None,
-            },
-            _ => None,
-        };
+        let constant = self.integer_constant(b);
         if let Some(n) = constant {
             if !(0..32).contains(&n) {
                 self.error(
@@ -323,6 +315,19 @@ impl FnBuilder<'_> {
             },
             loc,
         ))
+    }
+
+    /// The value of an integer literal (`3`, `3u32`, `-1i32` once negated is not one).
+    fn integer_constant(&self, value: Val) -> Option<i64> {
+        match value {
+            Val::AbstractInt(n) => Some(n),
+            Val::Expr(h) => match self.func.expressions[h] {
+                Expression::Literal(naga::Literal::U32(n)) => Some(i64::from(n)),
+                Expression::Literal(naga::Literal::I32(n)) => Some(i64::from(n)),
+                _ => None,
+            },
+            _ => None,
+        }
     }
 
     fn shape(&self, value: Val) -> Shape {
@@ -477,15 +482,7 @@ impl FnBuilder<'_> {
                 return Val::Expr(array);
             }
         };
-        let constant = match index {
-            Val::AbstractInt(n) => Some(n),
-            Val::Expr(h) => match self.func.expressions[h] {
-                Expression::Literal(naga::Literal::U32(n)) => Some(i64::from(n)),
-                Expression::Literal(naga::Literal::I32(n)) => Some(i64::from(n)),
-                _ => None,
-            },
-            _ => None,
-        };
+        let constant = self.integer_constant(index);
         if let Some(n) = constant {
             if !(0..i64::from(len)).contains(&n) {
                 self.error(

@@ -41,27 +41,23 @@ impl<T: Copy, const N: usize> TableIndex<T, N> for i32 {
     }
 }
 
-impl<T: Copy + HasLanes<W>, const N: usize, const W: usize> TableIndex<T, N> for U32xN<W>
-where
-    Lanes<T, W>: From<[T; W]>,
-{
-    type Out = Lanes<T, W>;
-    #[inline]
-    fn pick(self, table: &[T; N]) -> Lanes<T, W> {
-        Lanes::<T, W>::from(self.0.map(|i| table[slot(i, N)]))
-    }
+/// Lanes of indices: one element per lane.
+macro_rules! lane_indices {
+    ($($L:ident),+) => {$(
+        impl<T: Copy + HasLanes<W>, const N: usize, const W: usize> TableIndex<T, N> for $L<W>
+        where
+            Lanes<T, W>: From<[T; W]>,
+        {
+            type Out = Lanes<T, W>;
+            #[inline]
+            fn pick(self, table: &[T; N]) -> Lanes<T, W> {
+                Lanes::<T, W>::from(self.0.map(|i| table[slot(i as u32, N)]))
+            }
+        }
+    )+};
 }
 
-impl<T: Copy + HasLanes<W>, const N: usize, const W: usize> TableIndex<T, N> for I32xN<W>
-where
-    Lanes<T, W>: From<[T; W]>,
-{
-    type Out = Lanes<T, W>;
-    #[inline]
-    fn pick(self, table: &[T; N]) -> Lanes<T, W> {
-        Lanes::<T, W>::from(self.0.map(|i| table[slot(i as u32, N)]))
-    }
-}
+lane_indices!(U32xN, I32xN);
 
 /// `table[index]`, as `#[shader]` writes it in every CPU form.
 #[inline]
