@@ -384,7 +384,7 @@ fn hashes_and_compound_assignments_agree_in_the_cpu_forms() {
     for (&(v, _), got) in u_pairs().iter().zip(cpu_forms!(pcg, u32, u32, u_pairs())) {
         assert_eq!(got, pcg_reference(v), "pcg({v})");
     }
-    // The published hash of 0 and 1, computed by hand from the reference above.
+    // The shader's hash is the reference's, and 0 and 1 hash apart.
     assert_eq!(pcg(0, 0), pcg_reference(0));
     assert_ne!(pcg(0, 0), pcg(1, 0));
     cpu_forms!(compound, u32, u32, u_pairs());

@@ -16,6 +16,31 @@
 //! (`exp_log`), as the GPU's own are. The roundings (`rounding`) avoid libm calls so
 //! that lane forms vectorize.
 
+/// The module of a CPU form that the twins and the IR twin call by the form's name
+/// (`name::quad`, `name::pair`, `name::ir_call`), as the intrinsic table generates
+/// for its rows: `quad` and `pair` are the form itself, `ir_call` lowers a call with
+/// `$lower`.
+macro_rules! twin_module {
+    ($name:ident, $what:literal, |$f:ident, $args:ident, $loc:ident| $lower:expr) => {
+        #[doc = concat!("The twins and the lowering of ", $what, ".")]
+        pub mod $name {
+            /// The CPU form the `quad` twins call.
+            pub use super::$name as quad;
+            /// The CPU form the `pair` twins call.
+            pub use super::$name as pair;
+
+            #[doc = concat!("Lowers ", $what, ".")]
+            pub fn ir_call(
+                $f: &mut crate::ir::FnBuilder<'_>,
+                $args: &[crate::ir::Val],
+                $loc: crate::ir::Loc,
+            ) -> crate::ir::Val {
+                $lower
+            }
+        }
+    };
+}
+
 mod exp_log;
 mod matrix;
 mod resize;

@@ -46,6 +46,24 @@ pub use interface::Interface;
 /// a project can be traced back to the toon that made it.
 pub const GENERATOR: &str = concat!("toon ", env!("CARGO_PKG_VERSION"));
 
+/// The uniform members the passes' blocks hold, by name. A variant's blocks are cut to
+/// the members its passes read, so a parameter not among them has nowhere to go: hosts
+/// (the glb writer, the CPU renderer) drop it.
+pub fn uniform_member_names(passes: &[PassModule]) -> Vec<String> {
+    let mut names = Vec::new();
+    for pass in passes {
+        for (_, var) in pass.module.global_variables.iter() {
+            if var.space != naga::AddressSpace::Uniform {
+                continue;
+            }
+            if let naga::TypeInner::Struct { members, .. } = &pass.module.types[var.ty].inner {
+                names.extend(members.iter().filter_map(|m| m.name.clone()));
+            }
+        }
+    }
+    names
+}
+
 /// One render pass of a program: a naga module holding exactly one vertex and one
 /// fragment entry point.
 #[derive(Debug, Clone, Default)]

@@ -107,7 +107,7 @@ pub fn to_glb(scene: &Scene, variants: &SceneVariants) -> Result<Vec<u8>, GlbErr
                 let effects: Vec<&str> = (object.effects.list().into_iter())
                     .filter_map(|e| e.name())
                     .collect();
-                let read = read_members(&variant.passes);
+                let read = crate::export::uniform_member_names(&variant.passes);
                 let mut parameters = parameters(&object.material);
                 parameters.retain(|name, _| read.contains(name));
                 let maps = &object.maps;
@@ -199,23 +199,6 @@ fn components(value: &[f32]) -> Value {
         [one] => json!(one),
         many => json!(many),
     }
-}
-
-/// The uniform members the passes' blocks hold, by name: a variant's blocks are cut
-/// to the members its passes read, and a parameter no block holds has nowhere to go.
-fn read_members(passes: &[PassModule]) -> Vec<String> {
-    let mut names = Vec::new();
-    for pass in passes {
-        for (_, var) in pass.module.global_variables.iter() {
-            if var.space != naga::AddressSpace::Uniform {
-                continue;
-            }
-            if let naga::TypeInner::Struct { members, .. } = &pass.module.types[var.ty].inner {
-                names.extend(members.iter().filter_map(|m| m.name.clone()));
-            }
-        }
-    }
-    names
 }
 
 /// The glTF arrays and the binary chunk, filled object by object.

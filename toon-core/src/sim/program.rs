@@ -1012,7 +1012,7 @@ impl<'s> ScenePrograms<'s> {
                 // toon's material less the members a variant's cut-down blocks no
                 // longer hold.
                 None => {
-                    let read = read_members(&programs[index]);
+                    let read = crate::export::uniform_member_names(&programs[index]);
                     parameters
                         .into_iter()
                         .filter(|(name, _)| read.contains(name))
@@ -1027,23 +1027,6 @@ impl<'s> ScenePrograms<'s> {
             objects,
         })
     }
-}
-
-/// The uniform members the passes' blocks hold, by name (a variant's blocks are cut to
-/// the members its passes read).
-fn read_members(passes: &[PassModule]) -> Vec<String> {
-    let mut names = Vec::new();
-    for pass in passes {
-        for (_, var) in pass.module.global_variables.iter() {
-            if var.space != naga::AddressSpace::Uniform {
-                continue;
-            }
-            if let TypeInner::Struct { members, .. } = &pass.module.types[var.ty].inner {
-                names.extend(members.iter().filter_map(|m| m.name.clone()));
-            }
-        }
-    }
-    names
 }
 
 /// Renders `scene` through the generic path: every object by its program (toon's

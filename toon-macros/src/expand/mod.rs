@@ -97,6 +97,38 @@ fn ir_param(p: &Param) -> TokenStream {
     }
 }
 
+/// What a twin binder does for a uniform block, texture or sampler parameter `p` (the
+/// `i`th): the statement that binds it once per draw from `__b`, and the one that hands
+/// it to each invocation as `__p{i}` (none for a handle, bound as `__p{i}` already).
+/// `None` for any other parameter.
+fn twin_resource(
+    p: &Param,
+    i: usize,
+    twin: &TokenStream,
+) -> Option<(TokenStream, Option<TokenStream>)> {
+    let local = quote::format_ident!("__p{}", i);
+    let held = quote::format_ident!("__held{}", i);
+    let bytes = quote::format_ident!("__bytes{}", i);
+    match (&p.resource, &p.ty) {
+        (Some(Resource::Uniform { group, binding, ty }), _) => Some((
+            quote! {
+                let #bytes = __b.uniform_bytes::<#ty>(#group, #binding)?;
+                let #held: #ty = <#ty as ::toon_core::ir::ReadUniform>::read_uniform(#bytes);
+            },
+            Some(quote! {
+                let #local: #ty = (&&#twin::UniformProbe::<#ty>::new()).take(&#held, #bytes);
+            }),
+        )),
+        (Some(Resource::Handle { group, binding, .. }), ParamType::Handle(t)) => Some((
+            quote! {
+                let #local: &'a #t = <#t as #twin::TwinHandle>::bound(__b, #group, #binding)?;
+            },
+            None,
+        )),
+        _ => None,
+    }
+}
+
 /// A fragment entry point's `dsl::twin::FragmentTwin` binder, for renderers that draw
 /// any program: its `quad` twin fed from a draw's bindings and a quad's varyings. Only
 /// for the signatures a quad carries everything of (input structs, uniform blocks,
@@ -117,23 +149,14 @@ fn fragment_twin(f: &Function) -> Option<TokenStream> {
     let (mut bind, mut per_quad, mut args) = (Vec::new(), Vec::new(), Vec::new());
     for (i, p) in f.params.iter().enumerate() {
         let local = quote::format_ident!("__p{}", i);
+        if let Some((bound, each)) = twin_resource(p, i, &twin) {
+            bind.push(bound);
+            per_quad.extend(each);
+            args.push(local);
+            continue;
+        }
         let held = quote::format_ident!("__held{}", i);
-        let bytes = quote::format_ident!("__bytes{}", i);
         match (&p.resource, &p.ty, &p.binding) {
-            (Some(Resource::Uniform { group, binding, ty }), _, _) => {
-                bind.push(quote! {
-                    let #bytes = __b.uniform_bytes::<#ty>(#group, #binding)?;
-                    let #held: #ty = <#ty as ::toon_core::ir::ReadUniform>::read_uniform(#bytes);
-                });
-                per_quad.push(quote! {
-                    let #local: #ty = (&&#twin::UniformProbe::<#ty>::new()).take(&#held, #bytes);
-                });
-            }
-            (Some(Resource::Handle { group, binding, .. }), ParamType::Handle(t), _) => {
-                bind.push(quote! {
-                    let #local: &'a #t = <#t as #twin::TwinHandle>::bound(__b, #group, #binding)?;
-                });
-            }
             (None, ParamType::Value(t), None) => {
                 bind.push(quote! {
                     let #held = <#t as #twin::FragmentInput>::layout(__b)?;
@@ -175,23 +198,13 @@ fn vertex_twin(f: &Function) -> Option<TokenStream> {
     let (mut bind, mut per_vertex, mut args) = (Vec::new(), Vec::new(), Vec::new());
     for (i, p) in f.params.iter().enumerate() {
         let local = quote::format_ident!("__p{}", i);
-        let held = quote::format_ident!("__held{}", i);
-        let bytes = quote::format_ident!("__bytes{}", i);
+        if let Some((bound, each)) = twin_resource(p, i, &twin) {
+            bind.push(bound);
+            per_vertex.extend(each);
+            args.push(local);
+            continue;
+        }
         match (&p.resource, &p.ty, &p.binding) {
-            (Some(Resource::Uniform { group, binding, ty }), _, _) => {
-                bind.push(quote! {
-                    let #bytes = __b.uniform_bytes::<#ty>(#group, #binding)?;
-                    let #held: #ty = <#ty as ::toon_core::ir::ReadUniform>::read_uniform(#bytes);
-                });
-                per_vertex.push(quote! {
-                    let #local: #ty = (&&#twin::UniformProbe::<#ty>::new()).take(&#held, #bytes);
-                });
-            }
-            (Some(Resource::Handle { group, binding, .. }), ParamType::Handle(t), _) => {
-                bind.push(quote! {
-                    let #local: &'a #t = <#t as #twin::TwinHandle>::bound(__b, #group, #binding)?;
-                });
-            }
             (None, ParamType::Value(t), None) => per_vertex.push(quote! {
                 let ::core::option::Option::Some(#local) = <#t as #twin::VertexInput>::read(__attr, __index) else {
                     return false;

@@ -95,29 +95,16 @@ where
     Columns4::columns4(x, y, z, w)
 }
 
-macro_rules! matrix_constructor {
-    ($name:ident, $Mat:ty) => {
-        /// The twins and the lowering of the matrix constructor of the same name.
-        pub mod $name {
-            /// The CPU form the `quad` twins call.
-            pub use super::$name as quad;
-            /// The CPU form the `pair` twins call.
-            pub use super::$name as pair;
-
-            /// Lowers the constructor: the matrix composed of its columns.
-            pub fn ir_call(
-                f: &mut crate::ir::FnBuilder<'_>,
-                args: &[crate::ir::Val],
-                loc: crate::ir::Loc,
-            ) -> crate::ir::Val {
-                f.compose(<$Mat as crate::ir::ShaderType>::ir_type, args, loc)
-            }
-        }
-    };
-}
-
-matrix_constructor!(mat3_from_cols, glam::Mat3);
-matrix_constructor!(mat4_from_cols, glam::Mat4);
+twin_module!(
+    mat3_from_cols,
+    "`Mat3::from_cols`: the matrix composed of its columns",
+    |f, args, loc| f.compose(<glam::Mat3 as crate::ir::ShaderType>::ir_type, args, loc)
+);
+twin_module!(
+    mat4_from_cols,
+    "`Mat4::from_cols`: the matrix composed of its columns",
+    |f, args, loc| f.compose(<glam::Mat4 as crate::ir::ShaderType>::ir_type, args, loc)
+);
 
 #[cfg(test)]
 mod tests {

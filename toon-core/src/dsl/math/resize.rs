@@ -107,39 +107,16 @@ pub fn truncate_vector<V: Truncate>(v: V) -> V::Out {
     v.truncate_last()
 }
 
-/// The twins and the lowering of [`extend_vector`](fn@extend_vector).
-pub mod extend_vector {
-    /// The CPU form the `quad` twins call.
-    pub use super::extend_vector as quad;
-    /// The CPU form the `pair` twins call.
-    pub use super::extend_vector as pair;
-
-    /// Lowers `v.extend(s)`: a vector composed of `v` and `s`.
-    pub fn ir_call(
-        f: &mut crate::ir::FnBuilder<'_>,
-        args: &[crate::ir::Val],
-        loc: crate::ir::Loc,
-    ) -> crate::ir::Val {
-        f.extend_vector(args[0], args[1], loc)
-    }
-}
-
-/// The twins and the lowering of [`truncate_vector`](fn@truncate_vector).
-pub mod truncate_vector {
-    /// The CPU form the `quad` twins call.
-    pub use super::truncate_vector as quad;
-    /// The CPU form the `pair` twins call.
-    pub use super::truncate_vector as pair;
-
-    /// Lowers `v.truncate()`: the swizzle of every component but the last.
-    pub fn ir_call(
-        f: &mut crate::ir::FnBuilder<'_>,
-        args: &[crate::ir::Val],
-        loc: crate::ir::Loc,
-    ) -> crate::ir::Val {
-        f.truncate_vector(args[0], loc)
-    }
-}
+twin_module!(
+    extend_vector,
+    "`v.extend(s)`: a vector composed of `v` and `s`",
+    |f, args, loc| f.extend_vector(args[0], args[1], loc)
+);
+twin_module!(
+    truncate_vector,
+    "`v.truncate()`: the swizzle of every component but the last",
+    |f, args, loc| f.truncate_vector(args[0], loc)
+);
 
 #[cfg(test)]
 mod tests {
